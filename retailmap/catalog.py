@@ -1,0 +1,189 @@
+"""Planogram catalogs: departments, products and their template images, as a folder a retailer could produce.
+
+Folder layout (``planogram_db/<name>/``)::
+
+    departments.csv   id,name,colour              colour as #rrggbb
+    products.csv      id,name,brand,width_m,height_m,departments
+                      departments: the ids of every department the product may appear in, separated by ';'
+    templates/<product_id>/*.png|*.jpg            one or more images of the product's front face
+
+A folder holding only ``templates/<product_id>/`` images loads too: every product gets the default size and
+the single department ``all``.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import CatalogError
+
+log = logging.getLogger(__name__)
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+DEFAULT_SIZE_M = (0.15, 0.20)
+DEFAULT_DEPARTMENT = "all"
+
+
+@dataclass(frozen=True, slots=True)
+class Department:
+    """A department: ``id`` (short, unique), display ``name`` and ``colour`` as ``#rrggbb``."""
+
+    id: str
+    name: str
+    colour: str
+
+    @property
+    def bgr(self) -> tuple[int, int, int]:
+        """The colour as an OpenCV BGR triple."""
+        h = self.colour.lstrip("#")
+        return int(h[4:6], 16), int(h[2:4], 16), int(h[0:2], 16)
+
+
+@dataclass(frozen=True, slots=True)
+class Product:
+    """A product type: physical front-face size in metres and the departments it may appear in."""
+
+    id: str
+    name: str
+    brand: str
+    width_m: float
+    height_m: float
+    departments: tuple[str, ...]
+    templates: tuple[Path, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Catalog:
+    """A loaded catalog. ``departments`` and ``products`` keep file order."""
+
+    root: Path
+    departments: tuple[Department, ...]
+    products: tuple[Product, ...]
+
+    def department(self, dept_id: str) -> Department:
+        """The department with id ``dept_id``."""
+        for d in self.departments:
+            if d.id == dept_id:
+                return d
+        raise KeyError(dept_id)
+
+    def product(self, product_id: str) -> Product:
+        """The product with id ``product_id``."""
+        for p in self.products:
+            if p.id == product_id:
+                return p
+        raise KeyError(product_id)
+
+
+def _templates(root: Path, product_id: str) -> tuple[Path, ...]:
+    folder = root / "templates" / product_id
+    if not folder.is_dir():
+        return ()
+    return tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES))
+
+
+def _read_csv(path: Path, required: Iterable[str]) -> list[tuple[int, dict[str, str]]]:
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            missing = [c for c in required if c not in (reader.fieldnames or [])]
+            if missing:
+                raise CatalogError(f"{path}: missing column(s) {', '.join(missing)}")
+            return [(i + 2, {k: (v or "").strip() for k, v in row.items() if k}) for i, row in enumerate(reader)]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise CatalogError(f"{path}: cannot read ({exc})") from None
+
+
+def load_catalog(root: str | Path) -> Catalog:
+    """Load a catalog folder.
+
+    Raises
+    ------
+    CatalogError
+        Naming the file and line: a missing folder or column, a duplicate id, an unknown department, a bad
+        size, a product without template images.
+    """
+    base = Path(root)
+    if not base.is_dir():
+        raise CatalogError(f"{base}: catalog folder not found")
+    dept_csv, prod_csv = base / "departments.csv", base / "products.csv"
+    if not prod_csv.exists():
+        return _load_plain_folder(base)
+    departments: list[Department] = []
+    if dept_csv.exists():
+        for line, row in _read_csv(dept_csv, ("id", "name", "colour")):
+            if any(d.id == row["id"] for d in departments):
+                raise CatalogError(f"{dept_csv}:{line}: duplicate department id '{row['id']}'")
+            departments.append(Department(row["id"], row["name"] or row["id"], row["colour"] or "#808080"))
+    else:
+        departments.append(Department(DEFAULT_DEPARTMENT, "All products", "#808080"))
+    known = {d.id for d in departments}
+    products: list[Product] = []
+    seen: set[str] = set()
+    for line, row in _read_csv(prod_csv, ("id", "width_m", "height_m", "departments")):
+        where = f"{prod_csv}:{line}"
+        pid = row["id"]
+        if not pid:
+            raise CatalogError(f"{where}: empty product id")
+        if pid in seen:
+            raise CatalogError(f"{where}: duplicate product id '{pid}'")
+        seen.add(pid)
+        try:
+            w, h = float(row["width_m"]), float(row["height_m"])
+        except ValueError:
+            raise CatalogError(f"{where}: width_m/height_m must be numbers") from None
+        if not (w > 0 and h > 0):
+            raise CatalogError(f"{where}: product size must be positive, got {w} x {h}")
+        depts = tuple(d for d in (x.strip() for x in row["departments"].split(";")) if d)
+        if not depts:
+            raise CatalogError(f"{where}: product '{pid}' has no department")
+        for d in depts:
+            if d not in known:
+                raise CatalogError(f"{where}: unknown department '{d}' (known: {', '.join(sorted(known))})")
+        templates = _templates(base, pid)
+        if not templates:
+            raise CatalogError(f"{where}: no template images in {base / 'templates' / pid}")
+        products.append(Product(pid, row.get("name") or pid, row.get("brand", ""), w, h, depts, templates))
+    if not products:
+        raise CatalogError(f"{prod_csv}: no products")
+    log.info("catalog %s: %d departments, %d products", base, len(departments), len(products))
+    return Catalog(base, tuple(departments), tuple(products))
+
+
+def _load_plain_folder(base: Path) -> Catalog:
+    folder = base / "templates"
+    if not folder.is_dir():
+        raise CatalogError(f"{base}: neither products.csv nor a templates/ folder")
+    products = []
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
+        templates = _templates(base, sub.name)
+        if templates:
+            w, h = DEFAULT_SIZE_M
+            products.append(Product(sub.name, sub.name, "", w, h, (DEFAULT_DEPARTMENT,), templates))
+    if not products:
+        raise CatalogError(f"{folder}: no template images found")
+    return Catalog(base, (Department(DEFAULT_DEPARTMENT, "All products", "#808080"),), tuple(products))
+
+
+def save_catalog(catalog: Catalog, root: str | Path) -> Path:
+    """Write ``departments.csv`` and ``products.csv`` of ``catalog`` into ``root``.
+
+    Template images are not copied: the caller writes them under ``root/templates/<product_id>/``.
+    """
+    base = Path(root)
+    base.mkdir(parents=True, exist_ok=True)
+    with (base / "departments.csv").open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["id", "name", "colour"])
+        for d in catalog.departments:
+            w.writerow([d.id, d.name, d.colour])
+    with (base / "products.csv").open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["id", "name", "brand", "width_m", "height_m", "departments"])
+        for p in catalog.products:
+            w.writerow([p.id, p.name, p.brand, f"{p.width_m:.4f}", f"{p.height_m:.4f}", ";".join(p.departments)])
+    return base

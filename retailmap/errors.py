@@ -1,0 +1,56 @@
+"""Every exception the library raises.
+
+All derive from :class:`RetailmapError`, so a caller can catch one type. :class:`InputError` and its
+subclasses mean the user's input is wrong (a file, a parameter); the CLI maps them to exit code 2 and everything
+else to exit code 1. Messages are one line and name the file and the problem.
+"""
+
+from __future__ import annotations
+
+
+class RetailmapError(Exception):
+    """Base class of all retailmap errors."""
+
+
+class InputError(RetailmapError):
+    """The user's input (a file, an argument, a parameter) cannot be used."""
+
+
+class ConfigError(InputError):
+    """A parameter or a TOML configuration value is invalid."""
+
+
+class MapFormatError(InputError):
+    """A map_server YAML or its image is missing, malformed or inconsistent."""
+
+
+class InstanceFormatError(InputError):
+    """A TSPLIB or Campos DRPP instance file is malformed."""
+
+
+class CatalogError(InputError):
+    """A planogram catalog folder is malformed (missing images, unknown departments, duplicate ids...)."""
+
+
+class UploadError(InputError):
+    """An uploaded run (bundle folder or bag) is missing data or is inconsistent."""
+
+
+class NoShelvesError(RetailmapError):
+    """No shelf could be extracted from a map."""
+
+
+class StartPoseError(InputError):
+    """The robot's start pose is outside the map or inside an obstacle."""
+
+
+class RoutingError(RetailmapError):
+    """A route could not be planned."""
+
+
+class TourError(RoutingError):
+    """A solver's tour is not a valid tour of the instance (decode or verification failed)."""
+
+
+class SolverError(RoutingError):
+    """A solver failed or was given an instance it cannot handle."""
