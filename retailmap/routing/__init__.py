@@ -1,0 +1,1 @@
+"""Route planning: free-space costs, DRPP -> ATSP -> STSP transforms, solvers, and the store planner."""
