@@ -16,7 +16,7 @@ class InputError(RetailmapError):
     """The user's input (a file, an argument, a parameter) cannot be used."""
 
 
-class ConfigError(InputError):
+class ConfigError(InputError, ValueError):
     """A parameter or a TOML configuration value is invalid."""
 
 

@@ -1,0 +1,171 @@
+"""The planned route record and its files: ``route.json`` and a nav2-style waypoint YAML.
+
+``route.json`` keys: ``map``, ``solver``, ``cost_m``, ``lower_bound_m``, ``optimal``, ``greedy_cost_m``,
+``start`` ``[x, y, yaw]``, ``start_source`` (``given`` or how it was chosen), ``segments`` (ordered; each
+``side_id``, ``shelf_id``, ``start``, ``end``, ``length_m``), ``waypoints`` (``[x, y, yaw]`` list), ``path``
+(the whole drivable polyline ``[x, y]``), ``path_length_m``, ``dropped_sides`` (id and reason), ``seconds``.
+
+The waypoint YAML uses the ``poses: - pose: {position, orientation}`` layout of the ROS route-manager /
+waypoint-follower tools (quaternion orientation, frame ``map``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..geometry import FloatArray, Pose2D
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RouteSegment:
+    """One shelf side in route order: drive ``start -> end`` (map metres) filming shelf ``shelf_id``."""
+
+    side_id: int
+    shelf_id: int
+    start: FloatArray
+    end: FloatArray
+
+    @property
+    def length(self) -> float:
+        """Segment length in metres."""
+        return float(np.hypot(*(self.end - self.start)))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Route:
+    """A planned shelf-scanning route.
+
+    Attributes
+    ----------
+    cost_m
+        Closed-route driving length the solver optimised: sides plus free-space connections, metres.
+    lower_bound_m
+        Proven lower bound on ``cost_m`` (``None`` when the solver gives none).
+    optimal
+        Whether ``cost_m`` is proven optimal (gap 0).
+    greedy_cost_m
+        The paper's greedy baseline (nearest unvisited side) on the same costs, for comparison.
+    waypoints
+        ``(N, 3)`` ``x, y, yaw`` poses along the whole route, spaced for a waypoint follower.
+    path
+        ``(M, 2)`` the whole drivable polyline in metres, from the start back to the start.
+    """
+
+    map_name: str
+    solver: str
+    cost_m: float
+    lower_bound_m: float | None
+    optimal: bool
+    greedy_cost_m: float
+    start: Pose2D
+    start_source: str
+    segments: tuple[RouteSegment, ...]
+    waypoints: FloatArray
+    path: FloatArray
+    seconds: float
+    dropped_sides: tuple[tuple[int, str], ...] = field(default=())
+
+    @property
+    def path_length_m(self) -> float:
+        """Length of the drawn (string-pulled) polyline, at most ``cost_m``."""
+        return float(np.hypot(*np.diff(self.path, axis=0).T).sum()) if len(self.path) > 1 else 0.0
+
+    @property
+    def improvement_over_greedy_pct(self) -> float:
+        """How much shorter than the greedy baseline the route is, in percent of the greedy length."""
+        return 100.0 * (self.greedy_cost_m - self.cost_m) / self.greedy_cost_m if self.greedy_cost_m else 0.0
+
+
+def _r(x: float, nd: int = 4) -> float:
+    return round(float(x), nd)
+
+
+def route_to_dict(route: Route) -> dict[str, Any]:
+    """The JSON-ready dict of ``route`` (keys in the module docstring)."""
+    return {
+        "map": route.map_name,
+        "solver": route.solver,
+        "cost_m": _r(route.cost_m, 3),
+        "lower_bound_m": None if route.lower_bound_m is None else _r(route.lower_bound_m, 3),
+        "optimal": route.optimal,
+        "greedy_cost_m": _r(route.greedy_cost_m, 3),
+        "improvement_over_greedy_pct": _r(route.improvement_over_greedy_pct, 2),
+        "start": [_r(v) for v in route.start],
+        "start_source": route.start_source,
+        "segments": [
+            {
+                "side_id": s.side_id,
+                "shelf_id": s.shelf_id,
+                "start": [_r(v) for v in s.start],
+                "end": [_r(v) for v in s.end],
+                "length_m": _r(s.length, 3),
+            }
+            for s in route.segments
+        ],
+        "waypoints": [[_r(v) for v in w] for w in route.waypoints],
+        "path": [[_r(v) for v in p] for p in route.path],
+        "path_length_m": _r(route.path_length_m, 3),
+        "dropped_sides": [{"side_id": i, "reason": why} for i, why in route.dropped_sides],
+        "seconds": _r(route.seconds, 3),
+    }
+
+
+def waypoints_yaml(waypoints: FloatArray, frame_id: str = "map") -> str:
+    """Waypoints ``(N, 3)`` as a route-manager / waypoint-follower YAML document."""
+    poses = []
+    for x, y, yaw in waypoints:
+        poses.append(
+            {
+                "pose": {
+                    "position": {"x": _r(x), "y": _r(y), "z": 0.0},
+                    "orientation": {"x": 0.0, "y": 0.0, "z": _r(math.sin(yaw / 2), 6), "w": _r(math.cos(yaw / 2), 6)},
+                }
+            }
+        )
+    doc = {"frame_id": frame_id, "mode": "sequential", "poses": poses}
+    return "# retailmap shelf-scanning route: follow in order\n" + yaml.safe_dump(doc, sort_keys=False)
+
+
+def write_route(route: Route, json_path: str | Path) -> tuple[Path, Path]:
+    """Write ``route.json`` and ``<stem>_waypoints.yaml`` beside it; returns both paths."""
+    jp = Path(json_path)
+    jp.parent.mkdir(parents=True, exist_ok=True)
+    tmp = jp.with_name(jp.name + ".tmp")
+    tmp.write_text(json.dumps(route_to_dict(route), indent=1) + "\n", encoding="utf-8")
+    tmp.replace(jp)
+    yp = jp.with_name(jp.stem + "_waypoints.yaml")
+    yp.write_text(waypoints_yaml(route.waypoints), encoding="utf-8")
+    return jp, yp
+
+
+def discretise(points: FloatArray, spacing_m: float, yaw: float | None = None) -> FloatArray:
+    """Poses ``(K, 3)`` every ``spacing_m`` along a polyline ``(N, 2)``, ends included.
+
+    The yaw is the local direction of travel unless a fixed ``yaw`` is given (a shelf side is driven straight).
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) == 1:
+        return np.array([[pts[0, 0], pts[0, 1], 0.0 if yaw is None else yaw]])
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    keep = np.concatenate([[True], seg > 1e-9])
+    pts, seg = pts[keep], seg[seg > 1e-9]
+    if len(pts) == 1:
+        return np.array([[pts[0, 0], pts[0, 1], 0.0 if yaw is None else yaw]])
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    n = max(1, math.ceil(s[-1] / spacing_m))
+    q = np.linspace(0.0, s[-1], n + 1)
+    xy = np.stack([np.interp(q, s, pts[:, 0]), np.interp(q, s, pts[:, 1])], axis=1)
+    if yaw is None:
+        k = np.clip(np.searchsorted(s, q, side="right") - 1, 0, len(seg) - 1)
+        d = pts[k + 1] - pts[k]
+        yaws = np.arctan2(d[:, 1], d[:, 0])
+    else:
+        yaws = np.full(len(q), yaw)
+    return np.column_stack([xy, yaws])
