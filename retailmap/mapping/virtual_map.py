@@ -1,0 +1,154 @@
+"""The virtual map: detections from many frames merged into soft objects on shelf sides (paper IV-B, IV-C)."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..catalog import Catalog
+from ..config import check
+from ..geometry import FloatArray
+from .records import SoftObject
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PlacedDetection:
+    """One detection projected onto a shelf side.
+
+    Attributes
+    ----------
+    side_id
+        The side the camera was looking at.
+    along_m
+        Metres along the side's face (from ``face_start``) of the detection's centre.
+    level
+        Shelf level (0 = bottom) or -1 when unknown.
+    position
+        ``(2,)`` map metres of the centre on the face.
+    probs
+        ``(P,)`` float64 class probabilities over the catalog's products, summing to 1.
+    frame
+        Index of the frame it came from.
+    """
+
+    side_id: int
+    along_m: float
+    level: int
+    position: FloatArray
+    probs: FloatArray
+    frame: int = -1
+
+
+@dataclass(frozen=True, slots=True)
+class VirtualMapParams:
+    """How detections merge.
+
+    Attributes
+    ----------
+    merge_fraction
+        A detection merges into an object of the same side and level when their centres are closer than
+        ``merge_fraction`` times the sum of their half-widths (so two neighbouring products, whose centres are
+        a full sum of half-widths apart, stay separate).
+    min_observations
+        Objects seen fewer times are dropped from the final map (a single spurious detection is not a product).
+    """
+
+    merge_fraction: float = 0.5
+    min_observations: int = 2
+
+    def __post_init__(self) -> None:
+        check(0 < self.merge_fraction <= 1, "merge_fraction must be in (0, 1]")
+        check(self.min_observations >= 1, "min_observations must be >= 1")
+
+
+@dataclass(slots=True)
+class _Acc:
+    side_id: int
+    level: int
+    along_sum: float
+    pos_sum: FloatArray
+    prob_sum: FloatArray
+    n: int
+
+    @property
+    def along(self) -> float:
+        return self.along_sum / self.n
+
+
+def build_virtual_map(
+    detections: Iterable[PlacedDetection], catalog: Catalog, params: VirtualMapParams | None = None
+) -> list[SoftObject]:
+    """Merge detections into soft objects.
+
+    Parameters
+    ----------
+    detections
+        In frame order.
+    catalog
+        Gives each product's width (objects are full-size models of their most likely product).
+    params
+        Merge rule.
+
+    Returns
+    -------
+    list of SoftObject
+        Sorted by side, then position along it; ids from 0 in that order.
+
+    Notes
+    -----
+    Merging sums the class probabilities and renormalises (each observation is one vote of confidence),
+    averages the centres and counts observations. Each detection goes to the nearest compatible object of its
+    side and level, else starts a new one.
+    """
+    params = params or VirtualMapParams()
+    half = 0.5 * np.array([p.width_m for p in catalog.products])
+    objects: dict[int, list[_Acc]] = {}
+    for det in detections:
+        h_det = float(half[int(np.argmax(det.probs))])
+        best, best_d = None, np.inf
+        for acc in objects.get(det.side_id, []):
+            if acc.level != det.level and -1 not in (acc.level, det.level):
+                continue
+            d = abs(acc.along - det.along_m)
+            h_obj = float(half[int(np.argmax(acc.prob_sum))])
+            if d < params.merge_fraction * (h_det + h_obj) and d < best_d:
+                best, best_d = acc, d
+        if best is None:
+            objects.setdefault(det.side_id, []).append(
+                _Acc(det.side_id, det.level, det.along_m, det.position.astype(float), det.probs.astype(float), 1)
+            )
+        else:
+            best.along_sum += det.along_m
+            best.pos_sum = best.pos_sum + det.position
+            best.prob_sum = best.prob_sum + det.probs
+            best.n += 1
+    out: list[SoftObject] = []
+    for side_id in sorted(objects):
+        for acc in sorted(objects[side_id], key=lambda a: a.along):
+            if acc.n < params.min_observations:
+                continue
+            probs = acc.prob_sum / acc.prob_sum.sum()
+            out.append(
+                SoftObject(
+                    len(out),
+                    side_id,
+                    acc.along,
+                    float(half[int(np.argmax(probs))]),
+                    acc.level,
+                    acc.pos_sum / acc.n,
+                    probs,
+                    acc.n,
+                )
+            )
+    log.info("virtual map: %d objects", len(out))
+    return out
+
+
+def renumber(objects: Iterable[SoftObject]) -> list[SoftObject]:
+    """Objects with ids ``0 .. n-1`` in the given order."""
+    return [replace(o, id=i) for i, o in enumerate(objects)]
