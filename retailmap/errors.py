@@ -54,3 +54,7 @@ class TourError(RoutingError):
 
 class SolverError(RoutingError):
     """A solver failed or was given an instance it cannot handle."""
+
+
+class TruthError(InputError):
+    """A ground-truth file (``truth.json``) is missing, malformed or of an unknown version."""

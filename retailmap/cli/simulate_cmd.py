@@ -1,0 +1,74 @@
+"""``retailmap simulate --out DIR``: generate a simulated store (map, catalog, ground truth)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..config import load_toml, params_from_table
+from ..sim.params import PRESETS, StoreParams, preset
+from ..sim.store import generate_store
+from ..sim.write import StorePaths, write_store
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``simulate`` subcommand."""
+    p = sub.add_parser(
+        "simulate",
+        help="generate a simulated store: map, planogram catalog with packaging images, ground truth",
+        description=(
+            "Generate a store from a seed, as the paper's lab model store ('model': six departments, >60 "
+            "products, 5 ft aisles, a glass section, a movable box) or a full store ('large': ~1,000 products, "
+            "~120 departments, ~40 shelving units). Writes DIR/map.yaml + map.pgm, DIR/planogram_db/ and "
+            "DIR/truth.json. The same seed gives byte-identical files."
+        ),
+    )
+    p.add_argument("--out", required=True, type=Path, help="output folder (created)")
+    p.add_argument("--preset", choices=PRESETS, default="model", help="store preset (default: model)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument(
+        "--config",
+        type=Path,
+        help="TOML file whose [store] table overrides preset fields (e.g. aisle_width_m, unit_rows)",
+    )
+    p.set_defaults(func=run)
+
+
+def store_params(args: argparse.Namespace) -> StoreParams:
+    """Return the preset, with the ``[store]`` table of ``--config`` applied."""
+    base = preset(args.preset)
+    if args.config is None:
+        return base
+    table = dict(load_toml(args.config).get("store", {}))
+    fields = {f: getattr(base, f) for f in base.__dataclass_fields__}
+    fields.update(table)
+    return params_from_table(StoreParams, fields, where=f"{args.config} [store]")
+
+
+def simulate_store(args: argparse.Namespace) -> StorePaths:
+    """Generate and write the store, with a progress bar over the template images."""
+    params = store_params(args)
+    store = generate_store(params, args.seed)
+    with tqdm(total=len(store.catalog.designs), desc="packaging", unit="img", leave=False) as bar:
+
+        def tick(done: int, total: int) -> None:
+            bar.update(done - bar.n)
+
+        paths = write_store(store, args.out, tick)
+    print(
+        f"store '{params.preset}' seed {args.seed}: {len(store.units)} shelving units, {len(store.faces)} sides, "
+        f"{len(store.catalog.catalog.departments)} departments, {len(store.catalog.catalog.products)} products, "
+        f"{len(store.placements)} facings"
+    )
+    return paths
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the store; later stages (robot run, upload) will follow here."""
+    paths = simulate_store(args)
+    print(f"map:     {paths.map_yaml}")
+    print(f"catalog: {paths.catalog}")
+    print(f"truth:   {paths.truth}")
+    return 0

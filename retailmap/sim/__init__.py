@@ -1,0 +1,1 @@
+"""The model store simulator: generated stores, catalogs, packaging and ground truth."""
