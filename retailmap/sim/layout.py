@@ -34,7 +34,8 @@ DECIMALS = 4
 
 def _rect(x0: float, y0: float, x1: float, y1: float) -> FloatArray:
     """Counter-clockwise corners, rounded to the truth file's 0.1 mm so records and file agree exactly."""
-    return np.round(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64), DECIMALS)
+    corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+    return np.asarray(np.round(corners, DECIMALS), dtype=np.float64)
 
 
 def _spread(lo: float, hi: float, n: int, length: float, aisle: float, what: str) -> list[float]:

@@ -1,7 +1,7 @@
 """Generated packaging art: the front faces of made-up products, drawn with OpenCV.
 
 A :class:`BrandDesign` fixes what a brand's packs share (background colours and gradient, a pattern, a colour
-field, a logo, the brand name's font and colour); a :class:`PackagingDesign` adds what one variant changes (its
+field, a logo, the brand name's lettering and colour); a :class:`PackagingDesign` adds what one variant changes (its
 name in a colour band and a small icon). Variants of a brand therefore look alike, as real product families do:
 that is the hard case for recognition, and nothing here is tuned to make recognition easy.
 
@@ -21,15 +21,10 @@ import numpy.typing as npt
 BGR = tuple[int, int, int]
 Image = npt.NDArray[np.uint8]
 
-FONTS = (
-    cv2.FONT_HERSHEY_SIMPLEX,
-    cv2.FONT_HERSHEY_DUPLEX,
-    cv2.FONT_HERSHEY_COMPLEX,
-    cv2.FONT_HERSHEY_TRIPLEX,
-    cv2.FONT_HERSHEY_SCRIPT_SIMPLEX,
-    cv2.FONT_HERSHEY_SCRIPT_COMPLEX,
-    cv2.FONT_HERSHEY_PLAIN,
-)
+#: OpenCV draws one typeface (its weight follows the thickness); brands differ by weight, width and slant.
+FONT = cv2.FONT_HERSHEY_SIMPLEX
+#: Text is drawn at this scale on a scratch canvas, then warped and fitted into its box.
+TEXT_SCALE = 2.0
 SHAPES = ("circle", "ring", "star", "triangle", "diamond", "hexagon", "square", "crescent", "leaf", "burst")
 PATTERNS = ("none", "stripes", "dots", "checks", "waves", "diagonal", "rings")
 GRADIENTS = ("flat", "vertical", "horizontal", "diagonal", "radial")
@@ -42,9 +37,10 @@ class BrandDesign:
 
     name: str
     tagline: str
-    font: int
-    italic: bool
     weight: float
+    stretch: float
+    slant: float
+    upper: bool
     text_colour: BGR
     outline_colour: BGR | None
     bg_a: BGR
@@ -106,9 +102,10 @@ def brand_design(rng: np.random.Generator, name: str, tagline: str) -> BrandDesi
     return BrandDesign(
         name=name,
         tagline=tagline,
-        font=int(rng.choice(FONTS)),
-        italic=bool(rng.random() < 0.3),
-        weight=float(rng.uniform(0.04, 0.11)),
+        weight=float(rng.uniform(0.04, 0.16)),
+        stretch=float(rng.choice((0.65, 0.8, 1.0, 1.0, 1.25, 1.5))),
+        slant=float(rng.choice((0.0, 0.0, 0.2, 0.35))),
+        upper=bool(rng.random() < 0.4),
         text_colour=text,
         outline_colour=outline,
         bg_a=bg_a,
@@ -227,21 +224,70 @@ def _field(img: Image, d: BrandDesign) -> None:
         cv2.fillPoly(img, [pts.astype(np.int32)], c, cv2.LINE_AA)
 
 
-def put_text_fit(
-    img: Image, text: str, cx: float, cy: float, max_w: float, max_h: float, font: int, colour: BGR,
-    weight: float = 0.08, outline: BGR | None = None,
-) -> None:  # fmt: skip
-    """Draw ``text`` centred at ``(cx, cy)``, scaled to fit a ``max_w`` x ``max_h`` pixel box."""
-    if max_w < 4 or max_h < 4 or not text:
+def text_mask(
+    text: str, box_w: float, box_h: float, weight: float, stretch: float = 1.0, slant: float = 0.0
+) -> npt.NDArray[np.float32]:
+    """Draw ``text`` as a coverage mask ``(round(box_h), round(box_w))`` in ``[0, 1]``, fitted and centred.
+
+    Notes
+    -----
+    The text is drawn large on a scratch canvas, stretched horizontally by ``stretch`` (condensed < 1 <
+    extended), sheared by ``slant`` (``x' = x + slant (h - y)``, an oblique face), then scaled to fit the box
+    with its aspect ratio kept, so one typeface gives many styles.
+    """
+    bw, bh = max(1, round(box_w)), max(1, round(box_h))
+    out = np.zeros((bh, bw), np.float32)
+    if not text or bw < 3 or bh < 3:
+        return out
+    (tw, th), base = cv2.getTextSize(text, FONT, TEXT_SCALE, 1)
+    thick = max(1, round(weight * th))
+    pad = thick + 2
+    canvas = np.zeros((th + base + 2 * pad, tw + 2 * pad + thick), np.uint8)
+    cv2.putText(canvas, text, (pad, pad + th), FONT, TEXT_SCALE, 255, thick, cv2.LINE_AA)
+    ch, cw = canvas.shape
+    shear = np.array([[stretch, slant, 0.0], [0.0, 1.0, 0.0]], np.float32)
+    warped = cv2.warpAffine(canvas, shear, (round(cw * stretch + slant * ch) + 1, ch), flags=cv2.INTER_LINEAR)
+    ys, xs = np.nonzero(warped)
+    if ys.size == 0:
+        return out
+    crop = warped[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1]
+    k = min(bw / crop.shape[1], bh / crop.shape[0])
+    nw, nh = max(1, round(crop.shape[1] * k)), max(1, round(crop.shape[0] * k))
+    small = cv2.resize(crop, (nw, nh), interpolation=cv2.INTER_AREA if k < 1 else cv2.INTER_LINEAR)
+    y0, x0 = (bh - nh) // 2, (bw - nw) // 2
+    out[y0 : y0 + nh, x0 : x0 + nw] = small.astype(np.float32) / 255.0
+    return out
+
+
+def _paint(img: Image, mask: npt.NDArray[np.float32], cx: float, cy: float, colour: BGR) -> None:
+    """Blend ``colour`` into ``img`` through ``mask`` centred at ``(cx, cy)`` (clipped at the borders)."""
+    mh, mw = mask.shape
+    h, w = img.shape[:2]
+    x0, y0 = round(cx - mw / 2), round(cy - mh / 2)
+    ix0, iy0, ix1, iy1 = max(x0, 0), max(y0, 0), min(x0 + mw, w), min(y0 + mh, h)
+    if ix1 <= ix0 or iy1 <= iy0:
         return
-    (tw, th), base = cv2.getTextSize(text, font, 1.0, 1)
-    scale = min(max_w / max(tw, 1), max_h / max(th + base, 1))
-    thick = max(1, round(weight * th * scale))
-    (tw, th), base = cv2.getTextSize(text, font, scale, thick)
-    org = (round(cx - tw / 2), round(cy + th / 2))
+    a = mask[iy0 - y0 : iy1 - y0, ix0 - x0 : ix1 - x0, None]
+    region = img[iy0:iy1, ix0:ix1].astype(np.float32)
+    img[iy0:iy1, ix0:ix1] = np.round(region * (1 - a) + np.array(colour, np.float32) * a).astype(np.uint8)
+
+
+def draw_text(
+    img: Image, text: str, cx: float, cy: float, box_w: float, box_h: float, colour: BGR, weight: float,
+    stretch: float = 1.0, slant: float = 0.0, outline: BGR | None = None, vertical: bool = False,
+) -> None:  # fmt: skip
+    """Draw ``text`` fitted into a ``box_w x box_h`` box centred at ``(cx, cy)``, optionally outlined.
+
+    With ``vertical`` the text runs bottom to top (the box is given as it lies on the pack).
+    """
+    mask = text_mask(text, box_h if vertical else box_w, box_w if vertical else box_h, weight, stretch, slant)
+    if vertical:
+        mask = np.ascontiguousarray(np.rot90(mask))
     if outline is not None:
-        cv2.putText(img, text, org, font, scale, outline, thick + 2, cv2.LINE_AA)
-    cv2.putText(img, text, org, font, scale, colour, thick, cv2.LINE_AA)
+        r = max(1, round(0.06 * min(mask.shape)))
+        ring = cv2.dilate(mask, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)))
+        _paint(img, np.asarray(ring, dtype=np.float32), cx, cy, outline)
+    _paint(img, mask, cx, cy, colour)
 
 
 def render_packaging(design: PackagingDesign, width_m: float, height_m: float, px_per_m: float) -> Image:
@@ -270,29 +316,20 @@ def render_packaging(design: PackagingDesign, width_m: float, height_m: float, p
     s = min(w, h)
     edge = d.text_colour
     draw_shape(img, d.logo, d.logo_xy[0] * w, d.logo_xy[1] * h, d.logo_size * s, d.logo_colour, edge)
-    font = d.font | (cv2.FONT_ITALIC if d.italic else 0)
+    name = d.name.upper() if d.upper else d.name
     tall = h > 1.8 * w
     if tall:  # narrow packs (bottles, tubes) carry the brand name vertically
-        layer = np.zeros((w, h, 3), np.uint8)
-        mask = np.zeros((w, h, 3), np.uint8)
-        for target, col, out in ((layer, d.text_colour, d.outline_colour), (mask, (255, 255, 255), None)):
-            put_text_fit(target, d.name, h * 0.62, w * 0.5, h * 0.5, w * 0.8, font, col, d.weight, out)
-        if d.outline_colour is not None:
-            put_text_fit(mask, d.name, h * 0.62, w * 0.5, h * 0.5, w * 0.8, font, (255, 255, 255), d.weight,
-                         (255, 255, 255))  # fmt: skip
-        turned = cv2.rotate(layer, cv2.ROTATE_90_COUNTERCLOCKWISE).astype(np.float32)
-        a = cv2.rotate(mask, cv2.ROTATE_90_COUNTERCLOCKWISE).astype(np.float32) / 255.0
-        img = np.asarray(np.round(img * (1 - a) + turned * a), dtype=np.uint8)
+        draw_text(img, name, w / 2, 0.38 * h, 0.8 * w, 0.5 * h, d.text_colour, d.weight, d.stretch, d.slant,
+                  d.outline_colour, vertical=True)  # fmt: skip
     else:
-        put_text_fit(img, d.name, w / 2, d.name_y * h, 0.88 * w, 0.2 * h, font, d.text_colour, d.weight,
-                     d.outline_colour)  # fmt: skip
-        put_text_fit(img, d.tagline, w / 2, (d.name_y + 0.13) * h, 0.6 * w, 0.06 * h, cv2.FONT_HERSHEY_PLAIN,
-                     d.text_colour, 0.08)  # fmt: skip
+        draw_text(img, name, w / 2, d.name_y * h, 0.88 * w, 0.2 * h, d.text_colour, d.weight, d.stretch, d.slant,
+                  d.outline_colour)  # fmt: skip
+        draw_text(img, d.tagline, w / 2, (d.name_y + 0.14) * h, 0.5 * w, 0.05 * h, d.text_colour, 0.06)
     by = design.band_y * h
     bh = 0.1 * h if not tall else 0.07 * h
     cv2.rectangle(img, (0, round(by - bh)), (w, round(by + bh)), design.band_colour, -1, cv2.LINE_AA)
     text_col = (20, 20, 20) if _luma(design.band_colour) > 128 else (240, 240, 240)
-    put_text_fit(img, design.variant, w * 0.45, by, 0.7 * w, 1.5 * bh, cv2.FONT_HERSHEY_DUPLEX, text_col, 0.1)
+    draw_text(img, design.variant, w * 0.45, by, 0.7 * w, 1.4 * bh, text_col, 0.1)
     draw_shape(img, design.icon, w * 0.88, by, 0.8 * bh, design.icon_colour, text_col)
-    put_text_fit(img, "NET WT", w * 0.2, 0.95 * h, 0.25 * w, 0.04 * h, cv2.FONT_HERSHEY_PLAIN, d.text_colour, 0.1)
+    draw_text(img, "NET WT", w * 0.2, 0.95 * h, 0.25 * w, 0.04 * h, d.text_colour, 0.08)
     return img

@@ -1,5 +1,6 @@
 """The generated store obeys the retailer's rules (SPEC.md section 9)."""
 
+import itertools
 from collections import defaultdict
 
 import cv2
@@ -68,7 +69,7 @@ def test_units_in_the_grid_and_walls_thinner(store):
     assert not grid.unknown.any()
 
     def run_from_border(x, y_inside):
-        r, c = grid.frame.world_to_index([x, y_inside])
+        _, c = grid.frame.world_to_index([x, y_inside])
         col = grid.occupied[:, c]
         return int(np.argmin(col[::-1])) if y_inside < 1 else int(np.argmin(col))
 
@@ -107,7 +108,7 @@ def test_departments_are_whole_sections_and_end_stands_carry_products(store):
             continue
         assert f.departments[0].start_m == pytest.approx(f.sections[0, 0])
         assert f.departments[-1].end_m == pytest.approx(f.sections[-1, 1])
-        for a, b in zip(f.departments, f.departments[1:], strict=False):
+        for a, b in itertools.pairwise(f.departments):
             assert a.end_m == pytest.approx(b.start_m) and a.department_id != b.department_id
         for d in f.departments:
             n = (d.end_m - d.start_m) / w
@@ -155,7 +156,7 @@ def test_facings_do_not_overlap(store):
         by[(q.side_id, q.level)].append((q.start_m, q.end_m))
     for items in by.values():
         items.sort()
-        for (_, b), (a, _) in zip(items, items[1:], strict=False):
+        for (_, b), (a, _) in itertools.pairwise(items):
             assert a >= b - 1e-9
     for g in store.gaps:
         for a, b in by[(g.side_id, g.level)]:
