@@ -1,1 +1,31 @@
-"""The model store simulator: generated stores, catalogs, packaging and ground truth."""
+"""The model store simulator: generated stores, their catalogs and packaging art, and complete ground truth.
+
+:func:`generate_store` builds a :class:`Store` from :class:`StoreParams` (presets ``model`` and ``large`` via
+:func:`preset`) and a seed; :func:`write_store` writes its map, ``planogram_db`` catalog and ``truth.json``
+(schema in :mod:`retailmap.sim.truth`). The robot run (laser, controller, camera renderer, upload writers) builds
+on the :class:`Store`: each :class:`Face` places product images with :meth:`Face.texture_quad`, and
+:func:`render_packaging` draws any product's pack at any resolution.
+"""
+
+from .catalog_gen import SimCatalog as SimCatalog
+from .catalog_gen import generate_catalog as generate_catalog
+from .catalog_gen import write_catalog as write_catalog
+from .packaging import PackagingDesign as PackagingDesign
+from .packaging import render_packaging as render_packaging
+from .params import PRESETS as PRESETS
+from .params import StoreParams as StoreParams
+from .params import preset as preset
+from .records import DepartmentSpan as DepartmentSpan
+from .records import Face as Face
+from .records import Gap as Gap
+from .records import GlassPane as GlassPane
+from .records import Obstacle as Obstacle
+from .records import Placement as Placement
+from .records import ShelfUnit as ShelfUnit
+from .records import Store as Store
+from .store import generate_store as generate_store
+from .truth import read_truth as read_truth
+from .truth import truth_document as truth_document
+from .truth import write_truth as write_truth
+from .write import StorePaths as StorePaths
+from .write import write_store as write_store
