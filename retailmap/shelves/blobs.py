@@ -1,0 +1,135 @@
+"""Obstacle blobs -> shelf candidates: the outer wall, perimeter shelving, SLAM insides, touching racks.
+
+A blob is a pair ``(cols, rows)`` of int64 cell arrays; :func:`segment` returns the candidates with a flag
+saying whether each stands against the outer wall.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from ..maps import OccupancyGrid
+from .interiors import interior_labels
+from .masks import Mask, border_connected, cells, open_thick
+from .params import ShelfParams
+
+Cells = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
+
+
+def _wall_labels(labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], exterior: Mask, grid: OccupancyGrid, p: ShelfParams) -> set[int]:
+    """Labels of the components that form the outer wall."""
+    touch = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
+    near_ext = cv2.dilate(exterior.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    walls = set(np.unique(touch).tolist()) | set(np.unique(labels[near_ext]).tolist())
+    walls.discard(0)
+    min_cells = p.wall_enclose_min_m2 / grid.resolution**2
+    for k in range(1, len(stats)):
+        x, y, w, h = (int(v) for v in stats[k, :4])
+        if k in walls or w * h < min_cells:
+            continue
+        sub = labels[y : y + h, x : x + w] == k
+        holes = ~border_connected(~sub) & ~sub
+        if holes.any() and grid.free[y : y + h, x : x + w][holes].sum() >= min_cells:
+            walls.add(k)
+    return walls
+
+
+def _blobs(mask: Mask) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+    """Cells ``(cols, rows)`` of each 8-connected component of ``mask``."""
+    n, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+    ys, xs = np.nonzero(labels)
+    order = np.argsort(labels[ys, xs], kind="stable")
+    lab = labels[ys, xs][order]
+    cuts = np.searchsorted(lab, np.arange(1, n + 1))
+    return [(xs[order][a:b], ys[order][a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+
+
+def _labelled_blobs(labels: npt.NDArray[np.int32], n: int) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+    """Cells ``(cols, rows)`` of the blobs ``1 .. n`` of a label image."""
+    ys, xs = np.nonzero(labels)
+    lab = labels[ys, xs]
+    order = np.argsort(lab, kind="stable")
+    cuts = np.searchsorted(lab[order], np.arange(1, n + 2))
+    return [(xs[order][a:b], ys[order][a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+
+
+def _shelf_sized(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> bool:
+    """Whether a blob is at least ``min_area_m2`` and its minimum-area rectangle ``min_length_m`` long."""
+    if len(xs) * res * res < p.min_area_m2:
+        return False
+    (_, _), (w, h), _ = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
+    return (max(w, h) + 1.0) * res >= p.min_length_m
+
+
+def split_necks(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+    """Split a blob at necks thinner than ``neck_width_m`` and trim thin spurs.
+
+    The opened parts are used only if the shelf-sized ones hold at least half the blob's cells; a blob thinner
+    than the neck width (a joined dashed rack, a rack drawn as a thin box) is returned whole.
+    """
+    if p.neck_width_m <= 0:
+        return [(xs, ys)]
+    x0, y0 = xs.min(), ys.min()
+    sub = np.zeros((ys.max() - y0 + 1, xs.max() - x0 + 1), dtype=bool)
+    sub[ys - y0, xs - x0] = True
+    opened = open_thick(np.pad(sub, 1), p.neck_width_m / res + 1.0)[1:-1, 1:-1]
+    parts = [(px + x0, py + y0) for px, py in _blobs(opened) if _shelf_sized(px, py, p, res)]
+    if sum(len(px) for px, _ in parts) < 0.5 * len(xs):
+        return [(xs, ys)]
+    return parts
+
+
+def segment(filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p: ShelfParams) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask]:
+    """Cut the obstacles into shelf candidates.
+
+    Parameters
+    ----------
+    filled
+        ``(H, W)`` obstacles with enclosed unknown filled.
+    occupied
+        ``(H, W)`` occupied cells (outlines), after gap closing and dash joining.
+    exterior
+        ``(H, W)`` unknown cells outside the building.
+    grid, p
+        The map and the parameters.
+
+    Returns
+    -------
+    candidates
+        ``(cols, rows, against_wall)`` per candidate blob.
+    wall
+        ``(H, W)`` the outer wall without perimeter shelving and the shelves seeded in it.
+
+    Notes
+    -----
+    Components that touch the image border or the exterior, or enclose free floor, are the outer wall. In a
+    wall component every shelf-sized SLAM inside (see :func:`interior_labels`) is a shelf, and what a disk
+    thicker than a wall fits into is perimeter shelving. A free-standing component is split by its insides
+    only if they make up at least half of it (racks standing end to end); otherwise it is one blob, split
+    at necks thinner than ``neck_width_m``.
+    """
+    res = grid.resolution
+    seeded, n_seeded = interior_labels(filled, occupied, grid.frame, p)
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(filled.astype(np.uint8), connectivity=8)
+    wall_ids = _wall_labels(labels, stats, exterior, grid, p)
+    is_wall = np.zeros(len(stats), dtype=bool)
+    is_wall[sorted(wall_ids)] = True
+    seed_cells = np.bincount(labels[seeded > 0], minlength=len(stats))
+    use_seeds = is_wall | (seed_cells >= 0.5 * stats[:, cv2.CC_STAT_AREA])
+    use_seeds[0] = False
+    seeded = np.where(use_seeds[labels], seeded, 0)
+    wall_all = is_wall[labels] & (seeded == 0)
+    thick = open_thick(wall_all, p.wall_max_thickness_m / res + 1.0)
+    wall = wall_all & ~thick
+    near_wall = cv2.dilate((wall | exterior).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    min_contact = cells(p.min_edge_m, grid.frame)
+    out: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]] = [(xs, ys, True) for xs, ys in _blobs(thick)]
+    for xs, ys in _labelled_blobs(seeded, n_seeded):
+        if len(xs):
+            out.append((xs, ys, bool(near_wall[ys, xs].sum() >= min_contact)))
+    loose = filled & ~is_wall[labels] & ~use_seeds[labels]
+    for xs, ys in _blobs(loose):
+        out += [(a, b, False) for a, b in split_necks(xs, ys, p, res)]
+    return out, wall

@@ -1,0 +1,85 @@
+"""Split SLAM shelves by their interiors: each closed outline encloses its own unknown inside.
+
+Racks standing end to end show as outlines that touch; filled, they would be one blob. Their insides, though,
+stay apart (an 8-connected outline separates 4-connected regions), so each inside is a seed, and the outline
+cells around it, up to ``outline_max_m`` away, go to the nearest seed.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+
+from ..geometry import GridFrame
+from .masks import Mask, cells
+from .params import ShelfParams
+
+
+def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: ShelfParams) -> tuple[npt.NDArray[np.int32], int]:
+    """Label the seeded shelves of a SLAM map.
+
+    Parameters
+    ----------
+    filled
+        ``(H, W)`` obstacles after filling enclosed unknown cells.
+    occupied
+        ``(H, W)`` occupied cells (the outlines).
+    frame, params
+        Grid placement; ``interior_min_m2`` and ``outline_max_m``.
+
+    Returns
+    -------
+    labels
+        ``(H, W)`` int32: ``k >= 1`` for the cells of seeded blob ``k`` (its inside and its outline), else 0.
+    n
+        Number of seeded blobs.
+
+    Notes
+    -----
+    The insides are the 4-connected components of at least ``interior_min_m2`` of ``filled`` without the
+    occupied outlines; occupied specks smaller than that count as inside, so that the dots a SLAM map shows
+    within a shelf do not break its inside apart. An
+    exact Euclidean distance transform to the union of the insides gives every cell its nearest inside; cells of
+    ``filled`` within ``outline_max_m`` of it join that blob. Blobs too small to be shelves are not seeds (the
+    compartments of a rack between its cross beams): their cells stay with the unseeded obstacles.
+    """
+    min_cells = params.interior_min_m2 / frame.resolution**2
+    _, olab, ostats, _ = cv2.connectedComponentsWithStats(occupied.astype(np.uint8), connectivity=8)
+    speck = ostats[:, cv2.CC_STAT_AREA] < min_cells
+    speck[0] = False
+    inside = filled & ~(occupied & ~speck[olab])
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), connectivity=4)
+    keep = stats[:, cv2.CC_STAT_AREA] >= min_cells
+    keep[0] = False
+    new_id = np.zeros(n, dtype=np.int32)
+    new_id[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+    seeds = new_id[lab]
+    k = int(keep.sum())
+    if k == 0:
+        return seeds, 0
+    dist, idx = ndimage.distance_transform_edt(seeds == 0, return_indices=True)
+    nearest = seeds[idx[0], idx[1]]
+    out = np.where(filled & (dist <= cells(params.outline_max_m, frame)), nearest, 0).astype(np.int32)
+    return _keep_shelf_sized(out, k, frame, params)
+
+
+def _keep_shelf_sized(labels: npt.NDArray[np.int32], n: int, frame: GridFrame, params: ShelfParams) -> tuple[npt.NDArray[np.int32], int]:
+    """Drop seeded blobs too small to be shelves (a rack's compartments between cross beams) and renumber."""
+    ys, xs = np.nonzero(labels)
+    lab = labels[ys, xs]
+    order = np.argsort(lab, kind="stable")
+    cuts = np.searchsorted(lab[order], np.arange(1, n + 2))
+    new_id = np.zeros(n + 1, dtype=np.int32)
+    kept = 0
+    for k in range(1, n + 1):
+        sel = order[cuts[k - 1] : cuts[k]]
+        if len(sel) * frame.resolution**2 < params.min_area_m2:
+            continue
+        (_, _), (w, h), _ = cv2.minAreaRect(np.stack([xs[sel], ys[sel]], axis=1).astype(np.float32))
+        if (max(w, h) + 1.0) * frame.resolution < params.min_length_m:
+            continue
+        kept += 1
+        new_id[k] = kept
+    return new_id[labels], kept

@@ -1,0 +1,140 @@
+"""Parameters of shelf extraction and shelf sides, all lengths in metres (never cells).
+
+Defaults describe stores in general, not one map: walls are thinner than shelving units, a shelf section is at
+least about 2 ft long, chair legs and pillars are smaller than that, the robot is a small base.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from ..config import check
+
+
+class CameraSide(Enum):
+    """Which side of the robot the shelf camera looks to."""
+
+    RIGHT = "right"
+    LEFT = "left"
+
+
+@dataclass(frozen=True, slots=True)
+class ShelfParams:
+    """Everything shelf extraction and shelf sides need; loadable from a TOML ``[shelves]`` table.
+
+    Attributes
+    ----------
+    close_gap_m
+        Gaps up to this width in occupied outlines are closed (a square closing); SLAM outlines break by a cell.
+    dash_gap_m
+        Collinear occupied dashes (rack legs) whose facing ends are at most this far apart are joined.
+    dash_max_length_m
+        Only blobs up to this long can be dashes.
+    dash_min_aspect
+        Length / thickness a blob needs to count as a dash.
+    dash_angle_tol_deg
+        Two dashes are collinear if their directions differ by at most this ...
+    dash_lateral_tol_m
+        ... and each one's end lies within this distance of the other's axis.
+    speck_max_m2
+        Enclosed free pockets smaller than this are filled (SLAM rays that leaked into a shelf outline).
+    interior_min_m2
+        An enclosed inside at least this large seeds its own shelf (SLAM outlines that touch are split).
+    outline_max_m
+        Obstacle cells up to this far from a shelf's inside belong to that shelf (its outline).
+    neck_width_m
+        A blob joined to another only by a neck thinner than this is split there (touching racks).
+    wall_max_thickness_m
+        Walls are at most this thick; anything thicker on the outer wall is perimeter shelving.
+    wall_enclose_min_m2
+        A blob whose holes hold at least this much free floor is a wall (it encloses the store).
+    min_length_m, min_area_m2
+        Smaller blobs (chair legs, pillars, noise) are not shelves.
+    max_depth_m
+        Blobs whose shorter side is longer than this are not shelves (unmapped rooms, large machinery).
+    rect_min_fill
+        A blob filling at least this fraction of its minimum-area rectangle is output as that rectangle,
+        otherwise as its simplified contour.
+    simplify_tol_m
+        Douglas-Peucker tolerance of simplified contours.
+    free_probe_m
+        A point of an edge is free if most cells between half this and this far outside it are free ...
+    free_min_fraction
+        ... along at least this fraction of the edge.
+    offset_m
+        Distance between a shelf face and the robot's driving line (paper: 2 ft).
+    camera_side
+        The camera looks right: each shelf is circled clockwise; left: counter-clockwise.
+    robot_radius_m
+        Obstacles are inflated by this much before checking that a driving line is free.
+    min_edge_m
+        Shelf edges shorter than this get no side.
+    min_side_m
+        A driving line clipped to its longest free stretch is dropped if that is shorter than this.
+    """
+
+    close_gap_m: float = 0.05
+    dash_gap_m: float = 1.2
+    dash_max_length_m: float = 2.5
+    dash_min_aspect: float = 3.0
+    dash_angle_tol_deg: float = 15.0
+    dash_lateral_tol_m: float = 0.15
+    speck_max_m2: float = 0.5
+    interior_min_m2: float = 0.05
+    outline_max_m: float = 0.15
+    neck_width_m: float = 0.2
+    wall_max_thickness_m: float = 0.3
+    wall_enclose_min_m2: float = 4.0
+    min_length_m: float = 0.6
+    min_area_m2: float = 0.25
+    max_depth_m: float = 3.0
+    rect_min_fill: float = 0.85
+    simplify_tol_m: float = 0.1
+    free_probe_m: float = 0.3
+    free_min_fraction: float = 0.5
+    offset_m: float = 0.61
+    camera_side: CameraSide = CameraSide.RIGHT
+    robot_radius_m: float = 0.25
+    min_edge_m: float = 0.3
+    min_side_m: float = 0.3
+
+    def __post_init__(self) -> None:
+        if isinstance(self.camera_side, str):
+            try:
+                object.__setattr__(self, "camera_side", CameraSide(self.camera_side.lower()))
+            except ValueError:
+                check(False, f"camera_side must be 'right' or 'left', got {self.camera_side!r}")
+        non_negative = (
+            "close_gap_m",
+            "dash_gap_m",
+            "dash_lateral_tol_m",
+            "speck_max_m2",
+            "outline_max_m",
+            "neck_width_m",
+            "min_area_m2",
+        )
+        for name in non_negative:
+            value = getattr(self, name)
+            check(value >= 0, f"{name} must be >= 0, got {value}")
+        positive = (
+            "dash_max_length_m",
+            "wall_max_thickness_m",
+            "wall_enclose_min_m2",
+            "interior_min_m2",
+            "min_length_m",
+            "max_depth_m",
+            "simplify_tol_m",
+            "free_probe_m",
+            "offset_m",
+            "min_edge_m",
+            "min_side_m",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            check(value > 0, f"{name} must be > 0, got {value}")
+        check(self.robot_radius_m >= 0, f"robot_radius_m must be >= 0, got {self.robot_radius_m}")
+        check(self.dash_min_aspect >= 1, f"dash_min_aspect must be >= 1, got {self.dash_min_aspect}")
+        check(0 <= self.dash_angle_tol_deg < 90, f"dash_angle_tol_deg must be in [0, 90), got {self.dash_angle_tol_deg}")
+        check(0 < self.rect_min_fill <= 1, f"rect_min_fill must be in (0, 1], got {self.rect_min_fill}")
+        check(0 < self.free_min_fraction <= 1, f"free_min_fraction must be in (0, 1], got {self.free_min_fraction}")
