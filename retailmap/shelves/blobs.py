@@ -66,7 +66,7 @@ def _shelf_sized(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
 def split_necks(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
     """Split a blob at necks thinner than ``neck_width_m`` and trim thin spurs.
 
-    The opened parts are used only if the shelf-sized ones hold at least half the blob's cells; a blob thinner
+    The opened parts are used only if the shelf-sized ones hold at least three quarters of the blob's cells; a blob thinner
     than the neck width (a joined dashed rack, a rack drawn as a thin box) is returned whole.
     """
     if p.neck_width_m <= 0:
@@ -76,7 +76,7 @@ def split_necks(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfPa
     sub[ys - y0, xs - x0] = True
     opened = open_thick(np.pad(sub, 1), p.neck_width_m / res + 1.0)[1:-1, 1:-1]
     parts = [(px + x0, py + y0) for px, py in _blobs(opened) if _shelf_sized(px, py, p, res)]
-    if sum(len(px) for px, _ in parts) < 0.5 * len(xs):
+    if sum(len(px) for px, _ in parts) < 0.75 * len(xs):
         return [(xs, ys)]
     return parts
 

@@ -38,7 +38,8 @@ def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: Shel
 
     Notes
     -----
-    The insides are the 4-connected components of at least ``interior_min_m2`` of ``filled`` without the
+    The insides are the 4-connected components of at least ``interior_min_m2`` of ``filled`` whose border is at
+    least half occupied (an outline, not a grey smear beside a dashed rack), without the
     occupied outlines; occupied specks smaller than that count as inside, so that the dots a SLAM map shows
     within a shelf do not break its inside apart. An
     exact Euclidean distance transform to the union of the insides gives every cell its nearest inside; cells of
@@ -53,6 +54,8 @@ def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: Shel
     n, lab, stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), connectivity=4)
     keep = stats[:, cv2.CC_STAT_AREA] >= min_cells
     keep[0] = False
+    for k in np.nonzero(keep)[0]:
+        keep[k] = _outlined(lab, int(k), stats[k], occupied)
     new_id = np.zeros(n, dtype=np.int32)
     new_id[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     seeds = new_id[lab]
@@ -63,6 +66,16 @@ def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: Shel
     nearest = seeds[idx[0], idx[1]]
     out = np.where(filled & (dist <= cells(params.outline_max_m, frame)), nearest, 0).astype(np.int32)
     return _keep_shelf_sized(out, k, frame, params)
+
+
+def _outlined(lab: npt.NDArray[np.int32], k: int, stat: npt.NDArray[np.int32], occupied: Mask) -> bool:
+    """Whether at least half the cells bordering inside ``k`` are occupied (a SLAM outline, not a grey smear)."""
+    x, y, w, h = (int(v) for v in stat[:4])
+    y0, x0 = max(0, y - 1), max(0, x - 1)
+    sub = lab[y0 : y + h + 1, x0 : x + w + 1] == k
+    ring = (cv2.dilate(sub.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~sub
+    occ = occupied[y0 : y + h + 1, x0 : x + w + 1]
+    return bool(occ[ring].mean() >= 0.5) if ring.any() else False
 
 
 def _keep_shelf_sized(labels: npt.NDArray[np.int32], n: int, frame: GridFrame, params: ShelfParams) -> tuple[npt.NDArray[np.int32], int]:

@@ -55,7 +55,9 @@ def open_thick(mask: Mask, diameter_cells: float) -> Mask:
     and keeps thicker ones with their corners rounded by the disk's radius; the minimum-area rectangle of an
     opened rectangle is the rectangle itself, because opening keeps the extreme points of each side.
     """
-    out = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, disk(diameter_cells), borderType=cv2.BORDER_REPLICATE)
+    out = cv2.morphologyEx(
+        mask.astype(np.uint8), cv2.MORPH_OPEN, disk(diameter_cells), borderType=cv2.BORDER_CONSTANT, borderValue=0
+    )
     return np.asarray(out > 0) & mask
 
 

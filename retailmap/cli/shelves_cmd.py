@@ -1,0 +1,70 @@
+"""``retailmap shelves MAP.yaml --out shelves.geojson``: extract the shelves and shelf sides of a store map."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from collections import Counter
+
+from ..config import load_toml, params_from_table
+from ..maps import load_map
+from ..render import render_shelves, save_image
+from ..shelves.extract import extract_shelves
+from ..shelves.geojson import write_geojson
+from ..shelves.params import ShelfParams
+from ..shelves.sides import shelf_sides
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``shelves`` subcommand."""
+    p = sub.add_parser(
+        "shelves",
+        help="extract shelf polygons and the directed shelf sides from a store map",
+        description=(
+            "Find the shelves of a ROS map_server map (drawn plan or SLAM map), separate walls and perimeter "
+            "shelving, and make the directed sides the robot drives to film each free shelf face. Writes the "
+            "shelves and sides as GeoJSON in map metres and, optionally, an overlay image."
+        ),
+    )
+    p.add_argument("map", help="map_server YAML file")
+    p.add_argument("--out", required=True, help="GeoJSON file to write (shelves and sides)")
+    p.add_argument("--image", help="overlay PNG to write")
+    p.add_argument("--offset", type=float, help="distance between shelf face and driving line, metres (0.61)")
+    p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (right)")
+    p.add_argument("--config", help="TOML file; its [shelves] table sets any ShelfParams field")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Extract, write, print a short summary."""
+    table = load_toml(args.config).get("shelves", {}) if args.config else {}
+    params = params_from_table(ShelfParams, table, where=f"{args.config} [shelves]")
+    overrides: dict[str, object] = {}
+    if args.offset is not None:
+        overrides["offset_m"] = args.offset
+    if args.camera_side is not None:
+        overrides["camera_side"] = args.camera_side
+    if overrides:
+        params = params_from_table(ShelfParams, {**_as_table(params), **overrides}, where="command line")
+    grid = load_map(args.map)
+    ex = extract_shelves(grid, params)
+    res = shelf_sides(ex.shelves, grid, params)
+    write_geojson(args.out, ex.shelves, res.sides, name=grid.name)
+    if args.image:
+        save_image(render_shelves(grid, ex.shelves, res.sides), args.image)
+    n_wall = sum(s.against_wall for s in ex.shelves)
+    why = Counter(d.reason.split(":")[0] for d in ex.dropped)
+    actions = Counter(i.action for i in res.issues)
+    print(
+        f"{grid.name}: {len(ex.shelves)} shelves ({n_wall} against walls), {len(res.sides)} sides; "
+        f"dropped {len(ex.dropped)} blobs ({', '.join(f'{n} {k}' for k, n in sorted(why.items())) or 'none'}); "
+        f"sides {', '.join(f'{n} {k}' for k, n in sorted(actions.items())) or 'all kept whole'}"
+    )
+    print(f"wrote {args.out}" + (f" and {args.image}" if args.image else ""))
+    return 0
+
+
+def _as_table(params: ShelfParams) -> dict[str, object]:
+    table = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    table["camera_side"] = params.camera_side.value
+    return table
