@@ -42,7 +42,7 @@ class Canvas:
         if scale < 1:
             raise ValueError(f"scale must be >= 1, got {scale}")
         self.grid, self.scale = grid, int(scale)
-        base = np.empty(grid.data.shape + (3,), np.uint8)
+        base = np.empty((*grid.data.shape, 3), np.uint8)
         base[:] = UNKNOWN_BGR
         base[grid.free] = FREE_BGR
         base[grid.occupied] = OCCUPIED_BGR
@@ -57,7 +57,7 @@ class Canvas:
     @property
     def text_scale(self) -> float:
         """A font scale that reads at the output size (about 1.2 % of the shorter image side per line)."""
-        return max(0.4, min(self.image.shape[:2]) / 1400.0)
+        return max(0.4, float(min(self.image.shape[:2])) / 1400.0)
 
     # -- drawing ------------------------------------------------------------------------------------------------
     def polygon(self, points: FloatArray, colour: Colour, *, fill_alpha: float = 0.0, thickness: int = 2) -> None:
@@ -71,17 +71,21 @@ class Canvas:
             cv2.polylines(self.image, [pts], True, colour, thickness, cv2.LINE_AA)
 
     def polyline(self, points: FloatArray, colour: Colour, *, thickness: int = 2) -> None:
-        """An open map-frame polyline ``(N, 2)``."""
+        """Draw an open map-frame polyline ``(N, 2)``."""
         cv2.polylines(self.image, [self.px(points).reshape(-1, 1, 2)], False, colour, thickness, cv2.LINE_AA)
 
     def arrow(self, start: FloatArray, end: FloatArray, colour: Colour, *, thickness: int = 2) -> None:
-        """An arrow from ``start`` to ``end`` (map metres), head about 4 px per unit thickness, at most 40 %."""
+        """Draw an arrow from ``start`` to ``end`` (map metres), head about 4 px per unit thickness, at most 40 %."""
         a, b = self.px(start)[0], self.px(end)[0]
         length = max(1.0, float(np.hypot(*(b - a))))
         tip = min(0.4, (8.0 + 4.0 * thickness) / length)
-        cv2.arrowedLine(self.image, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), colour, thickness, cv2.LINE_AA, 0, tip)
+        cv2.arrowedLine(
+            self.image, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), colour, thickness, cv2.LINE_AA, 0, tip
+        )
 
-    def label(self, at: FloatArray, text: str, colour: Colour = (0, 0, 0), *, scale: float = 1.0, box: bool = True) -> None:
+    def label(
+        self, at: FloatArray, text: str, colour: Colour = (0, 0, 0), *, scale: float = 1.0, box: bool = True
+    ) -> None:
         """Text centred on map point ``at``, on a white box so it reads over any background."""
         s = self.text_scale * scale
         th = max(1, round(2 * s))
@@ -89,11 +93,13 @@ class Canvas:
         c = self.px(at)[0]
         org = (int(c[0] - w / 2), int(c[1] + h / 2))
         if box:
-            cv2.rectangle(self.image, (org[0] - 2, org[1] - h - 2), (org[0] + w + 2, org[1] + base), (255, 255, 255), -1)
+            cv2.rectangle(
+                self.image, (org[0] - 2, org[1] - h - 2), (org[0] + w + 2, org[1] + base), (255, 255, 255), -1
+            )
         cv2.putText(self.image, text, org, FONT, s, colour, th, cv2.LINE_AA)
 
     def title(self, text: str) -> None:
-        """A title bar across the top of the image."""
+        """Add a title bar across the top of the image."""
         s = self.text_scale * 1.2
         th = max(1, round(2 * s))
         (_, h), base = cv2.getTextSize(text, FONT, s, th)
@@ -102,7 +108,7 @@ class Canvas:
         self.image = np.ascontiguousarray(np.vstack([bar, self.image]))
 
     def legend(self, entries: Sequence[tuple[str, Colour]], *, corner: str = "bottom-right") -> None:
-        """A boxed legend of coloured swatches and names in one corner of the image."""
+        """Draw a boxed legend of coloured swatches and names in one corner of the image."""
         s = self.text_scale * 0.8
         th = max(1, round(2 * s))
         sizes = [cv2.getTextSize(t, FONT, s, th)[0] for t, _ in entries]
@@ -122,7 +128,7 @@ class Canvas:
 
 
 def choose_scale(grid: OccupancyGrid, target_px: int = 1200) -> int:
-    """The integer upscale that brings the map's longer side closest to ``target_px`` without going below 1."""
+    """Return the integer upscale that brings the map's longer side closest to ``target_px`` without going below 1."""
     return max(1, round(target_px / max(grid.frame.width, grid.frame.height)))
 
 

@@ -1,5 +1,8 @@
-"""The shelf overlay image: shelves filled translucent with their ids, perimeter shelving in its own colour,
-shelf sides as arrows in driving order."""
+"""The shelf overlay image.
+
+Shelves filled translucent with their ids, perimeter shelving in its own colour, shelf sides as arrows in
+driving order.
+"""
 
 from __future__ import annotations
 

@@ -6,6 +6,8 @@ saying whether each stands against the outer wall.
 
 from __future__ import annotations
 
+import itertools
+
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -18,7 +20,9 @@ from .params import ShelfParams
 Cells = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
 
 
-def _wall_labels(labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], exterior: Mask, grid: OccupancyGrid, p: ShelfParams) -> set[int]:
+def _wall_labels(
+    labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], exterior: Mask, grid: OccupancyGrid, p: ShelfParams
+) -> set[int]:
     """Labels of the components that form the outer wall."""
     touch = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
     near_ext = cv2.dilate(exterior.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
@@ -43,7 +47,7 @@ def _blobs(mask: Mask) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64
     order = np.argsort(labels[ys, xs], kind="stable")
     lab = labels[ys, xs][order]
     cuts = np.searchsorted(lab, np.arange(1, n + 1))
-    return [(xs[order][a:b], ys[order][a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    return [(xs[order][a:b], ys[order][a:b]) for a, b in itertools.pairwise(cuts)]
 
 
 def _labelled_blobs(labels: npt.NDArray[np.int32], n: int) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
@@ -52,7 +56,7 @@ def _labelled_blobs(labels: npt.NDArray[np.int32], n: int) -> list[tuple[npt.NDA
     lab = labels[ys, xs]
     order = np.argsort(lab, kind="stable")
     cuts = np.searchsorted(lab[order], np.arange(1, n + 2))
-    return [(xs[order][a:b], ys[order][a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    return [(xs[order][a:b], ys[order][a:b]) for a, b in itertools.pairwise(cuts)]
 
 
 def _shelf_sized(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> bool:
@@ -63,11 +67,13 @@ def _shelf_sized(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
     return (max(w, h) + 1.0) * res >= p.min_length_m
 
 
-def split_necks(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+def split_necks(
+    xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float
+) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
     """Split a blob at necks thinner than ``neck_width_m`` and trim thin spurs.
 
-    The opened parts are used only if the shelf-sized ones hold at least three quarters of the blob's cells; a blob thinner
-    than the neck width (a joined dashed rack, a rack drawn as a thin box) is returned whole.
+    The opened parts are used only if the shelf-sized ones hold at least three quarters of the blob's cells; a
+    blob thinner than the neck width (a joined dashed rack, a rack drawn as a thin box) is returned whole.
     """
     if p.neck_width_m <= 0:
         return [(xs, ys)]
@@ -81,7 +87,9 @@ def split_necks(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfPa
     return parts
 
 
-def segment(filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p: ShelfParams) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask]:
+def segment(
+    filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p: ShelfParams
+) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask]:
     """Cut the obstacles into shelf candidates.
 
     Parameters
@@ -112,7 +120,9 @@ def segment(filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p
     """
     res = grid.resolution
     seeded, n_seeded = interior_labels(filled, occupied, grid.frame, p)
-    _, labels, stats, _ = cv2.connectedComponentsWithStats(filled.astype(np.uint8), connectivity=8)
+    _, raw_labels, raw_stats, _ = cv2.connectedComponentsWithStats(filled.astype(np.uint8), connectivity=8)
+    labels: npt.NDArray[np.int32] = np.asarray(raw_labels, dtype=np.int32)
+    stats: npt.NDArray[np.int32] = np.asarray(raw_stats, dtype=np.int32)
     wall_ids = _wall_labels(labels, stats, exterior, grid, p)
     is_wall = np.zeros(len(stats), dtype=bool)
     is_wall[sorted(wall_ids)] = True

@@ -42,7 +42,7 @@ class Dashes(NamedTuple):
 
 
 def find_dashes(mask: Mask, frame: GridFrame, params: ShelfParams) -> Dashes:
-    """The short elongated components of ``mask`` (8-connected) that may be dashes of a rack."""
+    """Find the short elongated components of ``mask`` (8-connected) that may be dashes of a rack."""
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
     max_len = cells(params.dash_max_length_m, frame)
     ends, dirs, thick = [], [], []

@@ -17,9 +17,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
-import numpy.typing as npt
 
 from ..errors import NoShelvesError
 from ..geometry import FloatArray
@@ -125,9 +123,7 @@ def extract_shelves(grid: OccupancyGrid, params: ShelfParams | None = None) -> S
     frame, res = grid.frame, grid.resolution
     occ = close_gaps(grid.occupied, cells(p.close_gap_m, frame))
     occ, joins = join_dashes(occ, frame, p)
-    filled, exterior = fill_enclosed(
-        occ, grid.unknown, grid.free, cells(p.close_gap_m, frame), p.speck_max_m2 / res**2
-    )
+    filled, exterior = fill_enclosed(occ, grid.unknown, grid.free, cells(p.close_gap_m, frame), p.speck_max_m2 / res**2)
     candidates, wall = segment(filled, occ, exterior, grid, p)
     probe_free = grid.free & ~filled
     kept: list[tuple[BlobShape, bool]] = []
@@ -146,8 +142,13 @@ def extract_shelves(grid: OccupancyGrid, params: ShelfParams | None = None) -> S
         Shelf(i, shape.polygon, from_wall, free_edges(shape.polygon, probe_free, frame, p))
         for i, (shape, from_wall) in enumerate(kept)
     )
-    log.info("%s: %d shelves (%d against walls), %d blobs dropped", grid.name, len(shelves),
-             sum(s.against_wall for s in shelves), len(dropped))
+    log.info(
+        "%s: %d shelves (%d against walls), %d blobs dropped",
+        grid.name,
+        len(shelves),
+        sum(s.against_wall for s in shelves),
+        len(dropped),
+    )
     if not shelves:
         raise NoShelvesError(f"{grid.name}: no shelves found ({len(dropped)} obstacle blobs, none shelf-sized)")
     return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins)

@@ -105,7 +105,9 @@ def from_geojson(doc: dict[str, Any], *, where: str = "GeoJSON") -> tuple[tuple[
     return tuple(shelves), tuple(sides)
 
 
-def write_geojson(path: str | Path, shelves: Iterable[Shelf], sides: Iterable[ShelfSide] = (), *, name: str = "") -> Path:
+def write_geojson(
+    path: str | Path, shelves: Iterable[Shelf], sides: Iterable[ShelfSide] = (), *, name: str = ""
+) -> Path:
     """Write :func:`to_geojson` to ``path`` (UTF-8, indented); returns the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -17,7 +17,9 @@ from .masks import Mask, cells
 from .params import ShelfParams
 
 
-def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: ShelfParams) -> tuple[npt.NDArray[np.int32], int]:
+def interior_labels(
+    filled: Mask, occupied: Mask, frame: GridFrame, params: ShelfParams
+) -> tuple[npt.NDArray[np.int32], int]:
     """Label the seeded shelves of a SLAM map.
 
     Parameters
@@ -54,18 +56,18 @@ def interior_labels(filled: Mask, occupied: Mask, frame: GridFrame, params: Shel
     n, lab, stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), connectivity=4)
     keep = stats[:, cv2.CC_STAT_AREA] >= min_cells
     keep[0] = False
-    for k in np.nonzero(keep)[0]:
-        keep[k] = _outlined(lab, int(k), stats[k], occupied)
+    for j in np.nonzero(keep)[0]:
+        keep[j] = _outlined(lab, int(j), stats[j], occupied)
     new_id = np.zeros(n, dtype=np.int32)
     new_id[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     seeds = new_id[lab]
-    k = int(keep.sum())
-    if k == 0:
+    n_seeds = int(keep.sum())
+    if n_seeds == 0:
         return seeds, 0
     dist, idx = ndimage.distance_transform_edt(seeds == 0, return_indices=True)
     nearest = seeds[idx[0], idx[1]]
     out = np.where(filled & (dist <= cells(params.outline_max_m, frame)), nearest, 0).astype(np.int32)
-    return _keep_shelf_sized(out, k, frame, params)
+    return _keep_shelf_sized(out, n_seeds, frame, params)
 
 
 def _outlined(lab: npt.NDArray[np.int32], k: int, stat: npt.NDArray[np.int32], occupied: Mask) -> bool:
@@ -78,7 +80,9 @@ def _outlined(lab: npt.NDArray[np.int32], k: int, stat: npt.NDArray[np.int32], o
     return bool(occ[ring].mean() >= 0.5) if ring.any() else False
 
 
-def _keep_shelf_sized(labels: npt.NDArray[np.int32], n: int, frame: GridFrame, params: ShelfParams) -> tuple[npt.NDArray[np.int32], int]:
+def _keep_shelf_sized(
+    labels: npt.NDArray[np.int32], n: int, frame: GridFrame, params: ShelfParams
+) -> tuple[npt.NDArray[np.int32], int]:
     """Drop seeded blobs too small to be shelves (a rack's compartments between cross beams) and renumber."""
     ys, xs = np.nonzero(labels)
     lab = labels[ys, xs]

@@ -21,12 +21,12 @@ Mask = npt.NDArray[np.bool_]
 
 
 def cells(length_m: float, frame: GridFrame) -> float:
-    """A length in metres as a (fractional) number of cells of ``frame``."""
+    """Convert a length in metres to a (fractional) number of cells of ``frame``."""
     return length_m / frame.resolution
 
 
 def disk(diameter_cells: float) -> npt.NDArray[np.uint8]:
-    """A round structuring element about ``diameter_cells`` across (odd size, at least 1)."""
+    """Make a round structuring element about ``diameter_cells`` across (odd size, at least 1)."""
     k = max(1, round(diameter_cells))
     k += 1 - k % 2
     return np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)), dtype=np.uint8)
@@ -42,12 +42,14 @@ def close_gaps(mask: Mask, gap_cells: float) -> Mask:
     if k <= 1:
         return mask.copy()
     kernel = np.ones((k, k), np.uint8)
-    out = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    out = cv2.morphologyEx(
+        mask.astype(np.uint8), cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
+    )
     return np.asarray(out > 0) | mask
 
 
 def open_thick(mask: Mask, diameter_cells: float) -> Mask:
-    """The parts of ``mask`` a disk of ``diameter_cells`` fits into (morphological opening).
+    """Keep the parts of ``mask`` a disk of ``diameter_cells`` fits into (morphological opening).
 
     Notes
     -----
@@ -71,7 +73,9 @@ def border_connected(mask: Mask) -> Mask:
     return np.asarray(hit[labels]) & mask
 
 
-def fill_enclosed(occupied: Mask, unknown: Mask, free: Mask, gap_cells: float, speck_max_cells: float) -> tuple[Mask, Mask]:
+def fill_enclosed(
+    occupied: Mask, unknown: Mask, free: Mask, gap_cells: float, speck_max_cells: float
+) -> tuple[Mask, Mask]:
     """Everything that is not store floor: occupied cells plus what they enclose.
 
     Parameters
@@ -93,7 +97,7 @@ def fill_enclosed(occupied: Mask, unknown: Mask, free: Mask, gap_cells: float, s
     exterior = border_connected(unknown & ~occupied)
     blocked = (close_gaps(occupied | unknown, gap_cells) | occupied) & ~exterior
     pocket = free & ~blocked
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(pocket.astype(np.uint8), connectivity=4)
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(pocket.astype(np.uint8), connectivity=4)
     small = stats[:, cv2.CC_STAT_AREA] < speck_max_cells
     small[0] = False
     edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))

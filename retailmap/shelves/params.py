@@ -135,6 +135,8 @@ class ShelfParams:
             check(value > 0, f"{name} must be > 0, got {value}")
         check(self.robot_radius_m >= 0, f"robot_radius_m must be >= 0, got {self.robot_radius_m}")
         check(self.dash_min_aspect >= 1, f"dash_min_aspect must be >= 1, got {self.dash_min_aspect}")
-        check(0 <= self.dash_angle_tol_deg < 90, f"dash_angle_tol_deg must be in [0, 90), got {self.dash_angle_tol_deg}")
+        check(
+            0 <= self.dash_angle_tol_deg < 90, f"dash_angle_tol_deg must be in [0, 90), got {self.dash_angle_tol_deg}"
+        )
         check(0 < self.rect_min_fill <= 1, f"rect_min_fill must be in (0, 1], got {self.rect_min_fill}")
         check(0 < self.free_min_fraction <= 1, f"free_min_fraction must be in (0, 1], got {self.free_min_fraction}")

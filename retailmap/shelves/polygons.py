@@ -54,7 +54,9 @@ def canonical(polygon: npt.ArrayLike) -> FloatArray:
     return np.asarray(np.roll(p, -int(np.argmin(key)), axis=0), dtype=np.float64)
 
 
-def fit_polygon(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], frame: GridFrame, params: ShelfParams) -> BlobShape:
+def fit_polygon(
+    xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], frame: GridFrame, params: ShelfParams
+) -> BlobShape:
     """Fit the shelf polygon of a blob given by its cells' columns ``xs`` and rows ``ys``.
 
     Notes

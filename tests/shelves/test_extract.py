@@ -124,7 +124,17 @@ def test_nav2_racks_are_separate(shared_data):
     ex = extract_shelves(g)
     assert 15 <= len(ex.shelves) <= 30
     # rack centres read off the image, (row, col)
-    centres = [(233, 460), (538, 622), (1271, 206), (1271, 439), (1271, 706), (341, 155), (478, 155), (616, 155), (437, 371)]
+    centres = [
+        (233, 460),
+        (538, 622),
+        (1271, 206),
+        (1271, 439),
+        (1271, 706),
+        (341, 155),
+        (478, 155),
+        (616, 155),
+        (437, 371),
+    ]
     polys = [Polygon(s.polygon) for s in ex.shelves]
     hits = []
     for rc in centres:
@@ -139,7 +149,10 @@ def _warehouse_yaml(tmp_path, shared_data, image):
     src = shared_data / "maps/aws_small_warehouse_005"
     shutil.copy(src / image, tmp_path / image)
     y = tmp_path / (image.replace(".", "_") + ".yaml")
-    y.write_text(f"image: {image}\nresolution: 0.05\norigin: [-7.0, -10.5, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    y.write_text(
+        f"image: {image}\nresolution: 0.05\norigin: [-7.0, -10.5, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
     return y
 
 
