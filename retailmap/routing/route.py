@@ -15,12 +15,21 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import yaml
 
 from ..geometry import FloatArray, Pose2D
+
+
+class DroppedSide(NamedTuple):
+    """A shelf edge the route does not film, and why (``side_id`` is -1 when no side was made for it)."""
+
+    shelf_id: int
+    edge: int
+    side_id: int
+    reason: str
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -70,7 +79,7 @@ class Route:
     waypoints: FloatArray
     path: FloatArray
     seconds: float
-    dropped_sides: tuple[tuple[int, str], ...] = field(default=())
+    dropped_sides: tuple[DroppedSide, ...] = field(default=())
 
     @property
     def path_length_m(self) -> float:
@@ -112,7 +121,7 @@ def route_to_dict(route: Route) -> dict[str, Any]:
         "waypoints": [[_r(v) for v in w] for w in route.waypoints],
         "path": [[_r(v) for v in p] for p in route.path],
         "path_length_m": _r(route.path_length_m, 3),
-        "dropped_sides": [{"side_id": i, "reason": why} for i, why in route.dropped_sides],
+        "dropped_sides": [d._asdict() for d in route.dropped_sides],
         "seconds": _r(route.seconds, 3),
     }
 
