@@ -54,3 +54,7 @@ class TourError(RoutingError):
 
 class SolverError(RoutingError):
     """A solver failed or was given an instance it cannot handle."""
+
+
+class CostMatrixError(InputError):
+    """A cost matrix is not square, not integer, or has negative off-diagonal costs."""
