@@ -5,8 +5,11 @@ Only the finite edges of the 3-node STSP are variables (``M`` pairs never enter 
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import math
+import os
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -27,7 +30,8 @@ _INT_TOL = 1e-6  # LP value within this of 0/1 counts as integral
 _BOUND_TOL = 1e-6  # objective slack before rounding a bound up to the next integer
 # Integer costs: a tour better than the incumbent is at least 1 cheaper, so an absolute gap below 1 proves.
 _MIP_ABS_GAP = 1.0 - 1e-3
-_LKH_SHARE = 0.25  # of the remaining time, at most, for the LKH seed
+_LKH_SHARE = 0.25
+_MAX_UNION_SUBTOURS = 6  # 31 cuts at most per round  # of the remaining time, at most, for the LKH seed
 
 
 @dataclass
@@ -55,14 +59,49 @@ class _Model:
         return self.best_cost is not None and self.bound >= self.best_cost
 
 
+_banner_done = False
+
+
+def _new_highs() -> highspy.Highs:
+    """A silent HiGHS instance.
+
+    HiGHS writes its version banner to the C-level stdout when the first instance of a process is built, before
+    any option can turn output off; it would corrupt the CLI's JSON on stdout, so the first construction runs
+    with file descriptor 1 pointed at ``os.devnull``.
+    """
+    global _banner_done
+    if _banner_done:
+        h = highspy.Highs()
+    else:
+        _banner_done = True
+        sys.stdout.flush()
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                h = highspy.Highs()
+                _flush_c_stdout()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+    h.setOptionValue("output_flag", False)
+    return h
+
+
+def _flush_c_stdout() -> None:
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):  # no C library handle (e.g. Windows): nothing buffered to drop
+        pass
+
+
 def _build(edges: StspEdges) -> highspy.Highs:
     """Degree-2 model: ``min w x`` s.t. ``x(delta(v)) = 2``, ``0 <= x <= 1``.
 
     An edge at a node with exactly two finite edges is in every finite tour, so it is fixed to 1 (the
     middle node ``u_{n+i}`` of each 3-node chain).
     """
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
+    h = _new_highs()
     h.setOptionValue("threads", 1)
     n_nodes, m = edges.n_nodes, edges.n_edges
     degree = np.bincount(np.concatenate([edges.u, edges.v]), minlength=n_nodes)
@@ -189,6 +228,8 @@ def _lp_phase(model: _Model, params: SolverParams, deadline: float, clock: Clock
 def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
     """Integer solves, adding the subtours of each integer solution as cuts, until a tour is proven."""
     h, e = model.highs, model.edges
+    # Presolve re-runs on every round and costs more than it saves on these small, dense-ish models.
+    h.setOptionValue("presolve", "off")
     h.setOptionValue("mip_rel_gap", 0.0)
     h.setOptionValue("mip_abs_gap", _MIP_ABS_GAP)
     m = e.n_edges
@@ -218,7 +259,28 @@ def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
         # The integer optimum of the relaxation is a bound even when it has subtours.
         model.raise_bound(info.objective_function_value)
         _patch(model, x)
-        _add_cuts(model, component_cuts(e.n_nodes, e.u, e.v, x))
+        masks = _with_unions(component_cuts(e.n_nodes, e.u, e.v, x))
+        log.debug("exact: MIP round: value %.0f, %d subtours, %d nodes", info.objective_function_value, len(masks), info.mip_node_count)
+        _add_cuts(model, masks)
+
+
+def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
+    """The subtours and every union of them (up to complement), all valid cuts, when there are few.
+
+    An integer solution with ``k`` subtours is cut off by any one of them, but the next solve tends to merge
+    just some of them; cutting all ``2^(k-1) - 1`` unions at once removes those answers in one round.
+    """
+    k = len(masks)
+    if k < 3 or k > _MAX_UNION_SUBTOURS:
+        return masks
+    out = []
+    for bits in range(1, 2 ** (k - 1)):  # subsets without the last subtour: one per complement pair
+        union = np.zeros_like(masks[0])
+        for i in range(k - 1):
+            if bits >> i & 1:
+                union |= masks[i]
+        out.append(union)
+    return out
 
 
 def _edge_vector(model: _Model, tour: NDArray[np.int64]) -> NDArray[np.float64]:

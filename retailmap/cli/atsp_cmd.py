@@ -1,0 +1,68 @@
+"""``retailmap atsp FILE.atsp``: solve a TSPLIB ATSP file through the 3-node STSP and print one JSON object."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ..config import load_toml, params_from_table
+from ..routing import SolveResult, SolverKind, SolverParams, read_atsp, solve_atsp
+
+
+def add_solver_arguments(p: argparse.ArgumentParser) -> None:
+    """The options shared by ``atsp`` and ``drpp``."""
+    p.add_argument(
+        "--solver",
+        choices=[k.value for k in SolverKind],
+        default=SolverKind.AUTO.value,
+        help="exact = HiGHS LP/MIP with subtour cuts, proves optimality; lkh = LKH heuristic; greedy = nearest "
+        "unvisited (the paper's baseline); auto = exact if it finishes in half the time limit, else lkh "
+        "(default: %(default)s)",
+    )
+    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="time limit in seconds (default 60)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of LKH (default: %(default)s)")
+    p.add_argument("--config", default=None, metavar="TOML", help="TOML file whose [routing] table sets SolverParams")
+
+
+def solver_params(args: argparse.Namespace) -> SolverParams:
+    """SolverParams from ``--config`` (table ``[routing]``) and ``--time-limit``."""
+    table = load_toml(args.config).get("routing") if args.config else None
+    params = params_from_table(SolverParams, table, where=f"{args.config} [routing]")
+    if args.time_limit is not None:
+        params = params_from_table(SolverParams, {**(table or {}), "time_limit_s": args.time_limit}, where="--time-limit")
+    return params
+
+
+def result_fields(result: SolveResult) -> dict[str, Any]:
+    """The solver part of the JSON output."""
+    return {
+        "lower_bound": result.lower_bound,
+        "optimal": result.optimal,
+        "solver": result.solver.value,
+        "seconds": round(result.seconds, 3),
+    }
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``atsp`` subcommand."""
+    p = sub.add_parser(
+        "atsp",
+        help="solve a TSPLIB ATSP file (FULL_MATRIX) through the ATSP -> STSP path",
+        description="Solve a TSPLIB asymmetric TSP file through the 3-node ATSP -> STSP transform and print one "
+        'JSON object {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour"}; the tour '
+        "lists 0-based vertices starting at vertex 0.",
+    )
+    p.add_argument("file", help="TSPLIB .atsp file with EDGE_WEIGHT_FORMAT: FULL_MATRIX")
+    add_solver_arguments(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve one ATSP file and print the result."""
+    instance = read_atsp(args.file)
+    result = solve_atsp(instance.costs, solver=args.solver, params=solver_params(args), rng=args.seed)
+    out = {"name": instance.name, "n": instance.n, "cost": result.cost, **result_fields(result)}
+    out["tour"] = result.tour.tolist()
+    print(json.dumps(out))
+    return 0
