@@ -11,7 +11,7 @@ from ..routing import SolveResult, SolverKind, SolverParams, read_atsp, solve_at
 
 
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
-    """The options shared by ``atsp`` and ``drpp``."""
+    """Add the options shared by ``atsp`` and ``drpp``."""
     p.add_argument(
         "--solver",
         choices=[k.value for k in SolverKind],
@@ -30,12 +30,14 @@ def solver_params(args: argparse.Namespace) -> SolverParams:
     table = load_toml(args.config).get("routing") if args.config else None
     params = params_from_table(SolverParams, table, where=f"{args.config} [routing]")
     if args.time_limit is not None:
-        params = params_from_table(SolverParams, {**(table or {}), "time_limit_s": args.time_limit}, where="--time-limit")
+        params = params_from_table(
+            SolverParams, {**(table or {}), "time_limit_s": args.time_limit}, where="--time-limit"
+        )
     return params
 
 
 def result_fields(result: SolveResult) -> dict[str, Any]:
-    """The solver part of the JSON output."""
+    """Return the solver part of the JSON output."""
     return {
         "lower_bound": result.lower_bound,
         "optimal": result.optimal,

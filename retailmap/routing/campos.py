@@ -138,14 +138,13 @@ def read_drpp(path: str | Path) -> DrppInstance:
             raise InstanceFormatError(f"{where}: negative cost {cost}")
         if status not in (0, 1):
             raise InstanceFormatError(f"{where}: status {status} is not 0 or 1")
-    tails, heads, costs, status = (np.ascontiguousarray(arcs[:, k]) for k in range(4))
     instance = DrppInstance(
         name=p.name,
         n_vertices=n_vertices,
-        tails=tails - 1,
-        heads=heads - 1,
-        costs=costs,
-        required=status == 1,
+        tails=np.ascontiguousarray(arcs[:, 0]) - 1,
+        heads=np.ascontiguousarray(arcs[:, 1]) - 1,
+        costs=np.ascontiguousarray(arcs[:, 2]),
+        required=np.ascontiguousarray(arcs[:, 3]) == 1,
         component_sizes=sizes,
     )
     for arr in (instance.tails, instance.heads, instance.costs, instance.required):

@@ -149,7 +149,7 @@ def expand_walk(
     at = depot if depot is not None else int(instance.tails[req[0]])
     for a in req.tolist():
         hop = _path_arcs(paths.cheapest_arc, paths.pred, at, int(instance.tails[a]))
-        arcs += hop + [a]
+        arcs += [*hop, a]
         serviced += [False] * len(hop) + [True]
         at = int(instance.heads[a])
     home = depot if depot is not None else int(instance.tails[req[0]])
@@ -181,7 +181,9 @@ def verify_walk(instance: DrppInstance, walk: ClosedWalk) -> None:
         raise TourError(f"{instance.name}: walk services a non-required arc")
     counts = np.bincount(done, minlength=instance.n_arcs)[instance.required]
     if np.any(counts != 1):
-        raise TourError(f"{instance.name}: {int(np.sum(counts == 0))} required arcs unserviced, "
-                        f"{int(np.sum(counts > 1))} serviced twice")
+        raise TourError(
+            f"{instance.name}: {int(np.sum(counts == 0))} required arcs unserviced, "
+            f"{int(np.sum(counts > 1))} serviced twice"
+        )
     if walk.cost != int(instance.costs[a].sum()):
         raise TourError(f"{instance.name}: walk cost {walk.cost} != sum of its arcs")

@@ -23,7 +23,7 @@ _ENUMERATE_UP_TO = 3  # below the STSP solvers' minimum size: every tour is enum
 
 
 def parse_solver(name: str | SolverKind) -> SolverKind:
-    """The :class:`SolverKind` named ``name`` (``"auto"``, ``"exact"``, ``"lkh"``, ``"greedy"``).
+    """Return the :class:`SolverKind` named ``name`` (``"auto"``, ``"exact"``, ``"lkh"``, ``"greedy"``).
 
     Raises
     ------

@@ -73,9 +73,9 @@ def check_costs(costs: ArrayLike) -> NDArray[np.int64]:
     a = np.asarray(costs)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
         raise CostMatrixError(f"cost matrix must be square and non-empty, got shape {a.shape}")
-    if not np.issubdtype(a.dtype, np.integer):
-        if not (np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a))):
-            raise CostMatrixError(f"cost matrix must hold integers (e.g. millimetres), got dtype {a.dtype}")
+    integral_floats = np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a))
+    if not np.issubdtype(a.dtype, np.integer) and not integral_floats:
+        raise CostMatrixError(f"cost matrix must hold integers (e.g. millimetres), got dtype {a.dtype}")
     out = a.astype(np.int64, copy=True)
     np.fill_diagonal(out, 0)
     if out.min() < 0:
@@ -85,7 +85,7 @@ def check_costs(costs: ArrayLike) -> NDArray[np.int64]:
 
 
 def big_m(costs: NDArray[np.int64]) -> int:
-    """The cost ``M`` of the forbidden STSP pairs: ``1 + sum_i max_{j != i} s_ij`` (> every ATSP tour)."""
+    """Return the cost ``M`` of the forbidden STSP pairs: ``1 + sum_i max_{j != i} s_ij`` (> every ATSP tour)."""
     return 1 + int(costs.max(axis=1).sum())
 
 
@@ -96,7 +96,7 @@ def tour_cost(costs: NDArray[np.int64], tour: Sequence[int] | NDArray[np.int64])
 
 
 def atsp_to_stsp(costs: ArrayLike) -> NDArray[np.int64]:
-    """The ``(3n, 3n) int64`` symmetric cost matrix of the 3-node transform (diagonal 0, forbidden pairs ``M``).
+    """Build the ``(3n, 3n) int64`` symmetric cost matrix of the 3-node transform (diagonal 0, forbidden pairs ``M``).
 
     Parameters
     ----------
@@ -118,7 +118,7 @@ def atsp_to_stsp(costs: ArrayLike) -> NDArray[np.int64]:
 
 
 def stsp_edges(costs: ArrayLike) -> StspEdges:
-    """The finite edges of :func:`atsp_to_stsp` (``2n`` chains and ``n(n-1)`` arc edges), without ``M``."""
+    """List the finite edges of :func:`atsp_to_stsp` (``2n`` chains and ``n(n-1)`` arc edges), without ``M``."""
     s = check_costs(costs)
     n = s.shape[0]
     idx = np.arange(n, dtype=np.int64)
@@ -138,8 +138,8 @@ def atsp_tour_to_stsp(tour: Sequence[int] | NDArray[np.int64], n: int) -> NDArra
 def stsp_to_atsp_tour(stsp_tour: Sequence[int] | NDArray[np.int64], n: int) -> NDArray[np.int64]:
     """Decode and verify an STSP tour of the 3-node transform into the ``(n,)`` ATSP tour it stands for.
 
-    The tour may start anywhere and run in either direction. The result starts at the ATSP vertex of the
-    tour's first triple in chain direction.
+    The tour may start anywhere and run in either direction; the result starts at ATSP vertex 0 and follows
+    the chains' direction, so ``stsp_to_atsp_tour(atsp_tour_to_stsp(t, n), n) == t`` for ``t[0] == 0``.
 
     Raises
     ------

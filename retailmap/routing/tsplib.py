@@ -90,7 +90,9 @@ def read_atsp(path: str | Path) -> AtspInstance:
     weight_type = header.get("EDGE_WEIGHT_TYPE", "EXPLICIT").upper()
     weight_format = header.get("EDGE_WEIGHT_FORMAT", "FULL_MATRIX").upper()
     if weight_type != "EXPLICIT" or weight_format != "FULL_MATRIX":
-        raise InstanceFormatError(f"{p}: only EXPLICIT FULL_MATRIX weights are supported, got {weight_type} {weight_format}")
+        raise InstanceFormatError(
+            f"{p}: only EXPLICIT FULL_MATRIX weights are supported, got {weight_type} {weight_format}"
+        )
     try:
         n = int(header["DIMENSION"])
     except KeyError:

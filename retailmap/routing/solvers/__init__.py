@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from . import auto, exact, greedy, lkh
-from .base import SolveResult as SolveResult
 from .base import Solver as Solver
+from .base import SolveResult as SolveResult
 from .base import SolverKind as SolverKind
 from .base import SolverParams as SolverParams
 from .base import StspProblem as StspProblem

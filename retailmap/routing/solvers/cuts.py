@@ -43,7 +43,7 @@ def component_cuts(
 def min_cut(
     n_nodes: int, u: NDArray[np.int64], v: NDArray[np.int64], x: NDArray[np.float64]
 ) -> NDArray[np.bool_] | None:
-    """The global minimum cut of the support graph, if it is below 2 (a violated subtour constraint).
+    """Find the global minimum cut of the support graph if it is below 2 (a violated subtour constraint).
 
     Notes
     -----
@@ -74,7 +74,7 @@ def min_cut(
 
 
 def tour_from_edges(n_nodes: int, u: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64] | None:
-    """The node order of a Hamiltonian cycle given as its ``n_nodes`` edges, or ``None`` if they are not one."""
+    """Return the node order of a Hamiltonian cycle given as its ``n_nodes`` edges, or ``None`` if they are not one."""
     if u.shape[0] != n_nodes:
         return None
     adj: list[list[int]] = [[] for _ in range(n_nodes)]
@@ -95,7 +95,7 @@ def tour_from_edges(n_nodes: int, u: NDArray[np.int64], v: NDArray[np.int64]) ->
 
 
 def cycles_from_edges(n_nodes: int, u: NDArray[np.int64], v: NDArray[np.int64]) -> list[list[int]] | None:
-    """The cycles of a 2-regular edge set (a perfect 2-matching), each as its node sequence, else ``None``."""
+    """Split a 2-regular edge set (a perfect 2-matching) into cycles (node sequences); ``None`` if not 2-regular."""
     if u.shape[0] != n_nodes:
         return None
     adj: list[list[int]] = [[] for _ in range(n_nodes)]
@@ -143,9 +143,10 @@ def patch_cycles(cycles: list[list[int]], dense: NDArray[np.int64]) -> NDArray[n
             straight = dense[np.ix_(a1, b1)] + dense[np.ix_(a2, b2)] - base
             crossed = dense[np.ix_(a1, b2)] + dense[np.ix_(a2, b1)] - base
             for cross, delta in ((False, straight), (True, crossed)):
-                i, j = np.unravel_index(int(np.argmin(delta)), delta.shape)
-                if best is None or int(delta[i, j]) < best[0]:
-                    best = (int(delta[i, j]), k, int(i), int(j), cross)
+                flat = int(np.argmin(delta))
+                bi, bj = divmod(flat, delta.shape[1])
+                if best is None or int(delta[bi, bj]) < best[0]:
+                    best = (int(delta[bi, bj]), k, bi, bj, cross)
         assert best is not None
         _, k, i, j, cross = best
         b = rest.pop(k)

@@ -5,6 +5,7 @@ Only the finite edges of the 3-node STSP are variables (``M`` pairs never enter 
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import logging
 import math
@@ -63,7 +64,7 @@ _banner_done = False
 
 
 def _new_highs() -> highspy.Highs:
-    """A silent HiGHS instance.
+    """Create a silent HiGHS instance.
 
     HiGHS writes its version banner to the C-level stdout when the first instance of a process is built, before
     any option can turn output off; it would corrupt the CLI's JSON on stdout, so the first construction runs
@@ -71,7 +72,7 @@ def _new_highs() -> highspy.Highs:
     """
     global _banner_done
     if _banner_done:
-        h = highspy.Highs()
+        h = highspy.Highs()  # type: ignore[no-untyped-call]
     else:
         _banner_done = True
         sys.stdout.flush()
@@ -79,7 +80,7 @@ def _new_highs() -> highspy.Highs:
         try:
             with open(os.devnull, "w") as null:
                 os.dup2(null.fileno(), 1)
-                h = highspy.Highs()
+                h = highspy.Highs()  # type: ignore[no-untyped-call]
                 _flush_c_stdout()
         finally:
             os.dup2(saved, 1)
@@ -89,10 +90,9 @@ def _new_highs() -> highspy.Highs:
 
 
 def _flush_c_stdout() -> None:
-    try:
+    # No C library handle (e.g. Windows): then there is nothing buffered to drop.
+    with contextlib.suppress(OSError, AttributeError, TypeError):
         ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError, TypeError):  # no C library handle (e.g. Windows): nothing buffered to drop
-        pass
 
 
 def _build(edges: StspEdges) -> highspy.Highs:
@@ -212,7 +212,7 @@ def _lp_phase(model: _Model, params: SolverParams, deadline: float, clock: Clock
             if integral:
                 tour = _as_tour(model, x)
                 if tour is not None:
-                    model.offer(tour, int(round(float(e.w @ (x > 0.5)))))
+                    model.offer(tour, int(e.w[x > 0.5].sum()))
                     return model.proven
             cut = min_cut(e.n_nodes, e.u, e.v, x)
             if cut is None:
@@ -260,12 +260,17 @@ def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
         model.raise_bound(info.objective_function_value)
         _patch(model, x)
         masks = _with_unions(component_cuts(e.n_nodes, e.u, e.v, x))
-        log.debug("exact: MIP round: value %.0f, %d subtours, %d nodes", info.objective_function_value, len(masks), info.mip_node_count)
+        log.debug(
+            "exact: MIP round: value %.0f, %d subtours, %d nodes",
+            info.objective_function_value,
+            len(masks),
+            info.mip_node_count,
+        )
         _add_cuts(model, masks)
 
 
 def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
-    """The subtours and every union of them (up to complement), all valid cuts, when there are few.
+    """Return the subtours and every union of them (up to complement), all valid cuts, when there are few.
 
     An integer solution with ``k`` subtours is cut off by any one of them, but the next solve tends to merge
     just some of them; cutting all ``2^(k-1) - 1`` unions at once removes those answers in one round.

@@ -30,7 +30,7 @@ _SEED_RANGE = 2**31 - 1
 
 
 def assignment_bound(costs: NDArray[np.int64]) -> int:
-    """The assignment-problem lower bound of an ATSP: the cheapest cover of the vertices by disjoint cycles.
+    """Compute the assignment-problem lower bound of an ATSP: the cheapest cover of the vertices by disjoint cycles.
 
     Notes
     -----
