@@ -58,3 +58,7 @@ class SolverError(RoutingError):
 
 class TruthError(InputError):
     """A ground-truth file (``truth.json``) is missing, malformed or of an unknown version."""
+
+
+class CostMatrixError(InputError):
+    """A cost matrix is not square, not integer, or has negative off-diagonal costs."""
