@@ -77,3 +77,27 @@ def check(condition: bool, message: str) -> None:
     """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
     if not condition:
         raise ConfigError(message)
+
+
+def params_from_config(
+    cls: type[P], config: str | Path | None, table: str, overrides: dict[str, Any] | None = None
+) -> P:
+    """Build params from table ``[table]`` of an optional TOML file, then apply command-line ``overrides``.
+
+    Overrides whose value is ``None`` (an option not given) are ignored.
+
+    Raises
+    ------
+    ConfigError
+        On a bad file, an unknown key or a value the dataclass rejects.
+    """
+    doc = load_toml(config) if config else {}
+    where = f"{config} [{table}]" if config else f"[{table}]"
+    params = params_from_table(cls, doc.get(table), where=where)
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
+    if not given:
+        return params
+    try:
+        return dataclasses.replace(params, **given)  # type: ignore[type-var]
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"command line: {exc}") from None

@@ -15,3 +15,12 @@ def test_missing_map_is_one_line_error(tmp_path, capsys):
     assert main(["map-info", str(tmp_path / "none.yaml")]) == 2
     err = capsys.readouterr().err.strip()
     assert "not found" in err and "\n" not in err
+
+
+def test_demo_writes_route_and_images(tmp_path, capsys):
+    """`retailmap demo` simulates the model store, plans a proven-optimal route and writes both images."""
+    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
+    out = capsys.readouterr().out
+    assert "proven optimal" in out
+    for name in ("route.png", "shelves.png", "route.json", "store/map.yaml", "store/truth.json"):
+        assert (tmp_path / "demo" / name).exists(), name

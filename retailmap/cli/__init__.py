@@ -14,9 +14,9 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import InputError, RetailmapError
-from . import atsp_cmd, drpp_cmd, maps_cmd, shelves_cmd, simulate_cmd
+from . import atsp_cmd, demo_cmd, drpp_cmd, maps_cmd, plan_cmd, shelves_cmd, simulate_cmd
 
-_MODULES = (maps_cmd, shelves_cmd, atsp_cmd, drpp_cmd, simulate_cmd)
+_MODULES = (demo_cmd, simulate_cmd, maps_cmd, shelves_cmd, plan_cmd, atsp_cmd, drpp_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:

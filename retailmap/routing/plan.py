@@ -164,7 +164,9 @@ def plan_route(
     extraction = extract_shelves(grid, sp)
     sides_res = shelf_sides(extraction.shelves, grid, sp)
     dropped = [
-        DroppedSide(i.shelf_id, i.edge, -1, f"{i.action}: {i.reason}") for i in sides_res.issues if i.action != "clipped"
+        DroppedSide(i.shelf_id, i.edge, -1, f"{i.action}: {i.reason}")
+        for i in sides_res.issues
+        if i.action != "clipped"
     ]
     progress(f"{len(extraction.shelves)} shelves, {len(sides_res.sides)} sides; building free-space graph")
     graph = FreeSpaceGraph(sides_res.drivable, grid.frame, path_params)
@@ -178,7 +180,8 @@ def plan_route(
         depot, start_pose, start_source = _start_node(graph, grid, start, pp.snap_m), start, "given"
     comp = graph.component(np.array([depot]))[0]
     keep = [
-        i for i in range(len(sides))
+        i
+        for i in range(len(sides))
         if starts[i] >= 0 and ends[i] >= 0 and graph.component(np.array([starts[i], ends[i]])).tolist() == [comp, comp]
     ]
     for i in sorted(set(range(len(sides))) - set(keep)):
@@ -196,7 +199,7 @@ def plan_route(
     d = graph.distances(np.concatenate([ends, [depot]]), np.concatenate([starts, [depot]]))
     required = _mm(np.array([s.length for s in sides]))
     transform = drpp_to_atsp(required, _mm(d[:-1, :-1]), from_depot=_mm(d[-1, :-1]), to_depot=_mm(d[:-1, -1]))
-    progress(f"solving the {len(sides) + 1}-vertex ATSP ({SolverKind(solver).value if isinstance(solver, SolverKind) else solver})")
+    progress(f"solving the {len(sides) + 1}-vertex ATSP")
     result = solve_atsp(transform.costs, solver=solver, params=solver_params, rng=rng)
     greedy = solve_atsp(transform.costs, solver=SolverKind.GREEDY, params=solver_params)
     order = tour_to_arc_order(transform, result.tour)
@@ -220,8 +223,14 @@ def plan_route(
         seconds=time.perf_counter() - t0,
         dropped_sides=tuple(dropped),
     )
-    log.info("route on %s: %.2f m (%s, optimal=%s), greedy %.2f m", grid.name, final.cost_m, final.solver,
-             final.optimal, final.greedy_cost_m)
+    log.info(
+        "route on %s: %.2f m (%s, optimal=%s), greedy %.2f m",
+        grid.name,
+        final.cost_m,
+        final.solver,
+        final.optimal,
+        final.greedy_cost_m,
+    )
     return PlanResult(final, extraction, sides_res)
 
 
