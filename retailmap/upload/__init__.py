@@ -1,0 +1,1 @@
+"""Uploaded robot runs: camera model, in-memory records, bundle folder and rosbag readers/writers."""

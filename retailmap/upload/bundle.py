@@ -1,0 +1,319 @@
+"""The bundle folder upload: ``video.mp4`` + ``frames.csv`` + ``poses.csv`` + ``scans.npz`` + ``camera.yaml``.
+
+The format is specified in ``docs/upload_format.md``. Writing streams frames into the video (nothing is
+held in memory) and every file is written under a temporary name and renamed when complete, so a reader
+never sees a half-written bundle. Reading checks every file up front and returns an :class:`Upload` whose
+frame factory streams the video.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from collections.abc import Callable, Iterable, Iterator
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import UploadError
+from ..geometry import Pose2D
+from .camera import CameraModel
+from .camera_io import load_camera_yaml, save_camera_yaml
+from .records import Frame, PoseTrack, ScanSet, Upload, first_decrease
+
+log = logging.getLogger(__name__)
+
+FORMAT = "retailmap-bundle"
+FORMAT_VERSION = 1
+VIDEO_NAMES = ("video.mp4", "video.avi")
+FRAMES_HEADER = "index,timestamp"
+POSES_HEADER = "timestamp,x,y,yaw"
+
+
+class BundleInfo(NamedTuple):
+    """What :func:`write_bundle` wrote: the folder, the video file and the number of frames."""
+
+    path: Path
+    video: Path
+    frame_count: int
+
+
+def _noop(done: int) -> None:
+    """Progress callback that does nothing."""
+
+
+def _open_writer(tmp_stem: Path, camera: CameraModel, fps: float) -> tuple[Any, Path, str]:
+    """Open a cv2.VideoWriter: mp4v in .mp4, or MJPG in .avi where this OpenCV cannot write mp4."""
+    for fourcc, ext, final in (("mp4v", ".mp4", "video.mp4"), ("MJPG", ".avi", "video.avi")):
+        tmp = tmp_stem.with_name(tmp_stem.name + ext)
+        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter.fourcc(*fourcc), float(fps), (camera.width, camera.height))
+        if writer.isOpened():
+            if fourcc != "mp4v":
+                log.warning("OpenCV cannot write mp4v here; writing %s instead", final)
+            return writer, tmp, final
+        writer.release()
+        tmp.unlink(missing_ok=True)
+    raise UploadError(f"{tmp_stem.parent}: OpenCV can open no video writer (mp4v or MJPG)")
+
+
+def write_bundle(
+    directory: str | Path,
+    frames: Iterable[Frame],
+    poses: PoseTrack,
+    scans: ScanSet,
+    camera: CameraModel,
+    fps: float,
+    *,
+    metadata: dict[str, Any] | None = None,
+    progress: Callable[[int], None] = _noop,
+) -> BundleInfo:
+    """Write a bundle folder.
+
+    Parameters
+    ----------
+    directory
+        The bundle folder (created if needed; existing bundle files are replaced).
+    frames
+        Frames in time order, ``frame.index`` equal to its position in the stream, images
+        ``(camera.height, camera.width, 3) uint8`` BGR. Consumed once, streaming.
+    poses, scans, camera
+        The pose track, laser scans and camera model.
+    fps
+        Nominal frame rate written into the video container (timestamps in ``frames.csv`` are authoritative).
+    metadata
+        Extra JSON-serialisable run information for ``bundle.json``.
+    progress
+        Called with the number of frames written so far.
+
+    Returns
+    -------
+    BundleInfo
+        The folder, the video path and the frame count.
+    """
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    writer, tmp_video, video_name = _open_writer(out / ".video.partial", camera, fps)
+    temps: list[tuple[Path, Path]] = [(tmp_video, out / video_name)]
+    stamps: list[float] = []
+    try:
+        for frame in frames:
+            if frame.index != len(stamps):
+                raise ValueError(f"frame index {frame.index} != its position {len(stamps)} in the stream")
+            if frame.image.shape != (camera.height, camera.width, 3) or frame.image.dtype != np.uint8:
+                raise ValueError(
+                    f"frame {frame.index}: image {frame.image.shape} {frame.image.dtype} is not "
+                    f"({camera.height}, {camera.width}, 3) uint8"
+                )
+            writer.write(np.ascontiguousarray(frame.image))
+            stamps.append(float(frame.stamp))
+            progress(len(stamps))
+        writer.release()
+        idx = np.arange(len(stamps))
+        temps.append(_write_csv(out / "frames.csv", FRAMES_HEADER, [idx, np.asarray(stamps)], ["%d", "%.9f"]))
+        cols = [poses.stamps, poses.poses[:, 0], poses.poses[:, 1], poses.poses[:, 2]]
+        temps.append(_write_csv(out / "poses.csv", POSES_HEADER, cols, ["%.9f", "%.6f", "%.6f", "%.9f"]))
+        temps.append(_write_scans(out / "scans.npz", scans))
+        tmp_cam = out / ".camera.yaml.partial.yaml"
+        save_camera_yaml(tmp_cam, camera)
+        temps.append((tmp_cam, out / "camera.yaml"))
+        info = {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "video": video_name,
+            "fps": float(fps),
+            "frame_count": len(stamps),
+            "metadata": metadata or {},
+        }
+        tmp_json = out / ".bundle.json.partial"
+        tmp_json.write_text(json.dumps(info, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        temps.append((tmp_json, out / "bundle.json"))
+    except BaseException:
+        writer.release()
+        for tmp, _ in temps:
+            tmp.unlink(missing_ok=True)
+        raise
+    for tmp, final in temps:
+        os.replace(tmp, final)
+    for other in VIDEO_NAMES:
+        if other != video_name:
+            (out / other).unlink(missing_ok=True)
+    log.info("wrote bundle %s: %d frames, %d poses, %d scans", out, len(stamps), len(poses), len(scans))
+    return BundleInfo(out, out / video_name, len(stamps))
+
+
+def _write_csv(path: Path, header: str, cols: list[npt.NDArray[Any]], fmt: list[str]) -> tuple[Path, Path]:
+    tmp = path.with_name(f".{path.name}.partial")
+    data = np.column_stack(cols) if len(cols[0]) else np.zeros((0, len(cols)))
+    np.savetxt(tmp, data, fmt=fmt, delimiter=",", header=header, comments="")
+    return tmp, path
+
+
+def _write_scans(path: Path, scans: ScanSet) -> tuple[Path, Path]:
+    tmp = path.with_name(f".{path.name}.partial")
+    with tmp.open("wb") as fh:
+        np.savez_compressed(
+            fh,
+            timestamps=scans.stamps.astype(np.float64),
+            angles=scans.angles.astype(np.float64),
+            ranges=scans.ranges.astype(np.float32),
+            range_min=np.float64(scans.range_min),
+            range_max=np.float64(scans.range_max),
+            laser_mount=np.array(scans.mount, dtype=np.float64),
+        )
+    return tmp, path
+
+
+def _read_csv(path: Path, header: str) -> npt.NDArray[np.float64]:
+    ncol = header.count(",") + 1
+    try:
+        with path.open(encoding="utf-8") as fh:
+            first = fh.readline().strip().replace(" ", "")
+            if first != header:
+                raise UploadError(f"{path}: header must be '{header}', got '{first}'")
+            data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=np.float64)
+    except ValueError as exc:
+        raise UploadError(f"{path}: not numeric CSV ({str(exc).splitlines()[0]})") from None
+    if data.size == 0:
+        data = np.zeros((0, ncol))
+    if data.shape[1] != ncol:
+        raise UploadError(f"{path}: expected {ncol} columns ({header}), got {data.shape[1]}")
+    if not np.isfinite(data).all():
+        bad = int(np.flatnonzero(~np.isfinite(data).all(axis=1))[0])
+        raise UploadError(f"{path}: non-finite value on line {bad + 2}")
+    return data
+
+
+def _check_time_order(path: Path, stamps: npt.NDArray[np.float64], what: str) -> None:
+    i = first_decrease(stamps)
+    if i is not None:
+        raise UploadError(
+            f"{path}: {what} go backwards in time at line {i + 2} ({stamps[i - 1]:.9f} -> {stamps[i]:.9f})"
+        )
+
+
+def _read_scans(path: Path) -> ScanSet:
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            missing = [k for k in ("timestamps", "angles", "ranges") if k not in npz.files]
+            if missing:
+                raise UploadError(f"{path}: missing array(s) {', '.join(missing)} (has {', '.join(npz.files)})")
+            stamps = np.asarray(npz["timestamps"], dtype=np.float64).reshape(-1)
+            angles = np.asarray(npz["angles"], dtype=np.float64).reshape(-1)
+            ranges = np.asarray(npz["ranges"], dtype=np.float32)
+            rmin = float(npz["range_min"]) if "range_min" in npz.files else 0.0
+            rmax = float(npz["range_max"]) if "range_max" in npz.files else float("inf")
+            mount = npz["laser_mount"].astype(float).tolist() if "laser_mount" in npz.files else [0.0, 0.0, 0.0]
+    except (OSError, ValueError) as exc:
+        raise UploadError(f"{path}: cannot be read as .npz ({exc})") from None
+    if ranges.shape != (stamps.size, angles.size):
+        raise UploadError(
+            f"{path}: ranges shape {ranges.shape} != (timestamps, angles) = ({stamps.size}, {angles.size})"
+        )
+    i = first_decrease(stamps)
+    if i is not None:
+        raise UploadError(f"{path}: scan timestamps go backwards at scan {i}")
+    return ScanSet(stamps, angles, ranges, rmin, rmax, Pose2D(*mount))
+
+
+def count_video_frames(path: str | Path) -> int:
+    """Count the frames of a video by demuxing it to the end (slow but exact)."""
+    cap = cv2.VideoCapture(str(path))
+    n = 0
+    try:
+        while cap.isOpened() and cap.grab():
+            n += 1
+    finally:
+        cap.release()
+    return n
+
+
+def read_bundle(directory: str | Path, *, verify_frames: bool = False) -> Upload:
+    """Read a bundle folder (see ``docs/upload_format.md``).
+
+    Parameters
+    ----------
+    directory
+        The bundle folder.
+    verify_frames
+        Count the video's frames by demuxing it instead of trusting the container's frame count.
+
+    Returns
+    -------
+    Upload
+        With a frame factory that streams the video; a stream raises :class:`UploadError` if the video
+        holds fewer frames than ``frames.csv``.
+
+    Raises
+    ------
+    UploadError
+        Missing files, malformed CSV/NPZ/YAML, stamps going backwards, a video that cannot be opened, has
+        the wrong size or fewer frames than ``frames.csv`` lists.
+    """
+    root = Path(directory)
+    if not root.is_dir():
+        raise UploadError(f"{root}: bundle folder not found")
+    video = next((root / v for v in VIDEO_NAMES if (root / v).is_file()), None)
+    needed = ["frames.csv", "poses.csv", "scans.npz", "camera.yaml"]
+    missing = [n for n in needed if not (root / n).is_file()] + ([] if video else ["video.mp4"])
+    if missing:
+        raise UploadError(f"{root}: missing file(s) {', '.join(missing)}")
+    assert video is not None
+    camera = load_camera_yaml(root / "camera.yaml")
+    fr = _read_csv(root / "frames.csv", FRAMES_HEADER)
+    if not np.array_equal(fr[:, 0], np.arange(len(fr))):
+        raise UploadError(f"{root / 'frames.csv'}: frame indices must be 0, 1, 2, ... in order")
+    frame_stamps = fr[:, 1].copy()
+    _check_time_order(root / "frames.csv", frame_stamps, "frame timestamps")
+    pz = _read_csv(root / "poses.csv", POSES_HEADER)
+    _check_time_order(root / "poses.csv", pz[:, 0], "poses")
+    poses = PoseTrack(pz[:, 0].copy(), np.ascontiguousarray(pz[:, 1:4]))
+    scans = _read_scans(root / "scans.npz")
+    meta: dict[str, Any] = {"format": FORMAT}
+    if (root / "bundle.json").is_file():
+        try:
+            meta.update(json.loads((root / "bundle.json").read_text(encoding="utf-8")))
+        except json.JSONDecodeError as exc:
+            raise UploadError(f"{root / 'bundle.json'}: not valid JSON ({exc})") from None
+    n_frames = len(frame_stamps)
+    _check_video(video, camera, n_frames, verify_frames)
+
+    def stream() -> Iterator[Frame]:
+        return _stream_video(video, frame_stamps)
+
+    return Upload(camera, poses, scans, stream, n_frames, frame_stamps, root, meta)
+
+
+def _check_video(video: Path, camera: CameraModel, n_frames: int, verify: bool) -> None:
+    cap = cv2.VideoCapture(str(video))
+    try:
+        if not cap.isOpened():
+            raise UploadError(f"{video}: cannot be opened as a video (truncated or not a video file)")
+        w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+        declared = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    finally:
+        cap.release()
+    if (w, h) != (camera.width, camera.height):
+        raise UploadError(f"{video}: frames are {w} x {h}, camera.yaml says {camera.width} x {camera.height}")
+    count = count_video_frames(video) if verify or declared <= 0 else declared
+    if count < n_frames:
+        raise UploadError(f"{video}: holds {count} frames but frames.csv lists {n_frames} (truncated video)")
+    if count > n_frames:
+        log.warning("%s holds %d frames, frames.csv lists %d; the extra frames are ignored", video, count, n_frames)
+
+
+def _stream_video(video: Path, stamps: npt.NDArray[np.float64]) -> Iterator[Frame]:
+    cap = cv2.VideoCapture(str(video))
+    try:
+        for i, t in enumerate(stamps):
+            ok, img = cap.read()
+            if not ok:
+                raise UploadError(
+                    f"{video}: ended after {i} frames but frames.csv lists {len(stamps)} (truncated video)"
+                )
+            yield Frame(i, float(t), np.asarray(img, dtype=np.uint8))
+    finally:
+        cap.release()
