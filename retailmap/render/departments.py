@@ -1,0 +1,123 @@
+"""Department-labelled map images: the department map and the virtual map (SPEC.md section 7).
+
+Both draw the store map with its shelves and, along every filmed shelf face, a band just in front of the face
+(on the aisle side) so the colours never hide the shelf outline.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import cv2
+import numpy as np
+
+from ..catalog import Catalog
+from ..geometry import FloatArray
+from ..mapping.departments import department_totals
+from ..mapping.projection import face_normal
+from ..mapping.records import DepartmentSpan, SoftObject
+from ..maps import OccupancyGrid
+from ..shelves.records import Shelf, ShelfSide
+from .canvas import Canvas, Image, choose_scale
+
+SHELF_FILL = (200, 200, 200)
+UNLABELLED = (150, 150, 150)
+
+
+def _band(side: ShelfSide, s0: float, s1: float, near_m: float, far_m: float) -> FloatArray:
+    """Quad ``(4, 2)`` in front of the face from ``s0`` to ``s1`` metres along it, ``near_m``..``far_m`` out."""
+    u = (side.face_end - side.face_start) / max(side.face_length, 1e-12)
+    n = face_normal(side)
+    a, b = side.face_start + u * s0, side.face_start + u * s1
+    return np.array([a + n * near_m, b + n * near_m, b + n * far_m, a + n * far_m])
+
+
+def _base(grid: OccupancyGrid, shelves: Sequence[Shelf], scale: int | None) -> Canvas:
+    canvas = Canvas(grid, scale or choose_scale(grid))
+    for s in shelves:
+        canvas.polygon(s.polygon, SHELF_FILL, fill_alpha=0.6, thickness=1)
+    return canvas
+
+
+def render_department_map(
+    grid: OccupancyGrid,
+    shelves: Sequence[Shelf],
+    sides: Sequence[ShelfSide],
+    spans: Sequence[DepartmentSpan],
+    catalog: Catalog,
+    *,
+    title: str | None = None,
+    scale: int | None = None,
+) -> Image:
+    """Draw every shelf side coloured by department, with a legend of department names and total lengths.
+
+    Filmed sides without a department (no products recognised) are drawn grey.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(H, W, 3) uint8`` BGR image.
+    """
+    canvas = _base(grid, shelves, scale)
+    band = 0.22
+    labelled = {s.side_id for s in spans}
+    for side in sides:
+        if side.id not in labelled:
+            canvas.polygon(_band(side, 0.0, side.face_length, 0.02, band), UNLABELLED, fill_alpha=0.5, thickness=0)
+    colours = {d.id: d.bgr for d in catalog.departments}
+    by_id = {s.id: s for s in sides}
+    for sp in spans:
+        side = by_id.get(sp.side_id)
+        if side is None:
+            continue
+        quad = _band(side, max(sp.start_m, 0.0), min(sp.end_m, side.face_length), 0.02, band)
+        canvas.polygon(quad, colours.get(sp.department_id, UNLABELLED), fill_alpha=1.0, thickness=0)
+        cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (255, 255, 255), 1, cv2.LINE_AA)
+    totals = department_totals(spans)
+    entries = [(f"{d.name}: {totals.get(d.id, 0.0):.2f} m", d.bgr) for d in catalog.departments if d.id in totals]
+    if len(labelled) < len(sides):
+        entries.append(("filmed, no department found", UNLABELLED))
+    if entries:
+        canvas.legend(entries[:40])
+    canvas.title(title or f"{grid.name}: departments along {len(labelled)} shelf sides")
+    return canvas.image
+
+
+def render_virtual_map(
+    grid: OccupancyGrid,
+    shelves: Sequence[Shelf],
+    sides: Sequence[ShelfSide],
+    objects: Sequence[SoftObject],
+    catalog: Catalog,
+    object_department: Mapping[int, str],
+    *,
+    title: str | None = None,
+    scale: int | None = None,
+) -> Image:
+    """Draw the virtual map: each object as a box of its catalog width in front of its shelf face.
+
+    Bottom-level objects sit nearest the face, upper levels further out; colour is the object's department
+    (``object_department``: object id -> department id) and strength its confidence (faded when unsure).
+    """
+    canvas = _base(grid, shelves, scale)
+    colours = {d.id: np.array(d.bgr, dtype=np.float64) for d in catalog.departments}
+    by_id = {s.id: s for s in sides}
+    depth = 0.12
+    for o in objects:
+        side = by_id.get(o.side_id)
+        if side is None:
+            continue
+        lv = max(o.level, 0)
+        quad = _band(side, o.start_m, o.end_m, 0.02 + lv * (depth + 0.02), 0.02 + lv * (depth + 0.02) + depth)
+        base = colours.get(object_department.get(o.id, ""), np.array(UNLABELLED, dtype=np.float64))
+        # fade toward white as confidence drops: a person sees at once which objects are sure
+        a = 0.25 + 0.75 * float(np.clip(o.confidence, 0.0, 1.0))
+        c = tuple(int(v) for v in a * base + (1 - a) * 255.0)
+        canvas.polygon(quad, (c[0], c[1], c[2]), fill_alpha=1.0, thickness=0)
+        cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (90, 90, 90), 1, cv2.LINE_AA)
+    used = set(object_department.values())
+    entries = [(d.name, d.bgr) for d in catalog.departments if d.id in used]
+    entries.append(("pale = unsure; inner row = bottom shelf", (235, 235, 235)))
+    canvas.legend(entries[:40])
+    canvas.title(title or f"{grid.name}: virtual map, {len(objects)} objects")
+    return canvas.image
