@@ -12,8 +12,9 @@ from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
 from retailmap.routing.transforms import tour_cost
 
 TIME_LIMIT_S = 120.0  # generous: correctness here, speed in benchmarks/bench_solvers.py
-FAST_TSPLIB = {"br17", "ftv33", "ft53", "rbg323"}
-FAST_DRPP = {"P80-10-1.1", "P80-10-2.1", "P80-10-2.3_3", "P80-10-3.1", "P80-10-4.1", "P80-10-4.1_3"}
+# Slow (> 1 s each on a shared 2-core machine) instances run with `-m slow` / `make test-all` and the benchmark.
+SLOW_TSPLIB = {"p43", "ry48p", "ftv55", "ftv64", "ftv70"}
+SLOW_DRPP = {"P80-10-1.0", "P80-10-1.2_3", "P80-10-3.0", "P80-10-3.1_3", "P80-10-4.2_3"}
 
 
 def _table(path: Path, sep: str | None) -> list[list[str]]:
@@ -26,12 +27,12 @@ TSPLIB = [(row[0], int(row[2])) for row in _table(shared_data_dir() / "tsplib" /
 DRPP = [(row[0], int(row[3])) for row in _table(shared_data_dir() / "drpp" / "OPTIMA.tsv", "\t")]
 
 
-def _marks(name: str, fast: set[str]) -> list[pytest.MarkDecorator]:
-    return [] if name in fast else [pytest.mark.slow]
+def _marks(name: str, slow: set[str]) -> list[pytest.MarkDecorator]:
+    return [pytest.mark.slow] if name in slow else []
 
 
 @pytest.mark.parametrize(
-    ("name", "optimum"), [pytest.param(n, o, id=n, marks=_marks(n, FAST_TSPLIB)) for n, o in TSPLIB]
+    ("name", "optimum"), [pytest.param(n, o, id=n, marks=_marks(n, SLOW_TSPLIB)) for n, o in TSPLIB]
 )
 def test_tsplib_optimum(shared_data: Path, name: str, optimum: int) -> None:
     """The exact solver, through ATSP -> STSP -> decode, reaches the TSPLIB optimum and proves it."""
@@ -41,7 +42,7 @@ def test_tsplib_optimum(shared_data: Path, name: str, optimum: int) -> None:
     assert result.optimal and result.lower_bound == optimum
 
 
-@pytest.mark.parametrize(("name", "optimum"), [pytest.param(n, o, id=n, marks=_marks(n, FAST_DRPP)) for n, o in DRPP])
+@pytest.mark.parametrize(("name", "optimum"), [pytest.param(n, o, id=n, marks=_marks(n, SLOW_DRPP)) for n, o in DRPP])
 def test_drpp_optimum(shared_data: Path, name: str, optimum: int) -> None:
     """DRPP -> ATSP -> STSP -> exact -> decode -> walk: verified closed walk at the OPTIMA.tsv route cost."""
     inst = read_drpp(shared_data / "drpp" / name)

@@ -247,13 +247,15 @@ def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
             if math.isfinite(dual):
                 model.raise_bound(dual)
             if x is not None and (tour := _as_tour(model, x)) is not None:
-                model.offer(tour, tour_cost_edges(model, tour))
+                model.offer(tour, _tour_cost_edges(model, tour))
+            elif x is not None:
+                _patch(model, x)
             return
         if x is None:
             return
         tour = _as_tour(model, x)
         if tour is not None:
-            model.offer(tour, tour_cost_edges(model, tour))
+            model.offer(tour, _tour_cost_edges(model, tour))
             model.raise_bound(info.objective_function_value)
             return
         # The integer optimum of the relaxation is a bound even when it has subtours.
@@ -300,7 +302,7 @@ def _edge_vector(model: _Model, tour: NDArray[np.int64]) -> NDArray[np.float64]:
     return x
 
 
-def tour_cost_edges(model: _Model, tour: NDArray[np.int64]) -> int:
+def _tour_cost_edges(model: _Model, tour: NDArray[np.int64]) -> int:
     """Cost of an STSP tour over the model's edges."""
     return int(model.edges.w[_edge_vector(model, tour) > 0.5].sum())
 
@@ -348,7 +350,8 @@ def solve(
         _mip_phase(model, deadline, clock)
     if model.best_tour is None:
         # No tour at all in time: fall back to LKH so the caller always gets a tour.
-        fallback = lkh.solve(problem, params, rng=rng, clock=clock)
+        rest = SolverParams(time_limit_s=max(deadline - clock(), 1e-3), lkh_runs=params.lkh_runs)
+        fallback = lkh.solve(problem, rest, rng=rng, clock=clock)
         model.offer(fallback.tour, fallback.cost)
     assert model.best_tour is not None and model.best_cost is not None
     cost = tour_cost(problem.dense, model.best_tour)

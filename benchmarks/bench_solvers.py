@@ -1,0 +1,178 @@
+"""Benchmark the ATSP solvers on every shared TSPLIB and DRPP instance (SPEC.md section 4).
+
+Solves each instance through ATSP -> STSP with the exact solver (median of ``--repeats`` runs), LKH and greedy,
+prints a markdown table and writes the section ``## ATSP and DRPP solvers`` of benchmarks/RESULTS.md.
+Targets: every TSPLIB instance proven optimal in under 30 s (rbg323 included), every P80 DRPP under 10 s.
+
+    PYTHONPATH=. python benchmarks/bench_solvers.py [--repeats 3] [--time-limit 60] [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import statistics
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from retailmap.routing import read_atsp, read_drpp, solve_atsp, tour_to_arc_order
+from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
+
+REPO = Path(__file__).resolve().parents[1]
+DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", REPO.parent / "shared" / "data"))
+RESULTS = REPO / "benchmarks" / "RESULTS.md"
+SECTION = "## ATSP and DRPP solvers"
+
+
+@dataclass
+class Row:
+    kind: str
+    name: str
+    n: int
+    optimum: int
+    cost: int
+    bound: int | None
+    optimal: bool
+    seconds: float
+    lkh_cost: int
+    lkh_seconds: float
+    greedy_cost: int
+
+
+def _table(path: Path, sep: str | None) -> list[list[str]]:
+    return [line.split(sep) for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
+
+
+def _solve_all(costs: np.ndarray, offset: int, repeats: int, time_limit: float) -> tuple:
+    runs = [solve_atsp(costs, solver="exact", time_limit_s=time_limit, rng=0) for _ in range(repeats)]
+    exact = runs[-1]
+    lkh = solve_atsp(costs, solver="lkh", time_limit_s=time_limit, rng=0)
+    greedy = solve_atsp(costs, solver="greedy")
+    bound = None if exact.lower_bound is None else exact.lower_bound + offset
+    seconds = statistics.median(r.seconds for r in runs)
+    return exact, bound, seconds, lkh, greedy
+
+
+def run(repeats: int, time_limit: float) -> list[Row]:
+    rows = []
+    for name, _, opt in _table(DATA / "tsplib" / "OPTIMA.txt", None):
+        inst = read_atsp(DATA / "tsplib" / f"{name}.atsp")
+        exact, bound, seconds, lkh, greedy = _solve_all(inst.costs, 0, repeats, time_limit)
+        rows.append(
+            Row(
+                "ATSP",
+                name,
+                inst.n,
+                int(opt),
+                exact.cost,
+                bound,
+                exact.optimal,
+                seconds,
+                lkh.cost,
+                lkh.seconds,
+                greedy.cost,
+            )
+        )
+        print(_line(rows[-1]), flush=True)
+    for name, _, _, opt in _table(DATA / "drpp" / "OPTIMA.tsv", "\t"):
+        inst = read_drpp(DATA / "drpp" / name)
+        start = time.monotonic()
+        transform, paths = campos_to_atsp(inst)
+        prep = time.monotonic() - start
+        exact, bound, seconds, lkh, greedy = _solve_all(transform.costs, transform.required_total, repeats, time_limit)
+        walk = expand_walk(inst, paths, tour_to_arc_order(transform, exact.tour))
+        assert walk.cost == transform.route_cost(exact.cost)
+        rows.append(
+            Row(
+                "DRPP",
+                name,
+                transform.costs.shape[0],
+                int(opt),
+                walk.cost,
+                bound,
+                exact.optimal,
+                seconds + prep,
+                transform.route_cost(lkh.cost),
+                lkh.seconds,
+                transform.route_cost(greedy.cost),
+            )
+        )
+        print(_line(rows[-1]), flush=True)
+    return rows
+
+
+HEADER = (
+    "| kind | instance | n | optimum | exact cost | bound | optimal? | exact s | lkh cost | lkh s | greedy cost |\n"
+    "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|"
+)
+
+
+def _line(r: Row) -> str:
+    ok = "yes" if r.optimal and r.cost == r.optimum else "**NO**"
+    return (
+        f"| {r.kind} | {r.name} | {r.n} | {r.optimum} | {r.cost} | {r.bound} | {ok} | {r.seconds:.2f} | "
+        f"{r.lkh_cost} | {r.lkh_seconds:.2f} | {r.greedy_cost} |"
+    )
+
+
+def report(rows: list[Row], repeats: int) -> str:
+    atsp = [r for r in rows if r.kind == "ATSP"]
+    drpp = [r for r in rows if r.kind == "DRPP"]
+    all_ok = all(r.optimal and r.cost == r.optimum for r in rows)
+    lkh_opt = sum(r.lkh_cost == r.optimum for r in rows)
+    gap = [100.0 * (r.greedy_cost - r.optimum) / r.optimum for r in rows if r.optimum]
+    lines = [
+        SECTION,
+        "",
+        f"Machine: {platform.platform()}, {os.cpu_count()} CPUs (shared); {datetime.date.today().isoformat()}; "
+        f"`benchmarks/bench_solvers.py`, exact seconds = median of {repeats} runs (DRPP: + shortest paths).",
+        "Every instance goes ATSP -> 3-node STSP -> solver -> decode -> verify; DRPP costs are total closed-route "
+        "costs (required arcs included), DRPP n = ATSP vertices = required arcs.",
+        "",
+        f"- All {len(rows)} instances proven optimal at the published optimum: {'yes' if all_ok else 'NO'}.",
+        f"- TSPLIB exact: max {max(r.seconds for r in atsp):.2f} s (target < 30 s), median "
+        f"{statistics.median(r.seconds for r in atsp):.2f} s; rbg323 "
+        f"{next(r.seconds for r in atsp if r.name == 'rbg323'):.2f} s.",
+        f"- DRPP P80 exact: max {max(r.seconds for r in drpp):.2f} s (target < 10 s), median "
+        f"{statistics.median(r.seconds for r in drpp):.2f} s.",
+        f"- LKH (1 run, no proof) hit the optimum on {lkh_opt}/{len(rows)}; greedy (nearest unvisited) is "
+        f"{statistics.median(gap):.1f} % above the optimum (median).",
+        "",
+        HEADER,
+        *(_line(r) for r in rows),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_section(text: str) -> None:
+    old = RESULTS.read_text() if RESULTS.is_file() else "# Benchmark results\n"
+    if SECTION in old:
+        start = old.index(SECTION)
+        nxt = old.find("\n## ", start + len(SECTION))
+        old = old[:start] + (old[nxt + 1 :] if nxt >= 0 else "")
+    RESULTS.write_text(old.rstrip("\n") + "\n\n" + text)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    print(HEADER)
+    rows = run(args.repeats, args.time_limit)
+    text = report(rows, args.repeats)
+    print()
+    print(text)
+    if not args.no_write:
+        write_section(text)
+
+
+if __name__ == "__main__":
+    main()
