@@ -5,12 +5,8 @@ Only the finite edges of the 3-node STSP are variables (``M`` pairs never enter 
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import logging
 import math
-import os
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -22,6 +18,7 @@ from ..transforms import StspEdges, tour_cost
 from . import lkh
 from .base import Clock, SolveResult, SolverKind, SolverParams, StspProblem
 from .cuts import component_cuts, cycles_from_edges, min_cut, patch_cycles, tour_from_edges
+from .highs_model import add_subtour_cuts, degree_model, run
 
 __all__ = ["solve"]
 
@@ -60,115 +57,6 @@ class _Model:
         return self.best_cost is not None and self.bound >= self.best_cost
 
 
-_banner_done = False
-
-
-def _new_highs() -> highspy.Highs:
-    """Create a silent HiGHS instance.
-
-    HiGHS writes its version banner to the C-level stdout when the first instance of a process is built, before
-    any option can turn output off; it would corrupt the CLI's JSON on stdout, so the first construction runs
-    with file descriptor 1 pointed at ``os.devnull``.
-    """
-    global _banner_done
-    if _banner_done:
-        h = highspy.Highs()  # type: ignore[no-untyped-call]
-    else:
-        _banner_done = True
-        sys.stdout.flush()
-        saved = os.dup(1)
-        try:
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 1)
-                h = highspy.Highs()  # type: ignore[no-untyped-call]
-                _flush_c_stdout()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-    h.setOptionValue("output_flag", False)
-    return h
-
-
-def _flush_c_stdout() -> None:
-    # No C library handle (e.g. Windows): then there is nothing buffered to drop.
-    with contextlib.suppress(OSError, AttributeError, TypeError):
-        ctypes.CDLL(None).fflush(None)
-
-
-def _build(edges: StspEdges) -> highspy.Highs:
-    """Degree-2 model: ``min w x`` s.t. ``x(delta(v)) = 2``, ``0 <= x <= 1``.
-
-    An edge at a node with exactly two finite edges is in every finite tour, so it is fixed to 1 (the
-    middle node ``u_{n+i}`` of each 3-node chain).
-    """
-    h = _new_highs()
-    h.setOptionValue("threads", 1)
-    n_nodes, m = edges.n_nodes, edges.n_edges
-    degree = np.bincount(np.concatenate([edges.u, edges.v]), minlength=n_nodes)
-    forced = (degree[edges.u] == 2) | (degree[edges.v] == 2)
-    lp = highspy.HighsLp()
-    lp.num_col_ = m
-    lp.num_row_ = n_nodes
-    lp.col_cost_ = edges.w.astype(np.float64)
-    lp.col_lower_ = forced.astype(np.float64)
-    lp.col_upper_ = np.ones(m)
-    lp.row_lower_ = np.full(n_nodes, 2.0)
-    lp.row_upper_ = np.full(n_nodes, 2.0)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.arange(0, 2 * m + 1, 2, dtype=np.int32)
-    lp.a_matrix_.index_ = np.stack([edges.u, edges.v], axis=1).reshape(-1).astype(np.int32)
-    lp.a_matrix_.value_ = np.ones(2 * m)
-    h.passModel(lp)
-    return h
-
-
-def _add_cuts(model: _Model, masks: list[NDArray[np.bool_]]) -> None:
-    """Add ``x(delta(S)) >= 2`` or the equivalent ``x(E(S)) <= |S| - 1``, whichever has fewer non-zeros."""
-    e = model.edges
-    starts, index, values, lower, upper = [0], [], [], [], []
-    for s in masks:
-        size = int(s.sum())
-        if size < 2 or size > e.n_nodes - 2:
-            continue
-        su, sv = s[e.u], s[e.v]
-        inside = np.flatnonzero(su & sv)
-        cross = np.flatnonzero(su ^ sv)
-        if inside.shape[0] <= cross.shape[0]:
-            cols, lo, hi = inside, -highspy.kHighsInf, float(size - 1)
-        else:
-            cols, lo, hi = cross, 2.0, highspy.kHighsInf
-        index.append(cols.astype(np.int32))
-        values.append(np.ones(cols.shape[0]))
-        starts.append(starts[-1] + cols.shape[0])
-        lower.append(lo)
-        upper.append(hi)
-    if not lower:
-        return
-    nnz = starts[-1]
-    model.highs.addRows(
-        len(lower),
-        np.asarray(lower),
-        np.asarray(upper),
-        nnz,
-        np.asarray(starts[:-1], dtype=np.int32),
-        np.concatenate(index),
-        np.concatenate(values),
-    )
-    model.n_cuts += len(lower)
-
-
-def _run(model: _Model, seconds: float) -> tuple[bool, NDArray[np.float64] | None]:
-    """Solve the current model within ``seconds``; returns (finished, x)."""
-    h = model.highs
-    h.setOptionValue("time_limit", max(seconds, 1e-3))
-    h.run()
-    status = h.getModelStatus()
-    finished = status == highspy.HighsModelStatus.kOptimal
-    sol = h.getSolution()
-    x = np.asarray(sol.col_value, dtype=np.float64) if sol.value_valid else None
-    return finished, x
-
-
 def _as_tour(model: _Model, x: NDArray[np.float64]) -> NDArray[np.int64] | None:
     e = model.edges
     on = x > 0.5
@@ -196,7 +84,7 @@ def _lp_phase(model: _Model, params: SolverParams, deadline: float, clock: Clock
     """Cut loop on the LP relaxation; True when it already proved a tour optimal."""
     e = model.edges
     for _ in range(params.max_cut_rounds):
-        finished, x = _run(model, deadline - clock())
+        finished, x = run(model.highs, deadline - clock())
         if not finished or x is None:
             return False
         model.raise_bound(model.highs.getInfo().objective_function_value)
@@ -219,7 +107,7 @@ def _lp_phase(model: _Model, params: SolverParams, deadline: float, clock: Clock
                 log.debug("exact: no violated cut found in a fractional LP solution")
                 return False
             masks = [cut]
-        _add_cuts(model, masks)
+        model.n_cuts += add_subtour_cuts(model.highs, model.edges, masks)
         if clock() >= deadline:
             return False
     return False
@@ -240,7 +128,7 @@ def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
             start.col_value = _edge_vector(model, model.best_tour)
             start.value_valid = True
             h.setSolution(start)
-        finished, x = _run(model, deadline - clock())
+        finished, x = run(model.highs, deadline - clock())
         info = h.getInfo()
         if not finished:
             dual = info.mip_dual_bound
@@ -268,7 +156,7 @@ def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
             len(masks),
             info.mip_node_count,
         )
-        _add_cuts(model, masks)
+        model.n_cuts += add_subtour_cuts(model.highs, model.edges, masks)
 
 
 def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
@@ -336,7 +224,7 @@ def solve(
     """
     start = clock()
     deadline = start + params.time_limit_s
-    model = _Model(edges=problem.edges, dense=problem.dense, highs=_build(problem.edges))
+    model = _Model(edges=problem.edges, dense=problem.dense, highs=degree_model(problem.edges))
     if incumbent is not None:
         model.offer(incumbent.tour, incumbent.cost)
     proven = _lp_phase(model, params, deadline, clock)
