@@ -1,0 +1,312 @@
+"""Process an uploaded run into a department map (SPEC.md sections 5-8): the product's main job.
+
+upload (bundle folder or bag) -> per frame: pose at its time, laser range along the camera bearing, the side
+in view -> recognition (parallel) -> detections projected onto the side -> virtual map -> department
+segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.run_files`) -> metrics if truth is given.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .catalog import Catalog, load_catalog
+from .config import check
+from .errors import CatalogError, UploadError
+from .evaluate import evaluate_run
+from .frames import recognise_frames
+from .geometry import Pose2D, transform_points
+from .mapping.departments import SegmentationParams, segment_side
+from .mapping.projection import FrameView, ProjectionParams, project_pixels, view_of_frame
+from .mapping.records import DepartmentSpan, SoftObject
+from .mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
+from .maps import load_map
+from .recognition.library import build_library
+from .recognition.params import RecognitionParams
+from .recognition.records import Detection
+from .render import save_image
+from .render.departments import render_department_map, render_virtual_map
+from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
+from .shelves import ShelfParams, extract_shelves, shelf_sides
+from .upload.camera import CameraModel
+from .upload.records import Upload
+
+log = logging.getLogger(__name__)
+
+#: Called as ``progress(frames_done, frames_total)``.
+FrameProgress = Callable[[int, int], None]
+
+
+def _no_progress(done: int, total: int) -> None:
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class ProcessParams:
+    """Settings of the processing job (TOML table ``[process]``; the stages have their own tables).
+
+    Attributes
+    ----------
+    min_sharpness
+        Frames with a lower variance of the Laplacian are skipped as too blurred to recognise.
+    edge_margin_frac
+        Detections whose centre lies within this fraction of the image width of its left or right edge are
+        dropped: the product is cut off and its centre unreliable; it is seen whole in a neighbouring frame.
+    workers
+        Worker processes for recognition (1 = in this process).
+    """
+
+    min_sharpness: float = 20.0
+    edge_margin_frac: float = 0.08
+    workers: int = 2
+
+    def __post_init__(self) -> None:
+        check(self.min_sharpness >= 0, "min_sharpness must be >= 0")
+        check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
+        check(self.workers >= 1, "workers must be >= 1")
+
+
+@dataclass(frozen=True, slots=True)
+class StageParams:
+    """Every stage's parameters, as one bundle for :func:`process_run`."""
+
+    process: ProcessParams = field(default_factory=ProcessParams)
+    shelves: ShelfParams = field(default_factory=ShelfParams)
+    recognition: RecognitionParams = field(default_factory=RecognitionParams)
+    projection: ProjectionParams = field(default_factory=ProjectionParams)
+    virtual_map: VirtualMapParams = field(default_factory=VirtualMapParams)
+    segmentation: SegmentationParams = field(default_factory=SegmentationParams)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RunResult:
+    """What :func:`process_run` produced (the files are in ``out``)."""
+
+    out: Path
+    objects: tuple[SoftObject, ...]
+    spans: tuple[DepartmentSpan, ...]
+    report: dict[str, Any]
+
+
+def open_upload(path: str | Path) -> Upload:
+    """Open an upload: a bundle folder (``frames.csv`` inside) or a rosbag2 / ROS1 bag."""
+    from .upload.bundle import read_bundle
+    from .upload.rosbag import read_bag
+
+    p = Path(path)
+    if not p.exists():
+        raise UploadError(f"{p}: upload not found")
+    if p.is_dir() and (p / "frames.csv").exists():
+        return read_bundle(p)
+    return read_bag(p)
+
+
+def _probs_vector(det: Detection, index: dict[str, int], n: int) -> npt.NDArray[np.float64]:
+    v = np.zeros(n)
+    for pid, p in det.probs:
+        if pid in index:
+            v[index[pid]] += p
+    s = v.sum()
+    return v / s if s > 0 else v
+
+
+def _place(
+    dets: tuple[Detection, ...],
+    camera: CameraModel,
+    pose: Pose2D,
+    view: FrameView,
+    frame: int,
+    index: dict[str, int],
+    n_products: int,
+    params: StageParams,
+) -> list[PlacedDetection]:
+    margin = params.process.edge_margin_frac * camera.width
+    keep = [d for d in dets if margin <= d.centre[0] <= camera.width - margin]
+    if not keep:
+        return []
+    px = np.array([d.centre for d in keep])
+    pts, along, level, ok = project_pixels(camera, pose, view, px, params.projection)
+    return [
+        PlacedDetection(
+            view.side.id, float(along[i]), int(level[i]), pts[i, :2].copy(), _probs_vector(d, index, n_products), frame
+        )
+        for i, d in enumerate(keep)
+        if ok[i]
+    ]
+
+
+def process_run(
+    upload_path: str | Path,
+    map_path: str | Path,
+    catalog_path: str | Path,
+    out: str | Path,
+    *,
+    params: StageParams | None = None,
+    truth_path: str | Path | None = None,
+    progress: FrameProgress = _no_progress,
+) -> RunResult:
+    """Process one uploaded run into ``out`` (``RUN_DIR``).
+
+    Parameters
+    ----------
+    upload_path
+        Bundle folder or bag file.
+    map_path
+        The store's map_server YAML (the shelves are extracted from it, as for planning).
+    catalog_path
+        The planogram catalog folder.
+    out
+        Output folder; replaced as a whole only when processing succeeds.
+    params
+        Stage parameters.
+    truth_path
+        Optional ground truth (``truth.json``); metrics go into the report.
+    progress
+        Called after each frame.
+
+    Raises
+    ------
+    UploadError, MapFormatError, CatalogError
+        Bad inputs, with the file named.
+    """
+    t_start = time.perf_counter()
+    p = params or StageParams()
+    grid = load_map(map_path)
+    catalog = load_catalog(catalog_path)
+    truth = _load_truth(truth_path, catalog)
+    upload = open_upload(upload_path)
+    extraction = extract_shelves(grid, p.shelves)
+    sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
+    camera = upload.camera
+    ppm = camera.fx / p.shelves.offset_m
+    t_lib = time.perf_counter()
+    library = build_library(catalog, p.recognition, pixels_per_metre=ppm)
+    lib_seconds = time.perf_counter() - t_lib
+    index = {prod.id: i for i, prod in enumerate(catalog.products)}
+    skipped: Counter[str] = Counter()
+    views: dict[int, tuple[Pose2D, FrameView]] = {}
+    bearing = camera.bearing_in_base() - upload.scans.mount.yaw
+
+    def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
+        for frame in upload.frames():
+            pose = upload.poses.interpolate(frame.stamp)
+            if pose is None:
+                skipped["outside_pose_span"] += 1
+                progress(frame.index + 1, upload.frame_count)
+                continue
+            laser_xy = transform_points(pose, np.array([upload.scans.mount.x, upload.scans.mount.y]))
+            rng_m = upload.scans.range_along(frame.stamp, bearing)
+            view, why = view_of_frame(camera, pose, sides, rng_m, laser_xy, p.projection)
+            if view is None:
+                skipped[why] += 1
+                progress(frame.index + 1, upload.frame_count)
+                continue
+            views[frame.index] = (pose, view)
+            yield frame.index, frame.image
+
+    placed: list[PlacedDetection] = []
+    used = 0
+    t_frames = time.perf_counter()
+    for res in recognise_frames(
+        admitted(),
+        catalog_root=catalog.root,
+        library=library,
+        params=p.recognition,
+        pixels_per_metre=ppm,
+        min_sharpness=p.process.min_sharpness,
+        workers=p.process.workers,
+    ):
+        pose, view = views.pop(res.index)
+        if res.skipped:
+            skipped[res.skipped] += 1
+        else:
+            used += 1
+            placed.extend(_place(res.detections, camera, pose, view, res.index, index, len(index), p))
+        progress(res.index + 1, upload.frame_count)
+    frame_seconds = time.perf_counter() - t_frames
+
+    objects = build_virtual_map(placed, catalog, p.virtual_map)
+    spans: list[DepartmentSpan] = []
+    final: list[SoftObject] = []
+    side_by_id = {s.id: s for s in sides}
+    for side_id in sorted({o.side_id for o in objects}):
+        side = side_by_id[side_id]
+        sp, objs = segment_side(
+            side.id,
+            side.shelf_id,
+            side.face_length,
+            [o for o in objects if o.side_id == side_id],
+            catalog,
+            p.segmentation,
+        )
+        spans.extend(sp)
+        final.extend(objs)
+    final = renumber(final)
+    dept_of = _object_departments(final, spans)
+
+    total = upload.frame_count
+    report: dict[str, Any] = {
+        "inputs": {
+            "upload": str(upload_path),
+            "map": str(map_path),
+            "catalog": str(catalog_path),
+            "truth": None if truth_path is None else str(truth_path),
+        },
+        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items()))},
+        "detections": len(placed),
+        "objects": len(final),
+        "sides_with_departments": len({s.side_id for s in spans}),
+        "sides_total": len(sides),
+        "timings_s": {"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
+        "frames_per_second": round(used / frame_seconds, 3) if frame_seconds > 0 else None,
+        "workers": p.process.workers,
+    }
+    vm_doc = virtual_map_dict(final, catalog)
+    dep_doc = departments_dict(spans, sides, catalog)
+    if truth is not None:
+        report["metrics"] = evaluate_run(dep_doc, vm_doc["objects"], truth)
+    with StagedDir(out) as stage:
+        write_json(stage / "virtual_map.json", vm_doc)
+        write_json(stage / "departments.json", dep_doc)
+        write_departments_csv(stage / "departments.csv", dep_doc)
+        save_image(render_department_map(grid, extraction.shelves, sides, spans, catalog), stage / "department_map.png")
+        save_image(
+            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of), stage / "virtual_map.png"
+        )
+        report["seconds"] = round(time.perf_counter() - t_start, 3)
+        write_json(stage / "report.json", report)
+    log.info("processed %s: %d/%d frames used, %d objects", upload_path, used, total, len(final))
+    return RunResult(Path(out), tuple(final), tuple(spans), report)
+
+
+def _object_departments(objects: list[SoftObject], spans: list[DepartmentSpan]) -> dict[int, str]:
+    """Department id of the span each object's centre falls in."""
+    out: dict[int, str] = {}
+    for o in objects:
+        for s in spans:
+            if s.side_id == o.side_id and s.start_m <= o.along_m <= s.end_m:
+                out[o.id] = s.department_id
+                break
+    return out
+
+
+def _load_truth(path: str | Path | None, catalog: Catalog) -> dict[str, Any] | None:
+    """Read a truth file and check its departments exist in the catalog (a mismatched pair is an input error)."""
+    if path is None:
+        return None
+    from .sim.truth import read_truth
+
+    doc = read_truth(path)
+    known = {d.id for d in catalog.departments}
+    unknown = sorted({d["department_id"] for s in doc["sides"] for d in s["departments"]} - known)
+    if unknown:
+        raise CatalogError(f"{path}: departments {', '.join(unknown)} are not in catalog {catalog.root}")
+    return doc
