@@ -67,10 +67,10 @@ def render_department_map(
     colours = {d.id: d.bgr for d in catalog.departments}
     by_id = {s.id: s for s in sides}
     for sp in spans:
-        side = by_id.get(sp.side_id)
-        if side is None:
+        spanned = by_id.get(sp.side_id)
+        if spanned is None:
             continue
-        quad = _band(side, max(sp.start_m, 0.0), min(sp.end_m, side.face_length), 0.02, band)
+        quad = _band(spanned, max(sp.start_m, 0.0), min(sp.end_m, spanned.face_length), 0.02, band)
         canvas.polygon(quad, colours.get(sp.department_id, UNLABELLED), fill_alpha=1.0, thickness=0)
         cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (255, 255, 255), 1, cv2.LINE_AA)
     totals = department_totals(spans)
@@ -104,11 +104,11 @@ def render_virtual_map(
     by_id = {s.id: s for s in sides}
     depth = 0.12
     for o in objects:
-        side = by_id.get(o.side_id)
-        if side is None:
+        on = by_id.get(o.side_id)
+        if on is None:
             continue
         lv = max(o.level, 0)
-        quad = _band(side, o.start_m, o.end_m, 0.02 + lv * (depth + 0.02), 0.02 + lv * (depth + 0.02) + depth)
+        quad = _band(on, o.start_m, o.end_m, 0.02 + lv * (depth + 0.02), 0.02 + lv * (depth + 0.02) + depth)
         base = colours.get(object_department.get(o.id, ""), np.array(UNLABELLED, dtype=np.float64))
         # fade toward white as confidence drops: a person sees at once which objects are sure
         a = 0.25 + 0.75 * float(np.clip(o.confidence, 0.0, 1.0))
