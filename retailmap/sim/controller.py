@@ -1,0 +1,346 @@
+"""A locally reactive path-following controller (after Guzzi et al., ICRA 2013) for a unicycle robot.
+
+Each control step the robot (1) advances its progress along the planned polyline, (2) puts a carrot a
+lookahead ahead on the path (moved further on while it lies inside an obstacle, so the goal is always beyond
+it), (3) inflates the obstacle points of the current laser scan by the robot radius plus a margin and, among
+headings in front of it, drives toward the *free point nearest the carrot*, and (4) integrates the unicycle.
+Sharp corners of the path are stop points: the robot reaches them and turns in place. Obstacles not in the
+map are avoided because they are in the scan; once past them the carrot pulls the robot back to its path.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ..config import check
+from ..geometry import Pose2D, transform_points, wrap_angle
+from .laser import LaserSimulator, Obstacle, scan_points
+
+log = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+
+#: ``sense(pose) -> (P, 2)`` obstacle points in base_link (metres) seen from the true pose.
+Sensor = Callable[[Pose2D], FloatArray]
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerParams:
+    """Controller settings (paper: the robot tops at 1.4 m/s; 0.5 m/s keeps frames sharp).
+
+    Parameters
+    ----------
+    max_speed, max_angular_speed, max_accel
+        Limits in m/s, rad/s and m/s^2.
+    control_rate_hz
+        Control (and trajectory sampling) rate.
+    robot_radius, safety_margin
+        Obstacles are inflated by their sum (m).
+    lookahead_m
+        Carrot distance ahead along the path (m).
+    waypoint_tolerance_m
+        Distance at which a stop point (a sharp corner, the end) counts as reached.
+    corner_angle_rad
+        A path vertex turning by more than this is a stop point.
+    turn_in_place_rad
+        Heading errors above this are corrected by turning on the spot.
+    heading_gain
+        Angular speed per radian of heading error (1/s).
+    heading_step_rad, heading_span_rad
+        Candidate headings for the reactive step: ``-span .. span`` in steps of ``step``.
+    horizon_m
+        Free distance considered along each candidate heading (m).
+    yaw_tolerance_rad
+        Final alignment to the last waypoint's yaw.
+    max_duration_s
+        Give up after this much simulated time.
+    """
+
+    max_speed: float = 0.5
+    max_angular_speed: float = 1.0
+    max_accel: float = 0.5
+    control_rate_hz: float = 10.0
+    robot_radius: float = 0.2
+    safety_margin: float = 0.05
+    lookahead_m: float = 0.5
+    waypoint_tolerance_m: float = 0.05
+    corner_angle_rad: float = math.radians(30.0)
+    turn_in_place_rad: float = math.radians(35.0)
+    heading_gain: float = 2.0
+    heading_step_rad: float = math.radians(2.0)
+    heading_span_rad: float = math.radians(100.0)
+    horizon_m: float = 2.5
+    yaw_tolerance_rad: float = math.radians(2.0)
+    max_duration_s: float = 7200.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "max_speed",
+            "max_angular_speed",
+            "max_accel",
+            "control_rate_hz",
+            "lookahead_m",
+            "waypoint_tolerance_m",
+            "heading_gain",
+            "heading_step_rad",
+            "horizon_m",
+            "max_duration_s",
+            "yaw_tolerance_rad",
+        ):
+            value = getattr(self, name)
+            check(value > 0 and math.isfinite(value), f"{name} must be a positive number, got {value}")
+        check(self.robot_radius >= 0 and self.safety_margin >= 0, "robot_radius and safety_margin must be >= 0")
+        check(
+            0 < self.turn_in_place_rad < math.pi, f"turn_in_place_rad must be in (0, pi), got {self.turn_in_place_rad}"
+        )
+        check(0 < self.heading_span_rad <= math.pi, f"heading_span_rad must be in (0, pi], got {self.heading_span_rad}")
+
+    @property
+    def inflation(self) -> float:
+        """Obstacle inflation radius (m)."""
+        return self.robot_radius + self.safety_margin
+
+
+@dataclass(frozen=True, slots=True)
+class Trajectory:
+    """The true motion: ``stamps (N,)`` s at the control rate, ``poses (N, 3)`` x, y, yaw in the map.
+
+    ``completed`` tells whether the end of the path was reached within ``max_duration_s``.
+    """
+
+    stamps: FloatArray
+    poses: FloatArray
+    completed: bool
+
+
+def laser_sensor(
+    laser: LaserSimulator,
+    extra_obstacles: Sequence[Obstacle] = (),
+    *,
+    beam_step_rad: float = math.radians(2.0),
+    max_range: float = 3.0,
+) -> Sensor:
+    """Make a :data:`Sensor` from a laser simulator: a coarse, short, noise-free scan is all a reactive step needs."""
+    p = laser.params
+    angles = np.arange(p.angle_min, p.angle_max + 1e-9, beam_step_rad)
+
+    def sense(pose: Pose2D) -> FloatArray:
+        r = laser.scan(pose, extra_obstacles, angles=angles, max_range=max_range, noise=False)
+        return scan_points(angles, r, p.mount)
+
+    return sense
+
+
+def free_distances(points: FloatArray, headings: FloatArray, radius: float, horizon: float) -> FloatArray:
+    """How far ``(A,)`` the robot centre can move along each heading before touching an inflated point.
+
+    Notes
+    -----
+    For a point ``o`` and unit heading ``u``: ``a = o . u``, lateral ``d^2 = |o|^2 - a^2``; the disc of
+    radius ``R`` around ``o`` is entered at ``a - sqrt(R^2 - d^2)`` when ``d < R`` and ``a > 0``.
+    """
+    if len(points) == 0:
+        return np.full(headings.size, horizon)
+    u = np.stack([np.cos(headings), np.sin(headings)], axis=1)
+    a = u @ points.T
+    d2 = np.sum(points * points, axis=1)[None, :] - a * a
+    inside = (d2 < radius * radius) & (a > 0)
+    entry = np.where(inside, a - np.sqrt(np.maximum(radius * radius - d2, 0.0)), np.inf)
+    return np.asarray(np.clip(entry.min(axis=1), 0.0, horizon), dtype=np.float64)
+
+
+class _Path:
+    """A polyline with arc lengths, stop points and projection of a position onto a stretch of it."""
+
+    def __init__(self, xy: FloatArray, corner: float) -> None:
+        keep = np.concatenate([[True], np.linalg.norm(np.diff(xy, axis=0), axis=1) > 1e-9])
+        self.xy = xy[keep]
+        seg = np.diff(self.xy, axis=0)
+        self.len = np.linalg.norm(seg, axis=1)
+        self.s = np.concatenate([[0.0], np.cumsum(self.len)])
+        head = np.arctan2(seg[:, 1], seg[:, 0])
+        turn = np.abs(wrap_angle(np.diff(head))) if head.size > 1 else np.zeros(0)
+        self.stops = np.concatenate([self.s[1:-1][turn > corner], [self.s[-1]]])
+        self.total = float(self.s[-1])
+
+    def point(self, s: float) -> FloatArray:
+        s = min(max(s, 0.0), self.total)
+        i = min(int(np.searchsorted(self.s, s, side="right")) - 1, len(self.len) - 1)
+        u = (s - self.s[i]) / self.len[i] if self.len[i] > 0 else 0.0
+        return np.asarray(self.xy[i] + u * (self.xy[i + 1] - self.xy[i]), dtype=np.float64)
+
+    def project(self, p: FloatArray, s_lo: float, s_hi: float) -> float:
+        """Arc length of the point of the path within ``[s_lo, s_hi]`` nearest to ``p``."""
+        n = len(self.len)
+        i0 = min(max(int(np.searchsorted(self.s, s_lo, side="right")) - 1, 0), n - 1)
+        i1 = max(min(int(np.searchsorted(self.s, s_hi, side="right")), n), i0 + 1)
+        a, b = self.xy[i0:i1], self.xy[i0 + 1 : i1 + 1]
+        e = b - a
+        ll = np.maximum(np.sum(e * e, axis=1), 1e-18)
+        u = np.clip(np.sum((p - a) * e, axis=1) / ll, 0.0, 1.0)
+        d = np.linalg.norm(a + u[:, None] * e - p, axis=1)
+        k = int(np.argmin(d))
+        return float(min(max(self.s[i0 + k] + u[k] * self.len[i0 + k], s_lo), s_hi))
+
+
+def follow_path(
+    path: npt.ArrayLike,
+    sense: Sensor,
+    params: ControllerParams | None = None,
+    *,
+    start: Pose2D | None = None,
+    t0: float = 0.0,
+) -> Trajectory:
+    """Drive a unicycle robot along a path with the locally reactive controller.
+
+    Parameters
+    ----------
+    path
+        ``(K, 2)`` or ``(K, 3)`` waypoints (x, y[, yaw]) in the map; consecutive points form the polyline.
+        A yaw column sets the final heading; otherwise the robot keeps the heading of the last segment.
+    sense
+        Obstacle points in base_link seen from a pose (see :func:`laser_sensor`).
+    params
+        Controller settings.
+    start
+        Start pose (default: the first waypoint, facing along the first segment).
+    t0
+        Time stamp of the first pose (s).
+
+    Returns
+    -------
+    Trajectory
+        True poses at the control rate.
+    """
+    prm = params or ControllerParams()
+    wp = np.asarray(path, dtype=np.float64)
+    if wp.ndim != 2 or wp.shape[1] not in (2, 3) or len(wp) < 1:
+        raise ValueError(f"path must be (K, 2) or (K, 3) with K >= 1, got {wp.shape}")
+    line = _Path(wp[:, :2], prm.corner_angle_rad) if len(wp) > 1 else None
+    if start is None:
+        yaw0 = wp[0, 2] if wp.shape[1] == 3 else 0.0
+        if line is not None and line.total > 0:
+            d = line.point(min(0.1, line.total)) - line.xy[0]
+            yaw0 = math.atan2(d[1], d[0])
+        start = Pose2D(float(wp[0, 0]), float(wp[0, 1]), float(yaw0))
+    final_yaw = float(wp[-1, 2]) if wp.shape[1] == 3 else None
+    dt = 1.0 / prm.control_rate_hz
+    headings = np.arange(-prm.heading_span_rad, prm.heading_span_rad + 1e-9, prm.heading_step_rad)
+    x, y, yaw = start
+    v = 0.0
+    s = 0.0
+    stop_i = 0
+    out = [(t0, x, y, yaw)]
+    steps = int(prm.max_duration_s * prm.control_rate_hz)
+    completed = False
+    for k in range(1, steps + 1):
+        pose = Pose2D(x, y, yaw)
+        pts = sense(pose)
+        here = np.array([x, y])
+        if line is not None:
+            stop_s = float(line.stops[stop_i])
+            s = line.project(here, s, min(stop_s, s + 2.0 * prm.lookahead_m + prm.horizon_m))
+            if np.linalg.norm(line.point(stop_s) - here) < prm.waypoint_tolerance_m or bool(
+                _blocked(line.point(stop_s), pose, pts, prm.inflation)[0]
+            ):
+                s = stop_s
+                if stop_i + 1 < len(line.stops):
+                    stop_i += 1
+            at_end = stop_i == len(line.stops) - 1 and s >= line.total - 1e-9
+            goal = None if at_end else _carrot(line, s, float(line.stops[stop_i]), pose, pts, prm)
+        else:
+            goal = None
+        if goal is None:  # at the end: align the heading and stop
+            err = 0.0 if final_yaw is None else float(wrap_angle(final_yaw - yaw))
+            if abs(err) < prm.yaw_tolerance_rad and abs(v) < 1e-6:
+                completed = True
+                break
+            v, w = 0.0, float(np.clip(prm.heading_gain * err, -prm.max_angular_speed, prm.max_angular_speed))
+        else:
+            v, w = _command(goal, pts, headings, v, dt, prm)
+        x, y, yaw = _integrate(x, y, yaw, v, w, dt)
+        out.append((t0 + k * dt, x, y, yaw))
+    if not completed:
+        log.warning("controller stopped after %.0f s without reaching the end of the path", prm.max_duration_s)
+    arr = np.asarray(out, dtype=np.float64)
+    return Trajectory(arr[:, 0].copy(), np.ascontiguousarray(arr[:, 1:]), completed)
+
+
+def _blocked(p: FloatArray, pose: Pose2D, pts: FloatArray, radius: float) -> npt.NDArray[np.bool_]:
+    """Which map points ``(M, 2)`` lie within ``radius`` of a sensed obstacle point (base_link ``pts``)."""
+    q = np.asarray(p, dtype=np.float64).reshape(-1, 2)
+    if len(pts) == 0:
+        return np.zeros(len(q), dtype=bool)
+    world = transform_points(pose, pts)
+    d2 = np.sum((q[:, None, :] - world[None, :, :]) ** 2, axis=2)
+    return np.asarray(d2.min(axis=1) < radius * radius)
+
+
+def _carrot(line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams) -> FloatArray:
+    """Carrot in base_link: a lookahead ahead on the path, or well beyond an obstacle blocking the path.
+
+    Notes
+    -----
+    A goal just behind an obstacle is a local minimum of the nearest-free-point rule, so when the path within
+    the horizon is blocked the carrot goes ``inflation + lookahead`` past the blocked stretch: deviating
+    around the obstacle then brings the robot closer to its goal than stopping in front of it.
+    """
+    step = 0.5 * max(prm.waypoint_tolerance_m, 0.05)
+    ahead = np.arange(s, min(s + prm.horizon_m, line.total) + 1e-9, step)
+    samples = np.stack([line.point(float(a)) for a in ahead]) if ahead.size else np.zeros((0, 2))
+    blocked = _blocked(samples, pose, pts, prm.inflation)
+    if blocked.any():
+        cs = min(float(ahead[np.flatnonzero(blocked)[-1]]) + prm.inflation + prm.lookahead_m, line.total)
+        while cs < line.total and bool(_blocked(line.point(cs), pose, pts, prm.inflation)[0]):
+            cs = min(cs + step, line.total)
+    else:
+        cs = min(s + prm.lookahead_m, stop_s)
+    world = line.point(cs)
+    c, sn = math.cos(pose.yaw), math.sin(pose.yaw)
+    d = world - np.array([pose.x, pose.y])
+    return np.array([c * d[0] + sn * d[1], -sn * d[0] + c * d[1]])
+
+
+def _command(
+    goal: FloatArray, pts: FloatArray, headings: FloatArray, v_prev: float, dt: float, prm: ControllerParams
+) -> tuple[float, float]:
+    """Velocity command toward the free point nearest ``goal`` (Guzzi et al.'s heading choice)."""
+    dist = float(np.hypot(goal[0], goal[1]))
+    bearing = math.atan2(goal[1], goal[0])
+    if abs(bearing) > prm.turn_in_place_rad and dist > prm.waypoint_tolerance_m:
+        w = math.copysign(prm.max_angular_speed, bearing)
+        return 0.0, float(np.clip(prm.heading_gain * bearing, -abs(w), abs(w)))
+    free = free_distances(pts, headings, prm.inflation, prm.horizon_m)
+    ux, uy = np.cos(headings), np.sin(headings)
+    # the free point nearest the goal along each heading: the goal's projection, clipped to the free stretch
+    reach = np.clip(goal[0] * ux + goal[1] * uy, 0.0, free)
+    miss = np.hypot(goal[0] - reach * ux, goal[1] - reach * uy)
+    # ties (e.g. a clear path) go to the heading closest to the goal's bearing
+    best = int(np.argmin(miss + 1e-6 * np.abs(headings - bearing)))
+    alpha = float(headings[best])
+    w = float(np.clip(prm.heading_gain * alpha, -prm.max_angular_speed, prm.max_angular_speed))
+    ahead = float(free[int(np.argmin(np.abs(headings)))])
+    v = prm.max_speed * max(0.0, 1.0 - abs(alpha) / prm.turn_in_place_rad)
+    # brake in time for the obstacle ahead and for the carrot (a stop point when it is one); braking is not
+    # acceleration-limited, speeding up is
+    brake = min(ahead - prm.safety_margin, dist)
+    v = min(v, math.sqrt(2.0 * prm.max_accel * max(brake, 0.0)), float(reach[best]) / dt, v_prev + prm.max_accel * dt)
+    return max(v, 0.0), w
+
+
+def _integrate(x: float, y: float, yaw: float, v: float, w: float, dt: float) -> tuple[float, float, float]:
+    """Exact unicycle motion over ``dt`` with constant ``v`` (m/s) and ``w`` (rad/s)."""
+    if abs(w) < 1e-9:
+        return x + v * dt * math.cos(yaw), y + v * dt * math.sin(yaw), yaw
+    ny = yaw + w * dt
+    return (
+        x + v / w * (math.sin(ny) - math.sin(yaw)),
+        y - v / w * (math.cos(ny) - math.cos(yaw)),
+        float(wrap_angle(ny)),
+    )
