@@ -64,8 +64,9 @@ def test_goes_around_a_box_on_the_path_and_returns() -> None:
     assert np.abs(xy[after, 1] - Y).max() < 0.05  # and came back
     before = xy[:, 0] < 3.0  # the box is seen within the 2.5 m horizon, not earlier
     assert np.abs(xy[before, 1] - Y).max() < 1e-6
-    # the shelves stay outside the robot's footprint
-    assert xy[:, 1].min() - 1.5 > prm.robot_radius and 3.1 - xy[:, 1].max() > prm.robot_radius
+    # along the shelves (x 2..10) they stay outside the robot's footprint
+    ys = xy[(xy[:, 0] > 2.0 - prm.robot_radius) & (xy[:, 0] < 10.0 + prm.robot_radius), 1]
+    assert ys.min() - 1.5 > prm.robot_radius and 3.1 - ys.max() > prm.robot_radius
 
 
 def test_deterministic() -> None:
