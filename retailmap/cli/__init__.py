@@ -14,9 +14,9 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import InputError, RetailmapError
-from . import maps_cmd
+from . import maps_cmd, upload_cmd
 
-_MODULES = (maps_cmd,)
+_MODULES = (maps_cmd, upload_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -162,13 +161,6 @@ class CameraModel:
         return math.atan2(float(z[1]), float(z[0]))
 
 
-class VerticalPlane(NamedTuple):
-    """A vertical plane (a shelf face) in the map frame: a point ``(2,)`` on it and its unit normal ``(2,)``."""
-
-    point: FloatArray
-    normal: FloatArray
-
-
 def distort_normalised(camera: CameraModel, xy: npt.ArrayLike) -> FloatArray:
     """Apply plumb_bob distortion to normalised image coordinates ``(N, 2)`` (``x = X/Z``, ``y = Y/Z``).
 
@@ -267,85 +259,14 @@ def pixel_rays(camera: CameraModel, pose: Pose2D, pixels: npt.ArrayLike) -> tupl
     return centre, np.asarray(d_cam @ rot.T, dtype=np.float64)
 
 
-def intersect_vertical_plane(
-    origin: npt.ArrayLike, directions: npt.ArrayLike, plane: VerticalPlane
-) -> tuple[FloatArray, BoolArray]:
-    """Intersect rays from ``origin`` with a vertical plane.
+def distortion_maps(camera: CameraModel) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """Build ``cv2.remap`` maps that turn a pinhole (undistorted) rendering into the camera's distorted image.
 
-    Parameters
-    ----------
-    origin
-        ``(3,)`` ray origin (map frame, metres).
-    directions
-        ``(N, 3)`` ray directions (need not be unit).
-    plane
-        The plane.
-
-    Returns
-    -------
-    points
-        ``(N, 3)`` intersection points (NaN where there is none).
-    valid
-        ``(N,)`` bool: the ray hits the plane in front of the origin.
-
-    Notes
-    -----
-    With the 3-D normal ``n = (n_x, n_y, 0)`` and a point ``p0`` on the plane, ``s = n . (p0 - o) / n . d``
-    and the hit is ``o + s d``; rays parallel to the plane (``|n . d| ~ 0``) or with ``s <= 0`` miss.
+    Returns ``(map_x, map_y)``, each ``(height, width) float32``: distorted pixel ``(u, v)`` takes the pinhole
+    image's value at ``(map_x[v, u], map_y[v, u])``. With zero distortion they are the identity.
     """
-    o = np.asarray(origin, dtype=np.float64).reshape(3)
-    d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-    n = np.array([plane.normal[0], plane.normal[1], 0.0], dtype=np.float64)
-    p0 = np.array([plane.point[0], plane.point[1], 0.0], dtype=np.float64)
-    den = d @ n
-    ok = np.abs(den) > 1e-12
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(ok, float(n @ (p0 - o)) / np.where(ok, den, 1.0), np.nan)
-    valid = ok & (s > 0)
-    pts = o + np.where(valid, s, np.nan)[:, None] * d
-    return pts, np.asarray(valid)
-
-
-def shelf_plane_at_range(
-    camera: CameraModel, pose: Pose2D, range_m: float, laser_mount: Pose2D = BASE_ORIGIN
-) -> VerticalPlane:
-    """Return the shelf face seen by the camera, from the laser range along the camera's bearing.
-
-    Parameters
-    ----------
-    camera, pose
-        The camera and the robot pose.
-    range_m
-        Laser range (metres) from the laser origin along the camera's bearing (see
-        :meth:`CameraModel.bearing_in_base`; in the laser frame that is ``bearing - laser_mount.yaw``).
-    laser_mount
-        The laser's planar pose on base_link.
-
-    Returns
-    -------
-    VerticalPlane
-        Through the laser hit point, facing the robot: normal ``-(cos b, sin b)`` for the map-frame bearing
-        ``b``. The shelf is assumed perpendicular to the bearing (the robot drives along it).
-    """
-    b = pose.yaw + camera.bearing_in_base()
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    lx = pose.x + c * laser_mount.x - s * laser_mount.y
-    ly = pose.y + s * laser_mount.x + c * laser_mount.y
-    u = np.array([math.cos(b), math.sin(b)])
-    return VerticalPlane(np.array([lx, ly]) + range_m * u, -u)
-
-
-def pixels_to_shelf(
-    camera: CameraModel,
-    pose: Pose2D,
-    pixels: npt.ArrayLike,
-    range_m: float,
-    laser_mount: Pose2D = BASE_ORIGIN,
-) -> tuple[FloatArray, BoolArray]:
-    """Map-frame 3-D points ``(N, 3)`` where pixels ``(N, 2)`` meet the shelf face at laser range ``range_m``.
-
-    This is the projection of SPEC.md section 5: back-project (:func:`pixel_rays`), then intersect with
-    :func:`shelf_plane_at_range`. Returns the points and a ``(N,)`` validity mask.
-    """
-    origin, dirs = pixel_rays(camera, pose, pixels)
-    return intersect_vertical_plane(origin, dirs, shelf_plane_at_range(camera, pose, range_m, laser_mount))
+    u, v = np.meshgrid(np.arange(camera.width, dtype=np.float64), np.arange(camera.height, dtype=np.float64))
+    xy = undistort_pixels(camera, np.stack([u.ravel(), v.ravel()], axis=1))
+    mx = (camera.fx * xy[:, 0] + camera.cx).reshape(camera.height, camera.width)
+    my = (camera.fy * xy[:, 1] + camera.cy).reshape(camera.height, camera.width)
+    return mx.astype(np.float32), my.astype(np.float32)

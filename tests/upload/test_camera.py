@@ -13,16 +13,9 @@ from hypothesis import strategies as st
 
 from retailmap.errors import UploadError
 from retailmap.geometry import Pose2D
-from retailmap.upload.camera import (
-    CameraModel,
-    MountPose,
-    VerticalPlane,
-    intersect_vertical_plane,
-    pixel_rays,
-    pixels_to_shelf,
-    project_points,
-)
+from retailmap.upload.camera import CameraModel, MountPose, distortion_maps, pixel_rays, project_points
 from retailmap.upload.camera_io import camera_info_arrays, load_camera_yaml, save_camera_yaml
+from retailmap.upload.planes import VerticalPlane, intersect_vertical_plane, pixels_to_shelf, plane_homography
 from retailmap.upload.tf import matrix_from_quaternion, quaternion_from_matrix
 
 
@@ -181,3 +174,35 @@ def test_camera_info_layout() -> None:
     assert k.tolist() == [500.0, 0.0, 320.0, 0.0, 510.0, 240.0, 0.0, 0.0, 1.0]
     assert p.tolist() == [500.0, 0.0, 320.0, 0.0, 0.0, 510.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     assert r.tolist() == np.eye(3).reshape(9).tolist() and d.shape == (5,)
+
+
+def test_plane_homography_matches_project_points() -> None:
+    """The homography of a shelf patch maps plane coordinates to the pixels project_points gives."""
+    cam = CameraModel()
+    pose = Pose2D(1.0, 1.0, 0.2)
+    right = np.array([math.sin(0.2), -math.cos(0.2), 0.0])
+    along = np.array([math.cos(0.2), math.sin(0.2), 0.0])
+    origin = np.array([1.0, 1.0, 0.8]) + 0.61 * right - 0.3 * along
+    u_axis, v_axis = 0.001 * along, np.array([0.0, 0.0, -0.001])  # 1 mm texture pixels, rows going down
+    h, front = plane_homography(cam, pose, origin, u_axis, v_axis)
+    ab = np.array([[0.0, 0.0], [600.0, 0.0], [300.0, 500.0], [600.0, 700.0]])
+    pts = origin + ab[:, :1] * u_axis + ab[:, 1:] * v_axis
+    uv, vis = project_points(cam, pose, pts)
+    hom = np.concatenate([ab, np.ones((4, 1))], axis=1) @ h.T
+    np.testing.assert_allclose(hom[:, :2] / hom[:, 2:], uv, atol=1e-9)
+    assert (np.concatenate([ab, np.ones((4, 1))], axis=1) @ front > 0).all() and vis.any()
+
+
+def test_distortion_maps() -> None:
+    """Zero distortion gives identity maps; with distortion a distorted pixel maps to its pinhole position."""
+    mx, my = distortion_maps(CameraModel(width=64, height=48, fx=55.0, fy=55.0, cx=31.5, cy=23.5))
+    np.testing.assert_allclose(mx[10, 20], 20.0, atol=1e-4)
+    np.testing.assert_allclose(my[10, 20], 10.0, atol=1e-4)
+    cam = CameraModel(width=64, height=48, fx=55.0, fy=55.0, cx=31.5, cy=23.5, distortion=(-0.2, 0.0, 0.0, 0.0, 0.0))
+    mx, my = distortion_maps(cam)
+    pinhole = np.array([mx[5, 3], my[5, 3]])
+    xy = (pinhole - [31.5, 23.5]) / 55.0
+    from retailmap.upload.camera import distort_normalised
+
+    back = distort_normalised(cam, xy[None]) * 55.0 + [31.5, 23.5]
+    np.testing.assert_allclose(back[0], [3.0, 5.0], atol=1e-3)
