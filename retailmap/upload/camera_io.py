@@ -58,7 +58,7 @@ def save_camera_yaml(path: str | Path, camera: CameraModel) -> Path:
     """Write ``camera.yaml`` atomically (temporary name, then rename); returns the path."""
     out = Path(path)
     tmp = out.with_name(f".{out.name}.partial")
-    tmp.write_text(yaml.safe_dump(camera_to_dict(camera), sort_keys=False), encoding="utf-8")
+    tmp.write_text(yaml.safe_dump(camera_to_dict(camera), sort_keys=False, default_flow_style=None), encoding="utf-8")
     os.replace(tmp, out)
     return out
 
