@@ -1,0 +1,83 @@
+"""The robot run: drive a planned route with the reactive controller, then localise and scan along it.
+
+Ties :mod:`.controller`, :mod:`.localization` and :mod:`.laser` together with one seed. The camera frames are
+rendered afterwards from the *true* trajectory (the renderer's job); the upload gets the *estimated* poses,
+the scans and the frames (:func:`retailmap.upload.write_bundle` / :func:`retailmap.upload.write_bag`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from ..maps import OccupancyGrid
+from ..upload.records import PoseTrack, ScanSet
+from .controller import ControllerParams, Trajectory, follow_path, laser_sensor
+from .laser import LaserParams, LaserSimulator, Obstacle, scan_run
+from .localization import LocalizationParams, estimate_poses
+
+
+@dataclass(frozen=True, slots=True)
+class RobotRunParams:
+    """Settings of a simulated run: controller, laser and localisation error model."""
+
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    laser: LaserParams = field(default_factory=LaserParams)
+    localization: LocalizationParams = field(default_factory=LocalizationParams)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotRun:
+    """A simulated run: the true trajectory (for truth and rendering), the pose estimate and the scans."""
+
+    truth: Trajectory
+    poses: PoseTrack
+    scans: ScanSet
+
+    def true_track(self) -> PoseTrack:
+        """Return the true trajectory as a :class:`PoseTrack` (to interpolate the true pose at a frame time)."""
+        return PoseTrack(self.truth.stamps, self.truth.poses)
+
+
+def drive_route(
+    grid: OccupancyGrid,
+    waypoints: npt.ArrayLike,
+    extra_obstacles: Sequence[Obstacle] = (),
+    params: RobotRunParams | None = None,
+    rng: np.random.Generator | int | None = None,
+    *,
+    t0: float = 0.0,
+) -> RobotRun:
+    """Drive ``waypoints`` on ``grid`` around ``extra_obstacles``; localise and scan along the way.
+
+    Parameters
+    ----------
+    grid
+        The store map (the laser sees its occupied cells).
+    waypoints
+        ``(K, 2)`` or ``(K, 3)`` route waypoints (x, y[, yaw]) in map metres, in driving order.
+    extra_obstacles
+        Obstacles not in the map (the movable box), shapely polygons or ``(K, 2)`` corners.
+    params
+        Controller, laser and localisation settings.
+    rng
+        One seed for the whole run (localisation noise, laser noise); the same seed gives the same run.
+    t0
+        Time of the first pose (s).
+
+    Returns
+    -------
+    RobotRun
+        The true trajectory at the control rate, the pose estimate at its rate, scans at the laser rate.
+    """
+    prm = params or RobotRunParams()
+    g = np.random.default_rng(rng)
+    loc_rng, laser_rng = g.spawn(2)
+    laser = LaserSimulator(grid, prm.laser)
+    truth = follow_path(waypoints, laser_sensor(laser, extra_obstacles), prm.controller, t0=t0)
+    poses = estimate_poses(truth.stamps, truth.poses, prm.localization, loc_rng)
+    scans = scan_run(laser, truth.stamps, truth.poses, extra_obstacles, laser_rng)
+    return RobotRun(truth, poses, scans)
