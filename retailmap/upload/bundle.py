@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -174,7 +175,9 @@ def _read_csv(path: Path, header: str) -> npt.NDArray[np.float64]:
             first = fh.readline().strip().replace(" ", "")
             if first != header:
                 raise UploadError(f"{path}: header must be '{header}', got '{first}'")
-            data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=np.float64)
+            with warnings.catch_warnings():  # an empty table is reported below, not as a numpy warning
+                warnings.simplefilter("ignore", UserWarning)
+                data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=np.float64)
     except ValueError as exc:
         raise UploadError(f"{path}: not numeric CSV ({str(exc).splitlines()[0]})") from None
     if data.size == 0:
@@ -279,6 +282,9 @@ def read_bundle(directory: str | Path, *, verify_frames: bool = False) -> Upload
         except json.JSONDecodeError as exc:
             raise UploadError(f"{root / 'bundle.json'}: not valid JSON ({exc})") from None
     n_frames = len(frame_stamps)
+    for name, count in (("frames.csv", n_frames), ("poses.csv", len(poses)), ("scans.npz", len(scans))):
+        if count == 0:
+            raise UploadError(f"{root / name}: holds no rows (an upload needs frames, poses and scans)")
     _check_video(video, camera, n_frames, verify_frames)
 
     def stream() -> Iterator[Frame]:

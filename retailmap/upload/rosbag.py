@@ -163,6 +163,8 @@ def _read_meta(bag: Path, reader: AnyReader, topics: BagTopics, camera: CameraMo
             for tr in msg.transforms:
                 tree.add(tr)
     for name, st in ((topics.pose, pose_t), (topics.scan, scan_t), (topics.image, frame_t)):
+        if not st:
+            raise UploadError(f"{bag}: {name} has no messages (an upload needs frames, poses and scans)")
         arr = np.asarray(st)
         bad = np.flatnonzero(np.diff(arr) < 0)
         if bad.size:
@@ -170,8 +172,7 @@ def _read_meta(bag: Path, reader: AnyReader, topics: BagTopics, camera: CameraMo
                 f"{bag}: {name} header stamps go backwards at message {int(bad[0]) + 1} "
                 f"({arr[bad[0]]:.9f} -> {arr[bad[0] + 1]:.9f})"
             )
-    if scan_meta is None:
-        raise UploadError(f"{bag}: {topics.scan} has no messages")
+    assert scan_meta is not None
     (nb, amin, ainc), first = scan_meta
     laser_frame = str(first.header.frame_id)
     laser_mount = tree.planar(laser_frame, base_frame)

@@ -120,3 +120,11 @@ def test_bad_csv_header(bundle: Path, tmp_path: Path) -> None:
     (b / "frames.csv").write_text(text)
     with pytest.raises(UploadError, match="header must be 'index,timestamp'"):
         read_bundle(b)
+
+
+def test_empty_pose_file(bundle: Path, tmp_path: Path) -> None:
+    """A poses.csv with only its header is refused: frames without poses cannot be placed."""
+    b = _copy(bundle, tmp_path)
+    (b / "poses.csv").write_text("timestamp,x,y,yaw\n")
+    with pytest.raises(UploadError, match=r"poses\.csv: holds no rows"):
+        read_bundle(b)
