@@ -128,26 +128,38 @@ class LaserSimulator:
         self.params = params or LaserParams()
         self._occ = grid.occupied
         res = grid.resolution
-        self._dist = ndimage.distance_transform_edt(~self._occ) * res if self._occ.any() else None
+        self._occ_flat = self._occ.ravel()
+        dist = ndimage.distance_transform_edt(~self._occ) * res if self._occ.any() else None
+        self._dist_flat = None if dist is None else np.asarray(dist, dtype=np.float64).ravel()
         self._min_step = 0.5 * res
 
-    def _occupied_at(self, pts: FloatArray) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_], FloatArray]:
-        idx = self.grid.frame.world_to_index(pts)
+    def _lookup(self, rc: FloatArray) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_], FloatArray]:
+        """Occupied, on-grid and clearance (m) at fractional cells ``rc (N, 2)``."""
         h, w = self._occ.shape
-        on = (idx[:, 0] >= 0) & (idx[:, 0] < h) & (idx[:, 1] >= 0) & (idx[:, 1] < w)
-        r, c = np.clip(idx[:, 0], 0, h - 1), np.clip(idx[:, 1], 0, w - 1)
-        occ = on & self._occ[r, c]
-        clear = self._dist[r, c] if self._dist is not None else np.full(len(pts), np.inf)
+        r = np.floor(rc[:, 0] + 0.5).astype(np.int64)
+        c = np.floor(rc[:, 1] + 0.5).astype(np.int64)
+        on = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+        flat = np.where(on, r * w + c, 0)
+        occ = on & self._occ_flat[flat]
+        clear = self._dist_flat[flat] if self._dist_flat is not None else np.full(len(rc), np.inf)
         return occ, on, clear
 
     def cast(self, origin: npt.ArrayLike, angles: npt.ArrayLike, max_range: float) -> FloatArray:
         """Exact-within-a-cell distances ``(B,)`` from ``origin`` (map metres) along map-frame ``angles``.
 
         Returns ``inf`` where the ray leaves the grid or exceeds ``max_range`` without hitting.
+
+        Notes
+        -----
+        Marching happens in fractional cell coordinates (the map -> cell map is affine, so a ray stays a ray):
+        ``rc(t) = rc0 + t drc`` with ``drc`` the cell-space image of the unit direction.
         """
         o = np.asarray(origin, dtype=np.float64).reshape(2)
         ang = np.asarray(angles, dtype=np.float64).reshape(-1)
         dirs = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+        frame = self.grid.frame
+        rc0 = frame.world_to_cell(o[None, :])[0]
+        drc = frame.world_to_cell(o[None, :] + dirs) - rc0
         out = np.full(ang.size, np.inf)
         t = np.zeros(ang.size)
         prev = np.zeros(ang.size)
@@ -155,10 +167,10 @@ class LaserSimulator:
         # a point may sit anywhere in its cell and the obstacle anywhere in its own: keep 1.5 cells of slack
         slack = 1.5 * self.grid.resolution
         while active.size:
-            pts = o + t[active, None] * dirs[active]
-            occ, on, clear = self._occupied_at(pts)
+            occ, on, clear = self._lookup(rc0 + t[active, None] * drc[active])
             hit = active[occ]
-            out[hit] = self._refine(o, dirs[hit], prev[hit], t[hit])
+            if hit.size:
+                out[hit] = self._refine(rc0, drc[hit], prev[hit], t[hit])
             keep = ~occ & on
             active = active[keep]
             step = np.maximum(clear[keep] - slack, self._min_step)
@@ -167,13 +179,13 @@ class LaserSimulator:
             active = active[t[active] <= max_range]
         return out
 
-    def _refine(self, o: FloatArray, dirs: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    def _refine(self, rc0: FloatArray, drc: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
         """Bisect between the last free and first occupied distances to ``refine_fraction`` of a cell."""
         lo, hi = lo.copy(), hi.copy()
         tol = self.params.refine_fraction * self.grid.resolution
         while hi.size and float(np.max(hi - lo)) > tol:
             mid = 0.5 * (lo + hi)
-            occ, _, _ = self._occupied_at(o + mid[:, None] * dirs)
+            occ, _, _ = self._lookup(rc0 + mid[:, None] * drc)
             hi = np.where(occ, mid, hi)
             lo = np.where(occ, lo, mid)
         return hi
