@@ -15,6 +15,10 @@ from .camera import pixel_rays as pixel_rays
 from .camera import project_points as project_points
 from .camera_io import load_camera_yaml as load_camera_yaml
 from .camera_io import save_camera_yaml as save_camera_yaml
+from .ingest import IngestParams as IngestParams
+from .ingest import SkipReason as SkipReason
+from .ingest import iter_frames as iter_frames
+from .ingest import plan_frames as plan_frames
 from .planes import VerticalPlane as VerticalPlane
 from .planes import intersect_vertical_plane as intersect_vertical_plane
 from .planes import pixels_to_shelf as pixels_to_shelf
