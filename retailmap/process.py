@@ -20,7 +20,7 @@ import numpy.typing as npt
 
 from .catalog import Catalog, load_catalog
 from .config import check
-from .errors import CatalogError, UploadError
+from .errors import CatalogError
 from .evaluate import evaluate_run
 from .frames import recognise_frames
 from .geometry import Pose2D, transform_points
@@ -36,8 +36,9 @@ from .render import save_image
 from .render.departments import render_department_map, render_virtual_map
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
 from .shelves import ShelfParams, extract_shelves, shelf_sides
+from .upload.any_upload import read_upload
 from .upload.camera import CameraModel
-from .upload.records import Upload
+from .upload.ingest import IngestParams, iter_frames
 
 log = logging.getLogger(__name__)
 
@@ -55,8 +56,6 @@ class ProcessParams:
 
     Attributes
     ----------
-    min_sharpness
-        Frames with a lower variance of the Laplacian are skipped as too blurred to recognise.
     edge_margin_frac
         Detections whose centre lies within this fraction of the image width of its left or right edge are
         dropped: the product is cut off and its centre unreliable; it is seen whole in a neighbouring frame.
@@ -64,12 +63,10 @@ class ProcessParams:
         Worker processes for recognition (1 = in this process).
     """
 
-    min_sharpness: float = 20.0
     edge_margin_frac: float = 0.08
     workers: int = 2
 
     def __post_init__(self) -> None:
-        check(self.min_sharpness >= 0, "min_sharpness must be >= 0")
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
         check(self.workers >= 1, "workers must be >= 1")
 
@@ -79,6 +76,7 @@ class StageParams:
     """Every stage's parameters, as one bundle for :func:`process_run`."""
 
     process: ProcessParams = field(default_factory=ProcessParams)
+    ingest: IngestParams = field(default_factory=IngestParams)
     shelves: ShelfParams = field(default_factory=ShelfParams)
     recognition: RecognitionParams = field(default_factory=RecognitionParams)
     projection: ProjectionParams = field(default_factory=ProjectionParams)
@@ -94,19 +92,6 @@ class RunResult:
     objects: tuple[SoftObject, ...]
     spans: tuple[DepartmentSpan, ...]
     report: dict[str, Any]
-
-
-def open_upload(path: str | Path) -> Upload:
-    """Open an upload: a bundle folder (``frames.csv`` inside) or a rosbag2 / ROS1 bag."""
-    from .upload.bundle import read_bundle
-    from .upload.rosbag import read_bag
-
-    p = Path(path)
-    if not p.exists():
-        raise UploadError(f"{p}: upload not found")
-    if p.is_dir() and (p / "frames.csv").exists():
-        return read_bundle(p)
-    return read_bag(p)
 
 
 def _probs_vector(det: Detection, index: dict[str, int], n: int) -> npt.NDArray[np.float64]:
@@ -182,7 +167,7 @@ def process_run(
     grid = load_map(map_path)
     catalog = load_catalog(catalog_path)
     truth = _load_truth(truth_path, catalog)
-    upload = open_upload(upload_path)
+    upload = read_upload(upload_path)
     extraction = extract_shelves(grid, p.shelves)
     sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
     camera = upload.camera
@@ -193,24 +178,23 @@ def process_run(
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     skipped: Counter[str] = Counter()
     views: dict[int, tuple[Pose2D, FrameView]] = {}
-    bearing = camera.bearing_in_base() - upload.scans.mount.yaw
+    laser_on_base = np.array([upload.scans.mount.x, upload.scans.mount.y])
 
     def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
-        for frame in upload.frames():
-            pose = upload.poses.interpolate(frame.stamp)
-            if pose is None:
-                skipped["outside_pose_span"] += 1
-                progress(frame.index + 1, upload.frame_count)
+        for item in iter_frames(upload, params=p.ingest):
+            index = item.frame.index
+            if item.skip is not None or item.pose is None:
+                skipped[item.skip.value if item.skip is not None else "outside_pose_span"] += 1
+                progress(index + 1, upload.frame_count)
                 continue
-            laser_xy = transform_points(pose, np.array([upload.scans.mount.x, upload.scans.mount.y]))
-            rng_m = upload.scans.range_along(frame.stamp, bearing)
-            view, why = view_of_frame(camera, pose, sides, rng_m, laser_xy, p.projection)
+            laser_xy = transform_points(item.pose, laser_on_base)
+            view, why = view_of_frame(camera, item.pose, sides, item.range_m, laser_xy, p.projection)
             if view is None:
                 skipped[why] += 1
-                progress(frame.index + 1, upload.frame_count)
+                progress(index + 1, upload.frame_count)
                 continue
-            views[frame.index] = (pose, view)
-            yield frame.index, frame.image
+            views[index] = (item.pose, view)
+            yield index, item.frame.image
 
     placed: list[PlacedDetection] = []
     used = 0

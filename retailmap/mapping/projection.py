@@ -18,7 +18,8 @@ import numpy.typing as npt
 from ..config import check
 from ..geometry import FloatArray, Pose2D
 from ..shelves.records import ShelfSide
-from ..upload.camera import CameraModel, VerticalPlane, intersect_vertical_plane, pixel_rays
+from ..upload.camera import CameraModel, pixel_rays
+from ..upload.planes import VerticalPlane, intersect_vertical_plane
 
 
 @dataclass(frozen=True, slots=True)
