@@ -205,15 +205,11 @@ def process_run(
         library=library,
         params=p.recognition,
         pixels_per_metre=ppm,
-        min_sharpness=p.process.min_sharpness,
         workers=p.process.workers,
     ):
         pose, view = views.pop(res.index)
-        if res.skipped:
-            skipped[res.skipped] += 1
-        else:
-            used += 1
-            placed.extend(_place(res.detections, camera, pose, view, res.index, index, len(index), p))
+        used += 1
+        placed.extend(_place(res.detections, camera, pose, view, res.index, index, len(index), p))
         progress(res.index + 1, upload.frame_count)
     frame_seconds = time.perf_counter() - t_frames
 
