@@ -16,6 +16,7 @@ row ``r`` holds height ``top - (r + 1/2) / ppm``. Each atlas has its own generat
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -51,13 +52,21 @@ class _Axes:
     top_m: float
     px_per_m: float
 
+    def x(self, along_m: float) -> float:
+        """Texel x of ``along_m`` (texel edges at integers)."""
+        return (self.length_m - along_m) * self.width / self.length_m
+
+    def y(self, z_m: float) -> float:
+        """Texel y of height ``z_m`` (texel edges at integers)."""
+        return (self.top_m - z_m) * self.px_per_m
+
     def col(self, along_m: float) -> int:
-        """Column of the texel edge at ``along_m``."""
-        return round((self.length_m - along_m) * self.width / self.length_m)
+        """Column of the texel edge nearest ``along_m``."""
+        return round(self.x(along_m))
 
     def row(self, z_m: float) -> int:
-        """Row of the texel edge at height ``z_m``."""
-        return round((self.top_m - z_m) * self.px_per_m)
+        """Row of the texel edge nearest height ``z_m``."""
+        return round(self.y(z_m))
 
 
 class AtlasBuilder:
@@ -136,10 +145,8 @@ class AtlasBuilder:
         for pl in self.store.face_placements(face.id):
             if pl.level != level:
                 continue
-            art = self.art(pl.product_id)
-            r0, c0 = ax.row(pl.z_max_m), ax.col(pl.end_m)
-            hh, ww = min(art.shape[0], img.shape[0] - r0), min(art.shape[1], img.shape[1] - c0)
-            img[r0 : r0 + hh, c0 : c0 + ww] = art[:hh, :ww]
+            self._paste(img, self.art(pl.product_id), ax.x(pl.end_m), ax.x(pl.start_m), ax.y(pl.z_max_m),
+                        ax.y(pl.z_min_m))  # fmt: skip
         p = self.params
         n = round(p.shadow_m * p.px_per_m)
         r_top = ax.row(z_top)
@@ -147,6 +154,20 @@ class AtlasBuilder:
             ramp = 1.0 - p.shadow_strength * np.linspace(1.0, 0.0, n, dtype=np.float32) ** 2
             band = img[r_top : r_top + n].astype(np.float32) * ramp[:, None, None]
             img[r_top : r_top + n] = band.astype(np.uint8)
+
+    @staticmethod
+    def _paste(img: Image, art: Image, x0: float, x1: float, y0: float, y1: float) -> None:
+        """Resample ``art`` onto the texel box ``[x0, x1] x [y0, y1]`` (sub-texel exact: the truth's edges)."""
+        c0, r0 = max(0, math.floor(x0)), max(0, math.floor(y0))
+        c1, r1 = min(img.shape[1], math.ceil(x1)), min(img.shape[0], math.ceil(y1))
+        h, w = art.shape[:2]
+        sx, sy = (x1 - x0) / w, (y1 - y0) / h
+        # art pixel centre (i + 1/2) lands at x0 + (i + 1/2) sx, i.e. region pixel centre minus 1/2
+        m = np.array([[sx, 0.0, x0 - c0 + 0.5 * sx - 0.5], [0.0, sy, y0 - r0 + 0.5 * sy - 0.5]])
+        region = np.ascontiguousarray(img[r0:r1, c0:c1])
+        cv2.warpAffine(art, m, (c1 - c0, r1 - r0), dst=region, flags=cv2.INTER_LINEAR,
+                       borderMode=cv2.BORDER_TRANSPARENT)  # fmt: skip
+        img[r0:r1, c0:c1] = region
 
     def _edge(self, img: Image, face: Face, ax: _Axes, z0: float, rng: np.random.Generator) -> None:
         """The shelf edge strip below height ``z0`` with a price label under each product run of that level."""

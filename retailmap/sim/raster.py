@@ -125,6 +125,20 @@ def clip_polygon(points: FloatArray, planes: FloatArray) -> FloatArray:
     return poly
 
 
+def potentially_visible(view: View, corners: FloatArray) -> npt.NDArray[np.bool_]:
+    """Cheap culling of many rectangles ``(M, 4, 3)`` at once: ``(M,)`` false where one surely is not in view.
+
+    A rectangle is out if it is seen from behind or all its corners lie outside one frustum plane.
+    """
+    cam = (corners - view.centre) @ view.rot
+    normal = np.cross(cam[:, 1] - cam[:, 0], cam[:, 3] - cam[:, 0])
+    front = np.einsum("ij,ij->i", normal, cam[:, 0]) > 0
+    planes = view.planes()
+    dist = cam @ planes[:, :3].T + planes[:, 3]  # (M, 4 corners, 5 planes)
+    outside = np.any(np.all(dist < 0, axis=1), axis=1)
+    return np.asarray(front & ~outside)
+
+
 class Footprint:
     """Where a plane rectangle lands in a view: bbox ``[x0, x1) x [y0, y1)``, fill mask, inverse depth.
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Iterator
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -29,7 +30,7 @@ from ..geometry import Pose2D, wrap_angle
 from ..upload.camera import CameraModel, undistort_pixels
 from ..upload.records import Frame
 from .photometric import PhotometricParams, apply_photometric, exposure_walk
-from .raster import Footprint, Image, Surface, View, draw_overlay, draw_surface
+from .raster import Footprint, Image, Surface, View, draw_overlay, draw_surface, potentially_visible
 from .records import Store
 from .render_params import RenderParams
 from .scene import FaceChunk, Scene
@@ -44,6 +45,18 @@ MAX_CANVAS = 2.0
 
 def _noop(done: int, total: int) -> None:
     del done, total
+
+
+class Rendered(NamedTuple):
+    """A noise-free frame, its inverse depth and the shelf faces in it.
+
+    ``image`` is ``(H, W, 3) uint8`` BGR, ``inv_depth`` ``(H, W) float32`` (1/m along the optical axis, 0 where
+    nothing was drawn), ``faces`` the ids of the shelf faces with pixels in the frame.
+    """
+
+    image: Image
+    inv_depth: npt.NDArray[np.float32]
+    faces: tuple[int, ...]
 
 
 class FrameRenderer:
@@ -105,39 +118,36 @@ class FrameRenderer:
         rot, centre = self.camera.optical_in_map(pose)
         return View(rot, centre, self._K, self._size[0], self._size[1], self.params.near_m)
 
-    def render_geometry(self, pose: Pose2D) -> tuple[Image, npt.NDArray[np.float32]]:
-        """Noise-free frame and inverse depth at ``pose``.
-
-        Returns
-        -------
-        image
-            ``(H, W, 3) uint8`` BGR, deterministic in the pose.
-        inv_depth
-            ``(H, W) float32`` inverse depth (1/m along the optical axis) of the surface seen at each pixel.
-        """
+    def render_geometry(self, pose: Pose2D) -> Rendered:
+        """Noise-free frame at robot pose ``pose`` (deterministic in the pose), its depth and the faces in it."""
         view = self.view(pose)
         canvas = np.empty((view.height, view.width, 3), np.uint8)
         canvas[:] = BACKGROUND
         zbuf = np.zeros((view.height, view.width), np.float32)
         items: list[tuple[float, int, Footprint, Surface | FaceChunk]] = []
-        objects: list[Surface | FaceChunk] = [*self.scene.room, *self.scene.box, *self.scene.chunks]
-        for obj in objects:
+        objects = self.scene.objects
+        for k in np.flatnonzero(potentially_visible(view, self.scene.corners)):
+            obj = objects[k]
             fp = Footprint(view, obj.corners)
             if fp.ok:
                 items.append((fp.depth, len(items), fp, obj))
         items.sort(key=lambda it: (it[0], it[1]))
+        faces: set[int] = set()
         for _, _, fp, obj in items:
             sub = zbuf[fp.y0 : fp.y1, fp.x0 : fp.x1]
             if not (fp.mask & (fp.inv_depth > sub)).any():
                 continue  # hidden: no texture needed
-            surface = self.scene.chunk_surface(obj) if isinstance(obj, FaceChunk) else obj
-            draw_surface(canvas, zbuf, surface, view, fp)
+            if isinstance(obj, FaceChunk):
+                draw_surface(canvas, zbuf, self.scene.chunk_surface(obj), view, fp)
+                faces.add(obj.face_id)
+            else:
+                draw_surface(canvas, zbuf, obj, view, fp)
         for ov in self.scene.overlays:
             draw_overlay(canvas, zbuf, ov, view, self.params.reflection_strength)
         if self._maps is not None:
             canvas = np.asarray(cv2.remap(canvas, *self._maps, cv2.INTER_LINEAR), dtype=np.uint8)
             zbuf = np.asarray(cv2.remap(zbuf, *self._maps, cv2.INTER_NEAREST), dtype=np.float32)
-        return canvas, zbuf
+        return Rendered(canvas, zbuf, tuple(sorted(faces)))
 
     def render(
         self,
@@ -165,7 +175,7 @@ class FrameRenderer:
         numpy.ndarray
             ``(H, W, 3) uint8`` BGR frame of the camera's size.
         """
-        image, inv_depth = self.render_geometry(pose)
+        image, inv_depth, _ = self.render_geometry(pose)
         h, w = inv_depth.shape
         centre = inv_depth[h // 3 : 2 * h // 3, w // 3 : 2 * w // 3]
         seen = centre[centre > 0]

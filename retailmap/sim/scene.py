@@ -93,20 +93,27 @@ class Scene:
                                     _lerp(quad[3], quad[2], c1 / w), _lerp(quad[3], quad[2], c0 / w)])  # fmt: skip
                 self.chunks.append(FaceChunk(face.id, int(c0), int(c1), corners))
         self.overlays: list[Overlay] = [self._glass(i) for i in range(len(store.glass))]
-        self._cache: OrderedDict[int, Image] = OrderedDict()
+        #: Everything opaque, and their corners ``(M, 4, 3)`` for culling in one go.
+        self.objects: list[Surface | FaceChunk] = [*self.room, *self.box, *self.chunks]
+        self.corners: FloatArray = np.stack([o.corners for o in self.objects])
+        self._cache: OrderedDict[int, dict[int, Surface]] = OrderedDict()
 
     def chunk_surface(self, chunk: FaceChunk) -> Surface:
         """The textured surface of a chunk (builds its face's atlas if it is not in the cache)."""
-        atlas = self._cache.get(chunk.face_id)
-        if atlas is None:
+        face = self._cache.get(chunk.face_id)
+        if face is None:
             atlas = self.atlas.build(self.store.faces[chunk.face_id])
-            self._cache[chunk.face_id] = atlas
+            face = {}
+            for c in self.chunks:
+                if c.face_id == chunk.face_id:
+                    tex = np.ascontiguousarray(atlas[:, c.c0 : c.c1])
+                    face[c.c0] = Surface(c.corners, pyramid(tex, self.params.pyramid_levels))
+            self._cache[chunk.face_id] = face
             if len(self._cache) > self.params.atlas_cache_faces:
                 self._cache.popitem(last=False)
         else:
             self._cache.move_to_end(chunk.face_id)
-        tex = np.ascontiguousarray(atlas[:, chunk.c0 : chunk.c1])
-        return Surface(chunk.corners, pyramid(tex, self.params.pyramid_levels))
+        return face[chunk.c0]
 
     def _room(self) -> list[Surface]:
         """Floor tiles, ceiling with light panels and the four inner walls with a skirting board."""
