@@ -62,7 +62,7 @@ class RenderParams:
     reflection_depth_m: float = 1.5
     reflection_px_per_m: float = 120.0
     near_m: float = 0.02
-    atlas_cache_faces: int = 24
+    atlas_cache_faces: int = 16
     texture_seed: int = 0
 
     def __post_init__(self) -> None:

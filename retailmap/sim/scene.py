@@ -34,6 +34,8 @@ SKIRTING = (80, 80, 84)
 CARDBOARD = (88, 140, 182)
 TAPE = (120, 170, 205)
 BOX_PX_PER_M = 400.0
+#: Brightness of a box side: ``a + b * bearing / pi`` of its outward normal (the top is unshaded).
+BOX_SHADE = (0.8, 0.15)
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,7 +175,10 @@ class Scene:
             side[:] = CARDBOARD
             side[: hz // 8] = TAPE
             cv2.putText(side, "THIS SIDE UP", (n // 10, hz // 2), cv2.FONT_HERSHEY_SIMPLEX, n / 420, (40, 60, 80), 2)
-            side = np.clip(side + rng.normal(0, 5, side.shape[:2])[..., None], 0, 255).astype(np.uint8)
+            # ceiling light from one side: faces turned away from it are darker than the lit top
+            edge = fp[(i + 1) % 4] - fp[i]
+            lit = BOX_SHADE[0] + BOX_SHADE[1] * math.atan2(-edge[0], edge[1]) / math.pi  # outward normal's bearing
+            side = np.clip(side * abs(lit) + rng.normal(0, 5, side.shape[:2])[..., None], 0, 255).astype(np.uint8)
             out.append(Surface(vertical_quad(fp[i], fp[(i + 1) % 4], 0.0, ob.height_m), pyramid(side, 4)))
         top = np.empty((n, n, 3), np.uint8)
         top[:] = CARDBOARD
