@@ -15,6 +15,7 @@ import math
 import os
 import platform
 import re
+import resource
 import sys
 import time
 from pathlib import Path
@@ -37,12 +38,12 @@ SECTION = "## Simulator rendering"
 TILE = (256, 192)
 
 
-def drive(store: Store) -> tuple[np.ndarray, np.ndarray, list[str]]:
+def drive(store: Store, max_units: int | None = None) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Poses ``(N, 3)``, stamps ``(N,)`` and a label per frame of the clockwise drive round every unit."""
     step = SPEED / FPS
     poses: list[tuple[float, float, float]] = []
     labels: list[str] = []
-    for unit in store.units:
+    for unit in store.units[:max_units]:
         faces = [f for f in store.faces if f.unit_id == unit.id and not (unit.against_wall and len(f.sections) == 0)]
         for k, face in enumerate(faces):
             for a in np.arange(0.0, face.length_m, step):
@@ -89,6 +90,17 @@ def write_section(text: str) -> None:
     results.write_text(new)
 
 
+def large_store_drive(units: int = 8) -> tuple[int, float, float]:
+    """Frames, render time / drive time and peak memory (MB) of a drive round ``units`` units of the large preset."""
+    store = generate_store(preset("large"), 0)
+    poses, stamps, _ = drive(store, units)
+    t0 = time.perf_counter()
+    for _ in render_run(store, CameraModel(), poses, stamps, rng=0):
+        pass
+    total = time.perf_counter() - t0
+    return len(poses), total / (len(poses) / FPS), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def main() -> None:
     store = generate_store(preset("model"), 0)
     camera = CameraModel()
@@ -127,6 +139,7 @@ def main() -> None:
         sheet_labels.append("box in front of face 12")
     size = contact_sheet(sheet_frames[:12], sheet_labels[:12], HERE / "images" / "sim_frames.png")
     med = float(np.median(per_frame[1:]))
+    n_large, ratio_large, rss = large_store_drive()
     rows = [
         ("frames (model store drive)", f"{n}"),
         ("drive time at 0.5 m/s, 4 frames/s", f"{drive_s:.1f} s"),
@@ -135,6 +148,8 @@ def main() -> None:
         ("median time per frame", f"{1000 * med:.1f} ms"),
         ("median geometry only (no noise/blur/JPEG)", f"{1000 * float(np.median(geo)):.1f} ms"),
         ("**render time / drive time**", f"**{total / drive_s:.3f}**"),
+        (f"large preset, drive round 8 units ({n_large} frames): render / drive time", f"{ratio_large:.3f}"),
+        ("peak memory of the benchmark process (both stores)", f"{rss:.0f} MB"),
     ]
     table = "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
     text = (
@@ -144,7 +159,7 @@ def main() -> None:
         f"face, {FPS:g} frames/s at {SPEED} m/s, quarter turns on 0.61 m arcs at the corners), streamed by "
         f"`retailmap.sim.render.render_run` with default `RenderParams` / `PhotometricParams`, 640 x 480.\n\n"
         f"{table}\n\nContact sheet (12 frames, {size // 1024} KB): `benchmarks/images/sim_frames.png` "
-        f"(glass door on face {glass_face.id}).\n"
+        f"(glass door on face {glass_face.id}). The machine's 2 cores were shared with other jobs while this ran.\n"
     )
     print(table)
     write_section(text)

@@ -41,6 +41,7 @@ LABEL = (238, 246, 248)
 LABEL_INK = (30, 30, 30)
 GLASS_TINT = (150, 140, 95)
 GLASS_FRAME = (185, 185, 190)
+GRAIN_TILE = 257
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,15 +123,15 @@ class AtlasBuilder:
         return img
 
     def _back_panel(self, h: int, w: int, rng: np.random.Generator) -> Image:
-        img = np.empty((h, w, 3), np.uint8)
-        img[:] = BACK_PANEL
-        pitch = PEG_PITCH_M * self.params.px_per_m
-        r = max(1, round(0.12 * pitch))
-        ox, oy = rng.uniform(0, pitch, size=2)
-        for y in np.arange(oy, h, pitch):
-            for x in np.arange(ox, w, pitch):
-                cv2.circle(img, (round(x), round(y)), r, PEG_HOLE, -1, cv2.LINE_AA)
-        return img
+        """Pegboard: one hole per cell of a whole number of texels, tiled from a random phase."""
+        pitch = max(4, round(PEG_PITCH_M * self.params.px_per_m))
+        cell = np.empty((pitch, pitch, 3), np.uint8)
+        cell[:] = BACK_PANEL
+        half = (pitch - 1) / 2
+        cv2.circle(cell, (round(half * 16), round(half * 16)), round(0.12 * pitch * 16), PEG_HOLE, -1, cv2.LINE_AA, 4)
+        oy, ox = (int(v) for v in rng.integers(0, pitch, size=2))
+        reps = (-(-(h + oy) // pitch), -(-(w + ox) // pitch), 1)
+        return np.ascontiguousarray(np.tile(cell, reps)[oy : oy + h, ox : ox + w])
 
     def _uprights(self, img: Image, face: Face, ax: _Axes) -> None:
         half = 0.5 * self.params.upright_m
@@ -212,6 +213,11 @@ class AtlasBuilder:
 
     @staticmethod
     def _grain(img: Image, rng: np.random.Generator, sigma: float) -> None:
-        """Fixed low-amplitude texture noise (paint and print grain), so flat areas are not perfectly flat."""
-        noise = rng.normal(0.0, sigma, size=img.shape[:2]).astype(np.float32)
-        img[:] = np.clip(img.astype(np.float32) + noise[..., None], 0, 255).astype(np.uint8)
+        """Fixed low-amplitude texture noise (paint and print grain), so flat areas are not perfectly flat.
+
+        A ``GRAIN_TILE`` square of noise repeats over the atlas (cheap; no period is visible at this amplitude).
+        """
+        tile = np.round(rng.normal(0.0, sigma, size=(GRAIN_TILE, GRAIN_TILE))).astype(np.int16)
+        h, w = img.shape[:2]
+        noise = np.tile(tile, (-(-h // GRAIN_TILE), -(-w // GRAIN_TILE)))[:h, :w]
+        img[:] = np.clip(img.astype(np.int16) + noise[..., None], 0, 255).astype(np.uint8)

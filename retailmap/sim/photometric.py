@@ -15,6 +15,10 @@ over the exposure time, the sensor adds noise, the camera compresses the frame.
   Over the exposure time ``T`` this is a linear box kernel of length ``L = |f (v / d + omega)| T`` pixels along x.
 - **Noise**: Gaussian with variance ``sigma_read^2 + k_shot^2 I`` (read noise plus a shot-noise term growing with
   the intensity ``I`` in 8-bit units).
+  Drawing fresh normals costs more than the rest of the frame's effects together, so each frame reads its
+  samples from a fixed bank of ``NOISE_BANK`` frames' worth of N(0, 1) samples at an offset (and sign) drawn
+  from ``rng``: still Gaussian per pixel and independent between neighbours, reproducible, and different from
+  frame to frame.
 - **JPEG**: encode and decode at the camera's quality.
 """
 
@@ -33,6 +37,8 @@ from ..config import check
 from ..upload.camera import DEFAULT_HFOV
 
 Image = npt.NDArray[np.uint8]
+#: The noise bank holds this many frames' worth of samples.
+NOISE_BANK = 4
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,6 +101,22 @@ def _vignette(height: int, width: int, strength: float) -> npt.NDArray[np.float3
     out = np.asarray((1.0 - strength * rho2)[..., None], dtype=np.float32)
     out.setflags(write=False)
     return out
+
+
+@lru_cache(maxsize=4)
+def _noise_bank(size: int) -> npt.NDArray[np.float32]:
+    bank = np.random.default_rng(0x5EED).standard_normal(NOISE_BANK * size, dtype=np.float32)
+    bank.setflags(write=False)
+    return bank
+
+
+def sensor_noise(shape: tuple[int, ...], rng: np.random.Generator) -> npt.NDArray[np.float32]:
+    """``shape`` standard normal samples: a random window (and sign) of the fixed bank (see the module notes)."""
+    size = math.prod(shape)
+    bank = _noise_bank(size)
+    start = int(rng.integers(0, len(bank) - size + 1))
+    sign = np.float32(1.0 if rng.random() < 0.5 else -1.0)
+    return np.asarray(sign * bank[start : start + size].reshape(shape), dtype=np.float32)
 
 
 def blur_length_px(speed_mps: float, yaw_rate: float, focal_px: float, depth_m: float, exposure_s: float) -> float:
@@ -161,7 +183,7 @@ def apply_photometric(
     np.clip(img, 0.0, 255.0, out=img)
     if params.read_noise > 0 or params.shot_noise > 0:
         sigma = np.sqrt(params.read_noise**2 + params.shot_noise**2 * img)
-        img += sigma * gen.standard_normal(img.shape, dtype=np.float32)
+        img += sigma * sensor_noise(img.shape, gen)
     out = np.clip(img + 0.5, 0.0, 255.0).astype(np.uint8)
     if params.jpeg_quality > 0:
         ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, params.jpeg_quality])

@@ -142,20 +142,27 @@ def potentially_visible(view: View, corners: FloatArray) -> npt.NDArray[np.bool_
 class Footprint:
     """Where a plane rectangle lands in a view: bbox ``[x0, x1) x [y0, y1)``, fill mask, inverse depth.
 
-    ``ok`` is false when nothing of it is in the view (outside the frustum, or seen from behind).
+    ``ok`` is false when nothing of it is in the view (outside the frustum, or seen from behind). ``depth`` is
+    the mean depth of the clipped polygon's vertices, ``inv_max`` its largest inverse depth (inverse depth is
+    affine over the polygon, so that is at a vertex). :meth:`hidden` is a cheap exact-or-conservative test;
+    ``mask`` and ``inv_depth`` (both over the bbox) are computed when first used.
     """
 
     def __init__(self, view: View, corners: FloatArray) -> None:
         self.ok = False
         cam = (corners - view.centre) @ view.rot
-        normal = np.cross(cam[1] - cam[0], cam[3] - cam[0])  # e_x x e_y: away from the viewer
-        d = float(normal @ cam[0])
+        ex, ey = cam[1] - cam[0], cam[3] - cam[0]
+        normal = np.array([ex[1] * ey[2] - ex[2] * ey[1], ex[2] * ey[0] - ex[0] * ey[2], ex[0] * ey[1] - ex[1] * ey[0]])
+        d = float(normal @ cam[0])  # normal = e_x x e_y points away from a viewer who sees the front
         if d <= 0:  # seen from behind
             return
-        poly = clip_polygon(cam, view.planes())
+        planes = view.planes()
+        dist = cam @ planes[:, :3].T + planes[:, 3]
+        cut = ~(dist >= 0).all(axis=0)
+        poly = clip_polygon(cam, planes[cut]) if cut.any() else cam
         if len(poly) < 3:
             return
-        px = poly[:, :2] / poly[:, 2:3] @ np.diag([view.K[0, 0], view.K[1, 1]]) + view.K[:2, 2]
+        px = poly[:, :2] / poly[:, 2:3] * (view.K[0, 0], view.K[1, 1]) + view.K[:2, 2]
         x0, y0 = (max(0, math.floor(v + 0.5)) for v in px.min(axis=0))
         x1 = min(view.width, math.floor(px[:, 0].max() + 0.5) + 1)
         y1 = min(view.height, math.floor(px[:, 1].max() + 0.5) + 1)
@@ -164,22 +171,48 @@ class Footprint:
         self.ok = True
         self.x0, self.y0, self.x1, self.y1 = x0, y0, x1, y1
         self.depth = float(poly[:, 2].mean())
-        mask = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
-        pts = np.round((px - (x0, y0)) * (1 << FILL_SHIFT)).astype(np.int32)
-        cv2.fillConvexPoly(mask, pts, 1, cv2.LINE_8, FILL_SHIFT)
-        self.mask = mask.view(bool)
-        fx, fy, cx, cy = view.K[0, 0], view.K[1, 1], view.K[0, 2], view.K[1, 2]
-        a, b = normal[0] / (fx * d), normal[1] / (fy * d)
-        c = (normal[2] - normal[0] * cx / fx - normal[1] * cy / fy) / d
-        u = np.arange(x0, x1, dtype=np.float32)
-        v = np.arange(y0, y1, dtype=np.float32)
-        self.inv_depth = (np.float32(a) * u)[None, :] + (np.float32(b) * v + np.float32(c))[:, None]
+        self.inv_max = float(1.0 / poly[:, 2].min())
+        self._px, self._normal, self._d, self._K = px, normal, d, view.K
+        self._mask: npt.NDArray[np.bool_] | None = None
+        self._inv: npt.NDArray[np.float32] | None = None
+
+    def hidden(self, zbuf: npt.NDArray[np.float32]) -> bool:
+        """True when everything in the bbox is already nearer than this polygon's nearest point."""
+        return bool(zbuf[self.y0 : self.y1, self.x0 : self.x1].min() >= self.inv_max)
+
+    @property
+    def mask(self) -> npt.NDArray[np.bool_]:
+        """``(y1 - y0, x1 - x0)`` bool: pixels inside the clipped polygon."""
+        if self._mask is None:
+            mask = np.zeros((self.y1 - self.y0, self.x1 - self.x0), dtype=np.uint8)
+            pts = np.round((self._px - (self.x0, self.y0)) * (1 << FILL_SHIFT)).astype(np.int32)
+            cv2.fillConvexPoly(mask, pts, 1, cv2.LINE_8, FILL_SHIFT)
+            self._mask = mask.view(bool)
+        return self._mask
+
+    @property
+    def inv_depth(self) -> npt.NDArray[np.float32]:
+        """``(y1 - y0, x1 - x0)`` float32 inverse depth of the plane at each bbox pixel."""
+        if self._inv is None:
+            n, d, k = self._normal, self._d, self._K
+            fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
+            a, b = n[0] / (fx * d), n[1] / (fy * d)
+            c = (n[2] - n[0] * cx / fx - n[1] * cy / fy) / d
+            u = np.arange(self.x0, self.x1, dtype=np.float32)
+            v = np.arange(self.y0, self.y1, dtype=np.float32)
+            self._inv = (np.float32(a) * u)[None, :] + (np.float32(b) * v + np.float32(c))[:, None]
+        return self._inv
+
+
+def lod_level(px_per_m: float, depth_m: float, view: View) -> int:
+    """Pyramid level (>= 0) with about one texel per pixel for a texture of ``px_per_m`` at ``depth_m``."""
+    f = 0.5 * (view.K[0, 0] + view.K[1, 1])
+    return max(0, math.floor(math.log2(max(px_per_m * depth_m / f, 1e-9))))
 
 
 def _warp(view: View, surface: Surface, fp: Footprint, channels: int) -> Image:
     """The surface's texture warped into the footprint's bbox at the level of detail for its depth."""
-    f = 0.5 * (view.K[0, 0] + view.K[1, 1])
-    level = int(np.clip(math.floor(math.log2(max(surface.px_per_m * fp.depth / f, 1e-9))), 0, len(surface.levels) - 1))
+    level = min(lod_level(surface.px_per_m, fp.depth, view), len(surface.levels) - 1)
     tex = surface.levels[level]
     h, w = tex.shape[:2]
     tl, tr, _, bl = (surface.corners - view.centre) @ view.rot

@@ -30,7 +30,7 @@ from ..geometry import Pose2D, wrap_angle
 from ..upload.camera import CameraModel, undistort_pixels
 from ..upload.records import Frame
 from .photometric import PhotometricParams, apply_photometric, exposure_walk
-from .raster import Footprint, Image, Surface, View, draw_overlay, draw_surface, potentially_visible
+from .raster import Footprint, Image, Surface, View, draw_overlay, draw_surface, lod_level, potentially_visible
 from .records import Store
 from .render_params import RenderParams
 from .scene import FaceChunk, Scene
@@ -134,11 +134,14 @@ class FrameRenderer:
         items.sort(key=lambda it: (it[0], it[1]))
         faces: set[int] = set()
         for _, _, fp, obj in items:
+            if fp.hidden(zbuf):
+                continue  # behind what is drawn: no texture needed
             sub = zbuf[fp.y0 : fp.y1, fp.x0 : fp.x1]
             if not (fp.mask & (fp.inv_depth > sub)).any():
-                continue  # hidden: no texture needed
+                continue
             if isinstance(obj, FaceChunk):
-                draw_surface(canvas, zbuf, self.scene.chunk_surface(obj), view, fp)
+                level = lod_level(self.params.px_per_m, fp.depth, view)
+                draw_surface(canvas, zbuf, self.scene.chunk_surface(obj, level), view, fp)
                 faces.add(obj.face_id)
             else:
                 draw_surface(canvas, zbuf, obj, view, fp)

@@ -38,7 +38,10 @@ class RenderParams:
     near_m
         Near clipping plane of the camera.
     atlas_cache_faces
-        How many face atlases are kept in memory (built lazily, least recently used dropped).
+        How many full-resolution face atlases are kept in memory (built lazily, least recently used dropped).
+    far_level
+        Pyramid levels from this one on (a face farther than about ``2^far_level f / px_per_m``) are kept for
+        every face once built, so long views across the store do not rebuild full atlases.
     texture_seed
         Seeds the texture details (label marks, panel grain, streaks); per face, independent of drawing order.
     """
@@ -62,7 +65,8 @@ class RenderParams:
     reflection_depth_m: float = 1.5
     reflection_px_per_m: float = 120.0
     near_m: float = 0.02
-    atlas_cache_faces: int = 16
+    atlas_cache_faces: int = 10
+    far_level: int = 2
     texture_seed: int = 0
 
     def __post_init__(self) -> None:
@@ -74,6 +78,10 @@ class RenderParams:
             check(isinstance(v, int | float) and math.isfinite(v) and v > 0, f"{name} must be positive, got {v!r}")
         check(self.pyramid_levels >= 1, f"pyramid_levels must be >= 1, got {self.pyramid_levels}")
         check(self.atlas_cache_faces >= 1, f"atlas_cache_faces must be >= 1, got {self.atlas_cache_faces}")
+        check(
+            1 <= self.far_level < self.pyramid_levels,
+            f"far_level must be in [1, pyramid_levels), got {self.far_level}",
+        )
         check(0 <= self.shadow_strength < 1, f"shadow_strength must be in [0, 1), got {self.shadow_strength}")
         check(0 <= self.glass_tint < 1, f"glass_tint must be in [0, 1), got {self.glass_tint}")
         check(self.glass_frame_m >= 0 and self.shadow_m >= 0, "glass_frame_m and shadow_m must be >= 0")

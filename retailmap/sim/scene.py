@@ -98,24 +98,35 @@ class Scene:
         #: Everything opaque, and their corners ``(M, 4, 3)`` for culling in one go.
         self.objects: list[Surface | FaceChunk] = [*self.room, *self.box, *self.chunks]
         self.corners: FloatArray = np.stack([o.corners for o in self.objects])
-        self._cache: OrderedDict[int, dict[int, Surface]] = OrderedDict()
+        self._near: OrderedDict[int, dict[int, Surface]] = OrderedDict()
+        self._far: dict[int, dict[int, Surface]] = {}
 
-    def chunk_surface(self, chunk: FaceChunk) -> Surface:
-        """The textured surface of a chunk (builds its face's atlas if it is not in the cache)."""
-        face = self._cache.get(chunk.face_id)
-        if face is None:
-            atlas = self.atlas.build(self.store.faces[chunk.face_id])
-            face = {}
-            for c in self.chunks:
-                if c.face_id == chunk.face_id:
-                    tex = np.ascontiguousarray(atlas[:, c.c0 : c.c1])
-                    face[c.c0] = Surface(c.corners, pyramid(tex, self.params.pyramid_levels))
-            self._cache[chunk.face_id] = face
-            if len(self._cache) > self.params.atlas_cache_faces:
-                self._cache.popitem(last=False)
+    def chunk_surface(self, chunk: FaceChunk, level: int = 0) -> Surface:
+        """The textured surface of a chunk good down to pyramid ``level`` (builds its face's atlas if needed).
+
+        Levels from ``far_level`` on come from a small copy kept for every face; nearer views use the full
+        atlas, kept for the ``atlas_cache_faces`` most recently seen faces.
+        """
+        fid = chunk.face_id
+        if level >= self.params.far_level and fid in self._far:
+            return self._far[fid][chunk.c0]
+        if fid in self._near:
+            self._near.move_to_end(fid)
         else:
-            self._cache.move_to_end(chunk.face_id)
-        return face[chunk.c0]
+            atlas = self.atlas.build(self.store.faces[fid])
+            near, far = {}, {}
+            for c in self.chunks:
+                if c.face_id == fid:
+                    levels = pyramid(np.ascontiguousarray(atlas[:, c.c0 : c.c1]), self.params.pyramid_levels)
+                    near[c.c0] = Surface(c.corners, levels)
+                    far[c.c0] = Surface(c.corners, levels[min(self.params.far_level, len(levels) - 1) :])
+            self._near[fid] = near
+            self._far[fid] = far
+            if len(self._near) > self.params.atlas_cache_faces:
+                self._near.popitem(last=False)
+            if level >= self.params.far_level:  # the same surface as when the face is cached: history-free
+                return far[chunk.c0]
+        return self._near[fid][chunk.c0]
 
     def _room(self) -> list[Surface]:
         """Floor tiles, ceiling with light panels and the four inner walls with a skirting board."""

@@ -233,6 +233,29 @@ def test_same_pose_and_seed_give_the_same_frame(store: Store, renderer: FrameRen
     assert not np.array_equal(one, renderer.render(pose, 8, speed_mps=0.5, yaw_rate=0.1))
 
 
+def test_frames_do_not_depend_on_what_was_rendered_before(store: Store) -> None:
+    """With a one-face atlas cache (constant rebuilds), a pose renders the same before and after other poses."""
+    small = FrameRenderer(store, params=RenderParams(atlas_cache_faces=1))
+    corner = store.faces[6].face_end
+    poses = [facing(store.faces[6], 1.3), Pose2D(float(corner[0]) - 0.5, float(corner[1]) - 0.5, -math.pi / 4)]
+    first = [small.render_geometry(p).image for p in poses]
+    for f in store.faces[::3]:
+        small.render_geometry(facing(f, f.length_m / 2, 1.5))
+    assert all(np.array_equal(a, small.render_geometry(p).image) for a, p in zip(first, poses, strict=True))
+    fresh = FrameRenderer(store)
+    assert all(np.array_equal(a, fresh.render_geometry(p).image) for a, p in zip(first, poses, strict=True))
+
+
+def test_render_params_validate_and_load_from_a_table() -> None:
+    """RenderParams rejects bad values and loads overrides from a TOML-like table."""
+    from retailmap.config import params_from_table
+
+    assert params_from_table(RenderParams, {"px_per_m": 700.0}).px_per_m == 700.0
+    for bad in ({"px_per_m": 0}, {"far_level": 0}, {"glass_tint": 1.0}, {"ceiling_m": 0.5}):
+        with pytest.raises(ConfigError):
+            params_from_table(RenderParams, bad)
+
+
 def test_render_run_streams_indexed_stamped_frames(store: Store) -> None:
     """``render_run`` yields Frame(index, stamp, image) in order, reproducibly for a seed, and reports progress."""
     face = store.faces[0]
