@@ -119,8 +119,20 @@ class AtlasBuilder:
         for pane in self.store.glass:
             if pane.side_id == face.id:
                 self._glass(img, ax, pane.start_m, pane.end_m, pane.z_min_m, pane.z_max_m)
+        self._lighting(img, face, rng)
         self._grain(img, rng, 2.5)
         return img
+
+    def _lighting(self, img: Image, face: Face, rng: np.random.Generator) -> None:
+        """Brighter under the ceiling lights and toward the top (a separable gain, mean about 1)."""
+        p = self.params
+        h, w = img.shape[:2]
+        along = face.length_m - (np.arange(w) + 0.5) * face.length_m / w
+        phase = rng.uniform(0, 2 * math.pi)
+        gx = 1.0 + p.light_variation * np.cos(2 * math.pi * along / p.light_spacing_m + phase)
+        gy = 1.0 + p.light_variation * np.linspace(0.5, -0.5, h)
+        gain = (gy[:, None] * gx[None, :]).astype(np.float32)
+        img[:] = np.clip(img * gain[..., None], 0, 255).astype(np.uint8)
 
     def _back_panel(self, h: int, w: int, rng: np.random.Generator) -> Image:
         """Pegboard: one hole per cell of a whole number of texels, tiled from a random phase."""

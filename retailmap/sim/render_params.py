@@ -27,6 +27,9 @@ class RenderParams:
         Price labels on the shelf edge, one under the first facing of each product run.
     shadow_m, shadow_strength
         The shelf above darkens the top ``shadow_m`` of each level's clear space by up to ``shadow_strength``.
+    light_variation, light_spacing_m
+        Ceiling lights every ``light_spacing_m`` make the shelf faces brighter under them and darker between them
+        by up to ``light_variation`` (a fraction), and the top of a face a little brighter than its foot.
     ceiling_m, wall_px_per_m, floor_px_per_m, floor_tile_m
         The room: ceiling height, texture resolutions and floor tile size.
     glass_offset_m, glass_tint, glass_frame_m
@@ -54,6 +57,8 @@ class RenderParams:
     label_height_m: float = 0.022
     shadow_m: float = 0.06
     shadow_strength: float = 0.35
+    light_variation: float = 0.06
+    light_spacing_m: float = 2.4
     ceiling_m: float = 3.0
     wall_px_per_m: float = 60.0
     floor_px_per_m: float = 80.0
@@ -83,6 +88,8 @@ class RenderParams:
             f"far_level must be in [1, pyramid_levels), got {self.far_level}",
         )
         check(0 <= self.shadow_strength < 1, f"shadow_strength must be in [0, 1), got {self.shadow_strength}")
+        check(0 <= self.light_variation < 0.5, f"light_variation must be in [0, 0.5), got {self.light_variation}")
+        check(self.light_spacing_m > 0, f"light_spacing_m must be positive, got {self.light_spacing_m}")
         check(0 <= self.glass_tint < 1, f"glass_tint must be in [0, 1), got {self.glass_tint}")
         check(self.glass_frame_m >= 0 and self.shadow_m >= 0, "glass_frame_m and shadow_m must be >= 0")
         check(self.reflection_strength >= 0, f"reflection_strength must be >= 0, got {self.reflection_strength}")
