@@ -22,3 +22,25 @@ def shared_data() -> Path:
     if not path.is_dir():
         pytest.fail(f"shared data folder not found at {path}; set RETAILMAP_SHARED_DATA")
     return path
+
+
+@pytest.fixture(scope="session")
+def model_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The model store (seed 0) with a whole simulated run at 2 frames/s: store, route, bundle, bag, truth."""
+    from retailmap.sim import generate_store, preset
+    from retailmap.sim.run import RunParams, simulate_run
+    from retailmap.sim.write import write_store
+
+    root = tmp_path_factory.mktemp("model_run")
+    store = generate_store(preset("model"), 0)
+    paths = write_store(store, root)
+    run = simulate_run(store, paths.truth, root, params=RunParams(fps=2.0), rng=0)
+    return {
+        "root": root,
+        "map": paths.map_yaml,
+        "catalog": paths.catalog,
+        "truth": paths.truth,
+        "bundle": run.bundle,
+        "bag": run.bag,  # type: ignore[dict-item]
+        "route": run.route,
+    }

@@ -9,6 +9,8 @@ from tqdm import tqdm
 
 from ..config import load_toml, params_from_table
 from ..sim.params import PRESETS, StoreParams, preset
+from ..sim.records import Store
+from ..sim.run import RunParams, simulate_run
 from ..sim.store import generate_store
 from ..sim.write import StorePaths, write_store
 
@@ -22,7 +24,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
             "Generate a store from a seed, as the paper's lab model store ('model': six departments, >60 "
             "products, 5 ft aisles, a glass section, a movable box) or a full store ('large': ~1,000 products, "
             "~120 departments, ~40 shelving units). Writes DIR/map.yaml + map.pgm, DIR/planogram_db/ and "
-            "DIR/truth.json. The same seed gives byte-identical files."
+            "DIR/truth.json, then plans the shelf route, drives it with a reactive controller around the "
+            "movable box, renders the side camera and writes the upload twice: DIR/upload/ (bundle folder) and "
+            "DIR/upload_bag/ (rosbag2 MCAP). The same seed gives byte-identical truth and catalog and the same "
+            "frames."
         ),
     )
     p.add_argument("--out", required=True, type=Path, help="output folder (created)")
@@ -33,6 +38,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         type=Path,
         help="TOML file whose [store] table overrides preset fields (e.g. aisle_width_m, unit_rows)",
     )
+    p.add_argument("--fps", type=float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)")
+    p.add_argument("--store-only", action="store_true", help="write the store but do not simulate a run")
+    p.add_argument("--no-bag", action="store_true", help="write only the bundle form of the upload")
     p.set_defaults(func=run)
 
 
@@ -47,7 +55,7 @@ def store_params(args: argparse.Namespace) -> StoreParams:
     return params_from_table(StoreParams, fields, where=f"{args.config} [store]")
 
 
-def simulate_store(args: argparse.Namespace) -> StorePaths:
+def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
     """Generate and write the store, with a progress bar over the template images."""
     params = store_params(args)
     store = generate_store(params, args.seed)
@@ -62,13 +70,32 @@ def simulate_store(args: argparse.Namespace) -> StorePaths:
         f"{len(store.catalog.catalog.departments)} departments, {len(store.catalog.catalog.products)} products, "
         f"{len(store.placements)} facings"
     )
-    return paths
+    return paths, store
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the store; later stages (robot run, upload) will follow here."""
-    paths = simulate_store(args)
+    """Write the store, then the simulated run and its upload."""
+    paths, store = simulate_store(args)
     print(f"map:     {paths.map_yaml}")
     print(f"catalog: {paths.catalog}")
+    if not args.store_only:
+        with tqdm(desc="rendering frames", unit="frame") as bar:
+
+            def tick(done: int, total: int) -> None:
+                bar.total = total
+                bar.update(done - bar.n)
+
+            rp = simulate_run(
+                store,
+                paths.truth,
+                paths.root,
+                params=RunParams(fps=args.fps, write_bag=not args.no_bag),
+                rng=args.seed,
+                progress=tick,
+            )
+        print(f"route:   {rp.route}")
+        print(f"upload:  {rp.bundle} (bundle, {rp.frames} frames over {rp.duration_s:.0f} s)")
+        if rp.bag is not None:
+            print(f"bag:     {rp.bag} (rosbag2 MCAP)")
     print(f"truth:   {paths.truth}")
     return 0

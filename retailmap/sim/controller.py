@@ -60,6 +60,9 @@ class ControllerParams:
         Final alignment to the last waypoint's yaw.
     max_duration_s
         Give up after this much simulated time.
+    stuck_timeout_s
+        Recovery: when the robot has made no progress along the path for this long (e.g. a box right at a stop
+        point makes it dither), it gives up that stop point and carries on toward the next one.
     """
 
     max_speed: float = 0.5
@@ -78,6 +81,7 @@ class ControllerParams:
     horizon_m: float = 2.5
     yaw_tolerance_rad: float = math.radians(2.0)
     max_duration_s: float = 7200.0
+    stuck_timeout_s: float = 6.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -92,6 +96,7 @@ class ControllerParams:
             "horizon_m",
             "max_duration_s",
             "yaw_tolerance_rad",
+            "stuck_timeout_s",
         ):
             value = getattr(self, name)
             check(value > 0 and math.isfinite(value), f"{name} must be a positive number, got {value}")
@@ -239,6 +244,8 @@ def follow_path(
     out = [(t0, x, y, yaw)]
     steps = int(prm.max_duration_s * prm.control_rate_hz)
     completed = False
+    best_progress, best_k = (-1, -1.0), 0
+    stuck_steps = max(1, round(prm.stuck_timeout_s * prm.control_rate_hz))
     for k in range(1, steps + 1):
         pose = Pose2D(x, y, yaw)
         pts = sense(pose)
@@ -246,8 +253,21 @@ def follow_path(
         if line is not None:
             stop_s = float(line.stops[stop_i])
             s = line.project(here, s, min(stop_s, s + 2.0 * prm.lookahead_m + prm.horizon_m))
-            if np.linalg.norm(line.point(stop_s) - here) < prm.waypoint_tolerance_m or bool(
-                _blocked(line.point(stop_s), pose, pts, prm.inflation)[0]
+            if (stop_i, s) > (best_progress[0], best_progress[1] + 0.01):
+                best_progress, best_k = (stop_i, s), k
+            stuck = k - best_k > stuck_steps
+            if stuck:
+                log.info(
+                    "controller: no progress for %.0f s near (%.2f, %.2f); skipping a stop point",
+                    prm.stuck_timeout_s,
+                    x,
+                    y,
+                )
+                best_k = k
+            if (
+                stuck
+                or np.linalg.norm(line.point(stop_s) - here) < prm.waypoint_tolerance_m
+                or bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0])
             ):
                 s = stop_s
                 if stop_i + 1 < len(line.stops):

@@ -25,9 +25,9 @@ from ..upload.bundle import write_bundle
 from ..upload.camera import CameraModel
 from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
-from .render import RenderParams, render_run
 from .photometric import PhotometricParams
 from .records import Store
+from .render import RenderParams, render_run
 from .robot_run import RobotRunParams, drive_route
 from .truth import read_truth, write_truth
 
@@ -144,15 +144,16 @@ def simulate_run(
     drive_rng, render_rng = gen.spawn(2)
     plan = plan_route(store.grid, rng=0)
     route_json, _ = write_route(plan.route, root / "route.json")
-    obstacles = () if store.obstacle is None else (store.obstacle,)
+    obstacles = () if store.obstacle is None else (store.obstacle.footprint,)
     run = drive_route(store.grid, plan.route.waypoints, obstacles, prm.robot, drive_rng)
     if not run.truth.completed:
         log.warning("the simulated robot did not finish its route (stopped at the time limit)")
     t0, t1 = float(run.truth.stamps[0]), float(run.truth.stamps[-1])
     stamps = np.arange(t0, t1, 1.0 / prm.fps)
     true_poses, _ = run.true_track().interpolate_many(stamps)
-    frames = render_run(store, cam, true_poses, stamps, render_rng, params=prm.render,
-                        photometric=prm.photometric, progress=progress)
+    frames = render_run(
+        store, cam, true_poses, stamps, render_rng, params=prm.render, photometric=prm.photometric, progress=progress
+    )
     bundle_dir, bag_dir = root / "upload", (root / "upload_bag" if prm.write_bag else None)
     if bag_dir is None:
         write_bundle(bundle_dir, frames, run.poses, run.scans, cam, prm.fps)

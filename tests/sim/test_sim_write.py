@@ -102,7 +102,7 @@ def test_committed_example_matches_the_generator(tmp_path):
 
 def test_cli_simulate(tmp_path, capsys):
     """`retailmap simulate --out DIR` writes the store and prints where; a bad --config exits 2."""
-    assert main(["simulate", "--out", str(tmp_path / "s"), "--seed", "3"]) == 0
+    assert main(["simulate", "--out", str(tmp_path / "s"), "--seed", "3", "--store-only"]) == 0
     out = capsys.readouterr().out
     assert "truth" in out and str(tmp_path / "s") in out
     assert read_truth(tmp_path / "s" / "truth.json")["seed"] == 3
@@ -111,5 +111,5 @@ def test_cli_simulate(tmp_path, capsys):
     assert main(["simulate", "--out", str(tmp_path / "x"), "--config", str(cfg)]) == 2
     assert "5 ft" in capsys.readouterr().err
     cfg.write_text("[store]\nobstacle = false\n")
-    assert main(["simulate", "--out", str(tmp_path / "y"), "--config", str(cfg)]) == 0
+    assert main(["simulate", "--out", str(tmp_path / "y"), "--config", str(cfg), "--store-only"]) == 0
     assert read_truth(tmp_path / "y" / "truth.json")["obstacle"] is None
