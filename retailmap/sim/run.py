@@ -27,7 +27,8 @@ from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
 from .photometric import PhotometricParams
 from .records import Store
-from .render import RenderParams, render_run
+from .render import render_run
+from .render_params import RenderParams
 from .robot_run import RobotRunParams, drive_route
 from .truth import read_truth, write_truth
 
