@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import logging
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +27,7 @@ log = logging.getLogger(__name__)
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 DEFAULT_SIZE_M = (0.15, 0.20)
 DEFAULT_DEPARTMENT = "all"
+_COLOUR = re.compile(r"^#[0-9a-fA-F]{6}$")
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,14 +67,14 @@ class Catalog:
     products: tuple[Product, ...]
 
     def department(self, dept_id: str) -> Department:
-        """The department with id ``dept_id``."""
+        """Return the department with id ``dept_id``."""
         for d in self.departments:
             if d.id == dept_id:
                 return d
         raise KeyError(dept_id)
 
     def product(self, product_id: str) -> Product:
-        """The product with id ``product_id``."""
+        """Return the product with id ``product_id``."""
         for p in self.products:
             if p.id == product_id:
                 return p
@@ -84,6 +86,19 @@ def _templates(root: Path, product_id: str) -> tuple[Path, ...]:
     if not folder.is_dir():
         return ()
     return tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES))
+
+
+def _check_images(paths: Iterable[Path], where: str) -> None:
+    """Raise if any image cannot be decoded (a truncated file, a text file named .jpg...)."""
+    import cv2  # local: catalog loading without verification must not need OpenCV
+
+    for path in paths:
+        try:
+            ok = cv2.imread(str(path), cv2.IMREAD_REDUCED_GRAYSCALE_8) is not None
+        except cv2.error:
+            ok = False
+        if not ok:
+            raise CatalogError(f"{where}: template image {path} cannot be read (not an image or corrupt)")
 
 
 def _read_csv(path: Path, required: Iterable[str]) -> list[tuple[int, dict[str, str]]]:
@@ -98,27 +113,43 @@ def _read_csv(path: Path, required: Iterable[str]) -> list[tuple[int, dict[str, 
         raise CatalogError(f"{path}: cannot read ({exc})") from None
 
 
-def load_catalog(root: str | Path) -> Catalog:
+def load_catalog(root: str | Path, *, verify_images: bool = True) -> Catalog:
     """Load a catalog folder.
+
+    Parameters
+    ----------
+    root
+        The catalog folder (``departments.csv``, ``products.csv``, ``templates/``), or a folder holding only
+        ``templates/<product_id>/`` images.
+    verify_images
+        Decode every template image once so that a corrupt file is reported here, naming it, rather than in
+        the middle of a library build.
 
     Raises
     ------
     CatalogError
-        Naming the file and line: a missing folder or column, a duplicate id, an unknown department, a bad
-        size, a product without template images.
+        Naming the file and line: a missing folder or column, an empty or duplicate id, a bad colour, an
+        unknown department, a bad size, a product without template images, an unreadable image.
     """
     base = Path(root)
     if not base.is_dir():
         raise CatalogError(f"{base}: catalog folder not found")
     dept_csv, prod_csv = base / "departments.csv", base / "products.csv"
     if not prod_csv.exists():
-        return _load_plain_folder(base)
+        return _load_plain_folder(base, verify_images)
     departments: list[Department] = []
     if dept_csv.exists():
         for line, row in _read_csv(dept_csv, ("id", "name", "colour")):
+            if not row["id"]:
+                raise CatalogError(f"{dept_csv}:{line}: empty department id")
             if any(d.id == row["id"] for d in departments):
                 raise CatalogError(f"{dept_csv}:{line}: duplicate department id '{row['id']}'")
-            departments.append(Department(row["id"], row["name"] or row["id"], row["colour"] or "#808080"))
+            colour = row["colour"] or "#808080"
+            if not _COLOUR.match(colour):
+                raise CatalogError(f"{dept_csv}:{line}: colour '{colour}' is not #rrggbb")
+            departments.append(Department(row["id"], row["name"] or row["id"], colour))
+        if not departments:
+            raise CatalogError(f"{dept_csv}: no departments")
     else:
         departments.append(Department(DEFAULT_DEPARTMENT, "All products", "#808080"))
     known = {d.id for d in departments}
@@ -147,21 +178,32 @@ def load_catalog(root: str | Path) -> Catalog:
         templates = _templates(base, pid)
         if not templates:
             raise CatalogError(f"{where}: no template images in {base / 'templates' / pid}")
+        if verify_images:
+            _check_images(templates, where)
         products.append(Product(pid, row.get("name") or pid, row.get("brand", ""), w, h, depts, templates))
     if not products:
         raise CatalogError(f"{prod_csv}: no products")
+    tdir = base / "templates"
+    if tdir.is_dir():
+        stray = sorted(p.name for p in tdir.iterdir() if p.is_dir() and p.name not in seen)
+        if stray:
+            log.warning("%s: template folder(s) not in products.csv, ignored: %s", tdir, ", ".join(stray))
     log.info("catalog %s: %d departments, %d products", base, len(departments), len(products))
     return Catalog(base, tuple(departments), tuple(products))
 
 
-def _load_plain_folder(base: Path) -> Catalog:
+def _load_plain_folder(base: Path, verify_images: bool) -> Catalog:
     folder = base / "templates"
     if not folder.is_dir():
         raise CatalogError(f"{base}: neither products.csv nor a templates/ folder")
     products = []
     for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
         templates = _templates(base, sub.name)
-        if templates:
+        if not templates:
+            log.warning("%s: no images, folder ignored", sub)
+        else:
+            if verify_images:
+                _check_images(templates, str(sub))
             w, h = DEFAULT_SIZE_M
             products.append(Product(sub.name, sub.name, "", w, h, (DEFAULT_DEPARTMENT,), templates))
     if not products:
