@@ -1,0 +1,303 @@
+"""The template library: per-product dense SIFT descriptors, offsets to the product centre, trained distances.
+
+Built once per catalog and parameter set and cached on disk as an ``.npz`` (SPEC.md section 5).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from ..catalog import Catalog
+from ..errors import CatalogError
+from .params import RecognitionParams
+from .templates import template_views
+
+log = logging.getLogger(__name__)
+
+CACHE_DIRNAME = ".retailmap_cache"
+_FORMAT = 1
+Progress = Callable[[int, int], None]
+
+
+def _no_progress(done: int, total: int) -> None:
+    """Ignore progress."""
+
+
+@dataclass(frozen=True, slots=True)
+class TemplateLibrary:
+    """Descriptors of every product, ready for nearest-neighbour search.
+
+    Attributes
+    ----------
+    product_ids
+        Class ``c`` is ``product_ids[c]``.
+    descriptors
+        ``(N, D)`` float32 descriptors (128 SIFT [+ 8 colour]).
+    labels
+        ``(N,)`` int32 class of each descriptor.
+    offsets
+        ``(N, 2)`` float32 ``(dx, dy)`` frame pixels from the descriptor's position to the product centre.
+    scale_index
+        ``(N,)`` int16 index into ``scales`` of the view the descriptor came from.
+    dist
+        ``(N,)`` float32 trained distance Dist (squared-descriptor-distance units).
+    boxes_px
+        ``(C, S, 2)`` float32 product box ``(w, h)`` in frame pixels per class and scale.
+    scales
+        The scale factors of the views.
+    pixels_per_metre
+        Camera pixels per metre at the shelf the library was built for (``None``: template resolution).
+    key
+        Hash of the catalog files and the parameters that shaped the library.
+    """
+
+    product_ids: tuple[str, ...]
+    descriptors: NDArray[np.float32]
+    labels: NDArray[np.int32]
+    offsets: NDArray[np.float32]
+    scale_index: NDArray[np.int16]
+    dist: NDArray[np.float32]
+    boxes_px: NDArray[np.float32]
+    scales: tuple[float, ...]
+    pixels_per_metre: float | None
+    key: str
+    indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
+    """Nearest-neighbour indexes built on demand by :mod:`.nbnn` (not saved)."""
+
+    @property
+    def n_classes(self) -> int:
+        """Number of products."""
+        return len(self.product_ids)
+
+    def summary(self) -> dict[str, Any]:
+        """Return counts for printing: products, descriptors (min/median/max per class), scales, memory."""
+        per = np.bincount(self.labels, minlength=self.n_classes)
+        return {
+            "products": self.n_classes,
+            "descriptors": len(self.labels),
+            "per_class_min": int(per.min()) if len(per) else 0,
+            "per_class_median": float(np.median(per)) if len(per) else 0.0,
+            "per_class_max": int(per.max()) if len(per) else 0,
+            "scales": list(self.scales),
+            "pixels_per_metre": self.pixels_per_metre,
+            "megabytes": round(self.descriptors.nbytes / 2**20, 1),
+            "key": self.key,
+        }
+
+
+def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
+    """Hash the template files' bytes, the product sizes and the library parameters."""
+    h = hashlib.sha256()
+    h.update(json.dumps([_FORMAT, params.library_key(), pixels_per_metre], sort_keys=True).encode())
+    for p in catalog.products:
+        h.update(json.dumps([p.id, p.width_m, p.height_m]).encode())
+        for t in p.templates:
+            h.update(t.name.encode())
+            try:
+                h.update(hashlib.sha256(t.read_bytes()).digest())
+            except OSError as exc:
+                raise CatalogError(f"{t}: cannot read template ({exc})") from None
+    return h.hexdigest()
+
+
+def _cache_dir(catalog: Catalog) -> Path:
+    """Return ``<catalog>/.retailmap_cache`` if writable, else the user cache dir."""
+    local = catalog.root / CACHE_DIRNAME
+    try:
+        local.mkdir(exist_ok=True)
+        probe = local / ".write_test"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return local
+    except OSError:
+        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "retailmap"
+        base.mkdir(parents=True, exist_ok=True)
+        return base
+
+
+def _cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
+    folder = cache_dir if cache_dir is not None else _cache_dir(catalog)
+    root = hashlib.sha256(str(catalog.root.resolve()).encode()).hexdigest()[:8]
+    return folder / f"library-{root}-{key[:20]}.npz"
+
+
+def _read_image(path: Path) -> NDArray[np.uint8]:
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if img is None:
+        raise CatalogError(f"{path}: template image cannot be read")
+    return np.asarray(img, np.uint8)
+
+
+def _trained_distance(desc: NDArray[np.float32], params: RecognitionParams) -> NDArray[np.float32]:
+    """Return Dist per descriptor from the frequency of its k-means word.
+
+    Notes
+    -----
+    A vocabulary of V words is learnt (seeded MiniBatchKMeans) and every descriptor is assigned its word w.
+    With f_w the fraction of library descriptors in word w, Dist = dist_weight * f_w * V: 1 x dist_weight for a
+    word of average frequency, more for the common, less discriminative patterns (uniform patches, straight
+    edges), so their votes weigh less in 1 / (||d - NN||^2 + Dist).
+    """
+    from sklearn.cluster import MiniBatchKMeans
+
+    n = len(desc)
+    v = min(params.vocabulary_size, n)
+    if n == 0 or params.dist_weight == 0 or v < 2:
+        return np.full(n, params.dist_weight, np.float32)
+    rng = np.random.default_rng(params.seed)
+    sample = desc[rng.choice(n, size=min(n, 50 * v), replace=False)]
+    km = MiniBatchKMeans(n_clusters=v, random_state=params.seed, batch_size=2048, n_init=3, max_iter=50)
+    km.fit(sample)
+    words = km.predict(desc)
+    freq = np.bincount(words, minlength=v) / n
+    return (params.dist_weight * freq[words] * v).astype(np.float32)
+
+
+def build_library(
+    catalog: Catalog,
+    params: RecognitionParams | None = None,
+    *,
+    pixels_per_metre: float | None = None,
+    cache: bool = True,
+    cache_dir: Path | None = None,
+    progress: Progress = _no_progress,
+) -> TemplateLibrary:
+    """Build (or load from cache) the template library of ``catalog``.
+
+    Parameters
+    ----------
+    catalog
+        The loaded catalog.
+    params
+        Recognition parameters (defaults if ``None``).
+    pixels_per_metre
+        How many frame pixels one metre of shelf spans: ``fx / distance_to_shelf_m`` for a pinhole camera
+        facing the shelf. Templates are scaled so each product shows at its catalog size. ``None`` keeps the
+        template images' own resolution (use ``params.scales`` to cover unknown frame scales).
+    cache
+        Read and write the ``.npz`` cache (key: catalog files + parameters).
+    cache_dir
+        Cache folder; default ``<catalog>/.retailmap_cache`` or, if that is not writable, the user cache dir.
+    progress
+        Called as ``progress(done, total)`` per product while building.
+
+    Returns
+    -------
+    TemplateLibrary
+
+    Notes
+    -----
+    Per product all views (templates x scales x rotations) are pooled and K_w = ``descriptors_per_class`` of
+    them are kept by seeded random selection without replacement (all if there are fewer), so that no class
+    dominates the shared index by sheer descriptor count.
+    """
+    params = params or RecognitionParams()
+    key = library_key(catalog, params, pixels_per_metre)
+    path = _cache_path(catalog, key, cache_dir) if cache else None
+    if path is not None and path.exists():
+        try:
+            lib = _load(path, key)
+            log.info("template library loaded from %s", path)
+            return lib
+        except (OSError, ValueError, KeyError) as exc:
+            log.warning("%s: unusable cache (%s), rebuilding", path, exc)
+    lib = _build(catalog, params, pixels_per_metre, key, progress)
+    if path is not None:
+        _save(lib, path)
+        for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*.npz"):
+            if old != path:
+                old.unlink(missing_ok=True)
+        log.info("template library cached at %s", path)
+    return lib
+
+
+def _build(
+    catalog: Catalog, params: RecognitionParams, ppm: float | None, key: str, progress: Progress
+) -> TemplateLibrary:
+    rng = np.random.default_rng(params.seed)
+    n_c, n_s = len(catalog.products), len(params.scales)
+    parts: list[tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int16], int]] = []
+    boxes = np.zeros((n_c, n_s, 2), np.float32)
+    counts = np.zeros((n_c, n_s), np.int32)
+    for c, product in enumerate(catalog.products):
+        desc, off, sc = [], [], []
+        for t in product.templates:
+            for view in template_views(_read_image(t), ppm, (product.width_m, product.height_m), params):
+                desc.append(view.descriptors)
+                off.append(view.offsets)
+                sc.append(np.full(len(view.descriptors), view.scale_index, np.int16))
+                boxes[c, view.scale_index] += view.box_px
+                counts[c, view.scale_index] += 1
+        d, o, s = np.concatenate(desc), np.concatenate(off), np.concatenate(sc)
+        if len(d) == 0:
+            raise CatalogError(f"{product.templates[0]}: no textured area to describe (blank template?)")
+        if len(d) > params.descriptors_per_class:
+            keep = np.sort(rng.choice(len(d), size=params.descriptors_per_class, replace=False))
+            d, o, s = d[keep], o[keep], s[keep]
+        parts.append((d, o, s, c))
+        progress(c + 1, n_c)
+    boxes /= np.maximum(counts, 1)[:, :, None]
+    descriptors = np.concatenate([p[0] for p in parts])
+    labels = np.concatenate([np.full(len(p[0]), p[3], np.int32) for p in parts])
+    lib = TemplateLibrary(
+        product_ids=tuple(p.id for p in catalog.products),
+        descriptors=descriptors,
+        labels=labels,
+        offsets=np.concatenate([p[1] for p in parts]),
+        scale_index=np.concatenate([p[2] for p in parts]),
+        dist=_trained_distance(descriptors, params),
+        boxes_px=boxes,
+        scales=params.scales,
+        pixels_per_metre=ppm,
+        key=key,
+    )
+    log.info("template library: %d products, %d descriptors", lib.n_classes, len(labels))
+    return lib
+
+
+def _save(lib: TemplateLibrary, path: Path) -> None:
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(
+        tmp,
+        product_ids=np.array(lib.product_ids),
+        descriptors=lib.descriptors,
+        labels=lib.labels,
+        offsets=lib.offsets,
+        scale_index=lib.scale_index,
+        dist=lib.dist,
+        boxes_px=lib.boxes_px,
+        scales=np.array(lib.scales, np.float64),
+        pixels_per_metre=np.array(np.nan if lib.pixels_per_metre is None else lib.pixels_per_metre),
+        key=np.array(lib.key),
+    )
+    tmp.replace(path)
+
+
+def _load(path: Path, key: str) -> TemplateLibrary:
+    with np.load(path, allow_pickle=False) as z:
+        if str(z["key"]) != key:
+            raise ValueError("key mismatch")
+        ppm = float(z["pixels_per_metre"])
+        return TemplateLibrary(
+            product_ids=tuple(str(s) for s in z["product_ids"]),
+            descriptors=z["descriptors"].astype(np.float32),
+            labels=z["labels"].astype(np.int32),
+            offsets=z["offsets"].astype(np.float32),
+            scale_index=z["scale_index"].astype(np.int16),
+            dist=z["dist"].astype(np.float32),
+            boxes_px=z["boxes_px"].astype(np.float32),
+            scales=tuple(float(s) for s in z["scales"]),
+            pixels_per_metre=None if np.isnan(ppm) else ppm,
+            key=key,
+        )

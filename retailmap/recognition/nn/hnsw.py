@@ -1,0 +1,60 @@
+"""Approximate nearest neighbours: hierarchical navigable small-world graph (hnswlib).
+
+Chosen over faiss IVF and FLANN by measurement (recall@1 against :mod:`.exact` and query time on SIFT
+descriptors; ``benchmarks/RESULTS.md``): query time grows roughly with log N, which the ~1,000-product catalog
+needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import hnswlib
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True, slots=True)
+class HnswIndex:
+    """HNSW graph index over squared L2 distance."""
+
+    index: Any
+    n: int
+    ef: int
+
+    @classmethod
+    def build(
+        cls,
+        descriptors: NDArray[np.float32],
+        *,
+        m: int = 16,
+        ef_construction: int = 100,
+        ef: int = 48,
+        seed: int = 0,
+        threads: int = -1,
+    ) -> HnswIndex:
+        """Index ``(N, D)`` float32 ``descriptors``; ``m`` graph degree, ``ef_*`` beam widths."""
+        x = np.ascontiguousarray(descriptors, dtype=np.float32)
+        index = hnswlib.Index(space="l2", dim=x.shape[1])
+        index.init_index(max_elements=max(1, len(x)), ef_construction=ef_construction, M=m, random_seed=seed)
+        if len(x):
+            index.add_items(x, np.arange(len(x)), num_threads=threads)
+        index.set_ef(ef)
+        return cls(index, len(x), ef)
+
+    @property
+    def size(self) -> int:
+        """Number of indexed points."""
+        return self.n
+
+    def query(self, x: NDArray[np.float32], k: int) -> tuple[NDArray[np.float32], NDArray[np.int64]]:
+        """Return squared distances and indices of the ``k`` nearest points (see :class:`~.base.NNIndex`)."""
+        k = min(k, self.n)
+        q = np.ascontiguousarray(x, dtype=np.float32)
+        if len(q) == 0 or k == 0:
+            return np.zeros((len(q), k), np.float32), np.zeros((len(q), k), np.int64)
+        if self.ef < k:
+            self.index.set_ef(k)
+        idx, dist = self.index.knn_query(q, k=k)
+        return np.maximum(dist, 0.0).astype(np.float32), idx.astype(np.int64)

@@ -1,0 +1,150 @@
+"""Parameters of product recognition (SPEC.md section 5), one validated frozen dataclass.
+
+Defaults are the paper's where it gives them (the 5 px mesh, Cleveland et al. 2015, IV-C) and otherwise values
+chosen by measurement on data that is not the real-photo test set (``templates_extra_train`` photos and
+synthetic pastes; see ``benchmarks/RESULTS.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from enum import Enum
+from typing import Any
+
+from ..config import check
+
+
+class Method(str, Enum):
+    """Which naive-Bayes nearest-neighbour rule feeds the votes."""
+
+    NBNN = "nbnn"
+    """Boiman et al. 2008: the nearest neighbour in every class, one index per class."""
+    LOCAL_NBNN = "local_nbnn"
+    """McCann & Lowe 2012: k neighbours from one shared index, distances relative to the (k+1)th."""
+
+
+class Backend(str, Enum):
+    """Nearest-neighbour index behind :mod:`retailmap.recognition.nn`."""
+
+    EXACT = "exact"
+    HNSW = "hnsw"
+
+
+@dataclass(frozen=True, slots=True)
+class RecognitionParams:
+    """Everything that shapes the template library and the per-frame recogniser.
+
+    Attributes
+    ----------
+    grid_step_px
+        Mesh step of dense SIFT on templates (pixels at library scale). Paper: 5.
+    frame_step_px
+        Mesh step of dense SIFT on frames. Paper: 5; larger is faster.
+    patch_px
+        Width of one SIFT descriptor window (4 x 4 bins) in pixels.
+    min_contrast
+        Patches whose grey-level standard deviation (0-255) is below this carry no texture (white template
+        margins, blank shelf backs) and are not described.
+    colour_weight
+        Weight of the 8 chroma features appended to each SIFT descriptor (0: grey SIFT only).
+    white_level
+        Template pixels brighter than this in every channel count as the white background around the product.
+    scales
+        Factors applied to the nominal template scale; the library holds the templates at each. With the
+        camera's pixels per metre known one factor (1.0) is enough; for photos of unknown scale use a few.
+    rotations_deg
+        In-plane rotations of each template added to the library (products held or leaning).
+    descriptors_per_class
+        K_w: descriptors kept per product after seeded random selection (all if a product has fewer).
+    vocabulary_size
+        Words of the k-means vocabulary behind the trained distance Dist.
+    dist_weight
+        Dist of a descriptor = dist_weight x (frequency of its word / mean word frequency), in squared
+        descriptor distance units (descriptors have unit L2 norm).
+    method, backend
+        NBNN rule and nearest-neighbour index.
+    k
+        Neighbours per query for Local NBNN (the (k+1)th is the background distance).
+    hnsw_m, hnsw_ef_construction, hnsw_ef
+        HNSW graph degree, build and query beam widths.
+    sigma_px
+        Standard deviation of the Gaussian vote stamp in frame pixels.
+    heat_cell_px
+        Side of one heat-map cell in frame pixels (votes are accumulated on this coarser grid).
+    threshold
+        Epsilon: a heat-map maximum above it becomes a detection (units: summed vote weight).
+    overlap
+        Two maxima closer than this fraction of the product box (per axis) are one object.
+    top_k
+        Class probabilities kept per detection.
+    max_detections
+        At most this many detections per frame (strongest first).
+    seed
+        Seed of the random descriptor selection and of the vocabulary.
+    """
+
+    grid_step_px: int = 5
+    frame_step_px: int = 5
+    patch_px: float = 24.0
+    min_contrast: float = 6.0
+    colour_weight: float = 0.0
+    white_level: int = 235
+    scales: tuple[float, ...] = (1.0,)
+    rotations_deg: tuple[float, ...] = (0.0,)
+    descriptors_per_class: int = 1000
+    vocabulary_size: int = 256
+    dist_weight: float = 0.05
+    method: Method = Method.LOCAL_NBNN
+    backend: Backend = Backend.HNSW
+    k: int = 10
+    hnsw_m: int = 16
+    hnsw_ef_construction: int = 100
+    hnsw_ef: int = 48
+    sigma_px: float = 8.0
+    heat_cell_px: int = 4
+    threshold: float = 2.0
+    overlap: float = 0.6
+    top_k: int = 5
+    max_detections: int = 50
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "method", Method(self.method))
+        object.__setattr__(self, "backend", Backend(self.backend))
+        object.__setattr__(self, "scales", tuple(float(s) for s in self.scales))
+        object.__setattr__(self, "rotations_deg", tuple(float(r) for r in self.rotations_deg))
+        check(self.grid_step_px >= 1, f"grid_step_px must be >= 1, got {self.grid_step_px}")
+        check(self.frame_step_px >= 1, f"frame_step_px must be >= 1, got {self.frame_step_px}")
+        check(self.patch_px >= 4, f"patch_px must be >= 4, got {self.patch_px}")
+        check(self.min_contrast >= 0, f"min_contrast must be >= 0, got {self.min_contrast}")
+        check(self.colour_weight >= 0, f"colour_weight must be >= 0, got {self.colour_weight}")
+        check(0 < self.white_level <= 255, f"white_level must be in (0, 255], got {self.white_level}")
+        check(len(self.scales) > 0 and all(s > 0 for s in self.scales), f"scales must be > 0, got {self.scales}")
+        check(len(self.rotations_deg) > 0, "rotations_deg must not be empty")
+        check(self.descriptors_per_class >= 1, "descriptors_per_class must be >= 1")
+        check(self.vocabulary_size >= 2, f"vocabulary_size must be >= 2, got {self.vocabulary_size}")
+        check(self.dist_weight >= 0, f"dist_weight must be >= 0, got {self.dist_weight}")
+        check(self.k >= 1, f"k must be >= 1, got {self.k}")
+        check(self.hnsw_m >= 2 and self.hnsw_ef >= 1 and self.hnsw_ef_construction >= 1, "bad HNSW parameters")
+        check(self.sigma_px > 0, f"sigma_px must be > 0, got {self.sigma_px}")
+        check(self.heat_cell_px >= 1, f"heat_cell_px must be >= 1, got {self.heat_cell_px}")
+        check(self.threshold >= 0, f"threshold must be >= 0, got {self.threshold}")
+        check(0 < self.overlap <= 2, f"overlap must be in (0, 2], got {self.overlap}")
+        check(self.top_k >= 1 and self.max_detections >= 1, "top_k and max_detections must be >= 1")
+
+    def library_key(self) -> dict[str, Any]:
+        """Return the fields that shape the template library (the cache key), as plain values."""
+        names = (
+            "grid_step_px",
+            "patch_px",
+            "min_contrast",
+            "colour_weight",
+            "white_level",
+            "scales",
+            "rotations_deg",
+            "descriptors_per_class",
+            "vocabulary_size",
+            "dist_weight",
+            "seed",
+        )
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name in names}

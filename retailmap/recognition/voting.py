@@ -1,0 +1,148 @@
+"""Gaussian vote stamps into one heat map per product, and soft detections from the maxima.
+
+A sum of Gaussian stamps centred at the vote positions is the impulse image of the votes blurred once by the
+Gaussian, so votes are accumulated as weighted impulses on a coarse grid (``heat_cell_px``) and each map is
+blurred a single time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import maximum_filter
+
+from .library import TemplateLibrary
+from .nbnn import Matches
+from .params import RecognitionParams
+from .records import Detection
+
+
+@dataclass(frozen=True, slots=True)
+class HeatMaps:
+    """Blurred vote maps of the classes that received votes.
+
+    Attributes
+    ----------
+    classes
+        ``(A,)`` int class of each map (only classes with votes are kept).
+    heat
+        ``(A, S, Hc, Wc)`` float32 per class and scale; a cell is ``cell`` x ``cell`` frame pixels. A stamp of
+        weight w has peak w, so heat values are summed vote weights of coherent votes.
+    cell
+        Cell side in frame pixels.
+    """
+
+    classes: NDArray[np.int64]
+    heat: NDArray[np.float32]
+    cell: int
+
+    def class_heat(self) -> NDArray[np.float32]:
+        """Return ``(A, Hc, Wc)`` heat summed over scales."""
+        return np.asarray(self.heat.sum(axis=1), np.float32)
+
+
+def heat_maps(
+    positions: NDArray[np.float32],
+    matches: Matches,
+    library: TemplateLibrary,
+    frame_shape: tuple[int, ...],
+    params: RecognitionParams,
+) -> HeatMaps:
+    """Accumulate the votes of ``matches`` into blurred per-class heat maps.
+
+    Parameters
+    ----------
+    positions
+        ``(N, 2)`` float32 ``(x, y)`` frame positions of the frame descriptors.
+    matches
+        Matches of those descriptors (:mod:`.nbnn`).
+    library
+        The library the matches index into.
+    frame_shape
+        ``(H, W, ...)`` of the frame.
+    params
+        ``sigma_px`` and ``heat_cell_px`` are used.
+
+    Notes
+    -----
+    A match of frame descriptor i (position p_i) to library descriptor j (offset v_j, class S) votes at
+    p_i + v_j with weight w_ij into H_S: H_S(x) = sum w_ij exp(-||x - p_i - v_j||^2 / (2 sigma^2)).
+    """
+    cell = params.heat_cell_px
+    hc, wc = -(-frame_shape[0] // cell), -(-frame_shape[1] // cell)
+    n_s = len(library.scales)
+    at = positions[matches.query] + library.offsets[matches.neighbour]
+    col = np.floor(at[:, 0] / cell).astype(np.int64)
+    row = np.floor(at[:, 1] / cell).astype(np.int64)
+    inside = (col >= 0) & (col < wc) & (row >= 0) & (row < hc)
+    nb = matches.neighbour[inside]
+    cls = library.labels[nb].astype(np.int64)
+    classes, dense = np.unique(cls, return_inverse=True)
+    slot = dense * n_s + library.scale_index[nb]
+    flat = (slot * hc + row[inside]) * wc + col[inside]
+    impulses = np.bincount(flat, weights=matches.weight[inside], minlength=len(classes) * n_s * hc * wc)
+    heat = impulses.astype(np.float32).reshape(len(classes), n_s, hc, wc)
+    s = params.sigma_px / cell
+    gain = np.float32(2.0 * np.pi * s * s)  # a unit impulse blurred by a unit-mass Gaussian peaks at 1/(2 pi s^2)
+    for a in range(len(classes)):
+        for si in range(n_s):
+            if heat[a, si].any():
+                heat[a, si] = cv2.GaussianBlur(heat[a, si], (0, 0), s, borderType=cv2.BORDER_CONSTANT) * gain
+    return HeatMaps(classes, heat, cell)
+
+
+def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionParams) -> list[Detection]:
+    """Turn heat-map maxima above ``params.threshold`` into soft detections.
+
+    Notes
+    -----
+    The maxima are taken on M(x) = max_S H_S(x). Going from the strongest down, a maximum whose centre lies
+    within ``overlap`` x the box of an accepted detection (on both axes) is the same object and is dropped;
+    so overlapping evidence for different classes ends as ONE object. Its probabilities are
+    p_S proportional to max of H_S within one sigma of the maximum, over every class, keeping the top-k and
+    renormalising them to sum to 1.
+    """
+    if len(maps.classes) == 0:
+        return []
+    ch = maps.class_heat()
+    best = ch.max(axis=0)
+    r = max(1, int(round(params.sigma_px / maps.cell)))
+    peaks = (best == maximum_filter(best, size=2 * r + 1, mode="constant")) & (best >= params.threshold)
+    rows, cols = np.nonzero(peaks)
+    order = np.argsort(-best[rows, cols], kind="stable")
+    out: list[Detection] = []
+    accepted: list[tuple[float, float, float, float]] = []
+    for i in order:
+        rr, cc = int(rows[i]), int(cols[i])
+        a = int(np.argmax(ch[:, rr, cc]))
+        c = int(maps.classes[a])
+        si = int(np.argmax(maps.heat[a, :, rr, cc]))
+        w, h = (float(v) for v in library.boxes_px[c, si])
+        x, y = _refine(best, rr, cc, maps.cell)
+        if any(abs(x - ax) < params.overlap * max(w, aw) and abs(y - ay) < params.overlap * max(h, ah) for ax, ay, aw, ah in accepted):
+            continue
+        accepted.append((x, y, w, h))
+        window = ch[:, max(0, rr - r) : rr + r + 1, max(0, cc - r) : cc + r + 1].max(axis=(1, 2))
+        top = np.argsort(-window, kind="stable")[: params.top_k]
+        top = top[window[top] > 0]
+        p = window[top] / window[top].sum()
+        probs = tuple((library.product_ids[int(maps.classes[t])], float(v)) for t, v in zip(top, p, strict=True))
+        out.append(Detection(x - w / 2.0, y - h / 2.0, w, h, probs[0][0], float(best[rr, cc]), probs))
+        if len(out) >= params.max_detections:
+            break
+    return out
+
+
+def _refine(m: NDArray[np.float32], r: int, c: int, cell: int) -> tuple[float, float]:
+    """Sub-cell peak position (pixels): centroid of the 3 x 3 neighbourhood above its minimum."""
+    r0, c0 = max(0, r - 1), max(0, c - 1)
+    patch = m[r0 : r + 2, c0 : c + 2].astype(np.float64)
+    patch = patch - patch.min()
+    total = patch.sum()
+    if total <= 0:
+        return (c + 0.5) * cell, (r + 0.5) * cell
+    ys, xs = np.mgrid[r0 : r0 + patch.shape[0], c0 : c0 + patch.shape[1]]
+    return (float((xs * patch).sum() / total) + 0.5) * cell, (float((ys * patch).sum() / total) + 0.5) * cell
