@@ -14,9 +14,9 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import InputError, RetailmapError
-from . import maps_cmd
+from . import catalog_cmd, maps_cmd, recognize_cmd
 
-_MODULES = (maps_cmd,)
+_MODULES = (maps_cmd, catalog_cmd, recognize_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -13,23 +13,21 @@ from numpy.typing import NDArray
 # OpenCV's SIFT descriptor spans 4 bins of 3 * (keypoint size / 2) pixels each, i.e. 6 x size pixels.
 _WINDOW_PER_SIZE = 6.0
 
-_SIFT = None
+_SIFT: list[cv2.SIFT] = []
 
 
 def _sift() -> cv2.SIFT:
-    global _SIFT
-    if _SIFT is None:
-        _SIFT = cv2.SIFT_create()
-    return _SIFT
+    if not _SIFT:  # one detector object per process: creating it costs more than describing a small image
+        _SIFT.append(cv2.SIFT.create())
+    return _SIFT[0]
 
 
 def to_gray(image: NDArray[np.uint8]) -> NDArray[np.uint8]:
     """Return an 8-bit grey image from a grey or BGR(A) one."""
     if image.ndim == 2:
         return image
-    if image.shape[2] == 4:
-        return cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY)
-    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    code = cv2.COLOR_BGRA2GRAY if image.shape[2] == 4 else cv2.COLOR_BGR2GRAY
+    return np.asarray(cv2.cvtColor(image, code), np.uint8)
 
 
 def grid_positions(shape: tuple[int, ...], step: int, border: float) -> NDArray[np.float32]:
@@ -54,17 +52,19 @@ def grid_positions(shape: tuple[int, ...], step: int, border: float) -> NDArray[
     def axis(n: int) -> NDArray[np.float64]:
         lo, hi = border, n - 1 - border
         if hi < lo:
-            return np.zeros(0)
+            return np.zeros(0, np.float64)
         count = int(np.floor((hi - lo) / step)) + 1
         start = lo + ((hi - lo) - (count - 1) * step) / 2.0  # centre the mesh
-        return start + step * np.arange(count)
+        return np.asarray(start + step * np.arange(count), np.float64)
 
     xs, ys = axis(cols), axis(rows)
     gx, gy = np.meshgrid(xs, ys)
     return np.stack([gx.ravel(), gy.ravel()], axis=1).astype(np.float32)
 
 
-def contrast_mask(gray: NDArray[np.uint8], positions: NDArray[np.float32], window: float, min_std: float) -> NDArray[np.bool_]:
+def contrast_mask(
+    gray: NDArray[np.uint8], positions: NDArray[np.float32], window: float, min_std: float
+) -> NDArray[np.bool_]:
     """Return which positions have a local grey-level standard deviation of at least ``min_std``.
 
     The standard deviation is over a ``window`` x ``window`` box around each position (box filters of the image
@@ -72,7 +72,7 @@ def contrast_mask(gray: NDArray[np.uint8], positions: NDArray[np.float32], windo
     """
     if len(positions) == 0:
         return np.zeros(0, bool)
-    k = max(3, int(round(window)) | 1)
+    k = max(3, round(window) | 1)
     g = gray.astype(np.float32)
     mean = cv2.boxFilter(g, cv2.CV_32F, (k, k), borderType=cv2.BORDER_REFLECT)
     sq = cv2.boxFilter(g * g, cv2.CV_32F, (k, k), borderType=cv2.BORDER_REFLECT)
@@ -88,6 +88,7 @@ def dense_sift(
     patch_px: float,
     min_contrast: float = 0.0,
     positions: NDArray[np.float32] | None = None,
+    root: bool = False,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Compute upright SIFT descriptors on a regular mesh.
 
@@ -103,6 +104,8 @@ def dense_sift(
         Drop positions whose patch has a grey-level standard deviation below this (0 keeps all).
     positions
         ``(N, 2)`` float32 ``(x, y)`` centres to use instead of the mesh.
+    root
+        Return RootSIFT (square root of the L1-normalised descriptor; still unit L2 norm).
 
     Returns
     -------
@@ -129,6 +132,11 @@ def dense_sift(
         return np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32)
     pos = np.array([kp.pt for kp in kps_out], np.float32).reshape(-1, 2)
     desc = desc.astype(np.float32)
+    if root:
+        # RootSIFT (Arandjelovic & Zisserman 2012): L2 of sqrt(L1-normalised) = Hellinger kernel on histograms.
+        l1 = desc.sum(axis=1)
+        keep = l1 > 0
+        return pos[keep], np.sqrt(desc[keep] / l1[keep, None])
     norm = np.linalg.norm(desc, axis=1)
     keep = norm > 0
     return pos[keep], desc[keep] / norm[keep, None]
@@ -164,7 +172,7 @@ def colour_features(
         return np.zeros((len(positions), 8), np.float32)
     lab = cv2.cvtColor(image[:, :, :3], cv2.COLOR_BGR2Lab).astype(np.float32)
     ab = (lab[:, :, 1:] - 128.0) / 128.0
-    q = max(1, int(round(patch_px / 2)))
+    q = max(1, round(patch_px / 2))
     mean = cv2.boxFilter(ab, cv2.CV_32F, (q, q), borderType=cv2.BORDER_REFLECT)
     h, w = image.shape[:2]
     out = []
@@ -183,6 +191,7 @@ def describe(
     min_contrast: float,
     colour_weight: float,
     positions: NDArray[np.float32] | None = None,
+    root: bool = False,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Dense SIFT (:func:`dense_sift`) with the :func:`colour_features` appended when ``colour_weight`` > 0.
 
@@ -191,7 +200,7 @@ def describe(
     positions : (M, 2) float32
     descriptors : (M, 128) or (M, 136) float32
     """
-    pos, desc = dense_sift(to_gray(image), step, patch_px, min_contrast, positions)
+    pos, desc = dense_sift(to_gray(image), step, patch_px, min_contrast, positions, root)
     if colour_weight <= 0:
         return pos, desc
     return pos, np.concatenate([desc, colour_features(image, pos, patch_px, colour_weight)], axis=1)

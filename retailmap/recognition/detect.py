@@ -49,7 +49,9 @@ def recognize_frame(
     """
     params = params or RecognitionParams()
     t0 = time.perf_counter()
-    pos, desc = describe(image, params.frame_step_px, params.patch_px, params.min_contrast, params.colour_weight)
+    pos, desc = describe(
+        image, params.frame_step_px, params.patch_px, params.min_contrast, params.colour_weight, root=params.root_sift
+    )
     t1 = time.perf_counter()
     matches = match(desc, library, params)
     t2 = time.perf_counter()

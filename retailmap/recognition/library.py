@@ -159,9 +159,9 @@ def _trained_distance(desc: NDArray[np.float32], params: RecognitionParams) -> N
     sample = desc[rng.choice(n, size=min(n, 50 * v), replace=False)]
     km = MiniBatchKMeans(n_clusters=v, random_state=params.seed, batch_size=2048, n_init=3, max_iter=50)
     km.fit(sample)
-    words = km.predict(desc)
+    words = np.asarray(km.predict(desc), np.int64)
     freq = np.bincount(words, minlength=v) / n
-    return (params.dist_weight * freq[words] * v).astype(np.float32)
+    return np.asarray(params.dist_weight * freq[words] * v, np.float32)
 
 
 def build_library(
@@ -198,9 +198,10 @@ def build_library(
 
     Notes
     -----
-    Per product all views (templates x scales x rotations) are pooled and K_w = ``descriptors_per_class`` of
-    them are kept by seeded random selection without replacement (all if there are fewer), so that no class
-    dominates the shared index by sheer descriptor count.
+    Per product all views (scales x rotations) of each template are pooled and K_w = ``descriptors_per_class``
+    descriptors are kept by seeded random selection without replacement (all if there are fewer), shared
+    equally among the product's templates, so that no class dominates the shared index by sheer descriptor
+    count and no template dominates its class.
     """
     params = params or RecognitionParams()
     key = library_key(catalog, params, pixels_per_metre)
@@ -231,20 +232,19 @@ def _build(
     boxes = np.zeros((n_c, n_s, 2), np.float32)
     counts = np.zeros((n_c, n_s), np.int32)
     for c, product in enumerate(catalog.products):
-        desc, off, sc = [], [], []
+        pooled = []
         for t in product.templates:
+            desc, off, sc = [], [], []
             for view in template_views(_read_image(t), ppm, (product.width_m, product.height_m), params):
                 desc.append(view.descriptors)
                 off.append(view.offsets)
                 sc.append(np.full(len(view.descriptors), view.scale_index, np.int16))
                 boxes[c, view.scale_index] += view.box_px
                 counts[c, view.scale_index] += 1
-        d, o, s = np.concatenate(desc), np.concatenate(off), np.concatenate(sc)
-        if len(d) == 0:
+            pooled.append((np.concatenate(desc), np.concatenate(off), np.concatenate(sc)))
+        if sum(len(p[0]) for p in pooled) == 0:
             raise CatalogError(f"{product.templates[0]}: no textured area to describe (blank template?)")
-        if len(d) > params.descriptors_per_class:
-            keep = np.sort(rng.choice(len(d), size=params.descriptors_per_class, replace=False))
-            d, o, s = d[keep], o[keep], s[keep]
+        d, o, s = _select(pooled, params.descriptors_per_class, rng)
         parts.append((d, o, s, c))
         progress(c + 1, n_c)
     boxes /= np.maximum(counts, 1)[:, :, None]
@@ -264,6 +264,35 @@ def _build(
     )
     log.info("template library: %d products, %d descriptors", lib.n_classes, len(labels))
     return lib
+
+
+def _select(
+    pooled: list[tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int16]]],
+    budget: int,
+    rng: np.random.Generator,
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int16]]:
+    """Keep at most ``budget`` descriptors of one class, shared equally among its templates.
+
+    A template with fewer descriptors than its share keeps all and leaves the rest to the others, so a large
+    photo template cannot crowd out a small iconic one.
+    """
+    sizes = np.array([len(p[0]) for p in pooled])
+    quota = np.zeros(len(pooled), int)
+    left, open_ = budget, list(np.argsort(sizes, kind="stable"))
+    while open_:
+        share = left // len(open_)
+        i = open_.pop(0)
+        quota[i] = min(sizes[i], share)
+        left -= quota[i]
+    out = []
+    for (d, o, s), q in zip(pooled, quota, strict=True):
+        keep = np.sort(rng.choice(len(d), size=int(q), replace=False)) if q < len(d) else np.arange(len(d))
+        out.append((d[keep], o[keep], s[keep]))
+    return (
+        np.concatenate([x[0] for x in out]),
+        np.concatenate([x[1] for x in out]),
+        np.concatenate([x[2] for x in out]),
+    )
 
 
 def _save(lib: TemplateLibrary, path: Path) -> None:

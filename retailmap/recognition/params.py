@@ -8,13 +8,13 @@ synthetic pastes; see ``benchmarks/RESULTS.md``).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 from ..config import check
 
 
-class Method(str, Enum):
+class Method(StrEnum):
     """Which naive-Bayes nearest-neighbour rule feeds the votes."""
 
     NBNN = "nbnn"
@@ -23,7 +23,7 @@ class Method(str, Enum):
     """McCann & Lowe 2012: k neighbours from one shared index, distances relative to the (k+1)th."""
 
 
-class Backend(str, Enum):
+class Backend(StrEnum):
     """Nearest-neighbour index behind :mod:`retailmap.recognition.nn`."""
 
     EXACT = "exact"
@@ -47,8 +47,13 @@ class RecognitionParams:
         margins, blank shelf backs) and are not described.
     colour_weight
         Weight of the 8 chroma features appended to each SIFT descriptor (0: grey SIFT only).
+    root_sift
+        Use RootSIFT (Hellinger-normalised SIFT) instead of L2-normalised SIFT.
     white_level
         Template pixels brighter than this in every channel count as the white background around the product.
+    template_height_px
+        Nominal product height in pixels when the camera scale is unknown (``pixels_per_metre=None``): every
+        template's product crop is resized to it before ``scales`` apply.
     scales
         Factors applied to the nominal template scale; the library holds the templates at each. With the
         camera's pixels per metre known one factor (1.0) is enough; for photos of unknown scale use a few.
@@ -87,11 +92,13 @@ class RecognitionParams:
     frame_step_px: int = 5
     patch_px: float = 24.0
     min_contrast: float = 6.0
-    colour_weight: float = 0.0
+    colour_weight: float = 1.0
+    root_sift: bool = True
     white_level: int = 235
+    template_height_px: float = 200.0
     scales: tuple[float, ...] = (1.0,)
     rotations_deg: tuple[float, ...] = (0.0,)
-    descriptors_per_class: int = 1000
+    descriptors_per_class: int = 2000
     vocabulary_size: int = 256
     dist_weight: float = 0.05
     method: Method = Method.LOCAL_NBNN
@@ -100,9 +107,9 @@ class RecognitionParams:
     hnsw_m: int = 16
     hnsw_ef_construction: int = 100
     hnsw_ef: int = 48
-    sigma_px: float = 8.0
+    sigma_px: float = 16.0
     heat_cell_px: int = 4
-    threshold: float = 2.0
+    threshold: float = 40.0
     overlap: float = 0.6
     top_k: int = 5
     max_detections: int = 50
@@ -119,6 +126,7 @@ class RecognitionParams:
         check(self.min_contrast >= 0, f"min_contrast must be >= 0, got {self.min_contrast}")
         check(self.colour_weight >= 0, f"colour_weight must be >= 0, got {self.colour_weight}")
         check(0 < self.white_level <= 255, f"white_level must be in (0, 255], got {self.white_level}")
+        check(self.template_height_px >= 8, f"template_height_px must be >= 8, got {self.template_height_px}")
         check(len(self.scales) > 0 and all(s > 0 for s in self.scales), f"scales must be > 0, got {self.scales}")
         check(len(self.rotations_deg) > 0, "rotations_deg must not be empty")
         check(self.descriptors_per_class >= 1, "descriptors_per_class must be >= 1")
@@ -139,7 +147,9 @@ class RecognitionParams:
             "patch_px",
             "min_contrast",
             "colour_weight",
+            "root_sift",
             "white_level",
+            "template_height_px",
             "scales",
             "rotations_deg",
             "descriptors_per_class",

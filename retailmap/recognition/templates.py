@@ -84,8 +84,8 @@ def template_views(
     image
         BGR (or grey) template image.
     nominal_scale
-        Pixels per metre of the camera at the shelf; ``None`` keeps the template's own resolution as the
-        nominal scale.
+        Pixels per metre of the camera at the shelf; ``None`` (unknown) resizes the product crop to
+        ``params.template_height_px`` pixels high, so templates of any resolution share one nominal scale.
     size_m
         Product front face ``(width, height)`` in metres.
     params
@@ -100,7 +100,7 @@ def template_views(
     """
     crop, mask = crop_to_product(image, params.white_level)
     h, w = crop.shape[:2]
-    base = 1.0
+    base = params.template_height_px / h
     if nominal_scale is not None:
         base = float(np.sqrt((size_m[0] * nominal_scale / w) * (size_m[1] * nominal_scale / h)))
     border = params.patch_px / 2.0
@@ -116,12 +116,18 @@ def template_views(
             m = cv2.getRotationMatrix2D((w / 2.0, h / 2.0), angle, f)
             m[:, 2] += (out_w / 2.0 - w / 2.0, out_h / 2.0 - h / 2.0)
             interp = cv2.INTER_AREA if f < 1 else cv2.INTER_LINEAR
-            g = cv2.warpAffine(crop, m, (out_w, out_h), flags=interp, borderValue=(255, 255, 255))
+            g = np.asarray(cv2.warpAffine(crop, m, (out_w, out_h), flags=interp, borderValue=(255, 255, 255)), np.uint8)
             mk = cv2.warpAffine(mask.astype(np.uint8), m, (out_w, out_h), flags=cv2.INTER_NEAREST, borderValue=0)
             pos = grid_positions(g.shape, params.grid_step_px, border)
             on = mk[np.rint(pos[:, 1]).astype(int), np.rint(pos[:, 0]).astype(int)] > 0
             pos, desc = describe(
-                g, params.grid_step_px, params.patch_px, params.min_contrast, params.colour_weight, positions=pos[on]
+                g,
+                params.grid_step_px,
+                params.patch_px,
+                params.min_contrast,
+                params.colour_weight,
+                pos[on],
+                params.root_sift,
             )
             centre = np.array([out_w / 2.0, out_h / 2.0], np.float32)
             yield TemplateView(desc, (centre - pos).astype(np.float32), (w * f, h * f), si)

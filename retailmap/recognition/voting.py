@@ -109,7 +109,7 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
         return []
     ch = maps.class_heat()
     best = ch.max(axis=0)
-    r = max(1, int(round(params.sigma_px / maps.cell)))
+    r = max(1, round(params.sigma_px / maps.cell))
     peaks = (best == maximum_filter(best, size=2 * r + 1, mode="constant")) & (best >= params.threshold)
     rows, cols = np.nonzero(peaks)
     order = np.argsort(-best[rows, cols], kind="stable")
@@ -122,7 +122,10 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
         si = int(np.argmax(maps.heat[a, :, rr, cc]))
         w, h = (float(v) for v in library.boxes_px[c, si])
         x, y = _refine(best, rr, cc, maps.cell)
-        if any(abs(x - ax) < params.overlap * max(w, aw) and abs(y - ay) < params.overlap * max(h, ah) for ax, ay, aw, ah in accepted):
+        if any(
+            abs(x - ax) < params.overlap * max(w, aw) and abs(y - ay) < params.overlap * max(h, ah)
+            for ax, ay, aw, ah in accepted
+        ):
             continue
         accepted.append((x, y, w, h))
         window = ch[:, max(0, rr - r) : rr + r + 1, max(0, cc - r) : cc + r + 1].max(axis=(1, 2))

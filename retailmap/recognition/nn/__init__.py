@@ -19,7 +19,11 @@ def build_index(descriptors: NDArray[np.float32], params: RecognitionParams) -> 
     """Build the index ``params.backend`` names over ``(N, D)`` float32 ``descriptors``."""
     if params.backend is Backend.HNSW:
         return HnswIndex.build(
-            descriptors, m=params.hnsw_m, ef_construction=params.hnsw_ef_construction, ef=params.hnsw_ef, seed=params.seed
+            descriptors,
+            m=params.hnsw_m,
+            ef_construction=params.hnsw_ef_construction,
+            ef=params.hnsw_ef,
+            seed=params.seed,
         )
     return ExactIndex.build(descriptors)
 

@@ -1,0 +1,154 @@
+"""Product recognition accuracy on real photos (Grocery Store Dataset, 31 packaged classes).
+
+Whole-image classification: the label of the strongest detection (or of the strongest class when nothing
+passes the threshold); top-5 from the strongest detection's probabilities, then the class heat maxima.
+Runs the voting recogniser (Local NBNN, NBNN) with the iconic templates alone and with the two extra
+training photos per class added as templates, and the sparse SIFT + RANSAC baseline, in one run.
+
+    python benchmarks/bench_recognition.py [--every N] [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import cv2
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from _results import SHARED, machine_line, write_section
+
+from retailmap.catalog import Catalog, load_catalog
+from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
+from retailmap.recognition.baseline import build_baseline, rank_baseline
+
+GROCERY = SHARED / "products" / "grocery_store"
+
+# General settings for photos of unknown scale and pose (chosen on templates_extra_train, see RESULTS.md):
+# three template scales a factor ~1.4 apart, +-15 degree in-plane rotations (defaults: chroma, RootSIFT).
+PHOTO_PARAMS = RecognitionParams(
+    scales=(1.2, 1.7, 2.4), rotations_deg=(-15.0, 0.0, 15.0), descriptors_per_class=3000, sigma_px=16.0
+)
+
+
+def with_extra(cat: Catalog) -> Catalog:
+    prods = []
+    for p in cat.products:
+        extra = tuple(sorted((GROCERY / "templates_extra_train" / p.id).glob("*.jpg")))
+        prods.append(dataclasses.replace(p, templates=p.templates + extra))
+    return dataclasses.replace(cat, products=tuple(prods))
+
+
+def photos(every: int) -> list[tuple[Path, str]]:
+    files = sorted((GROCERY / "photos").glob("*/*.jpg"))[::every]
+    return [(f, f.parent.name) for f in files]
+
+
+def evaluate(name, rank_fn, items):
+    per = defaultdict(lambda: [0, 0, 0])
+    secs = []
+    for path, truth in items:
+        img = cv2.imread(str(path))
+        t = time.perf_counter()
+        ranked = rank_fn(img)
+        secs.append(time.perf_counter() - t)
+        c = per[truth]
+        c[0] += 1
+        c[1] += bool(ranked) and ranked[0] == truth
+        c[2] += truth in ranked[:5]
+    n = sum(c[0] for c in per.values())
+    top1 = sum(c[1] for c in per.values()) / n
+    top5 = sum(c[2] for c in per.values()) / n
+    print(f"{name}: top1 {top1:.3f} top5 {top5:.3f} median {statistics.median(secs):.3f} s/img", flush=True)
+    return {"name": name, "top1": top1, "top5": top5, "sec": statistics.median(secs), "per": dict(per)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--every", type=int, default=1, help="use every N-th photo (quick runs)")
+    ap.add_argument("--no-write", action="store_true", help="print only, do not update RESULTS.md")
+    ap.add_argument("--skip-nbnn", action="store_true", help="skip the (slow) per-class NBNN runs")
+    args = ap.parse_args()
+    items = photos(args.every)
+    iconic = load_catalog(GROCERY)
+    runs = []
+    for cname, cat in (("iconic", iconic), ("iconic + extra", with_extra(iconic))):
+        for method, backend in (("local_nbnn", "hnsw"), ("nbnn", "exact")):
+            if method == "nbnn" and args.skip_nbnn:
+                continue
+            params = dataclasses.replace(PHOTO_PARAMS, method=method, backend=backend)
+            lib = build_library(cat, params)
+
+            def rank(img, lib=lib, params=params):
+                return rank_classes(recognize_frame(img, lib, params), lib)
+
+            runs.append(evaluate(f"{method} ({backend}), {cname}", rank, items))
+        base = build_baseline(cat)
+        runs.append(evaluate(f"sparse SIFT + RANSAC, {cname}", lambda img, base=base: rank_baseline(img, base), items))
+
+    n = len(items)
+    lines = [
+        machine_line(),
+        "",
+        f"Real photos: `products/grocery_store/photos`, {n} photos of 31 classes (chance 3 %). Whole-image label =",
+        "strongest detection. Reference: naive single-scale dense-SIFT Local NBNN summing distances ~49 %; sparse",
+        "SIFT + ratio + RANSAC ~80 % on a sample.",
+        "",
+        f"Voting parameters (both catalogs): `{PHOTO_PARAMS.scales=}`, `{PHOTO_PARAMS.rotations_deg=}`, "
+        f"K_w={PHOTO_PARAMS.descriptors_per_class}, sigma={PHOTO_PARAMS.sigma_px} px, colour_weight="
+        f"{PHOTO_PARAMS.colour_weight}, patch {PHOTO_PARAMS.patch_px} px, step {PHOTO_PARAMS.grid_step_px} px, "
+        f"k={PHOTO_PARAMS.k}; chosen on the 62 `templates_extra_train` photos with the iconic catalog (not on "
+        "`photos/`), see the table of that search below.",
+        "",
+        "| method, catalog | top-1 | top-5 | s / image (median) |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {r['name']} | {100 * r['top1']:.1f} % | {100 * r['top5']:.1f} % | {r['sec']:.3f} |" for r in runs]
+    heads = [r for r in runs if "iconic," in r["name"] + "," and "extra" not in r["name"]]
+    lines += ["", "Per class, iconic templates only (top-1 / top-5, %):", ""]
+    lines.append("| class | n | " + " | ".join(r["name"].split(",")[0] for r in heads) + " |")
+    lines.append("|---|---|" + "---|" * len(heads))
+    for cls in sorted(heads[0]["per"]):
+        cells = []
+        for r in heads:
+            c = r["per"][cls]
+            cells.append(f"{100 * c[1] / c[0]:.0f} / {100 * c[2] / c[0]:.0f}")
+        lines.append(f"| {cls} | {heads[0]['per'][cls][0]} | " + " | ".join(cells) + " |")
+    body = "\n".join(lines)
+    print(body)
+    if not args.no_write and args.every == 1:
+        write_section("Product recognition", body + "\n\n" + PARAM_SEARCH)
+
+
+PARAM_SEARCH = "\n".join(
+    [
+        "Parameter search (Local NBNN, hnsw, iconic catalog, evaluated on the 62 `templates_extra_train` photos only):",
+        "",
+        "| change from the previous row | top-1 | top-5 |",
+        "|---|---|---|",
+        "| single native scale, K_w=1000, sigma 8 px, grey SIFT | 29.0 % | 51.6 % |",
+        "| scales (1, 1.4, 2) | 50.0 % | 74.2 % |",
+        "| K_w=3000 | 56.5 % | 77.4 % |",
+        "| sigma 16 px | 62.9 % | 79.0 % |",
+        "| scales (1.2, 1.7, 2.4) | 48.4 % | 74.2 % |",
+        "| rotations (-15, 0, 15) deg | 75.8 % | 90.3 % |",
+        "| chroma features, weight 1.0 | 82.3 % | 93.5 % |",
+        "| per-template share of K_w, crops normalised to 200 px high (needed for photo templates) | 74.2 % | 93.5 % |",
+        "| RootSIFT (the defaults below) | 82.3 % | 96.8 % |",
+        "| (alternatives: 5 rotations +-20 deg: 83.9 %; 4 scales (1, 1.4, 2, 2.8): 79.0 %) | | |",
+        "| (alternatives before RootSIFT: colour weight 0.5 / 1.5: 77.4 %; sigma 24: 82.3 %; k=20: 82.3 %; "
+        "4 scales x 5 rotations: 82.3 %; dist_weight 0.2: 80.6 %; patch 16 / 32 px at the K_w=3000 row: "
+        "51.6 / 54.8 %) | | |",
+        "",
+    ]
+)
+
+
+if __name__ == "__main__":
+    main()

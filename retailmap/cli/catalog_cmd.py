@@ -1,0 +1,66 @@
+"""``retailmap catalog build CATALOG``: build (or refresh) the template-library cache of a catalog."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ..catalog import load_catalog
+from ..config import load_toml, params_from_table
+from ..recognition import RecognitionParams, build_library
+
+
+def add_library_options(p: argparse.ArgumentParser) -> None:
+    """Add the options that shape a template library (shared with ``recognize``)."""
+    p.add_argument("--config", help="TOML file; its [recognition] table overrides RecognitionParams defaults")
+    p.add_argument(
+        "--pixels-per-metre",
+        type=float,
+        default=None,
+        help="frame pixels per metre at the shelf (fx / shelf distance); omit for photos of unknown scale",
+    )
+    p.add_argument("--no-cache", action="store_true", help="neither read nor write the library cache")
+
+
+def params_from_args(args: argparse.Namespace) -> RecognitionParams:
+    """Return RecognitionParams from ``--config`` (table ``[recognition]``) or the defaults."""
+    table: dict[str, Any] | None = None
+    if getattr(args, "config", None):
+        table = load_toml(args.config).get("recognition")
+    return params_from_table(RecognitionParams, table, where=f"{getattr(args, 'config', '')} [recognition]")
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``catalog`` subcommand."""
+    p = sub.add_parser(
+        "catalog",
+        help="work with a planogram catalog (build its template library cache)",
+        description="Catalog tools. `catalog build CATALOG` loads and validates the catalog folder, builds the "
+        "dense-SIFT template library (or finds it up to date in the cache) and prints a JSON summary.",
+    )
+    csub = p.add_subparsers(dest="catalog_command", metavar="ACTION", required=True)
+    b = csub.add_parser("build", help="build or refresh the template library cache and print a summary")
+    b.add_argument("catalog", help="catalog folder (products.csv + templates/, or only templates/<id>/)")
+    add_library_options(b)
+    b.set_defaults(func=run_build)
+
+
+def run_build(args: argparse.Namespace) -> int:
+    """Build the library and print its summary."""
+    from tqdm import tqdm
+
+    catalog = load_catalog(args.catalog)
+    params = params_from_args(args)
+    with tqdm(total=len(catalog.products), desc="templates", unit="product", leave=False) as bar:
+
+        def progress(done: int, total: int) -> None:
+            bar.n = done
+            bar.refresh()
+
+        lib = build_library(
+            catalog, params, pixels_per_metre=args.pixels_per_metre, cache=not args.no_cache, progress=progress
+        )
+    summary = {"catalog": str(args.catalog), "departments": len(catalog.departments), **lib.summary()}
+    print(json.dumps(summary, indent=2))
+    return 0

@@ -1,0 +1,1 @@
+"""Every image the toolkit draws: detections, maps and routes."""

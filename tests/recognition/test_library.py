@@ -1,0 +1,55 @@
+import dataclasses
+
+import cv2
+import numpy as np
+
+from retailmap.catalog import load_catalog
+from retailmap.recognition import build_library
+
+from .synth import PARAMS, PPM, write_catalog
+
+
+def test_same_seed_same_library(synth_catalog):
+    """Same seed, same descriptors and selection; another seed selects differently."""
+    p = dataclasses.replace(PARAMS, descriptors_per_class=200)
+    a = build_library(synth_catalog, p, pixels_per_metre=PPM, cache=False)
+    b = build_library(synth_catalog, p, pixels_per_metre=PPM, cache=False)
+    c = build_library(synth_catalog, dataclasses.replace(p, seed=7), pixels_per_metre=PPM, cache=False)
+    np.testing.assert_array_equal(a.descriptors, b.descriptors)
+    np.testing.assert_array_equal(a.dist, b.dist)
+    assert not np.array_equal(a.offsets, c.offsets)
+    assert np.bincount(a.labels).tolist() == [200, 200, 200]
+
+
+def test_boxes_and_offsets_at_frame_scale(synth_library):
+    """Product boxes are the catalog size at the given pixels per metre; offsets stay within the box."""
+    np.testing.assert_allclose(synth_library.boxes_px[:, 0], [[80, 120]] * 3, atol=0.6)
+    assert np.all(np.abs(synth_library.offsets[:, 0]) <= 40.5) and np.all(np.abs(synth_library.offsets[:, 1]) <= 60.5)
+    assert np.all(synth_library.dist > 0)
+
+
+def test_cache_reused_and_invalidated(tmp_path):
+    """A second build loads the cache; changing a template changes the key and rebuilds, removing the stale file."""
+    cat = write_catalog(tmp_path / "cat", seeds=(4, 5))
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    a = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
+    files = list(cache.glob("library-*.npz"))
+    assert len(files) == 1
+    b = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
+    assert b.key == a.key and b.product_ids == a.product_ids
+    np.testing.assert_array_equal(a.descriptors, b.descriptors)
+    img = cv2.imread(str(cat.product("p4").templates[0]))
+    cv2.imwrite(str(cat.product("p4").templates[0]), 255 - img)
+    c = build_library(load_catalog(tmp_path / "cat"), PARAMS, pixels_per_metre=PPM, cache_dir=cache)
+    assert c.key != a.key
+    assert [f.name for f in cache.glob("library-*.npz")] == [f"library-{files[0].name.split('-')[1]}-{c.key[:20]}.npz"]
+    d = build_library(cat, dataclasses.replace(PARAMS, sigma_px=3.0), pixels_per_metre=PPM, cache_dir=cache)
+    assert d.key == c.key  # sigma is a frame-time parameter, not part of the library
+
+
+def test_default_cache_beside_catalog(tmp_path):
+    """Without cache_dir the cache lives in <catalog>/.retailmap_cache."""
+    cat = write_catalog(tmp_path / "cat", seeds=(6,))
+    build_library(cat, PARAMS, pixels_per_metre=PPM)
+    assert len(list((tmp_path / "cat" / ".retailmap_cache").glob("library-*.npz"))) == 1

@@ -1,0 +1,102 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from retailmap.recognition import recognize, recognize_frame
+from retailmap.recognition.library import TemplateLibrary
+from retailmap.recognition.nbnn import Matches
+from retailmap.recognition.params import RecognitionParams
+from retailmap.recognition.voting import detections, heat_maps
+
+from .synth import PARAMS, canvas, face_at_scale, paste
+
+
+def _tiny_library(n_classes=2) -> TemplateLibrary:
+    return TemplateLibrary(
+        product_ids=tuple(f"c{i}" for i in range(n_classes)),
+        descriptors=np.zeros((n_classes, 128), np.float32),
+        labels=np.arange(n_classes, dtype=np.int32),
+        offsets=np.array([[10.0, -5.0]] * n_classes, np.float32),
+        scale_index=np.zeros(n_classes, np.int16),
+        dist=np.full(n_classes, 0.05, np.float32),
+        boxes_px=np.full((n_classes, 1, 2), 40.0, np.float32),
+        scales=(1.0,),
+        pixels_per_metre=None,
+        key="t",
+    )
+
+
+def test_heat_is_blurred_impulses_with_peak_weight():
+    """One vote of weight w at p + v gives a heat maximum of ~w at the cell of p + v."""
+    lib = _tiny_library(1)
+    params = RecognitionParams(sigma_px=8.0, heat_cell_px=4)
+    pos = np.array([[50.0, 45.0]], np.float32)
+    maps = heat_maps(pos, Matches(np.array([0]), np.array([0]), np.array([3.0], np.float32)), lib, (100, 100), params)
+    h = maps.heat[0, 0]
+    r, c = np.unravel_index(np.argmax(h), h.shape)
+    assert (r, c) == (40 // 4, 60 // 4)
+    assert h.max() == pytest.approx(3.0, rel=0.05)
+
+
+def test_overlapping_classes_are_one_object():
+    """Coincident votes for two classes make ONE detection whose probabilities follow the vote weights."""
+    lib = _tiny_library(2)
+    params = RecognitionParams(threshold=1.0)
+    pos = np.array([[50.0, 45.0]], np.float32)
+    m = Matches(np.array([0, 0]), np.array([0, 1]), np.array([3.0, 1.0], np.float32))
+    found = detections(heat_maps(pos, m, lib, (100, 100), params), lib, params)
+    assert len(found) == 1
+    d = found[0]
+    assert d.label == "c0" and dict(d.probs) == pytest.approx({"c0": 0.75, "c1": 0.25}, rel=0.02)
+    assert d.centre == pytest.approx((60.0, 40.0), abs=2.5) and (d.w, d.h) == (40.0, 40.0)
+
+
+@pytest.mark.parametrize("centre", [(150, 110), (163, 117)])
+def test_pasted_product_found_at_its_place(synth_library, centre):
+    """A product pasted at the library scale is found within 4 px, with the right label, probs summing to 1."""
+    img = paste(canvas(), face_at_scale(2), centre)
+    found = recognize(img, synth_library, PARAMS)
+    assert found, "no detection"
+    d = found[0]
+    assert d.label == "p2"
+    assert np.hypot(d.centre[0] - centre[0], d.centre[1] - centre[1]) < 4.0
+    assert sum(p for _, p in d.probs) == pytest.approx(1.0)
+    assert (d.w, d.h) == pytest.approx((80, 120), abs=1)
+    assert len(found) == 1  # nothing else in the noise above the threshold
+
+
+def test_brightness_change_is_harmless(synth_library):
+    """A global brightness change (+25 grey levels) keeps the label and the position within 4 px."""
+    img = paste(canvas(seed=3), face_at_scale(3), (160, 120))
+    brighter = np.clip(img.astype(int) + 25, 0, 255).astype(np.uint8)
+    for im in (img, brighter):
+        d = recognize(im, synth_library, PARAMS)[0]
+        assert d.label == "p3" and np.hypot(d.centre[0] - 160, d.centre[1] - 120) < 4.0
+
+
+def test_two_products_two_detections(synth_library):
+    """Two different products side by side give exactly two detections, each at its place with its label."""
+    img = paste(paste(canvas(), face_at_scale(1), (70, 110)), face_at_scale(3), (230, 120))
+    found = recognize(img, synth_library, PARAMS)
+    assert len(found) == 2
+    got = sorted((round(d.centre[0]), d.label) for d in found)
+    assert [g[1] for g in got] == ["p1", "p3"]
+    assert abs(got[0][0] - 70) < 4 and abs(got[1][0] - 230) < 4
+
+
+def test_local_nbnn_and_nbnn_agree_on_tiny_case(synth_library):
+    """NBNN (per-class exact indexes) and Local NBNN find the same product at the same place; only NBNN
+    gives every class votes from every descriptor."""
+    img = paste(canvas(seed=5), face_at_scale(1), (160, 120))
+    nb = dataclasses.replace(PARAMS, method="nbnn", backend="exact")
+    a = recognize_frame(img, synth_library, PARAMS)
+    b = recognize_frame(img, synth_library, nb)
+    assert a.detections[0].label == b.detections[0].label == "p1"
+    assert np.hypot(*np.subtract(a.detections[0].centre, b.detections[0].centre)) < 4.0
+    assert len(b.maps.classes) == 3
+
+
+def test_blank_frame_has_no_detection(synth_library):
+    """A noise-only frame yields no detection above the default threshold."""
+    assert recognize(canvas(seed=9), synth_library, PARAMS) == []
