@@ -5,6 +5,7 @@ Built once per catalog and parameter set and cached on disk as an ``.npz`` (SPEC
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -72,8 +73,10 @@ class TemplateLibrary:
     scales: tuple[float, ...]
     pixels_per_metre: float | None
     key: str
+    cache_file: Path | None = field(default=None, compare=False)
+    """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
     indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
-    """Nearest-neighbour indexes built on demand by :mod:`.nbnn` (not saved)."""
+    """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
 
     @property
     def n_classes(self) -> int:
@@ -144,22 +147,23 @@ def _trained_distance(desc: NDArray[np.float32], params: RecognitionParams) -> N
 
     Notes
     -----
-    A vocabulary of V words is learnt (seeded MiniBatchKMeans) and every descriptor is assigned its word w.
+    A vocabulary of V words is learnt (seeded k-means, faiss) and every descriptor is assigned its word w.
     With f_w the fraction of library descriptors in word w, Dist = dist_weight * f_w * V: 1 x dist_weight for a
     word of average frequency, more for the common, less discriminative patterns (uniform patches, straight
     edges), so their votes weigh less in 1 / (||d - NN||^2 + Dist).
     """
-    from sklearn.cluster import MiniBatchKMeans
+    import faiss  # k-means with BLAS; ~20x faster than scikit-learn's k-means++ init on 2 cores
 
     n = len(desc)
     v = min(params.vocabulary_size, n)
     if n == 0 or params.dist_weight == 0 or v < 2:
         return np.full(n, params.dist_weight, np.float32)
     rng = np.random.default_rng(params.seed)
-    sample = desc[rng.choice(n, size=min(n, 50 * v), replace=False)]
-    km = MiniBatchKMeans(n_clusters=v, random_state=params.seed, batch_size=2048, n_init=3, max_iter=50)
-    km.fit(sample)
-    words = np.asarray(km.predict(desc), np.int64)
+    sample = np.ascontiguousarray(desc[rng.choice(n, size=min(n, 50 * v), replace=False)], np.float32)
+    km = faiss.Kmeans(desc.shape[1], v, niter=20, seed=params.seed, verbose=False)
+    km.train(sample)
+    _, assign = km.index.search(np.ascontiguousarray(desc, np.float32), 1)
+    words = np.asarray(assign[:, 0], np.int64)
     freq = np.bincount(words, minlength=v) / n
     return np.asarray(params.dist_weight * freq[words] * v, np.float32)
 
@@ -210,16 +214,17 @@ def build_library(
         try:
             lib = _load(path, key)
             log.info("template library loaded from %s", path)
-            return lib
+            return dataclasses.replace(lib, cache_file=path)
         except (OSError, ValueError, KeyError) as exc:
             log.warning("%s: unusable cache (%s), rebuilding", path, exc)
     lib = _build(catalog, params, pixels_per_metre, key, progress)
     if path is not None:
         _save(lib, path)
-        for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*.npz"):
-            if old != path:
+        for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*"):
+            if not old.name.startswith(path.stem):
                 old.unlink(missing_ok=True)
         log.info("template library cached at %s", path)
+        lib = dataclasses.replace(lib, cache_file=path)
     return lib
 
 

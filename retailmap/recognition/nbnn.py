@@ -6,14 +6,17 @@ Both rules return *matches*: (frame descriptor, library descriptor, vote weight)
 
 from __future__ import annotations
 
+import logging
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .library import TemplateLibrary
-from .nn import NNIndex, build_index
-from .params import Method, RecognitionParams
+from .nn import HnswIndex, NNIndex, build_index
+from .params import Backend, Method, RecognitionParams
+
+log = logging.getLogger(__name__)
 
 
 class Matches(NamedTuple):
@@ -38,8 +41,33 @@ def shared_index(library: TemplateLibrary, params: RecognitionParams) -> NNIndex
     """Return the one index over all library descriptors (built once, kept on the library)."""
     key = ("shared", params.backend, params.hnsw_m, params.hnsw_ef_construction, params.hnsw_ef)
     if key not in library.indexes:
-        library.indexes[key] = build_index(library.descriptors, params)
+        library.indexes[key] = _cached_shared_index(library, params)
     index: NNIndex = library.indexes[key]
+    return index
+
+
+def _cached_shared_index(library: TemplateLibrary, params: RecognitionParams) -> NNIndex:
+    """Build the shared index, or read/write an HNSW graph beside the library's cache file.
+
+    Saving the graph also makes repeated runs identical: a multi-threaded HNSW build is not deterministic.
+    """
+    if params.backend is not Backend.HNSW or library.cache_file is None:
+        return build_index(library.descriptors, params)
+    path = library.cache_file.with_name(
+        f"{library.cache_file.stem}.hnsw-m{params.hnsw_m}-c{params.hnsw_ef_construction}.bin"
+    )
+    n, dim = library.descriptors.shape
+    if path.exists():
+        try:
+            return HnswIndex.load(path, dim, n, params.hnsw_ef)
+        except (OSError, RuntimeError, ValueError) as exc:
+            log.warning("%s: unusable index cache (%s), rebuilding", path, exc)
+    index = build_index(library.descriptors, params)
+    if isinstance(index, HnswIndex):
+        try:
+            index.save(path)
+        except (OSError, RuntimeError) as exc:
+            log.warning("%s: cannot cache index (%s)", path, exc)
     return index
 
 

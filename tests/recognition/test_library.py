@@ -53,3 +53,19 @@ def test_default_cache_beside_catalog(tmp_path):
     cat = write_catalog(tmp_path / "cat", seeds=(6,))
     build_library(cat, PARAMS, pixels_per_metre=PPM)
     assert len(list((tmp_path / "cat" / ".retailmap_cache").glob("library-*.npz"))) == 1
+
+
+def test_hnsw_graph_cached_beside_library(tmp_path):
+    """The shared HNSW index is saved next to the cached library and reloaded with identical answers."""
+    from retailmap.recognition.nbnn import shared_index
+
+    cat = write_catalog(tmp_path / "cat", seeds=(8, 9))
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    a = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
+    ia = shared_index(a, PARAMS)
+    assert len(list(cache.glob("*.hnsw-*.bin"))) == 1
+    b = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
+    ib = shared_index(b, PARAMS)
+    q = a.descriptors[::7]
+    np.testing.assert_array_equal(ia.query(q, 5)[1], ib.query(q, 5)[1])

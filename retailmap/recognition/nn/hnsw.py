@@ -8,6 +8,7 @@ needs.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import hnswlib
@@ -42,6 +43,20 @@ class HnswIndex:
             index.add_items(x, np.arange(len(x)), num_threads=threads)
         index.set_ef(ef)
         return cls(index, len(x), ef)
+
+    def save(self, path: Path) -> None:
+        """Write the graph to ``path`` (hnswlib binary format)."""
+        self.index.save_index(str(path))
+
+    @classmethod
+    def load(cls, path: Path, dim: int, n: int, ef: int) -> HnswIndex:
+        """Read a graph written by :meth:`save` over ``n`` points of dimension ``dim``."""
+        index = hnswlib.Index(space="l2", dim=dim)
+        index.load_index(str(path), max_elements=max(1, n))
+        if index.get_current_count() != n:
+            raise ValueError(f"{path}: index holds {index.get_current_count()} points, expected {n}")
+        index.set_ef(ef)
+        return cls(index, n, ef)
 
     @property
     def size(self) -> int:
