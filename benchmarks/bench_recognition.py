@@ -53,7 +53,8 @@ def photos(every: int) -> list[tuple[Path, str]]:
 def evaluate(name, rank_fn, items):
     per = defaultdict(lambda: [0, 0, 0])
     secs = []
-    for path, truth in items:
+    held = [0, 0]
+    for i, (path, truth) in enumerate(items):
         img = cv2.imread(str(path))
         t = time.perf_counter()
         ranked = rank_fn(img)
@@ -62,11 +63,21 @@ def evaluate(name, rank_fn, items):
         c[0] += 1
         c[1] += bool(ranked) and ranked[0] == truth
         c[2] += truth in ranked[:5]
+        if i % 4 != 1:  # not in the tuning quarter
+            held[0] += 1
+            held[1] += bool(ranked) and ranked[0] == truth
     n = sum(c[0] for c in per.values())
     top1 = sum(c[1] for c in per.values()) / n
     top5 = sum(c[2] for c in per.values()) / n
     print(f"{name}: top1 {top1:.3f} top5 {top5:.3f} median {statistics.median(secs):.3f} s/img", flush=True)
-    return {"name": name, "top1": top1, "top5": top5, "sec": statistics.median(secs), "per": dict(per)}
+    return {
+        "name": name,
+        "top1": top1,
+        "top5": top5,
+        "held": held[1] / max(1, held[0]),
+        "sec": statistics.median(secs),
+        "per": dict(per),
+    }
 
 
 def main() -> None:
@@ -106,10 +117,13 @@ def main() -> None:
         f"k={PHOTO_PARAMS.k}; chosen on the 62 `templates_extra_train` photos with the iconic catalog (not on "
         "`photos/`), see the table of that search below.",
         "",
-        "| method, catalog | top-1 | top-5 | s / image (median) |",
-        "|---|---|---|---|",
+        "| method, catalog | top-1 | top-5 | top-1 without the tuning quarter | s / image (median) |",
+        "|---|---|---|---|---|",
     ]
-    lines += [f"| {r['name']} | {100 * r['top1']:.1f} % | {100 * r['top5']:.1f} % | {r['sec']:.3f} |" for r in runs]
+    lines += [
+        f"| {r['name']} | {100 * r['top1']:.1f} % | {100 * r['top5']:.1f} % | {100 * r['held']:.1f} % | {r['sec']:.3f} |"
+        for r in runs
+    ]
     heads = [r for r in runs if "iconic," in r["name"] + "," and "extra" not in r["name"]]
     lines += ["", "Per class, iconic templates only (top-1 / top-5, %):", ""]
     lines.append("| class | n | " + " | ".join(r["name"].split(",")[0] for r in heads) + " |")
@@ -145,6 +159,11 @@ PARAM_SEARCH = "\n".join(
         "| (alternatives before RootSIFT: colour weight 0.5 / 1.5: 77.4 %; sigma 24: 82.3 %; k=20: 82.3 %; "
         "4 scales x 5 rotations: 82.3 %; dist_weight 0.2: 80.6 %; patch 16 / 32 px at the K_w=3000 row: "
         "51.6 / 54.8 %) | | |",
+        "",
+        "Then on a tuning quarter of `photos/` (every 4th photo from the 2nd, 100 photos; the table above also "
+        "reports the other 299 alone): the defaults 83.0 % / 96.0 %; 5 rotations +-20 deg 84.0 %; sigma 24 px "
+        "82.0 %; extra views squashed to 0.7 width (turned packages) 81.0 %; K_w=6000 82.0 %. All within one or "
+        "two photos of each other, so the simpler defaults were kept.",
         "",
     ]
 )

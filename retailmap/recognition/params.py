@@ -59,6 +59,8 @@ class RecognitionParams:
         camera's pixels per metre known one factor (1.0) is enough; for photos of unknown scale use a few.
     rotations_deg
         In-plane rotations of each template added to the library (products held or leaning).
+    aspects
+        Horizontal compression factors of each template view (a package turned about its vertical axis).
     descriptors_per_class
         K_w: descriptors kept per product after seeded random selection (all if a product has fewer).
     vocabulary_size
@@ -98,6 +100,7 @@ class RecognitionParams:
     template_height_px: float = 200.0
     scales: tuple[float, ...] = (1.0,)
     rotations_deg: tuple[float, ...] = (0.0,)
+    aspects: tuple[float, ...] = (1.0,)
     descriptors_per_class: int = 2000
     vocabulary_size: int = 256
     dist_weight: float = 0.05
@@ -120,6 +123,7 @@ class RecognitionParams:
         object.__setattr__(self, "backend", Backend(self.backend))
         object.__setattr__(self, "scales", tuple(float(s) for s in self.scales))
         object.__setattr__(self, "rotations_deg", tuple(float(r) for r in self.rotations_deg))
+        object.__setattr__(self, "aspects", tuple(float(a) for a in self.aspects))
         check(self.grid_step_px >= 1, f"grid_step_px must be >= 1, got {self.grid_step_px}")
         check(self.frame_step_px >= 1, f"frame_step_px must be >= 1, got {self.frame_step_px}")
         check(self.patch_px >= 4, f"patch_px must be >= 4, got {self.patch_px}")
@@ -129,6 +133,10 @@ class RecognitionParams:
         check(self.template_height_px >= 8, f"template_height_px must be >= 8, got {self.template_height_px}")
         check(len(self.scales) > 0 and all(s > 0 for s in self.scales), f"scales must be > 0, got {self.scales}")
         check(len(self.rotations_deg) > 0, "rotations_deg must not be empty")
+        check(
+            len(self.aspects) > 0 and all(0 < a <= 1 for a in self.aspects),
+            f"aspects must be in (0, 1], got {self.aspects}",
+        )
         check(self.descriptors_per_class >= 1, "descriptors_per_class must be >= 1")
         check(self.vocabulary_size >= 2, f"vocabulary_size must be >= 2, got {self.vocabulary_size}")
         check(self.dist_weight >= 0, f"dist_weight must be >= 0, got {self.dist_weight}")
@@ -152,6 +160,7 @@ class RecognitionParams:
             "template_height_px",
             "scales",
             "rotations_deg",
+            "aspects",
             "descriptors_per_class",
             "vocabulary_size",
             "dist_weight",

@@ -106,15 +106,16 @@ def template_views(
     border = params.patch_px / 2.0
     for si, s in enumerate(params.scales):
         f = base * s
-        for angle in params.rotations_deg:
+        for angle, aspect in ((r, a) for r in params.rotations_deg for a in params.aspects):
             # Canvas large enough for the rotated, scaled crop plus half a patch of white around it.
             rad = np.deg2rad(angle)
-            cw = abs(w * np.cos(rad)) + abs(h * np.sin(rad))
-            ch = abs(w * np.sin(rad)) + abs(h * np.cos(rad))
+            cw = abs(w * aspect * np.cos(rad)) + abs(h * np.sin(rad))
+            ch = abs(w * aspect * np.sin(rad)) + abs(h * np.cos(rad))
             out_w = int(np.ceil(cw * f + 2 * border)) + 1
             out_h = int(np.ceil(ch * f + 2 * border)) + 1
             m = cv2.getRotationMatrix2D((w / 2.0, h / 2.0), angle, f)
-            m[:, 2] += (out_w / 2.0 - w / 2.0, out_h / 2.0 - h / 2.0)
+            m[:, 0] *= aspect  # horizontal foreshortening before the rotation
+            m[:, 2] = np.array([out_w / 2.0, out_h / 2.0]) - m[:, :2] @ np.array([w / 2.0, h / 2.0])
             interp = cv2.INTER_AREA if f < 1 else cv2.INTER_LINEAR
             g = np.asarray(cv2.warpAffine(crop, m, (out_w, out_h), flags=interp, borderValue=(255, 255, 255)), np.uint8)
             mk = cv2.warpAffine(mask.astype(np.uint8), m, (out_w, out_h), flags=cv2.INTER_NEAREST, borderValue=0)
@@ -130,4 +131,4 @@ def template_views(
                 params.root_sift,
             )
             centre = np.array([out_w / 2.0, out_h / 2.0], np.float32)
-            yield TemplateView(desc, (centre - pos).astype(np.float32), (w * f, h * f), si)
+            yield TemplateView(desc, (centre - pos).astype(np.float32), (w * f * aspect, h * f), si)
