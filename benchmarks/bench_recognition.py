@@ -121,7 +121,8 @@ def main() -> None:
         "|---|---|---|---|---|",
     ]
     lines += [
-        f"| {r['name']} | {100 * r['top1']:.1f} % | {100 * r['top5']:.1f} % | {100 * r['held']:.1f} % | {r['sec']:.3f} |"
+        f"| {r['name']} | {100 * r['top1']:.1f} % | {100 * r['top5']:.1f} % | {100 * r['held']:.1f} % "
+        f"| {r['sec']:.3f} |"
         for r in runs
     ]
     heads = [r for r in runs if "iconic," in r["name"] + "," and "extra" not in r["name"]]
