@@ -85,8 +85,8 @@ def frames(cat: Catalog, count: int, seed: int = 0) -> list[tuple[np.ndarray, li
     return out
 
 
-def run_size(n: int, kw: int, step: int, backend: str, n_frames: int, recall: bool) -> dict:
-    params = RecognitionParams(descriptors_per_class=kw, frame_step_px=step, backend=backend)
+def run_size(n: int, kw: int, step: int, backend: str, n_frames: int, recall: bool, ef: int = 48) -> dict:
+    params = RecognitionParams(descriptors_per_class=kw, frame_step_px=step, backend=backend, hnsw_ef=ef)
     with tempfile.TemporaryDirectory() as tmp:
         cat = synth_catalog(Path(tmp) / "cat", n)
         t = time.perf_counter()
@@ -116,7 +116,7 @@ def run_size(n: int, kw: int, step: int, backend: str, n_frames: int, recall: bo
             "products": n,
             "K_w": kw,
             "step": step,
-            "backend": backend,
+            "backend": backend if backend == "exact" else f"hnsw ef={ef}",
             "descriptors": len(lib.labels),
             "build_s": t_lib,
             "index_s": t_index,
@@ -156,6 +156,7 @@ def main() -> None:
     configs = [
         dict(n=60, kw=2000, step=5, backend="hnsw", recall=True),
         dict(n=60, kw=2000, step=8, backend="hnsw", recall=False),
+        dict(n=60, kw=2000, step=8, backend="hnsw", recall=True, ef=24),
         dict(n=60, kw=2000, step=5, backend="exact", recall=False),
     ]
     configs += [dict(n=int(s), kw=600, step=8, backend="hnsw", recall=False) for s in args.sizes.split(",")]
@@ -173,7 +174,8 @@ def main() -> None:
         "",
         __doc__.split("\n\n")[1].replace("\n", " "),
         "",
-        "Robot-mode defaults (one scale, no rotations, chroma + RootSIFT, k=10, sigma 16 px). Medians over "
+        "Robot-mode defaults (one scale, no rotations, chroma + RootSIFT, k=10, sigma 16 px). Load from other "
+        "jobs on the 2 shared cores was high (load average 3-5) while this ran. Medians over "
         f"{args.frames} frames (after one warm-up), seconds per frame; memory = peak RSS of the process.",
         "",
         "| products | K_w | frame step | backend | descriptors | SIFT | search | voting | total | frames/s "
@@ -187,12 +189,13 @@ def main() -> None:
             f"| {r['precision']:.2f} | {r['recall']:.2f} | {r['build_s']:.1f} | {r['index_s']:.1f} "
             f"| {r['maxrss_mb']:.0f} |"
         )
-    rec = results[0]
-    lines += [
-        "",
-        f"HNSW (M=16, ef=48) against exact (faiss IndexFlatL2) on one frame's {rec['descriptors']}-descriptor "
-        f"library: recall@1 {rec['recall_at_1']:.3f}, recall@{11} {rec['recall_at_k']:.3f}.",
-    ]
+    lines.append("")
+    for rec in (r for r in results if "recall_at_1" in r):
+        lines.append(
+            f"{rec['backend']} (M=16) against exact (faiss IndexFlatL2), one frame's descriptors against the "
+            f"{rec['descriptors']}-descriptor library: recall@1 {rec['recall_at_1']:.3f}, recall@11 "
+            f"{rec['recall_at_k']:.3f}."
+        )
     body = "\n".join(lines)
     print(body)
     if not args.no_write:

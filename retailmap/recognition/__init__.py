@@ -12,12 +12,12 @@ from .detect import Recognition as Recognition
 from .detect import rank_classes as rank_classes
 from .detect import recognize as recognize
 from .detect import recognize_frame as recognize_frame
-from .library import TemplateLibrary as TemplateLibrary
 from .library import build_library as build_library
 from .params import Backend as Backend
 from .params import Method as Method
 from .params import RecognitionParams as RecognitionParams
 from .records import Detection as Detection
+from .records import TemplateLibrary as TemplateLibrary
 from .records import Timings as Timings
 
 __all__ = [

@@ -10,10 +10,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .dense_sift import describe
-from .library import TemplateLibrary
 from .nbnn import match
 from .params import RecognitionParams
-from .records import Detection, Timings
+from .records import Detection, TemplateLibrary, Timings
 from .voting import HeatMaps, detections, heat_maps
 
 log = logging.getLogger(__name__)

@@ -6,14 +6,9 @@ Built once per catalog and parameter set and cached on disk as an ``.npz`` (SPEC
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import logging
-import os
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import cv2
 import numpy as np
@@ -21,118 +16,18 @@ from numpy.typing import NDArray
 
 from ..catalog import Catalog
 from ..errors import CatalogError
+from .cache import cache_path, library_key, load_library, save_library
 from .params import RecognitionParams
+from .records import TemplateLibrary as TemplateLibrary
 from .templates import template_views
 
 log = logging.getLogger(__name__)
 
-CACHE_DIRNAME = ".retailmap_cache"
-_FORMAT = 1
 Progress = Callable[[int, int], None]
 
 
 def _no_progress(done: int, total: int) -> None:
     """Ignore progress."""
-
-
-@dataclass(frozen=True, slots=True)
-class TemplateLibrary:
-    """Descriptors of every product, ready for nearest-neighbour search.
-
-    Attributes
-    ----------
-    product_ids
-        Class ``c`` is ``product_ids[c]``.
-    descriptors
-        ``(N, D)`` float32 descriptors (128 SIFT [+ 8 colour]).
-    labels
-        ``(N,)`` int32 class of each descriptor.
-    offsets
-        ``(N, 2)`` float32 ``(dx, dy)`` frame pixels from the descriptor's position to the product centre.
-    scale_index
-        ``(N,)`` int16 index into ``scales`` of the view the descriptor came from.
-    dist
-        ``(N,)`` float32 trained distance Dist (squared-descriptor-distance units).
-    boxes_px
-        ``(C, S, 2)`` float32 product box ``(w, h)`` in frame pixels per class and scale.
-    scales
-        The scale factors of the views.
-    pixels_per_metre
-        Camera pixels per metre at the shelf the library was built for (``None``: template resolution).
-    key
-        Hash of the catalog files and the parameters that shaped the library.
-    """
-
-    product_ids: tuple[str, ...]
-    descriptors: NDArray[np.float32]
-    labels: NDArray[np.int32]
-    offsets: NDArray[np.float32]
-    scale_index: NDArray[np.int16]
-    dist: NDArray[np.float32]
-    boxes_px: NDArray[np.float32]
-    scales: tuple[float, ...]
-    pixels_per_metre: float | None
-    key: str
-    cache_file: Path | None = field(default=None, compare=False)
-    """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
-    indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
-    """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
-
-    @property
-    def n_classes(self) -> int:
-        """Number of products."""
-        return len(self.product_ids)
-
-    def summary(self) -> dict[str, Any]:
-        """Return counts for printing: products, descriptors (min/median/max per class), scales, memory."""
-        per = np.bincount(self.labels, minlength=self.n_classes)
-        return {
-            "products": self.n_classes,
-            "descriptors": len(self.labels),
-            "per_class_min": int(per.min()) if len(per) else 0,
-            "per_class_median": float(np.median(per)) if len(per) else 0.0,
-            "per_class_max": int(per.max()) if len(per) else 0,
-            "scales": list(self.scales),
-            "pixels_per_metre": self.pixels_per_metre,
-            "megabytes": round(self.descriptors.nbytes / 2**20, 1),
-            "key": self.key,
-        }
-
-
-def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
-    """Hash the template files' bytes, the product sizes and the library parameters."""
-    h = hashlib.sha256()
-    h.update(json.dumps([_FORMAT, params.library_key(), pixels_per_metre], sort_keys=True).encode())
-    for p in catalog.products:
-        h.update(json.dumps([p.id, p.width_m, p.height_m]).encode())
-        for t in p.templates:
-            h.update(t.name.encode())
-            try:
-                h.update(hashlib.sha256(t.read_bytes()).digest())
-            except OSError as exc:
-                raise CatalogError(f"{t}: cannot read template ({exc})") from None
-    return h.hexdigest()
-
-
-def _cache_dir(catalog: Catalog) -> Path:
-    """Return ``<catalog>/.retailmap_cache`` if writable, else the user cache dir."""
-    local = catalog.root / CACHE_DIRNAME
-    try:
-        local.mkdir(exist_ok=True)
-        probe = local / ".write_test"
-        probe.write_bytes(b"")
-        probe.unlink()
-        return local
-    except OSError:
-        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "retailmap"
-        base.mkdir(parents=True, exist_ok=True)
-        return base
-
-
-def _cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
-    folder = cache_dir if cache_dir is not None else _cache_dir(catalog)
-    root = hashlib.sha256(str(catalog.root.resolve()).encode()).hexdigest()[:8]
-    return folder / f"library-{root}-{key[:20]}.npz"
 
 
 def _read_image(path: Path) -> NDArray[np.uint8]:
@@ -209,17 +104,17 @@ def build_library(
     """
     params = params or RecognitionParams()
     key = library_key(catalog, params, pixels_per_metre)
-    path = _cache_path(catalog, key, cache_dir) if cache else None
+    path = cache_path(catalog, key, cache_dir) if cache else None
     if path is not None and path.exists():
         try:
-            lib = _load(path, key)
+            lib = load_library(path, key)
             log.info("template library loaded from %s", path)
             return dataclasses.replace(lib, cache_file=path)
         except (OSError, ValueError, KeyError) as exc:
             log.warning("%s: unusable cache (%s), rebuilding", path, exc)
     lib = _build(catalog, params, pixels_per_metre, key, progress)
     if path is not None:
-        _save(lib, path)
+        save_library(lib, path)
         for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*"):
             if not old.name.startswith(path.stem):
                 old.unlink(missing_ok=True)
@@ -298,40 +193,3 @@ def _select(
         np.concatenate([x[1] for x in out]),
         np.concatenate([x[2] for x in out]),
     )
-
-
-def _save(lib: TemplateLibrary, path: Path) -> None:
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(
-        tmp,
-        product_ids=np.array(lib.product_ids),
-        descriptors=lib.descriptors,
-        labels=lib.labels,
-        offsets=lib.offsets,
-        scale_index=lib.scale_index,
-        dist=lib.dist,
-        boxes_px=lib.boxes_px,
-        scales=np.array(lib.scales, np.float64),
-        pixels_per_metre=np.array(np.nan if lib.pixels_per_metre is None else lib.pixels_per_metre),
-        key=np.array(lib.key),
-    )
-    tmp.replace(path)
-
-
-def _load(path: Path, key: str) -> TemplateLibrary:
-    with np.load(path, allow_pickle=False) as z:
-        if str(z["key"]) != key:
-            raise ValueError("key mismatch")
-        ppm = float(z["pixels_per_metre"])
-        return TemplateLibrary(
-            product_ids=tuple(str(s) for s in z["product_ids"]),
-            descriptors=z["descriptors"].astype(np.float32),
-            labels=z["labels"].astype(np.int32),
-            offsets=z["offsets"].astype(np.float32),
-            scale_index=z["scale_index"].astype(np.int16),
-            dist=z["dist"].astype(np.float32),
-            boxes_px=z["boxes_px"].astype(np.float32),
-            scales=tuple(float(s) for s in z["scales"]),
-            pixels_per_metre=None if np.isnan(ppm) else ppm,
-            key=key,
-        )

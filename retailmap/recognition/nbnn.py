@@ -12,9 +12,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .library import TemplateLibrary
 from .nn import HnswIndex, NNIndex, build_index
 from .params import Backend, Method, RecognitionParams
+from .records import TemplateLibrary
 
 log = logging.getLogger(__name__)
 

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,3 +52,67 @@ class Timings:
     def total(self) -> float:
         """Sum of the stages."""
         return self.sift + self.search + self.voting
+
+
+@dataclass(frozen=True, slots=True)
+class TemplateLibrary:
+    """Descriptors of every product, ready for nearest-neighbour search.
+
+    Attributes
+    ----------
+    product_ids
+        Class ``c`` is ``product_ids[c]``.
+    descriptors
+        ``(N, D)`` float32 descriptors (128 SIFT [+ 8 colour]).
+    labels
+        ``(N,)`` int32 class of each descriptor.
+    offsets
+        ``(N, 2)`` float32 ``(dx, dy)`` frame pixels from the descriptor's position to the product centre.
+    scale_index
+        ``(N,)`` int16 index into ``scales`` of the view the descriptor came from.
+    dist
+        ``(N,)`` float32 trained distance Dist (squared-descriptor-distance units).
+    boxes_px
+        ``(C, S, 2)`` float32 product box ``(w, h)`` in frame pixels per class and scale.
+    scales
+        The scale factors of the views.
+    pixels_per_metre
+        Camera pixels per metre at the shelf the library was built for (``None``: template resolution).
+    key
+        Hash of the catalog files and the parameters that shaped the library.
+    """
+
+    product_ids: tuple[str, ...]
+    descriptors: NDArray[np.float32]
+    labels: NDArray[np.int32]
+    offsets: NDArray[np.float32]
+    scale_index: NDArray[np.int16]
+    dist: NDArray[np.float32]
+    boxes_px: NDArray[np.float32]
+    scales: tuple[float, ...]
+    pixels_per_metre: float | None
+    key: str
+    cache_file: Path | None = field(default=None, compare=False)
+    """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
+    indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
+    """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
+
+    @property
+    def n_classes(self) -> int:
+        """Number of products."""
+        return len(self.product_ids)
+
+    def summary(self) -> dict[str, Any]:
+        """Return counts for printing: products, descriptors (min/median/max per class), scales, memory."""
+        per = np.bincount(self.labels, minlength=self.n_classes)
+        return {
+            "products": self.n_classes,
+            "descriptors": len(self.labels),
+            "per_class_min": int(per.min()) if len(per) else 0,
+            "per_class_median": float(np.median(per)) if len(per) else 0.0,
+            "per_class_max": int(per.max()) if len(per) else 0,
+            "scales": list(self.scales),
+            "pixels_per_metre": self.pixels_per_metre,
+            "megabytes": round(self.descriptors.nbytes / 2**20, 1),
+            "key": self.key,
+        }

@@ -113,7 +113,7 @@ def template_views(
             ch = abs(w * aspect * np.sin(rad)) + abs(h * np.cos(rad))
             out_w = int(np.ceil(cw * f + 2 * border)) + 1
             out_h = int(np.ceil(ch * f + 2 * border)) + 1
-            m = cv2.getRotationMatrix2D((w / 2.0, h / 2.0), angle, f)
+            m = np.asarray(cv2.getRotationMatrix2D((w / 2.0, h / 2.0), angle, f), np.float64)
             m[:, 0] *= aspect  # horizontal foreshortening before the rotation
             m[:, 2] = np.array([out_w / 2.0, out_h / 2.0]) - m[:, :2] @ np.array([w / 2.0, h / 2.0])
             interp = cv2.INTER_AREA if f < 1 else cv2.INTER_LINEAR

@@ -14,10 +14,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import maximum_filter
 
-from .library import TemplateLibrary
 from .nbnn import Matches
 from .params import RecognitionParams
-from .records import Detection
+from .records import Detection, TemplateLibrary
 
 
 @dataclass(frozen=True, slots=True)

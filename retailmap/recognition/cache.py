@@ -1,0 +1,94 @@
+"""On-disk cache of template libraries: the key (catalog files + parameters), the folder, the ``.npz`` format."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..catalog import Catalog
+from ..errors import CatalogError
+from .params import RecognitionParams
+from .records import TemplateLibrary
+
+CACHE_DIRNAME = ".retailmap_cache"
+_FORMAT = 1
+
+
+def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
+    """Hash the template files' bytes, the product sizes and the library parameters."""
+    h = hashlib.sha256()
+    h.update(json.dumps([_FORMAT, params.library_key(), pixels_per_metre], sort_keys=True).encode())
+    for p in catalog.products:
+        h.update(json.dumps([p.id, p.width_m, p.height_m]).encode())
+        for t in p.templates:
+            h.update(t.name.encode())
+            try:
+                h.update(hashlib.sha256(t.read_bytes()).digest())
+            except OSError as exc:
+                raise CatalogError(f"{t}: cannot read template ({exc})") from None
+    return h.hexdigest()
+
+
+def cache_dir_for(catalog: Catalog) -> Path:
+    """Return ``<catalog>/.retailmap_cache`` if writable, else the user cache dir."""
+    local = catalog.root / CACHE_DIRNAME
+    try:
+        local.mkdir(exist_ok=True)
+        probe = local / ".write_test"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return local
+    except OSError:
+        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "retailmap"
+        base.mkdir(parents=True, exist_ok=True)
+        return base
+
+
+def cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
+    """Return the ``.npz`` path of the library with ``key`` (``library-<catalog hash>-<key>.npz``)."""
+    folder = cache_dir if cache_dir is not None else cache_dir_for(catalog)
+    root = hashlib.sha256(str(catalog.root.resolve()).encode()).hexdigest()[:8]
+    return folder / f"library-{root}-{key[:20]}.npz"
+
+
+def save_library(lib: TemplateLibrary, path: Path) -> None:
+    """Write ``lib`` to ``path`` atomically (temporary file, then rename)."""
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(
+        tmp,
+        product_ids=np.array(lib.product_ids),
+        descriptors=lib.descriptors,
+        labels=lib.labels,
+        offsets=lib.offsets,
+        scale_index=lib.scale_index,
+        dist=lib.dist,
+        boxes_px=lib.boxes_px,
+        scales=np.array(lib.scales, np.float64),
+        pixels_per_metre=np.array(np.nan if lib.pixels_per_metre is None else lib.pixels_per_metre),
+        key=np.array(lib.key),
+    )
+    tmp.replace(path)
+
+
+def load_library(path: Path, key: str) -> TemplateLibrary:
+    """Read a library written by :func:`save_library`; ``ValueError`` if its key is not ``key``."""
+    with np.load(path, allow_pickle=False) as z:
+        if str(z["key"]) != key:
+            raise ValueError("key mismatch")
+        ppm = float(z["pixels_per_metre"])
+        return TemplateLibrary(
+            product_ids=tuple(str(s) for s in z["product_ids"]),
+            descriptors=z["descriptors"].astype(np.float32),
+            labels=z["labels"].astype(np.int32),
+            offsets=z["offsets"].astype(np.float32),
+            scale_index=z["scale_index"].astype(np.int16),
+            dist=z["dist"].astype(np.float32),
+            boxes_px=z["boxes_px"].astype(np.float32),
+            scales=tuple(float(s) for s in z["scales"]),
+            pixels_per_metre=None if np.isnan(ppm) else ppm,
+            key=key,
+        )
