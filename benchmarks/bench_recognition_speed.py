@@ -4,8 +4,8 @@ Catalogs are synthesised from the 31 grocery iconic templates (the simulator's c
 yet): variant i of a template is its hue rotated by a multiple of 360 / n degrees, mirrored for odd i, so a
 60-product catalog is 31 originals + 29 variants and a 1,000-product one has 32 variants per template. Frames:
 a grey noisy shelf back with 8 products pasted at the camera scale (fx = 525 px at 0.61 m: 860 px/m, products
-0.07 x 0.20 m), so detection precision/recall can be measured too (a detection counts when its centre falls in
-a true box with the right label).
+0.20 m high, width from the template's aspect), so detection precision/recall can be measured too (a detection
+counts when its centre falls in a true box with the right label).
 
     python benchmarks/bench_recognition_speed.py [--no-write] [--sizes 60,250,1000]
 """
@@ -37,7 +37,7 @@ from retailmap.recognition.nn import ExactIndex
 from retailmap.recognition.templates import crop_to_product
 
 PPM = 525.0 / 0.61
-SIZE_M = (0.07, 0.20)
+SIZE_M = (0.07, 0.20)  # height is used; width follows each template
 FRAME = (480, 640)
 
 
@@ -59,7 +59,9 @@ def synth_catalog(root: Path, n: int) -> Catalog:
         folder.mkdir(parents=True, exist_ok=True)
         img = cv2.imread(str(src.templates[0]))
         cv2.imwrite(str(folder / "front.png"), img if i == 0 else variant(img, i, per))
-        prods.append(Product(pid, pid, "", *SIZE_M, ("all",)))
+        crop, _ = crop_to_product(img, 235)
+        width_m = SIZE_M[1] * crop.shape[1] / crop.shape[0]  # catalog size consistent with the template's aspect
+        prods.append(Product(pid, pid, "", width_m, SIZE_M[1], ("all",)))
     save_catalog(Catalog(root, (Department("all", "All", "#808080"),), tuple(prods)), root)
     return load_catalog(root)
 
@@ -74,7 +76,7 @@ def frames(cat: Catalog, count: int, seed: int = 0) -> list[tuple[np.ndarray, li
             p = cat.products[int(rng.integers(len(cat.products)))]
             crop, _ = crop_to_product(cv2.imread(str(p.templates[0])), 235)
             h = round(SIZE_M[1] * PPM)
-            w = round(crop.shape[1] * h / crop.shape[0])
+            w = round(p.width_m * PPM)
             face = cv2.resize(crop, (w, h), interpolation=cv2.INTER_AREA)
             x0 = 10 + (slot % 4) * 158 + int(rng.integers(0, max(1, 150 - w)))
             y0 = 20 + (slot // 4) * 230 + int(rng.integers(0, 20))

@@ -27,14 +27,15 @@ def draw_detections(
 ) -> NDArray[np.uint8]:
     """Return a copy of ``image`` (BGR or grey) with each detection's box and ``label p`` tag drawn.
 
-    Line width and text size follow the image size so the result is legible from 320 px to 4K frames; a tag
+    Line width and text size follow the image size so the result is legible from 320 px to 4K frames. The tag
+    is drawn inside the top of the box, the label shortened to fit the box width (``~`` marks a cut); a tag
     that would leave the image is moved inside. Weaker detections are drawn first so the strongest is on top.
     """
     out = np.ascontiguousarray(
         cv2.cvtColor(image, cv2.COLOR_GRAY2BGR) if image.ndim == 2 else image[:, :, :3], np.uint8
     ).copy()
     h, w = out.shape[:2]
-    scale = max(0.4, min(h, w) / 800.0)
+    scale = max(0.35, min(h, w) / 1100.0)
     thick = max(1, round(2 * scale))
     for det in sorted(detections, key=lambda d: d.score):
         colour = label_colour(det.label)
@@ -44,13 +45,23 @@ def draw_detections(
         cx, cy = (round(c) for c in det.centre)
         cv2.drawMarker(out, (cx, cy), colour, cv2.MARKER_CROSS, max(6, 4 * thick), thick)
         p = det.probs[0][1] if det.probs else 1.0
-        name = det.label if len(det.label) <= max_label_chars else det.label[: max_label_chars - 1] + "~"
-        text = f"{name} {p:.2f}"
+        text = _fit(det.label, f" {p:.2f}", max(x1 - x0, 90), scale, thick, max_label_chars)
         (tw, th), base = cv2.getTextSize(text, _FONT, scale, thick)
+        # The tag sits inside the top of the box, so neighbouring products' tags do not cover each other.
         tx = int(np.clip(x0, 0, max(0, w - tw - 4)))
-        ty = int(np.clip(y0 - th - base - 4, 0, max(0, h - th - base - 4)))
+        ty = int(np.clip(y0, 0, max(0, h - th - base - 4)))
         cv2.rectangle(out, (tx, ty), (tx + tw + 4, ty + th + base + 4), colour, -1)
         grey = 0.114 * colour[0] + 0.587 * colour[1] + 0.299 * colour[2]
         ink = (0, 0, 0) if grey > 128 else (255, 255, 255)
         cv2.putText(out, text, (tx + 2, ty + th + 2), _FONT, scale, ink, thick, cv2.LINE_AA)
     return out
+
+
+def _fit(label: str, suffix: str, width: int, scale: float, thick: int, max_chars: int) -> str:
+    """Return ``label + suffix``, the label shortened (ending in ``~``) until the text fits ``width`` pixels."""
+    name = label[:max_chars]
+    while True:
+        text = (name if name == label else name + "~") + suffix
+        if len(name) <= 4 or cv2.getTextSize(text, _FONT, scale, thick)[0][0] + 4 <= width:
+            return text
+        name = name[:-1]
