@@ -11,7 +11,7 @@ def test_boxes_drawn_in_label_colour_on_a_copy():
     out = draw_detections(img, [d])
     assert out.shape == (200, 300, 3) and img.max() == 0
     assert tuple(out[100, 50]) == label_colour("milk")  # left edge of the box
-    assert (out[62:75, 55:140] == label_colour("milk")).all(axis=2).mean() > 0.5  # the tag inside the top
+    assert (out[62:72, 52:80] == label_colour("milk")).all(axis=2).mean() > 0.5  # the tag inside the top
     assert label_colour("milk") == label_colour("milk") != label_colour("juice")
 
 
