@@ -27,14 +27,13 @@ from _results import SHARED, machine_line, write_section
 from retailmap.catalog import Catalog, load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
 from retailmap.recognition.baseline import build_baseline, rank_baseline
+from retailmap.recognition.params import UNKNOWN_SCALE
 
 GROCERY = SHARED / "products" / "grocery_store"
 
 # General settings for photos of unknown scale and pose (chosen on templates_extra_train, see RESULTS.md):
 # three template scales a factor ~1.4 apart, +-15 degree in-plane rotations (defaults: chroma, RootSIFT).
-PHOTO_PARAMS = RecognitionParams(
-    scales=(1.2, 1.7, 2.4), rotations_deg=(-15.0, 0.0, 15.0), descriptors_per_class=3000, sigma_px=16.0
-)
+PHOTO_PARAMS = RecognitionParams(**UNKNOWN_SCALE)
 
 
 def with_extra(cat: Catalog) -> Catalog:

@@ -9,6 +9,7 @@ from typing import Any
 from ..catalog import load_catalog
 from ..config import load_toml, params_from_table
 from ..recognition import RecognitionParams, build_library
+from ..recognition.params import UNKNOWN_SCALE
 
 
 def add_library_options(p: argparse.ArgumentParser) -> None:
@@ -18,16 +19,23 @@ def add_library_options(p: argparse.ArgumentParser) -> None:
         "--pixels-per-metre",
         type=float,
         default=None,
-        help="frame pixels per metre at the shelf (fx / shelf distance); omit for photos of unknown scale",
+        help="frame pixels per metre at the shelf (fx / shelf distance); omit for photos of unknown scale "
+        "(then templates are tried at 3 scales x 3 rotations)",
     )
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the library cache")
 
 
 def params_from_args(args: argparse.Namespace) -> RecognitionParams:
-    """Return RecognitionParams from ``--config`` (table ``[recognition]``) or the defaults."""
-    table: dict[str, Any] | None = None
+    """Return RecognitionParams from ``--config`` (table ``[recognition]``) over the defaults.
+
+    Without ``--pixels-per-metre`` the scale is unknown and :data:`UNKNOWN_SCALE` applies first (several
+    template scales and rotations); keys in the config file still win.
+    """
+    table: dict[str, Any] = {}
+    if args.pixels_per_metre is None:
+        table.update(UNKNOWN_SCALE)
     if getattr(args, "config", None):
-        table = load_toml(args.config).get("recognition")
+        table.update(load_toml(args.config).get("recognition") or {})
     return params_from_table(RecognitionParams, table, where=f"{getattr(args, 'config', '')} [recognition]")
 
 

@@ -167,3 +167,13 @@ class RecognitionParams:
             "seed",
         )
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name in names}
+
+
+UNKNOWN_SCALE = {
+    "scales": (1.2, 1.7, 2.4),
+    "rotations_deg": (-15.0, 0.0, 15.0),
+    "descriptors_per_class": 3000,
+}
+"""Overrides for photos of unknown scale and pose (``pixels_per_metre=None``): three template scales a factor
+~1.4 apart around ``template_height_px`` and +-15 degree rotations, with K_w raised to cover the nine views.
+Chosen on the grocery ``templates_extra_train`` photos (benchmarks/RESULTS.md)."""

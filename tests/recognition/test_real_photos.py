@@ -5,6 +5,7 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
+from retailmap.recognition.params import UNKNOWN_SCALE
 
 CLASSES = (
     "Bravo-Apple-Juice",
@@ -14,9 +15,7 @@ CLASSES = (
     "Yoggi-Vanilla-Yoghurt",
 )
 # The benchmark's photo settings (benchmarks/bench_recognition.py), with a smaller K_w to stay quick.
-PARAMS = RecognitionParams(
-    scales=(1.2, 1.7, 2.4), rotations_deg=(-15.0, 0.0, 15.0), descriptors_per_class=1500, sigma_px=16.0
-)
+PARAMS = RecognitionParams(**{**UNKNOWN_SCALE, "descriptors_per_class": 1500})
 
 
 @pytest.fixture(scope="module")
