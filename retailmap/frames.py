@@ -7,6 +7,7 @@ template library; at most ``2 x workers`` frames are in flight, and results come
 from __future__ import annotations
 
 import logging
+import multiprocessing
 from collections import deque
 from collections.abc import Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -73,8 +74,11 @@ def recognise_frames(
         for index, image in frames:
             yield FrameResult(index, tuple(recognize(image, library, params)))
         return
+    # spawn, not fork: the parent holds OpenMP / OpenCV thread pools (faiss, SIFT) that a forked child inherits
+    # locked, which deadlocks the worker's first library call
     with ProcessPoolExecutor(
         max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
         initializer=_init_worker,
         initargs=(str(catalog_root), params, pixels_per_metre),
     ) as pool:

@@ -267,6 +267,11 @@ def process_run(
     return RunResult(Path(out), tuple(final), tuple(spans), report)
 
 
+def _store_name(map_path: Path) -> str:
+    """A name for titles: the map's stem, or its folder's name when the stem says nothing (``map.yaml``)."""
+    return map_path.parent.name if map_path.stem in {"map", "store"} and map_path.parent.name else map_path.stem
+
+
 def _object_departments(objects: list[SoftObject], spans: list[DepartmentSpan]) -> dict[int, str]:
     """Department id of the span each object's centre falls in."""
     out: dict[int, str] = {}

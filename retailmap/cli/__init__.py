@@ -14,9 +14,35 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import InputError, RetailmapError
-from . import atsp_cmd, catalog_cmd, demo_cmd, drpp_cmd, maps_cmd, plan_cmd, recognize_cmd, shelves_cmd, simulate_cmd, upload_cmd
+from . import (
+    atsp_cmd,
+    catalog_cmd,
+    demo_cmd,
+    drpp_cmd,
+    evaluate_cmd,
+    maps_cmd,
+    plan_cmd,
+    process_cmd,
+    recognize_cmd,
+    shelves_cmd,
+    simulate_cmd,
+    upload_cmd,
+)
 
-_MODULES = (demo_cmd, simulate_cmd, maps_cmd, shelves_cmd, plan_cmd, catalog_cmd, recognize_cmd, atsp_cmd, drpp_cmd, upload_cmd)
+_MODULES = (
+    demo_cmd,
+    simulate_cmd,
+    maps_cmd,
+    shelves_cmd,
+    plan_cmd,
+    catalog_cmd,
+    recognize_cmd,
+    process_cmd,
+    evaluate_cmd,
+    atsp_cmd,
+    drpp_cmd,
+    upload_cmd,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -108,7 +108,11 @@ class Canvas:
         self.image = np.ascontiguousarray(np.vstack([bar, self.image]))
 
     def legend(self, entries: Sequence[tuple[str, Colour]], *, corner: str = "bottom-right") -> None:
-        """Draw a boxed legend of coloured swatches and names in one corner of the image."""
+        """Draw a boxed legend of coloured swatches and names in one corner of the image.
+
+        ``corner="outside"`` widens the image with a white panel on the right and puts the legend there, so it
+        never covers the map (call it after all drawing in map coordinates, before :meth:`title`).
+        """
         s = self.text_scale * 0.8
         th = max(1, round(2 * s))
         sizes = [cv2.getTextSize(t, FONT, s, th)[0] for t, _ in entries]
@@ -117,8 +121,13 @@ class Canvas:
         w = max(wd for wd, _ in sizes) + sw + 24
         h = line * len(entries) + 10
         H, W = self.image.shape[:2]
-        x0 = 8 if "left" in corner else W - w - 8
-        y0 = 8 if "top" in corner else H - h - 8
+        if corner == "outside":
+            panel = np.full((H, w + 24, 3), 255, np.uint8)
+            self.image = np.ascontiguousarray(np.hstack([self.image, panel]))
+            x0, y0 = W + 8, 8
+        else:
+            x0 = 8 if "left" in corner else W - w - 8
+            y0 = 8 if "top" in corner else H - h - 8
         cv2.rectangle(self.image, (x0, y0), (x0 + w, y0 + h), (255, 255, 255), -1)
         cv2.rectangle(self.image, (x0, y0), (x0 + w, y0 + h), (0, 0, 0), 1)
         for i, (text, colour) in enumerate(entries):

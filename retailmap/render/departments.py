@@ -78,7 +78,7 @@ def render_department_map(
     if len(labelled) < len(sides):
         entries.append(("filmed, no department found", UNLABELLED))
     if entries:
-        canvas.legend(entries[:40])
+        canvas.legend(entries[:40], corner="outside")
     canvas.title(title or f"{grid.name}: departments along {len(labelled)} shelf sides")
     return canvas.image
 
@@ -117,7 +117,8 @@ def render_virtual_map(
         cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (90, 90, 90), 1, cv2.LINE_AA)
     used = set(object_department.values())
     entries = [(d.name, d.bgr) for d in catalog.departments if d.id in used]
-    entries.append(("pale = unsure; inner row = bottom shelf", (235, 235, 235)))
-    canvas.legend(entries[:40])
+    entries.append(("pale = unsure", (235, 235, 235)))
+    entries.append(("inner row = bottom shelf", (255, 255, 255)))
+    canvas.legend(entries[:40], corner="outside")
     canvas.title(title or f"{grid.name}: virtual map, {len(objects)} objects")
     return canvas.image

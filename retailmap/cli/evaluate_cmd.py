@@ -1,0 +1,64 @@
+"""``retailmap evaluate RUN_DIR --truth truth.json``: the paper's tables for a processed run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..evaluate import evaluate_run
+from ..sim.truth import read_truth
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``evaluate`` subcommand."""
+    p = sub.add_parser(
+        "evaluate",
+        help="score a processed run against ground truth (department lengths, labelling, classification)",
+        description=(
+            "Compare RUN_DIR's departments and virtual objects with a truth file: per department the true and "
+            "measured shelf length and its error (paper Table II) and the share of its shelf labelled otherwise "
+            "(Table III); classification accuracy, recognised-objects ratio and object localisation error."
+        ),
+    )
+    p.add_argument("run_dir", type=Path, help="a folder written by `retailmap process`")
+    p.add_argument("--truth", required=True, type=Path, help="truth.json")
+    p.add_argument("--json", type=Path, help="also write the metrics as JSON here")
+    p.set_defaults(func=run)
+
+
+def _load(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: not found (is this a RUN_DIR written by `retailmap process`?)") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: not valid JSON ({exc})") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Evaluate, print the tables, optionally write JSON."""
+    deps = _load(args.run_dir / "departments.json")
+    objs = _load(args.run_dir / "virtual_map.json")["objects"]
+    truth = read_truth(args.truth)
+    m = evaluate_run(deps, objs, truth)
+    names = {k: v["name"] for k, v in deps.get("totals", {}).items()}
+    print("| department | true m | measured m | length error % | length error cm | labelling error % |")
+    print("|---|---|---|---|---|---|")
+    for dep, row in m["per_department"].items():
+        print(
+            f"| {names.get(dep, dep)} | {row['true_m']:.2f} | {row['measured_m']:.2f} | {row['length_error_pct']} "
+            f"| {row['length_error_cm']} | {row['labelling_error_pct']} |"
+        )
+    print(f"mean department length error: {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm)")
+    print(
+        f"classification accuracy: {m['classification_accuracy_pct']} %  "
+        f"recognised objects ratio: {m['recognised_objects_ratio']}  "
+        f"localisation error: {m['localisation_error_m']} m"
+    )
+    if args.json:
+        args.json.write_text(json.dumps(m, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
+    return 0

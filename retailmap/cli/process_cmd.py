@@ -1,0 +1,106 @@
+"""``retailmap process UPLOAD --map MAP.yaml --catalog CATALOG --out RUN_DIR``: the department map of a run."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..config import params_from_config
+from ..mapping.departments import SegmentationParams
+from ..mapping.projection import ProjectionParams
+from ..mapping.virtual_map import VirtualMapParams
+from ..process import ProcessParams, StageParams, process_run
+from ..recognition.params import RecognitionParams
+from ..shelves.params import ShelfParams
+from ..upload.ingest import IngestParams
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``process`` subcommand."""
+    p = sub.add_parser(
+        "process",
+        help="process an uploaded run into a department map (images, tables, report)",
+        description=(
+            "Read an uploaded run (bundle folder or rosbag2/ROS1 bag), recognise the products in every frame "
+            "against the catalog, place them on the shelf sides of the map, build the virtual map, segment each "
+            "side into departments, and write RUN_DIR: department_map.png, virtual_map.png, departments.json/"
+            ".csv, virtual_map.json, report.json. RUN_DIR is replaced only when processing succeeds."
+        ),
+    )
+    p.add_argument("upload", type=Path, help="bundle folder or bag")
+    p.add_argument("--map", required=True, type=Path, help="the store's map_server YAML")
+    p.add_argument("--catalog", required=True, type=Path, help="planogram catalog folder")
+    p.add_argument("--out", required=True, type=Path, help="RUN_DIR to write")
+    p.add_argument("--truth", type=Path, help="ground truth (truth.json) to evaluate against")
+    p.add_argument("--workers", type=int, help=f"recognition worker processes (default: {min(2, os.cpu_count() or 1)})")
+    p.add_argument(
+        "--config",
+        type=Path,
+        help="TOML with tables [process] [ingest] [shelves] [recognition] [projection] [virtual_map] [segmentation]",
+    )
+    p.set_defaults(func=run)
+
+
+def stage_params(config: Path | None, workers: int | None) -> StageParams:
+    """All stage parameters from ``--config``, with ``--workers`` applied."""
+    return StageParams(
+        process=params_from_config(
+            ProcessParams, config, "process", {"workers": workers or (None if config else min(2, os.cpu_count() or 1))}
+        ),
+        ingest=params_from_config(IngestParams, config, "ingest"),
+        shelves=params_from_config(ShelfParams, config, "shelves"),
+        recognition=params_from_config(RecognitionParams, config, "recognition"),
+        projection=params_from_config(ProjectionParams, config, "projection"),
+        virtual_map=params_from_config(VirtualMapParams, config, "virtual_map"),
+        segmentation=params_from_config(SegmentationParams, config, "segmentation"),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Process with a progress bar, then print the summary and the metrics if truth was given."""
+    bars: list[tqdm] = []  # opened at the first frame, so input errors before it stay one line
+
+    def tick(done: int, total: int) -> None:
+        if not bars:
+            bars.append(tqdm(total=total, desc="frames", unit="frame"))
+        bars[0].update(max(0, done - bars[0].n))
+
+    try:
+        res = process_run(
+            args.upload,
+            args.map,
+            args.catalog,
+            args.out,
+            params=stage_params(args.config, args.workers),
+            truth_path=args.truth,
+            progress=tick,
+        )
+    finally:
+        for bar in bars:
+            bar.close()
+    print_summary(res.report, args.out)
+    return 0
+
+
+def print_summary(report: dict[str, object], out: Path) -> None:
+    """A few lines a person reads after a run."""
+    fr = report["frames"]
+    assert isinstance(fr, dict)
+    skipped = ", ".join(f"{n} {k}" for k, n in fr["skipped"].items()) or "none"
+    print(f"frames: {fr['used']} of {fr['total']} used (skipped: {skipped}); {report['frames_per_second']} frames/s")
+    print(
+        f"objects: {report['objects']}; sides with departments: {report['sides_with_departments']} "
+        f"of {report['sides_total']}"
+    )
+    m = report.get("metrics")
+    if isinstance(m, dict):
+        print(
+            f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
+            f"classification accuracy {m['classification_accuracy_pct']} %, "
+            f"recognised objects {m['recognised_objects_ratio']}"
+        )
+    for name in ("department_map.png", "virtual_map.png", "departments.csv", "report.json"):
+        print(f"wrote {out / name}")

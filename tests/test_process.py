@@ -1,0 +1,84 @@
+"""End-to-end: a simulated model-store run processed into a department map, scored against its truth."""
+
+import csv
+import json
+import shutil
+
+import pytest
+
+from retailmap.cli import main
+from retailmap.process import ProcessParams, StageParams, process_run
+
+
+@pytest.fixture(scope="module")
+def processed(model_run, tmp_path_factory):
+    out = tmp_path_factory.mktemp("processed") / "run"
+    res = process_run(
+        model_run["bundle"], model_run["map"], model_run["catalog"], out,
+        params=StageParams(process=ProcessParams(workers=2)), truth_path=model_run["truth"],
+    )
+    return res, out
+
+
+def test_run_dir_files(processed):
+    """RUN_DIR holds every promised file; the CSV rows are the JSON spans; the report counts every frame."""
+    res, out = processed
+    for name in ("virtual_map.json", "departments.json", "departments.csv", "report.json", "department_map.png",
+                 "virtual_map.png"):
+        assert (out / name).stat().st_size > 100, name
+    dep = json.loads((out / "departments.json").read_text())
+    rows = list(csv.DictReader((out / "departments.csv").read_text().splitlines()))
+    assert len(rows) == sum(len(s["departments"]) for s in dep["sides"]) > 10
+    rep = json.loads((out / "report.json").read_text())
+    fr = rep["frames"]
+    assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
+    assert rep["seconds"] > 0
+
+
+def test_model_store_accuracy(processed):
+    """The model store's departments come out within the paper's numbers (targets are in the benchmarks)."""
+    m = processed[0].report["metrics"]
+    assert m["department_length_error_pct"] < 12.25  # paper Table II
+    assert max(m["shelf_labelling_error_pct"].values()) < 35.0  # paper Table III's worst department
+    assert m["classification_accuracy_pct"] > 86.84  # paper
+    assert m["recognised_objects_ratio"] > 0.8
+    assert m["localisation_error_m"] < 0.1
+
+
+def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
+    """`retailmap evaluate` on RUN_DIR gives the same metrics as the report and prints the table."""
+    res, out = processed
+    assert main(["evaluate", str(out), "--truth", str(model_run["truth"]), "--json", str(tmp_path / "m.json")]) == 0
+    text = capsys.readouterr().out
+    assert "| department |" in text and "Cereal" in text
+    m = json.loads((tmp_path / "m.json").read_text())
+    for key in ("department_length_error_pct", "department_length_error_cm", "shelf_labelling_error_pct",
+                "classification_accuracy_pct", "recognised_objects_ratio", "localisation_error_m"):
+        assert m[key] == res.report["metrics"][key], key
+
+
+def test_bad_upload_leaves_run_dir_untouched(processed, model_run, tmp_path, capsys):
+    """A broken upload (poses going backwards) fails with one line, exit 2, and the old RUN_DIR intact."""
+    _, out = processed
+    before = sorted(p.name for p in out.iterdir())
+    bad = tmp_path / "bad"
+    shutil.copytree(model_run["bundle"], bad)
+    lines = (bad / "poses.csv").read_text().splitlines()
+    lines[5], lines[6] = lines[6], lines[5]
+    (bad / "poses.csv").write_text("\n".join(lines) + "\n")
+    code = main(["process", str(bad), "--map", str(model_run["map"]), "--catalog", str(model_run["catalog"]),
+                 "--out", str(out), "--workers", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "poses.csv" in err and "\n" not in err
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
+    """A truth file whose departments are not in the catalog is refused before any work."""
+    truth = json.loads(model_run["truth"].read_text())
+    truth["sides"][0]["departments"][0]["department_id"] = "garden"
+    (tmp_path / "t.json").write_text(json.dumps(truth))
+    code = main(["process", str(model_run["bundle"]), "--map", str(model_run["map"]), "--catalog",
+                 str(model_run["catalog"]), "--out", str(tmp_path / "r"), "--truth", str(tmp_path / "t.json")])
+    assert code == 2 and "garden" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
