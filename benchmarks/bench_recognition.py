@@ -113,8 +113,8 @@ def main() -> None:
         f"Voting parameters (both catalogs): `{PHOTO_PARAMS.scales=}`, `{PHOTO_PARAMS.rotations_deg=}`, "
         f"K_w={PHOTO_PARAMS.descriptors_per_class}, sigma={PHOTO_PARAMS.sigma_px} px, colour_weight="
         f"{PHOTO_PARAMS.colour_weight}, patch {PHOTO_PARAMS.patch_px} px, step {PHOTO_PARAMS.grid_step_px} px, "
-        f"k={PHOTO_PARAMS.k}; chosen on the 62 `templates_extra_train` photos with the iconic catalog (not on "
-        "`photos/`), see the table of that search below.",
+        f"k={PHOTO_PARAMS.k}; chosen on the 62 `templates_extra_train` photos with the iconic catalog, then "
+        "checked on a tuning quarter of `photos/` (search below; the column without that quarter is untouched data).",
         "",
         "| method, catalog | top-1 | top-5 | top-1 without the tuning quarter | s / image (median) |",
         "|---|---|---|---|---|",
