@@ -1,7 +1,8 @@
-"""The jobs end to end: what ``retailmap demo`` runs.
+"""The whole story end to end: what ``retailmap demo`` runs.
 
-The demo generates the paper's model store (the simulator), plans its shelf route and writes the images a
-person looks at first. Later stages (the robot run, processing and evaluation) extend :func:`run_demo`.
+simulate the paper's model store (map, catalog, truth) -> plan its shelf route -> drive and film it (the upload)
+-> process the upload into a department map -> evaluate against the truth. Every stage is the same library
+call a user makes on real data; only the inputs come from the simulator.
 """
 
 from __future__ import annotations
@@ -12,56 +13,102 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .maps import load_map
+from .process import ProcessParams, RunResult, StageParams, process_run
 from .render import render_shelves, save_image
 from .render.route import render_route
-from .routing.plan import PlanResult, plan_route
-from .routing.route import write_route
+from .routing.plan import plan_route
 from .sim.params import preset
+from .sim.run import RunParams, RunPaths, simulate_run
 from .sim.store import generate_store
 from .sim.write import StorePaths, write_store
 
 log = logging.getLogger(__name__)
 
-Progress = Callable[[str], None]
+#: ``stage(message)`` at each stage; ``frames(what, done, total)`` while frames are rendered or processed.
+Stage = Callable[[str], None]
+Frames = Callable[[str, int, int], None]
 
 
 def _quiet(_: str) -> None:
     return None
 
 
+def _quiet_frames(_: str, done: int, total: int) -> None:
+    return None
+
+
 @dataclass(frozen=True, slots=True)
 class DemoResult:
-    """Where the demo wrote its outputs, and the plan it made."""
+    """Where the demo wrote everything, and what processing found."""
 
     out: Path
     store: StorePaths
-    plan: PlanResult
-    route_json: Path
+    run: RunPaths
+    result: RunResult
     images: dict[str, Path]
 
 
-def run_demo(out: str | Path, *, seed: int = 0, progress: Progress = _quiet) -> DemoResult:
-    """Simulate the model store, plan its route and write the route files and images into ``out``.
+def run_demo(
+    out: str | Path,
+    *,
+    seed: int = 0,
+    fps: float = 4.0,
+    workers: int = 2,
+    stage: Stage = _quiet,
+    frames: Frames = _quiet_frames,
+) -> DemoResult:
+    """Simulate, plan, drive, process and evaluate the model store into ``out``.
 
     Parameters
     ----------
     out
-        Output folder (created).
+        Output folder: ``store/`` (map, catalog, truth, route, upload, bag), ``run/`` (the processed run) and
+        the top-level images ``route.png``, ``shelves.png``, ``department_map.png``, ``virtual_map.png``.
     seed
-        Seed of the simulated store.
-    progress
-        Called with a short message at each stage.
+        Seed of the store and of the run.
+    fps
+        Camera frame rate of the simulated run.
+    workers
+        Recognition worker processes.
+    stage, frames
+        Progress callbacks.
     """
     root = Path(out)
-    progress("generating the model store (map, catalog, ground truth)")
+    stage("generating the model store: map, catalog with packaging art, ground truth")
     store = generate_store(preset("model"), seed)
     paths = write_store(store, root / "store")
+    stage("planning the shelf route")
     grid = load_map(paths.map_yaml)
-    progress("planning the shelf route")
-    plan = plan_route(grid, progress=progress)
-    route_json, _ = write_route(plan.route, root / "route.json")
+    plan = plan_route(grid)
+    r = plan.route
+    proof = "proven optimal" if r.optimal else "not proven optimal"
+    stage(f"route {r.cost_m:.1f} m over {len(r.segments)} sides ({proof}, greedy {r.greedy_cost_m:.1f} m)")
+    stage("driving the route around the box and filming it")
+    run = simulate_run(
+        store,
+        paths.truth,
+        paths.root,
+        params=RunParams(fps=fps),
+        rng=seed,
+        plan=plan,
+        progress=lambda d, n: frames("rendering", d, n),
+    )
     images = {
         "shelves": save_image(render_shelves(grid, plan.extraction.shelves, plan.sides.sides), root / "shelves.png"),
         "route": save_image(render_route(grid, plan.extraction.shelves, plan.route), root / "route.png"),
     }
-    return DemoResult(root, paths, plan, route_json, images)
+    stage("processing the upload: recognition, virtual map, departments")
+    result = process_run(
+        run.bundle,
+        paths.map_yaml,
+        paths.catalog,
+        root / "run",
+        params=StageParams(process=ProcessParams(workers=workers)),
+        truth_path=paths.truth,
+        progress=lambda d, n: frames("processing", d, n),
+    )
+    for name in ("department_map", "virtual_map"):
+        target = root / f"{name}.png"
+        target.write_bytes((root / "run" / f"{name}.png").read_bytes())
+        images[name] = target
+    return DemoResult(root, paths, run, result, images)

@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from retailmap.cli import main
 
 
@@ -17,10 +19,19 @@ def test_missing_map_is_one_line_error(tmp_path, capsys):
     assert "not found" in err and "\n" not in err
 
 
-def test_demo_writes_route_and_images(tmp_path, capsys):
-    """`retailmap demo` simulates the model store, plans a proven-optimal route and writes both images."""
-    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
+@pytest.mark.slow
+def test_demo_writes_everything(tmp_path, capsys):
+    """`retailmap demo` runs the whole story and writes the four images and the processed run."""
+    assert main(["demo", "--out", str(tmp_path / "demo"), "--workers", "2"]) == 0
     out = capsys.readouterr().out
-    assert "proven optimal" in out
-    for name in ("route.png", "shelves.png", "route.json", "store/map.yaml", "store/truth.json"):
+    assert "classification accuracy" in out
+    for name in (
+        "route.png",
+        "shelves.png",
+        "department_map.png",
+        "virtual_map.png",
+        "run/report.json",
+        "store/truth.json",
+        "store/upload/video.mp4",
+    ):
         assert (tmp_path / "demo" / name).exists(), name

@@ -14,17 +14,27 @@ from retailmap.process import ProcessParams, StageParams, process_run
 def processed(model_run, tmp_path_factory):
     out = tmp_path_factory.mktemp("processed") / "run"
     res = process_run(
-        model_run["bundle"], model_run["map"], model_run["catalog"], out,
-        params=StageParams(process=ProcessParams(workers=2)), truth_path=model_run["truth"],
+        model_run["bundle"],
+        model_run["map"],
+        model_run["catalog"],
+        out,
+        params=StageParams(process=ProcessParams(workers=2)),
+        truth_path=model_run["truth"],
     )
     return res, out
 
 
 def test_run_dir_files(processed):
     """RUN_DIR holds every promised file; the CSV rows are the JSON spans; the report counts every frame."""
-    res, out = processed
-    for name in ("virtual_map.json", "departments.json", "departments.csv", "report.json", "department_map.png",
-                 "virtual_map.png"):
+    _, out = processed
+    for name in (
+        "virtual_map.json",
+        "departments.json",
+        "departments.csv",
+        "report.json",
+        "department_map.png",
+        "virtual_map.png",
+    ):
         assert (out / name).stat().st_size > 100, name
     dep = json.loads((out / "departments.json").read_text())
     rows = list(csv.DictReader((out / "departments.csv").read_text().splitlines()))
@@ -52,8 +62,14 @@ def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "| department |" in text and "Cereal" in text
     m = json.loads((tmp_path / "m.json").read_text())
-    for key in ("department_length_error_pct", "department_length_error_cm", "shelf_labelling_error_pct",
-                "classification_accuracy_pct", "recognised_objects_ratio", "localisation_error_m"):
+    for key in (
+        "department_length_error_pct",
+        "department_length_error_cm",
+        "shelf_labelling_error_pct",
+        "classification_accuracy_pct",
+        "recognised_objects_ratio",
+        "localisation_error_m",
+    ):
         assert m[key] == res.report["metrics"][key], key
 
 
@@ -66,8 +82,20 @@ def test_bad_upload_leaves_run_dir_untouched(processed, model_run, tmp_path, cap
     lines = (bad / "poses.csv").read_text().splitlines()
     lines[5], lines[6] = lines[6], lines[5]
     (bad / "poses.csv").write_text("\n".join(lines) + "\n")
-    code = main(["process", str(bad), "--map", str(model_run["map"]), "--catalog", str(model_run["catalog"]),
-                 "--out", str(out), "--workers", "1"])
+    code = main(
+        [
+            "process",
+            str(bad),
+            "--map",
+            str(model_run["map"]),
+            "--catalog",
+            str(model_run["catalog"]),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert code == 2 and "poses.csv" in err and "\n" not in err
     assert sorted(p.name for p in out.iterdir()) == before
@@ -78,7 +106,19 @@ def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
     truth = json.loads(model_run["truth"].read_text())
     truth["sides"][0]["departments"][0]["department_id"] = "garden"
     (tmp_path / "t.json").write_text(json.dumps(truth))
-    code = main(["process", str(model_run["bundle"]), "--map", str(model_run["map"]), "--catalog",
-                 str(model_run["catalog"]), "--out", str(tmp_path / "r"), "--truth", str(tmp_path / "t.json")])
+    code = main(
+        [
+            "process",
+            str(model_run["bundle"]),
+            "--map",
+            str(model_run["map"]),
+            "--catalog",
+            str(model_run["catalog"]),
+            "--out",
+            str(tmp_path / "r"),
+            "--truth",
+            str(tmp_path / "t.json"),
+        ]
+    )
     assert code == 2 and "garden" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()

@@ -1,9 +1,11 @@
-"""``retailmap demo [--out DIR]``: the whole story on the simulated model store."""
+"""``retailmap demo [--out DIR]``: the whole story on the simulated model store (what ``make demo`` runs)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from tqdm import tqdm
 
 from ..pipeline import run_demo
 
@@ -12,28 +14,54 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``demo`` subcommand."""
     p = sub.add_parser(
         "demo",
-        help="simulate the paper's model store and plan its route (what `make demo` runs)",
+        help="simulate the paper's model store, plan, drive, process and evaluate it (what `make demo` runs)",
         description=(
-            "Generate the paper's lab model store (six departments, >60 products), extract its shelves, plan "
-            "the proven-shortest route over every shelf side and write the route files and images to DIR."
+            "Generate the paper's lab model store (six departments, >60 products, a glass section, a movable "
+            "box), plan the proven-shortest route over every shelf side, drive it with the simulated robot and "
+            "film it, process the upload into a department map, and score it against the ground truth. Writes "
+            "everything to DIR and prints where the images are."
         ),
     )
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default: demo_out)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the simulated store (default: 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the simulated store and run (default: 0)")
+    p.add_argument("--workers", type=int, default=2, help="recognition worker processes (default: 2)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the demo and print where everything went."""
-    res = run_demo(args.out, seed=args.seed, progress=lambda msg: print(f"... {msg}", flush=True))
-    r = res.plan.route
+    """Run the demo with progress bars and print a summary."""
+    bars: dict[str, tqdm] = {}
+
+    def frames(what: str, done: int, total: int) -> None:
+        if what not in bars:
+            for bar in bars.values():
+                bar.close()
+            bars[what] = tqdm(total=total, desc=what, unit="frame")
+        bars[what].update(max(0, done - bars[what].n))
+
+    try:
+        res = run_demo(
+            args.out,
+            seed=args.seed,
+            workers=args.workers,
+            stage=lambda msg: tqdm.write(f"... {msg}"),
+            frames=frames,
+        )
+    finally:
+        for bar in bars.values():
+            bar.close()
+    rep = res.result.report
+    m = rep["metrics"]
+    fr = rep["frames"]
+    print(f"frames: {fr['used']} of {fr['total']} used, {rep['frames_per_second']} frames/s processed")
     print(
-        f"route: {len(r.segments)} shelf sides, {r.cost_m:.2f} m "
-        f"({'proven optimal' if r.optimal else 'not proven optimal'}), greedy baseline {r.greedy_cost_m:.2f} m "
-        f"({r.improvement_over_greedy_pct:.1f} % shorter)"
+        f"departments: length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
+        f"worst shelf labelling error {max(m['shelf_labelling_error_pct'].values()):.2f} %, "
+        f"classification accuracy {m['classification_accuracy_pct']} % "
+        f"(paper: 12.25 %, 7.65-35 %, 86.84 %)"
     )
-    print(f"store:  {res.store.root}")
-    print(f"route:  {res.route_json}")
+    print(f"store and upload: {res.store.root}")
+    print(f"processed run:    {res.result.out}")
     for name, path in res.images.items():
-        print(f"image:  {path}  ({name})")
+        print(f"image: {path}  ({name.replace('_', ' ')})")
     return 0

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..config import check
 from ..errors import RetailmapError
-from ..routing.plan import plan_route
+from ..routing.plan import PlanResult, plan_route
 from ..routing.route import write_route
 from ..upload.bundle import write_bundle
 from ..upload.camera import CameraModel
@@ -118,6 +118,7 @@ def simulate_run(
     params: RunParams | None = None,
     camera: CameraModel | None = None,
     rng: np.random.Generator | int | None = 0,
+    plan: PlanResult | None = None,
     progress: Callable[[int, int], None] = _noop,
 ) -> RunPaths:
     """Plan, drive and film a run of ``store``; write route, upload and the truth's run section.
@@ -134,6 +135,8 @@ def simulate_run(
         Run settings and the robot's camera (default :class:`CameraModel`).
     rng
         Seed of everything random in the run (driving noise, localisation, laser, image noise).
+    plan
+        The route to drive, if already planned on ``store.grid``; planned here otherwise.
     progress
         Called as ``progress(frames_done, frames_total)`` while rendering.
     """
@@ -143,7 +146,7 @@ def simulate_run(
     root.mkdir(parents=True, exist_ok=True)
     gen = np.random.default_rng(rng)
     drive_rng, render_rng = gen.spawn(2)
-    plan = plan_route(store.grid, rng=0)
+    plan = plan if plan is not None else plan_route(store.grid, rng=0)
     route_json, _ = write_route(plan.route, root / "route.json")
     obstacles = () if store.obstacle is None else (store.obstacle.footprint,)
     run = drive_route(store.grid, plan.route.waypoints, obstacles, prm.robot, drive_rng)
