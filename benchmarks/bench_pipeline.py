@@ -1,0 +1,148 @@
+"""End to end on the model store: department and recognition metrics, speed and memory, several seeds.
+
+Each case simulates the model store (preset ``model``) with a seed, drives and films it, processes the upload
+with 2 workers and scores it against the truth. Cases: the full store (movable box + glass door), without the
+box, and without the glass, so the hard cases show. Prints a table and writes section "End to end on the model
+store (paper Tables II, III)" of benchmarks/RESULTS.md.
+
+Usage: ``python benchmarks/bench_pipeline.py [--seeds 0 1 2] [--workers 2]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from _results import machine, write_section
+
+from retailmap.process import ProcessParams, StageParams, process_run
+from retailmap.sim.params import preset
+from retailmap.sim.run import RunParams, simulate_run
+from retailmap.sim.store import generate_store
+from retailmap.sim.write import write_store
+
+CASES: dict[str, dict[str, Any]] = {
+    "full (box + glass)": {},
+    "no box": {"obstacle": False},
+    "no glass": {"glass_sections": 0},
+}
+
+
+def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, Any]:
+    store = generate_store(preset("model", **case), seed)
+    paths = write_store(store, root / "store")
+    t = time.perf_counter()
+    run = simulate_run(store, paths.truth, paths.root, params=RunParams(fps=4.0), rng=seed)
+    sim_s = time.perf_counter() - t
+    res = process_run(
+        run.bundle,
+        paths.map_yaml,
+        paths.catalog,
+        root / "run",
+        params=StageParams(process=ProcessParams(workers=workers)),
+        truth_path=paths.truth,
+    )
+    rep = res.report
+    m = rep["metrics"]
+    return {
+        "len_pct": m["department_length_error_pct"],
+        "len_cm": m["department_length_error_cm"],
+        "label_max": max(m["shelf_labelling_error_pct"].values()),
+        "label_by": m["shelf_labelling_error_pct"],
+        "cls": m["classification_accuracy_pct"],
+        "ratio": m["recognised_objects_ratio"],
+        "loc": m["localisation_error_m"],
+        "fps": rep["frames_per_second"],
+        "frames": rep["frames"]["total"],
+        "drive_s": run.duration_s,
+        "sim_s": sim_s,
+        "proc_s": rep["seconds"],
+    }
+
+
+def fmt(vals: list[float], nd: int = 2) -> str:
+    if len(vals) == 1:
+        return f"{vals[0]:.{nd}f}"
+    return f"{statistics.median(vals):.{nd}f} ({min(vals):.{nd}f}-{max(vals):.{nd}f})"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    rows, per_dep = [], {}
+    for name in args.cases:
+        results = []
+        for seed in args.seeds:
+            with tempfile.TemporaryDirectory() as tmp:
+                r = one(CASES[name], seed, args.workers, Path(tmp))
+            results.append(r)
+            print(name, seed, {k: v for k, v in r.items() if k != "label_by"}, flush=True)
+        per_dep[name] = results
+        col = {
+            k: [float(r[k]) for r in results]
+            for k in (
+                "len_pct",
+                "len_cm",
+                "label_max",
+                "cls",
+                "ratio",
+                "loc",
+                "fps",
+                "frames",
+                "drive_s",
+                "sim_s",
+                "proc_s",
+            )
+        }
+        rows.append(
+            f"| {name} | {fmt(col['len_pct'])} | {fmt(col['len_cm'], 1)} | {fmt(col['label_max'])} | "
+            f"{fmt(col['cls'])} | {fmt(col['ratio'], 3)} | {fmt(col['loc'], 3)} | {fmt(col['fps'])} | "
+            f"{fmt([s / d for s, d in zip(col['sim_s'], col['drive_s'], strict=True)], 2)} |"
+        )
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    deps = sorted(next(iter(per_dep.values()))[0]["label_by"])
+    dep_rows = []
+    for name, results in per_dep.items():
+        cells = [fmt([r["label_by"][d] for r in results]) for d in deps]
+        dep_rows.append(f"| {name} | " + " | ".join(cells) + " |")
+    body = "\n".join(
+        [
+            machine(),
+            "",
+            f"Seeds {args.seeds}, {args.workers} recognition workers, 4 frames/s at 640 x 480, robot at 0.5 m/s. "
+            "Cells: median (min-max) over seeds. Targets (SPEC.md section 10): department length error < 5 %, "
+            "every department's shelf labelling error < 5 %, classification accuracy > 95 %, >= 4 frames/s. "
+            "Paper: 12.25 % (13.3 cm), 7.65-35 %, 86.84 %.",
+            "",
+            "| case | dept length error % | cm | worst dept labelling error % | classification % | recognised ratio |"
+            " localisation m | frames/s processed | render time / drive time |",
+            "|---|---|---|---|---|---|---|---|---|",
+            *rows,
+            "",
+            "Shelf labelling error per department, % of its true shelf length labelled otherwise (paper Table III):",
+            "",
+            "| case | " + " | ".join(deps) + " |",
+            "|---|" + "---|" * len(deps),
+            *dep_rows,
+            "",
+            f"Peak memory: main process {peak_mb:.0f} MB, largest worker {child_mb:.0f} MB (max RSS). Frames are "
+            "streamed (at most 2 x workers in flight), so memory does not grow with the video's length.",
+        ]
+    )
+    print(body)
+    if not args.no_write:
+        write_section("End to end on the model store (paper Tables II, III)", body)
+
+
+if __name__ == "__main__":
+    main()
