@@ -6,9 +6,7 @@ section ``## Shelf extraction on real maps`` of ``benchmarks/RESULTS.md`` and ``
 
 from __future__ import annotations
 
-import datetime
 import os
-import platform
 import shutil
 import statistics
 import sys
@@ -21,12 +19,14 @@ from shapely.geometry import Point, Polygon
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _results import machine, write_section  # noqa: E402
+
 from retailmap.maps import load_map  # noqa: E402
 from retailmap.render import render_shelves, save_image  # noqa: E402
 from retailmap.shelves import extract_shelves, shelf_sides  # noqa: E402
 
 DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", ROOT.parent / "shared" / "data")) / "maps"
-SECTION = "## Shelf extraction on real maps"
+SECTION = "Shelf extraction on real maps"
 REPEATS = 5
 
 
@@ -88,10 +88,7 @@ def main() -> None:
                 d, sid = min((p.distance(Point(x, y)), i) for i, p in polys)
                 book_rows.append(f"| {bname} | ({x:.2f}, {y:.2f}) | {sid} | {d:.2f} | {'yes' if d <= 0.3 else 'NO'} |")
     lines = [
-        SECTION,
-        "",
-        f"Machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}; "
-        f"{datetime.date.today().isoformat()}. Default `ShelfParams`; time = extraction + sides, median of {REPEATS}.",
+        machine() + f" Default `ShelfParams`; time = extraction + sides, median of {REPEATS}.",
         "",
         "| map | size | shelves | against wall | sides | sides clipped / dropped+skipped | blobs dropped "
         "| dash joins | ms |",
@@ -110,13 +107,7 @@ def main() -> None:
     ]
     text = "\n".join(lines)
     print(text)
-    results = ROOT / "benchmarks/RESULTS.md"
-    old = results.read_text(encoding="utf-8") if results.exists() else "# Benchmark results\n\n"
-    if SECTION in old:
-        head, rest = old.split(SECTION, 1)
-        nxt = rest.find("\n## ")
-        old = head + (rest[nxt + 1 :] if nxt >= 0 else "")
-    results.write_text(old.rstrip() + "\n\n" + text, encoding="utf-8")
+    write_section(SECTION, text)
     shutil.rmtree(tmp)
 
 

@@ -10,23 +10,21 @@ Targets: every TSPLIB instance proven optimal in under 30 s (rbg323 included), e
 from __future__ import annotations
 
 import argparse
-import datetime
 import os
-import platform
 import statistics
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from _results import machine, write_section
 
 from retailmap.routing import read_atsp, read_drpp, solve_atsp, tour_to_arc_order
 from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", REPO.parent / "shared" / "data"))
-RESULTS = REPO / "benchmarks" / "RESULTS.md"
-SECTION = "## ATSP and DRPP solvers"
+SECTION = "ATSP and DRPP solvers"
 
 
 @dataclass
@@ -127,10 +125,7 @@ def report(rows: list[Row], repeats: int) -> str:
     lkh_opt = sum(r.lkh_cost == r.optimum for r in rows)
     gap = [100.0 * (r.greedy_cost - r.optimum) / r.optimum for r in rows if r.optimum]
     lines = [
-        SECTION,
-        "",
-        f"Machine: {platform.platform()}, {os.cpu_count()} CPUs (shared); {datetime.date.today().isoformat()}; "
-        f"`benchmarks/bench_solvers.py`, exact seconds = median of {repeats} runs (DRPP: + shortest paths).",
+        machine() + f" Exact seconds = median of {repeats} runs (DRPP: + shortest paths).",
         "Every instance goes ATSP -> 3-node STSP -> solver -> decode -> verify; DRPP costs are total closed-route "
         "costs (required arcs included), DRPP n = ATSP vertices = required arcs.",
         "",
@@ -150,15 +145,6 @@ def report(rows: list[Row], repeats: int) -> str:
     return "\n".join(lines)
 
 
-def write_section(text: str) -> None:
-    old = RESULTS.read_text() if RESULTS.is_file() else "# Benchmark results\n"
-    if SECTION in old:
-        start = old.index(SECTION)
-        nxt = old.find("\n## ", start + len(SECTION))
-        old = old[:start] + (old[nxt + 1 :] if nxt >= 0 else "")
-    RESULTS.write_text(old.rstrip("\n") + "\n\n" + text)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -171,7 +157,7 @@ def main() -> None:
     print()
     print(text)
     if not args.no_write:
-        write_section(text)
+        write_section(SECTION, text)
 
 
 if __name__ == "__main__":
