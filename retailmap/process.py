@@ -249,6 +249,17 @@ def process_run(
         "frames_per_second": round(used / frame_seconds, 3) if frame_seconds > 0 else None,
         "workers": p.process.workers,
     }
+    warnings = []
+    if used and not placed:
+        warnings.append(
+            f"no product of catalog {catalog.root} was recognised in {used} usable frames: "
+            "is it the catalog of this store?"
+        )
+    if not used:
+        warnings.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
+    for w in warnings:
+        log.warning(w)
+    report["warnings"] = warnings
     vm_doc = virtual_map_dict(final, catalog)
     dep_doc = departments_dict(spans, sides, catalog)
     if truth is not None:

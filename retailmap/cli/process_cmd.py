@@ -102,5 +102,8 @@ def print_summary(report: dict[str, object], out: Path) -> None:
             f"classification accuracy {m['classification_accuracy_pct']} %, "
             f"recognised objects {m['recognised_objects_ratio']}"
         )
+    warnings = report.get("warnings")
+    for w in warnings if isinstance(warnings, list) else []:
+        print(f"warning: {w}")
     for name in ("department_map.png", "virtual_map.png", "departments.csv", "report.json"):
         print(f"wrote {out / name}")

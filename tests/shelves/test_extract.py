@@ -10,7 +10,7 @@ from shapely.geometry import Point, Polygon
 from retailmap.errors import ConfigError, NoShelvesError
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.maps import OccupancyGrid, load_map
-from retailmap.shelves import ShelfParams, extract_shelves
+from retailmap.shelves import ShelfParams, extract_shelves, shelf_sides
 from retailmap.shelves.polygons import canonical
 
 from .plans import drawn_plan, grid_of, room
@@ -186,3 +186,27 @@ def _length(s):
 
 def _depth(s):
     return float(_rect_sides(s).min())
+
+
+def test_model_store_units_and_perimeter_shelving_found():
+    """Every shelving unit of the committed model store (generated truth) is found, the two wall units as
+    perimeter shelving whose wall side is not filmed, and every stocked face gets a side on its face line."""
+    from retailmap.sim import generate_store, preset
+    from tests.conftest import REPO
+
+    store = generate_store(preset("model"), 0)
+    grid = load_map(REPO / "store_maps" / "model_store.yaml")
+    ex = extract_shelves(grid)
+    assert len(ex.shelves) == len(store.units)
+    for unit in store.units:
+        truth = Polygon(unit.polygon)
+        best = max(ex.shelves, key=lambda s: Polygon(s.polygon).intersection(truth).area)
+        assert Polygon(best.polygon).intersection(truth).area > 0.8 * truth.area
+        assert best.against_wall == unit.against_wall
+        if unit.against_wall:
+            assert not all(best.free_edges)
+    sides = shelf_sides(ex.shelves, grid).sides
+    stocked = [f for f in store.faces if store.face_placements(f.id)]
+    for face in stocked:
+        mid = 0.5 * (np.asarray(face.face_start) + np.asarray(face.face_end))
+        assert min(np.hypot(*(0.5 * (s.face_start + s.face_end) - mid)) for s in sides) < 0.1
