@@ -7,6 +7,7 @@ waypoints and drivable path (:mod:`.route`).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -20,6 +21,7 @@ from ..errors import NoShelvesError, RoutingError, StartPoseError
 from ..geometry import FloatArray, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves, shelf_sides
+from ..shelves.masks import inflated_free_mask
 from ..shelves.records import ShelfSide
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
@@ -232,6 +234,65 @@ def plan_route(
         final.greedy_cost_m,
     )
     return PlanResult(final, extraction, sides_res)
+
+
+def retrace_route(
+    result: PlanResult,
+    grid: OccupancyGrid,
+    blocked: npt.NDArray[np.bool_],
+    *,
+    shelf_params: ShelfParams | None = None,
+    path_params: PathParams | None = None,
+    plan_params: PlanParams | None = None,
+) -> Route:
+    """Re-trace a planned route's connecting paths around newly seen obstacles, keeping its side order.
+
+    What a navigation stack does when its costmap gains an obstacle (a box in an aisle): the order of the sides
+    stays, the drives between them go around the obstacle. Sides themselves are kept as straight filming lines;
+    an obstacle on one is left to the robot's local controller.
+
+    Parameters
+    ----------
+    result
+        The plan made on the static map.
+    grid
+        The static map.
+    blocked
+        ``(H, W)`` bool cells newly known to be occupied.
+    shelf_params, path_params, plan_params
+        As for :func:`plan_route` (the robot radius comes from ``shelf_params``).
+
+    Returns
+    -------
+    Route
+        The same route with new ``waypoints`` and ``path`` (``cost_m`` is still the static plan's).
+    """
+    sp = shelf_params or ShelfParams()
+    pp = plan_params or PlanParams()
+    costmap = OccupancyGrid(
+        np.where(blocked, np.int8(100), grid.data).astype(np.int8),
+        grid.frame,
+        grid.occupied_thresh,
+        grid.free_thresh,
+        grid.name,
+    )
+    free = inflated_free_mask(costmap, sp.robot_radius_m, result.extraction.shelves)
+    graph = FreeSpaceGraph(free, grid.frame, path_params)
+    by_id = {s.id: s for s in result.sides.sides}
+    sides = [by_id[seg.side_id] for seg in result.route.segments]
+    starts = graph.snap(np.array([s.start for s in sides]).reshape(-1, 2), pp.snap_m)
+    ends = graph.snap(np.array([s.end for s in sides]).reshape(-1, 2), pp.snap_m)
+    st = result.route.start
+    depot = int(graph.snap(np.array([[st.x, st.y]]), pp.snap_m)[0])
+    if depot < 0 or (starts < 0).any() or (ends < 0).any():
+        log.warning("an obstacle covers a side end or the start; keeping the static route's paths")
+        return result.route
+    try:
+        segments, waypoints, path = _assemble(grid, graph, sides, starts, ends, depot, st, np.arange(len(sides)), pp)
+    except ValueError:  # the obstacle closes a passage: nothing better than the static paths
+        log.warning("an obstacle closes a passage of the route; keeping the static route's paths")
+        return result.route
+    return dataclasses.replace(result.route, segments=segments, waypoints=waypoints, path=path)
 
 
 def _assemble(

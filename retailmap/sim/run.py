@@ -19,8 +19,9 @@ import numpy as np
 
 from ..config import check
 from ..errors import RetailmapError
-from ..routing.plan import PlanResult, plan_route
+from ..routing.plan import PlanResult, plan_route, retrace_route
 from ..routing.route import write_route
+from ..shelves.masks import rasterize_polygons
 from ..upload.bundle import write_bundle
 from ..upload.camera import CameraModel
 from ..upload.records import Frame
@@ -149,7 +150,12 @@ def simulate_run(
     plan = plan if plan is not None else plan_route(store.grid, rng=0)
     route_json, _ = write_route(plan.route, root / "route.json")
     obstacles = () if store.obstacle is None else (store.obstacle.footprint,)
-    run = drive_route(store.grid, plan.route.waypoints, obstacles, prm.robot, drive_rng)
+    route = plan.route
+    if obstacles:
+        # the robot's navigation stack puts the box into its costmap once the laser sees it and re-plans the
+        # drives between sides around it; the reactive controller does the rest
+        route = retrace_route(plan, store.grid, rasterize_polygons(obstacles, store.grid.frame))
+    run = drive_route(store.grid, route.waypoints, obstacles, prm.robot, drive_rng)
     if not run.truth.completed:
         log.warning("the simulated robot did not finish its route (stopped at the time limit)")
     t0, t1 = float(run.truth.stamps[0]), float(run.truth.stamps[-1])

@@ -1,3 +1,4 @@
+import itertools
 import json
 import math
 
@@ -133,3 +134,28 @@ def test_real_maps_plan_optimally(shared_data, name):
     r = plan_route(load_map(shared_data / "maps" / name)).route
     assert r.optimal and r.cost_m <= r.greedy_cost_m
     assert len(r.segments) >= 25
+
+
+def test_retrace_goes_around_a_new_obstacle():
+    """A box dropped on a connecting drive is avoided by the re-traced path; side order and sides are kept."""
+    from retailmap.routing.plan import retrace_route
+    from retailmap.shelves.masks import rasterize_polygons
+
+    grid = load_map(MODEL)
+    res = plan_route(grid)
+    path = res.route.path
+    # put a 0.4 m box on the middle of the longest connecting stretch (not on a side)
+    seg_ends = {tuple(np.round(p, 6)) for s in res.route.segments for p in (s.start, s.end)}
+    legs = [
+        (a, b)
+        for a, b in itertools.pairwise(path)
+        if not (tuple(np.round(a, 6)) in seg_ends and tuple(np.round(b, 6)) in seg_ends)
+    ]
+    a, b = max(legs, key=lambda ab: np.hypot(*(ab[1] - ab[0])))
+    c = 0.5 * (a + b)
+    box = c + np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]])
+    new = retrace_route(res, grid, rasterize_polygons([box], grid.frame))
+    assert [s.side_id for s in new.segments] == [s.side_id for s in res.route.segments]
+    t = np.linspace(0, 1, 50)[:, None]
+    dense = np.vstack([p * (1 - t) + q * t for p, q in zip(new.path[:-1], new.path[1:], strict=True)])
+    assert np.hypot(*(dense - c).T).min() > 0.2 + 0.25 - 0.06  # box half-size + robot radius, a cell of slack
