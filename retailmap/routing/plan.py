@@ -314,8 +314,14 @@ def _assemble(
         conn = _connection(graph, here, here_node, s.start, int(starts[k]))
         way.append(discretise(conn, pp.connection_spacing_m)[:-1])
         path.append(conn[1:])
-        way.append(discretise(np.array([s.start, s.end]), pp.waypoint_spacing_m, yaw=s.heading))
-        path.append(s.end[None, :])
+        line = np.array([s.start, s.end])
+        if graph.line_free(s.start, s.end):
+            way.append(discretise(line, pp.waypoint_spacing_m, yaw=s.heading))
+            path.append(s.end[None, :])
+        else:  # an obstacle (seen after planning) stands on the filming line: film from the nearest detour
+            detour = _connection(graph, s.start, int(starts[k]), s.end, int(ends[k]))
+            way.append(discretise(detour, pp.waypoint_spacing_m))
+            path.append(detour[1:])
         segments.append(RouteSegment(s.id, s.shelf_id, s.start, s.end))
         here, here_node = s.end, int(ends[k])
     home = np.array([start.x, start.y])
