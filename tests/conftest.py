@@ -6,6 +6,11 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# shared, loaded machines make wall-clock deadlines flaky; correctness tests must not depend on timing
+settings.register_profile("retailmap", deadline=None)
+settings.load_profile("retailmap")
 
 REPO = Path(__file__).resolve().parents[1]
 TEST_DATA = Path(__file__).parent / "data"
