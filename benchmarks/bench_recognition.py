@@ -113,7 +113,9 @@ def main() -> None:
         f"Voting parameters (both catalogs): `{PHOTO_PARAMS.scales=}`, `{PHOTO_PARAMS.rotations_deg=}`, "
         f"K_w={PHOTO_PARAMS.descriptors_per_class}, sigma={PHOTO_PARAMS.sigma_px} px, colour_weight="
         f"{PHOTO_PARAMS.colour_weight}, patch {PHOTO_PARAMS.patch_px} px, step {PHOTO_PARAMS.grid_step_px} px, "
-        f"k={PHOTO_PARAMS.k}; chosen on the 62 `templates_extra_train` photos with the iconic catalog, then "
+        f"k={PHOTO_PARAMS.k}, threshold {PHOTO_PARAMS.threshold}, sparse SIFT + RANSAC verification of the top "
+        f"{PHOTO_PARAMS.verify_top} classes per detection (ratio {PHOTO_PARAMS.verify_ratio}); chosen on the 62 "
+        "`templates_extra_train` photos with the iconic catalog, then "
         "checked on a tuning quarter of `photos/` (search below; the column without that quarter is untouched data).",
         "",
         "| method, catalog | top-1 | top-5 | top-1 without the tuning quarter | s / image (median) |",
@@ -164,6 +166,16 @@ PARAM_SEARCH = "\n".join(
         "reports the other 299 alone): the defaults 83.0 % / 96.0 %; 5 rotations +-20 deg 84.0 %; sigma 24 px "
         "82.0 %; extra views squashed to 0.7 width (turned packages) 81.0 %; K_w=6000 82.0 %. All within one or "
         "two photos of each other, so the simpler defaults were kept.",
+        "",
+        "Verification stage (later; Local NBNN, hnsw, iconic, on the 162 photos of `templates_extra_train` + the "
+        "tuning quarter; before it 81.5 % top-1, right class in the top 3 for 91.4 %): each detection's top 3 "
+        "classes re-weighted p (1 + homography inliers) with sparse SIFT in the box enlarged 25 % per side, ratio "
+        "0.8: 84.0 %; top 5: 84.6 %; ratio 0.75: 84.6 %; plus threshold 40 -> 15 (a detection in more photos, so "
+        "more get verified): 85.8 % (the preset); top 5 with threshold 15: 85.8 %; threshold 5: 84.6 %. Tried and "
+        "not kept: a dense re-score of the top 3 (mean capped NN distance of the box descriptors to the class's "
+        "descriptors at the same place in the template, radius 6-16 px): 76-83 %; fraction of a class's votes in "
+        "its peak: 73 %; convex-hull template masks (white package areas described too): 82.1 %; extra template "
+        "scales 0.6 / 0.85: 82.1 %.",
         "",
     ]
 )

@@ -12,7 +12,7 @@ import numpy as np
 from ..catalog import Catalog
 from ..errors import CatalogError
 from .params import RecognitionParams
-from .records import TemplateLibrary
+from .records import SparseFeatures, TemplateLibrary
 
 CACHE_DIRNAME = ".retailmap_cache"
 _FORMAT = 1
@@ -70,6 +70,10 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
         scales=np.array(lib.scales, np.float64),
         pixels_per_metre=np.array(np.nan if lib.pixels_per_metre is None else lib.pixels_per_metre),
         key=np.array(lib.key),
+        sparse_points=lib.sparse.points,
+        sparse_descriptors=lib.sparse.descriptors,
+        sparse_template=lib.sparse.template,
+        sparse_template_class=lib.sparse.template_class,
     )
     tmp.replace(path)
 
@@ -80,6 +84,14 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
         ppm = float(z["pixels_per_metre"])
+        sparse = SparseFeatures.empty()
+        if "sparse_points" in z:  # written by versions with verification
+            sparse = SparseFeatures(
+                z["sparse_points"].astype(np.float32),
+                z["sparse_descriptors"].astype(np.float32),
+                z["sparse_template"].astype(np.int32),
+                z["sparse_template_class"].astype(np.int32),
+            )
         return TemplateLibrary(
             product_ids=tuple(str(s) for s in z["product_ids"]),
             descriptors=z["descriptors"].astype(np.float32),
@@ -91,4 +103,5 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
             scales=tuple(float(s) for s in z["scales"]),
             pixels_per_metre=None if np.isnan(ppm) else ppm,
             key=key,
+            sparse=sparse,
         )

@@ -13,6 +13,7 @@ from .dense_sift import describe
 from .nbnn import match
 from .params import RecognitionParams
 from .records import Detection, TemplateLibrary, Timings
+from .verify import verify
 from .voting import HeatMaps, detections, heat_maps
 
 log = logging.getLogger(__name__)
@@ -57,15 +58,17 @@ def recognize_frame(
     maps = heat_maps(pos, matches, library, image.shape, params)
     found = detections(maps, library, params)
     t3 = time.perf_counter()
-    timings = Timings(t1 - t0, t2 - t1, t3 - t2)
+    found = verify(image, found, library.product_ids, library.sparse, params)
+    timings = Timings(t1 - t0, t2 - t1, t3 - t2, time.perf_counter() - t3)
     log.debug(
-        "%d descriptors, %d matches, %d detections; sift %.3fs search %.3fs voting %.3fs",
+        "%d descriptors, %d matches, %d detections; sift %.3fs search %.3fs voting %.3fs verify %.3fs",
         len(desc),
         len(matches.weight),
         len(found),
         timings.sift,
         timings.search,
         timings.voting,
+        timings.verify,
     )
     return Recognition(found, timings, maps)
 

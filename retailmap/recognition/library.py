@@ -19,7 +19,8 @@ from ..errors import CatalogError
 from .cache import cache_path, library_key, load_library, save_library
 from .params import RecognitionParams
 from .records import TemplateLibrary as TemplateLibrary
-from .templates import template_views
+from .templates import crop_to_product, template_views
+from .verify import sparse_features
 
 log = logging.getLogger(__name__)
 
@@ -129,13 +130,17 @@ def _build(
     rng = np.random.default_rng(params.seed)
     n_c, n_s = len(catalog.products), len(params.scales)
     parts: list[tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int16], int]] = []
+    crops: list[tuple[int, NDArray[np.uint8]]] = []
     boxes = np.zeros((n_c, n_s, 2), np.float32)
     counts = np.zeros((n_c, n_s), np.int32)
     for c, product in enumerate(catalog.products):
         pooled = []
         for t in product.templates:
             desc, off, sc = [], [], []
-            for view in template_views(_read_image(t), ppm, (product.width_m, product.height_m), params):
+            image = _read_image(t)
+            if params.verify_top > 0:
+                crops.append((c, crop_to_product(image, params.white_level)[0]))
+            for view in template_views(image, ppm, (product.width_m, product.height_m), params):
                 desc.append(view.descriptors)
                 off.append(view.offsets)
                 sc.append(np.full(len(view.descriptors), view.scale_index, np.int16))
@@ -161,6 +166,7 @@ def _build(
         scales=params.scales,
         pixels_per_metre=ppm,
         key=key,
+        sparse=sparse_features(crops),
     )
     log.info("template library: %d products, %d descriptors", lib.n_classes, len(labels))
     return lib

@@ -47,11 +47,41 @@ class Timings:
     sift: float
     search: float
     voting: float
+    verify: float = 0.0
 
     @property
     def total(self) -> float:
         """Sum of the stages."""
-        return self.sift + self.search + self.voting
+        return self.sift + self.search + self.voting + self.verify
+
+
+@dataclass(frozen=True, slots=True)
+class SparseFeatures:
+    """Sparse SIFT features of every template (template crop pixels).
+
+    Attributes
+    ----------
+    points
+        ``(M, 2)`` float32 keypoint ``(x, y)``.
+    descriptors
+        ``(M, 128)`` float32 SIFT descriptors.
+    template
+        ``(M,)`` int32 template of each keypoint.
+    template_class
+        ``(T,)`` int32 class of each template.
+    """
+
+    points: NDArray[np.float32]
+    descriptors: NDArray[np.float32]
+    template: NDArray[np.int32]
+    template_class: NDArray[np.int32]
+
+    @classmethod
+    def empty(cls) -> SparseFeatures:
+        """No templates (verification off)."""
+        return cls(
+            np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32), np.zeros(0, np.int32), np.zeros(0, np.int32)
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +110,8 @@ class TemplateLibrary:
         Camera pixels per metre at the shelf the library was built for (``None``: template resolution).
     key
         Hash of the catalog files and the parameters that shaped the library.
+    sparse
+        Sparse SIFT features of the templates for :mod:`.verify` (empty unless ``verify_top > 0``).
     """
 
     product_ids: tuple[str, ...]
@@ -92,6 +124,7 @@ class TemplateLibrary:
     scales: tuple[float, ...]
     pixels_per_metre: float | None
     key: str
+    sparse: SparseFeatures = field(default_factory=lambda: SparseFeatures.empty(), compare=False, repr=False)
     cache_file: Path | None = field(default=None, compare=False)
     """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
     indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
