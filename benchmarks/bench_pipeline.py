@@ -71,51 +71,28 @@ def fmt(vals: list[float], nd: int = 2) -> str:
     return f"{statistics.median(vals):.{nd}f} ({min(vals):.{nd}f}-{max(vals):.{nd}f})"
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--cases", nargs="+", default=list(CASES))
-    ap.add_argument("--no-write", action="store_true")
-    args = ap.parse_args()
-    rows, per_dep = [], {}
-    for name in args.cases:
-        results = []
-        for seed in args.seeds:
-            with tempfile.TemporaryDirectory() as tmp:
-                r = one(CASES[name], seed, args.workers, Path(tmp))
-            results.append(r)
-            print(name, seed, {k: v for k, v in r.items() if k != "label_by"}, flush=True)
-        per_dep[name] = results
-        col = {
-            k: [float(r[k]) for r in results]
-            for k in (
-                "len_pct",
-                "len_cm",
-                "label_max",
-                "cls",
-                "ratio",
-                "loc",
-                "fps",
-                "frames",
-                "drive_s",
-                "sim_s",
-                "proc_s",
-            )
-        }
-        rows.append(
-            f"| {name} | {fmt(col['len_pct'])} | {fmt(col['len_cm'], 1)} | {fmt(col['label_max'])} | "
-            f"{fmt(col['cls'])} | {fmt(col['ratio'], 3)} | {fmt(col['loc'], 3)} | {fmt(col['fps'])} | "
-            f"{fmt([s / d for s, d in zip(col['sim_s'], col['drive_s'], strict=True)], 2)} |"
-        )
+TITLE = "End to end on the model store (paper Tables II, III)"
+KEYS = ("len_pct", "len_cm", "label_max", "cls", "ratio", "loc", "fps", "frames", "drive_s", "sim_s", "proc_s")
+
+
+def _row(name: str, results: list[dict[str, Any]]) -> str:
+    col = {k: [float(r[k]) for r in results] for k in KEYS}
+    return (
+        f"| {name} | {fmt(col['len_pct'])} | {fmt(col['len_cm'], 1)} | {fmt(col['label_max'])} | "
+        f"{fmt(col['cls'])} | {fmt(col['ratio'], 3)} | {fmt(col['loc'], 3)} | {fmt(col['fps'])} | "
+        f"{fmt([s / d for s, d in zip(col['sim_s'], col['drive_s'], strict=True)], 2)} |"
+    )
+
+
+def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[dict[str, Any]]]) -> str:
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     deps = sorted(next(iter(per_dep.values()))[0]["label_by"])
-    dep_rows = []
-    for name, results in per_dep.items():
-        cells = [fmt([r["label_by"][d] for r in results]) for d in deps]
-        dep_rows.append(f"| {name} | " + " | ".join(cells) + " |")
-    body = "\n".join(
+    dep_rows = [
+        f"| {name} | " + " | ".join(fmt([r["label_by"][d] for r in results]) for d in deps) + " |"
+        for name, results in per_dep.items()
+    ]
+    return "\n".join(
         [
             machine(),
             "",
@@ -125,7 +102,7 @@ def main() -> None:
             "Paper: 12.25 % (13.3 cm), 7.65-35 %, 86.84 %.",
             "",
             "| case | dept length error % | cm | worst dept labelling error % | classification % | recognised ratio |"
-            " localisation m | frames/s processed | render time / drive time |",
+            " localisation m | frames/s processed | simulated run time / drive time |",
             "|---|---|---|---|---|---|---|---|---|",
             *rows,
             "",
@@ -139,9 +116,30 @@ def main() -> None:
             "streamed (at most 2 x workers in flight), so memory does not grow with the video's length.",
         ]
     )
-    print(body)
-    if not args.no_write:
-        write_section("End to end on the model store (paper Tables II, III)", body)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    rows: list[str] = []
+    per_dep: dict[str, list[dict[str, Any]]] = {}
+    for name in args.cases:
+        results = []
+        for seed in args.seeds:
+            with tempfile.TemporaryDirectory() as tmp:
+                r = one(CASES[name], seed, args.workers, Path(tmp))
+            results.append(r)
+            print(name, seed, {k: v for k, v in r.items() if k != "label_by"}, flush=True)
+        per_dep[name] = results
+        rows.append(_row(name, results))
+        body = render(args, rows, per_dep)
+        print(body)
+        if not args.no_write:  # after every case, so a partial run still records what it measured
+            write_section(TITLE, body)
 
 
 if __name__ == "__main__":
