@@ -14,7 +14,7 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "routing"
 
 def test_atsp_prints_one_json_object(capsys: pytest.CaptureFixture[str]) -> None:
     """The atsp command prints exactly the documented keys with the proven optimum of the tiny file."""
-    assert main(["atsp", str(DATA / "tiny4.atsp"), "--solver", "exact"]) == 0
+    assert main(["atsp", str(DATA / "tiny4.atsp.txt"), "--solver", "exact"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour"}
     assert out["name"] == "tiny4" and out["n"] == 4 and out["cost"] == 10 and out["optimal"] is True
@@ -29,7 +29,7 @@ def test_drpp_prints_total_route_cost(shared_data: Path, capsys: pytest.CaptureF
     assert len(out["tour"]) == 30
 
 
-@pytest.mark.parametrize("argv", [["atsp", str(DATA / "bad_count.atsp")], ["drpp", str(DATA / "bad_token.drpp")]])
+@pytest.mark.parametrize("argv", [["atsp", str(DATA / "bad_count.atsp.txt")], ["drpp", str(DATA / "bad_token.drpp")]])
 def test_bad_files_exit_2_with_one_line(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     """A malformed instance gives exit code 2 and a one-line message naming the file."""
     assert main(argv) == 2

@@ -15,7 +15,7 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "routing"
 
 def test_read_atsp_wrapped_rows_and_diagonal() -> None:
     """Numbers wrapping across lines are read row-major; the 9999 diagonal placeholders become 0."""
-    inst = read_atsp(DATA / "tiny4.atsp")
+    inst = read_atsp(DATA / "tiny4.atsp.txt")
     assert inst.name == "tiny4"
     expected = np.array([[0, 1, 9, 9], [9, 0, 2, 9], [9, 9, 0, 3], [4, 9, 9, 0]])
     np.testing.assert_array_equal(inst.costs, expected)
@@ -26,11 +26,11 @@ def test_read_atsp_wrapped_rows_and_diagonal() -> None:
 @pytest.mark.parametrize(
     ("name", "problem"),
     [
-        ("bad_nodim.atsp", "DIMENSION"),
-        ("bad_count.atsp", "needs 9"),
-        ("bad_float.atsp", "not an integer"),
-        ("bad_format.atsp", "FULL_MATRIX"),
-        ("missing.atsp", "cannot read"),
+        ("bad_nodim.atsp.txt", "DIMENSION"),
+        ("bad_count.atsp.txt", "needs 9"),
+        ("bad_float.atsp.txt", "not an integer"),
+        ("bad_format.atsp.txt", "FULL_MATRIX"),
+        ("missing.atsp.txt", "cannot read"),
     ],
 )
 def test_read_atsp_rejects_bad_files(name: str, problem: str) -> None:
