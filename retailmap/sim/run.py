@@ -179,9 +179,15 @@ def simulate_run(
                 for _ in b:  # keep draining so the producer never blocks
                     pass
 
-        t = threading.Thread(target=bag_writer)
+        t = threading.Thread(target=bag_writer, daemon=True)
         t.start()
-        write_bundle(bundle_dir, a, run.poses, run.scans, cam, prm.fps)
+        try:
+            write_bundle(bundle_dir, a, run.poses, run.scans, cam, prm.fps)
+        except BaseException:
+            for _ in a:  # keep feeding the bag writer so its thread ends instead of blocking forever
+                pass
+            t.join()
+            raise
         t.join()
         if failures:
             raise RetailmapError(f"{bag_dir}: writing the bag failed ({failures[0]})") from failures[0]
