@@ -81,7 +81,7 @@ def test_lkh_same_seed_same_tour(shared_data: Path) -> None:
 
 def test_assignment_bound_is_a_lower_bound() -> None:
     """The assignment bound of the tiny file is the cheapest cycle cover (here the optimal tour itself)."""
-    costs = read_atsp(DATA / "tiny4.atsp").costs
+    costs = read_atsp(DATA / "tiny4.atsp.txt").costs
     assert assignment_bound(costs) == 10 == solve_atsp(costs, solver="exact").cost
 
 
@@ -103,7 +103,7 @@ def test_exact_out_of_time_still_returns_a_valid_tour(shared_data: Path) -> None
 
 def test_auto_proves_small_instances() -> None:
     """auto on a small instance finishes exactly and reports the exact solver."""
-    costs = read_atsp(DATA / "tiny4.atsp").costs
+    costs = read_atsp(DATA / "tiny4.atsp.txt").costs
     result = solve_atsp(costs, solver=SolverKind.AUTO)
     assert result.optimal and result.cost == 10 and result.solver is SolverKind.EXACT
 
