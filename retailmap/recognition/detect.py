@@ -58,7 +58,7 @@ def recognize_frame(
     maps = heat_maps(pos, matches, library, image.shape, params)
     found = detections(maps, library, params)
     t3 = time.perf_counter()
-    found = verify(image, found, library.product_ids, library.sparse, params)
+    found = verify(image, found, library, params)
     timings = Timings(t1 - t0, t2 - t1, t3 - t2, time.perf_counter() - t3)
     log.debug(
         "%d descriptors, %d matches, %d detections; sift %.3fs search %.3fs voting %.3fs verify %.3fs",

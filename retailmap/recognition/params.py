@@ -91,6 +91,13 @@ class RecognitionParams:
     verify_top
         Candidate classes per detection re-weighted by sparse SIFT + RANSAC inliers (:mod:`.verify`; 0: off).
         The library then also keeps the templates' sparse SIFT features.
+    verify_extra
+        Further candidates per detection: the classes (outside the top ``verify_top``) with the most sparse SIFT
+        matches in the box that pass a class-aware ratio test. They catch products the dense votes rank low.
+    verify_neighbours
+        Sparse template neighbours searched per box keypoint to find the nearest one of another class.
+    verify_power
+        Exponent a of the inlier factor (1 + n)^a that re-weights a candidate's probability.
     verify_ratio, verify_ransac_px, verify_margin
         Lowe's ratio test, RANSAC reprojection threshold (pixels) and box enlargement (fraction of the box per
         side) of the verification.
@@ -124,6 +131,9 @@ class RecognitionParams:
     max_detections: int = 50
     seed: int = 0
     verify_top: int = 0
+    verify_extra: int = 0
+    verify_neighbours: int = 10
+    verify_power: float = 1.0
     verify_ratio: float = 0.8
     verify_ransac_px: float = 5.0
     verify_margin: float = 0.25
@@ -158,6 +168,9 @@ class RecognitionParams:
         check(0 < self.overlap <= 2, f"overlap must be in (0, 2], got {self.overlap}")
         check(self.top_k >= 1 and self.max_detections >= 1, "top_k and max_detections must be >= 1")
         check(self.verify_top >= 0, f"verify_top must be >= 0, got {self.verify_top}")
+        check(self.verify_extra >= 0, f"verify_extra must be >= 0, got {self.verify_extra}")
+        check(self.verify_neighbours >= 2, f"verify_neighbours must be >= 2, got {self.verify_neighbours}")
+        check(self.verify_power > 0, f"verify_power must be > 0, got {self.verify_power}")
         check(0 < self.verify_ratio < 1, f"verify_ratio must be in (0, 1), got {self.verify_ratio}")
         check(self.verify_ransac_px > 0, f"verify_ransac_px must be > 0, got {self.verify_ransac_px}")
         check(self.verify_margin >= 0, f"verify_margin must be >= 0, got {self.verify_margin}")
@@ -192,10 +205,13 @@ UNKNOWN_SCALE = {
     "descriptors_per_class": 3000,
     "threshold": 15.0,
     "verify_top": 3,
+    "verify_extra": 1,
+    "verify_power": 2.0,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``): three template scales a factor
 ~1.4 apart around ``template_height_px`` and +-15 degree rotations, with K_w raised to cover the nine views; a
 lower threshold (products seen at an unknown, often oblique pose collect fewer coherent votes) and sparse
-verification of the top 3 classes of each detection. Chosen on the grocery ``templates_extra_train`` photos and a
+verification of the top 3 classes of each detection plus the class with most sparse matches in its box, inliers
+weighted (1 + n)^2. Chosen on the grocery ``templates_extra_train`` photos and a
 tuning quarter of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off:
 their labels are already ~97 % right and it would cost a sparse SIFT pass per detection."""

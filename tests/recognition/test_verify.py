@@ -31,12 +31,12 @@ def test_verification_promotes_the_class_the_geometry_supports(synth_catalog):
     lib = build_library(synth_catalog, VERIFY, pixels_per_metre=PPM, cache=False)
     assert len(lib.sparse.template_class) == 3 and len(lib.sparse.points) > 20
     img, det = _scene(3)
-    (out,) = verify(img, [det], lib.product_ids, lib.sparse, VERIFY)
+    (out,) = verify(img, [det], lib, VERIFY)
     assert out.label == "p3" and out.probs[0][0] == "p3"
     assert abs(sum(p for _, p in out.probs) - 1.0) < 1e-9
     assert (out.x, out.y, out.w, out.h) == (det.x, det.y, det.w, det.h)
     img1, det1 = _scene(1)
-    (kept,) = verify(img1, [det1], lib.product_ids, lib.sparse, VERIFY)
+    (kept,) = verify(img1, [det1], lib, VERIFY)
     assert kept.label == "p1" and kept.probs[0][1] > 0.5
 
 
@@ -44,7 +44,7 @@ def test_off_by_default_for_frames_and_on_for_photos(synth_library):
     """Robot-mode defaults build no sparse features and leave detections untouched; the photo preset verifies."""
     assert PARAMS.verify_top == 0 and len(synth_library.sparse.template_class) == 0
     img, det = _scene(3)
-    assert verify(img, [det], synth_library.product_ids, synth_library.sparse, PARAMS) == [det]
+    assert verify(img, [det], synth_library, PARAMS) == [det]
     assert UNKNOWN_SCALE["verify_top"] >= 1
 
 
@@ -57,3 +57,28 @@ def test_sparse_features_survive_the_cache(synth_catalog, tmp_path):
     np.testing.assert_array_equal(a.sparse.template_class, b.sparse.template_class)
     plain = build_library(synth_catalog, PARAMS, pixels_per_metre=PPM, cache_dir=tmp_path)
     assert plain.key != a.key
+
+
+def test_extra_candidate_found_by_sparse_matches(synth_catalog):
+    """A product the votes left out of a detection's classes is added by its sparse matches and wins."""
+    params = dataclasses.replace(VERIFY, verify_top=1, verify_extra=1)
+    lib = build_library(synth_catalog, params, pixels_per_metre=PPM, cache=False)
+    img, det = _scene(3)
+    det = dataclasses.replace(det, probs=(("p1", 0.7), ("p2", 0.3)))
+    (out,) = verify(img, [det], lib, params)
+    assert out.label == "p3" and len(out.probs) <= params.top_k
+    assert abs(sum(p for _, p in out.probs) - 1.0) < 1e-9
+    (without,) = verify(img, [det], lib, dataclasses.replace(params, verify_extra=0))
+    assert without.label == "p1" and "p3" not in dict(without.probs)
+
+
+def test_match_counts_favour_the_pictured_product(synth_catalog):
+    """The class-aware ratio test gives the pictured product the most sparse matches."""
+    from retailmap.recognition.verify import _sift, match_counts
+
+    lib = build_library(synth_catalog, VERIFY, pixels_per_metre=PPM, cache=False)
+    for seed in (1, 2, 3):
+        img, _ = _scene(seed)
+        _, desc = _sift().detectAndCompute(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY), None)
+        counts = match_counts(np.asarray(desc, np.float32), lib, VERIFY)
+        assert lib.product_ids[int(np.argmax(counts))] == f"p{seed}" and counts.sum() > 0
