@@ -11,6 +11,7 @@ Usage: ``python benchmarks/bench_pipeline.py [--seeds 0 1 2] [--workers 2]``.
 from __future__ import annotations
 
 import argparse
+import json
 import resource
 import statistics
 import tempfile
@@ -20,7 +21,12 @@ from typing import Any
 
 from _results import machine, write_section
 
+from retailmap.catalog import load_catalog
+from retailmap.evaluate import evaluate_run
+from retailmap.mapping.departments import SegmentationParams, segment_sides
+from retailmap.mapping.virtual_map import renumber
 from retailmap.process import ProcessParams, StageParams, process_run
+from retailmap.run_files import departments_dict, virtual_map_dict
 from retailmap.sim.params import preset
 from retailmap.sim.run import RunParams, simulate_run
 from retailmap.sim.store import generate_store
@@ -49,7 +55,10 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
     )
     rep = res.report
     m = rep["metrics"]
+    snapped = _snapped_metrics(res, paths.catalog, paths.truth)
     return {
+        "snap_len_pct": snapped["department_length_error_pct"],
+        "snap_label_max": max(snapped["shelf_labelling_error_pct"].values()),
         "len_pct": m["department_length_error_pct"],
         "len_cm": m["department_length_error_cm"],
         "label_max": max(m["shelf_labelling_error_pct"].values()),
@@ -65,6 +74,16 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
     }
 
 
+def _snapped_metrics(res: Any, catalog_path: Path, truth_path: Path) -> dict[str, Any]:
+    """Re-segment the run's virtual map with boundaries snapped to the store's standard section width."""
+    truth = json.loads(truth_path.read_text(encoding="utf-8"))
+    catalog = load_catalog(catalog_path)
+    params = SegmentationParams(section_width_m=float(truth["section_width_m"]))
+    spans, objs = segment_sides(res.virtual_objects, res.sides, catalog, params)
+    vm = virtual_map_dict(renumber(objs), catalog)
+    return evaluate_run(departments_dict(spans, res.sides, catalog), vm["objects"], truth)
+
+
 def fmt(vals: list[float], nd: int = 2) -> str:
     if len(vals) == 1:
         return f"{vals[0]:.{nd}f}"
@@ -72,13 +91,17 @@ def fmt(vals: list[float], nd: int = 2) -> str:
 
 
 TITLE = "End to end on the model store (paper Tables II, III)"
-KEYS = ("len_pct", "len_cm", "label_max", "cls", "ratio", "loc", "fps", "frames", "drive_s", "sim_s", "proc_s")
+KEYS = (
+    *("len_pct", "len_cm", "label_max", "snap_len_pct", "snap_label_max"),
+    *("cls", "ratio", "loc", "fps", "frames", "drive_s", "sim_s", "proc_s"),
+)
 
 
 def _row(name: str, results: list[dict[str, Any]]) -> str:
     col = {k: [float(r[k]) for r in results] for k in KEYS}
     return (
         f"| {name} | {fmt(col['len_pct'])} | {fmt(col['len_cm'], 1)} | {fmt(col['label_max'])} | "
+        f"{fmt(col['snap_len_pct'])} / {fmt(col['snap_label_max'])} | "
         f"{fmt(col['cls'])} | {fmt(col['ratio'], 3)} | {fmt(col['loc'], 3)} | {fmt(col['fps'])} | "
         f"{fmt([s / d for s, d in zip(col['sim_s'], col['drive_s'], strict=True)], 2)} |"
     )
@@ -101,9 +124,10 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             "every department's shelf labelling error < 5 %, classification accuracy > 95 %, >= 4 frames/s. "
             "Paper: 12.25 % (13.3 cm), 7.65-35 %, 86.84 %.",
             "",
-            "| case | dept length error % | cm | worst dept labelling error % | classification % | recognised ratio |"
-            " localisation m | frames/s processed | simulated run time / drive time |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "| case | dept length error % | cm | worst dept labelling error % | snapped to sections: length / worst "
+            "labelling % | classification % | recognised ratio | localisation m | frames/s processed | simulated "
+            "run time / drive time |",
+            "|---|---|---|---|---|---|---|---|---|---|",
             *rows,
             "",
             "Shelf labelling error per department, % of its true shelf length labelled otherwise (paper Table III):",
@@ -111,6 +135,10 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             "| case | " + " | ".join(deps) + " |",
             "|---|" + "---|" * len(deps),
             *dep_rows,
+            "",
+            "Snapped to sections: the same run's virtual map segmented again with department boundaries snapped to "
+            "the store's standard section width (`SegmentationParams.section_width_m`, the truth file's "
+            "`section_width_m`, off by default), scored the same way.",
             "",
             f"Peak memory: main process {peak_mb:.0f} MB, largest worker {child_mb:.0f} MB (max RSS). Frames are "
             "streamed (at most 2 x workers in flight), so memory does not grow with the video's length.",

@@ -24,7 +24,7 @@ from .errors import CatalogError
 from .evaluate import evaluate_run
 from .frames import recognise_frames
 from .geometry import Pose2D, transform_points
-from .mapping.departments import SegmentationParams, segment_side
+from .mapping.departments import SegmentationParams, segment_sides
 from .mapping.projection import FrameView, ProjectionParams, project_pixels, view_of_frame
 from .mapping.records import DepartmentSpan, SoftObject
 from .mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
@@ -36,6 +36,7 @@ from .render import save_image
 from .render.departments import render_department_map, render_virtual_map
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
 from .shelves import ShelfParams, extract_shelves, shelf_sides
+from .shelves.records import ShelfSide
 from .upload.any_upload import read_upload
 from .upload.camera import CameraModel
 from .upload.ingest import IngestParams, iter_frames
@@ -92,6 +93,10 @@ class RunResult:
     objects: tuple[SoftObject, ...]
     spans: tuple[DepartmentSpan, ...]
     report: dict[str, Any]
+    virtual_objects: tuple[SoftObject, ...] = ()
+    """The virtual map before segmentation and relabelling (to re-segment with other parameters)."""
+    sides: tuple[ShelfSide, ...] = ()
+    """The shelf sides the objects refer to."""
 
 
 def _probs_vector(det: Detection, index: dict[str, int], n: int) -> npt.NDArray[np.float64]:
@@ -214,21 +219,7 @@ def process_run(
     frame_seconds = time.perf_counter() - t_frames
 
     objects = build_virtual_map(placed, catalog, p.virtual_map)
-    spans: list[DepartmentSpan] = []
-    final: list[SoftObject] = []
-    side_by_id = {s.id: s for s in sides}
-    for side_id in sorted({o.side_id for o in objects}):
-        side = side_by_id[side_id]
-        sp, objs = segment_side(
-            side.id,
-            side.shelf_id,
-            side.face_length,
-            [o for o in objects if o.side_id == side_id],
-            catalog,
-            p.segmentation,
-        )
-        spans.extend(sp)
-        final.extend(objs)
+    spans, final = segment_sides(objects, sides, catalog, p.segmentation)
     final = renumber(final)
     dept_of = _object_departments(final, spans)
 
@@ -275,7 +266,7 @@ def process_run(
         report["seconds"] = round(time.perf_counter() - t_start, 3)
         write_json(stage / "report.json", report)
     log.info("processed %s: %d/%d frames used, %d objects", upload_path, used, total, len(final))
-    return RunResult(Path(out), tuple(final), tuple(spans), report)
+    return RunResult(Path(out), tuple(final), tuple(spans), report, tuple(objects), tuple(sides))
 
 
 def _store_name(map_path: Path) -> str:

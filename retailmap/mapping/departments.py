@@ -18,6 +18,7 @@ import numpy.typing as npt
 from ..catalog import Catalog
 from ..config import check
 from ..geometry import FloatArray
+from ..shelves.records import ShelfSide
 from .records import DepartmentSpan, SoftObject
 
 log = logging.getLogger(__name__)
@@ -205,6 +206,32 @@ def segment_side(
             relabelled.append(o)
     log.debug("side %d: %d objects -> %d departments", side_id, len(objs), len(spans))
     return spans, relabelled
+
+
+def segment_sides(
+    objects: Sequence[SoftObject],
+    sides: Sequence[ShelfSide],
+    catalog: Catalog,
+    params: SegmentationParams | None = None,
+) -> tuple[list[DepartmentSpan], list[SoftObject]]:
+    """Segment every side that holds objects (:func:`segment_side` per side, sides in id order).
+
+    Returns
+    -------
+    spans, objects
+        All department stretches, and all objects after relabelling (side by side, along each side).
+    """
+    side_by_id = {s.id: s for s in sides}
+    spans: list[DepartmentSpan] = []
+    final: list[SoftObject] = []
+    for side_id in sorted({o.side_id for o in objects}):
+        side = side_by_id[side_id]
+        sp, objs = segment_side(
+            side.id, side.shelf_id, side.face_length, [o for o in objects if o.side_id == side_id], catalog, params
+        )
+        spans.extend(sp)
+        final.extend(objs)
+    return spans, final
 
 
 def department_totals(spans: Sequence[DepartmentSpan]) -> dict[str, float]:

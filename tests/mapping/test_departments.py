@@ -12,9 +12,11 @@ from retailmap.mapping.departments import (
     allowed_matrix,
     department_totals,
     segment_side,
+    segment_sides,
     segment_string,
 )
 from retailmap.mapping.records import SoftObject
+from retailmap.shelves.records import ShelfSide
 
 
 def _catalog():
@@ -94,3 +96,23 @@ def test_allowed_matrix_and_params_validation():
     with pytest.raises(ValueError, match="prob_floor"):
         SegmentationParams(prob_floor=0.0)
     assert segment_side(0, 0, 1.0, [], _catalog()) == ([], [])
+
+
+def test_segment_sides_is_segment_side_per_side_with_objects():
+    """Every side that holds objects is segmented on its own face length; sides without objects get nothing."""
+    cat = _catalog()
+
+    def side(i, length):
+        a, b = np.array([0.0, float(i)]), np.array([length, float(i)])
+        return ShelfSide(i, 10 + i, 0, a, b, a, b, 0.61)
+
+    sides = [side(0, 1.2), side(1, 2.0), side(2, 3.0)]
+    on0 = [_obj(i, 0.2 + 0.3 * i, [0.9, 0.03, 0.03, 0.04]) for i in range(3)]
+    on2 = [
+        SoftObject(5 + i, 2, 0.5 + 0.4 * i, 0.1, 0, np.array([0.0, 2.0]), np.array([0.03, 0.9, 0.03, 0.04]))
+        for i in range(4)
+    ]
+    spans, objs = segment_sides(on2 + on0, sides, cat)
+    assert [(s.side_id, s.shelf_id, s.department_id) for s in spans] == [(0, 10, "a"), (2, 12, "b")]
+    assert spans[0].end_m == pytest.approx(1.2) and spans[1].end_m == pytest.approx(3.0)
+    assert [o.id for o in objs] == [0, 1, 2, 5, 6, 7, 8]
