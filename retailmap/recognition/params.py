@@ -80,6 +80,12 @@ class RecognitionParams:
         Side of one heat-map cell in frame pixels (votes are accumulated on this coarser grid).
     threshold
         Epsilon: a heat-map maximum above it becomes a detection (units: summed vote weight).
+    vote_floor
+        Classes whose summed vote weight in a frame is below ``vote_floor x threshold`` get no heat map (a
+        class's heat never exceeds its summed vote weight, so with a floor < 1 they cannot make a detection;
+        they only drop out of other detections' ``probs``). 0 keeps every class with a vote. In [0, 1).
+        Default chosen on rendered model- and large-store frames (detections unchanged, voting 6x faster at
+        1,000 products; benchmarks/RESULTS.md).
     overlap
         Two maxima closer than this fraction of the product box (per axis) are one object.
     top_k
@@ -119,6 +125,7 @@ class RecognitionParams:
     sigma_px: float = 16.0
     heat_cell_px: int = 4
     threshold: float = 40.0
+    vote_floor: float = 0.25
     overlap: float = 0.6
     top_k: int = 5
     max_detections: int = 50
@@ -155,6 +162,7 @@ class RecognitionParams:
         check(self.sigma_px > 0, f"sigma_px must be > 0, got {self.sigma_px}")
         check(self.heat_cell_px >= 1, f"heat_cell_px must be >= 1, got {self.heat_cell_px}")
         check(self.threshold >= 0, f"threshold must be >= 0, got {self.threshold}")
+        check(0 <= self.vote_floor < 1, f"vote_floor must be in [0, 1), got {self.vote_floor}")
         check(0 < self.overlap <= 2, f"overlap must be in (0, 2], got {self.overlap}")
         check(self.top_k >= 1 and self.max_detections >= 1, "top_k and max_detections must be >= 1")
         check(self.verify_top >= 0, f"verify_top must be >= 0, got {self.verify_top}")

@@ -2,7 +2,8 @@
 
 A sum of Gaussian stamps centred at the vote positions is the impulse image of the votes blurred once by the
 Gaussian, so votes are accumulated as weighted impulses on a coarse grid (``heat_cell_px``) and each map is
-blurred a single time.
+blurred a single time. Classes whose summed vote weight cannot reach the detection threshold get no map
+(``vote_floor``).
 """
 
 from __future__ import annotations
@@ -21,12 +22,13 @@ from .records import Detection, TemplateLibrary
 
 @dataclass(frozen=True, slots=True)
 class HeatMaps:
-    """Blurred vote maps of the classes that received votes.
+    """Blurred vote maps of the classes that received enough votes.
 
     Attributes
     ----------
     classes
-        ``(A,)`` int class of each map (only classes with votes are kept).
+        ``(A,)`` int class of each map, ascending: the classes with votes whose summed vote weight is at least
+        ``vote_floor x threshold`` (all classes with votes when ``vote_floor`` is 0).
     heat
         ``(A, S, Hc, Wc)`` float32 per class and scale; a cell is ``cell`` x ``cell`` frame pixels. A stamp of
         weight w has peak w, so heat values are summed vote weights of coherent votes.
@@ -63,12 +65,19 @@ def heat_maps(
     frame_shape
         ``(H, W, ...)`` of the frame.
     params
-        ``sigma_px`` and ``heat_cell_px`` are used.
+        ``sigma_px``, ``heat_cell_px``, ``threshold`` and ``vote_floor`` are used.
 
     Notes
     -----
     A match of frame descriptor i (position p_i) to library descriptor j (offset v_j, class S) votes at
     p_i + v_j with weight w_ij into H_S: H_S(x) = sum w_ij exp(-||x - p_i - v_j||^2 / (2 sigma^2)).
+    Each stamp peaks at its weight (the discretised kernel overshoots by < 1e-4 for sigma >= 1 cell), so
+    max_x H_S(x) <= W_S = sum_ij w_ij over the votes of S inside the frame, summed over scales too. A class
+    with W_S < threshold can never make a detection; it could only add a small probability to another class's
+    detection. Classes with W_S < ``vote_floor`` x ``threshold`` are therefore dropped before any map is made:
+    with ``vote_floor`` < 1 the detections' peaks, labels and scores are those without pruning (the sub-cell
+    refinement could only move if a dropped class were the strongest next to a peak), and at 1,000 products
+    most voted classes fall below the floor.
     """
     cell = params.heat_cell_px
     hc, wc = -(-frame_shape[0] // cell), -(-frame_shape[1] // cell)
@@ -76,21 +85,38 @@ def heat_maps(
     at = positions[matches.query] + library.offsets[matches.neighbour]
     col = np.floor(at[:, 0] / cell).astype(np.int64)
     row = np.floor(at[:, 1] / cell).astype(np.int64)
-    inside = (col >= 0) & (col < wc) & (row >= 0) & (row < hc)
-    nb = matches.neighbour[inside]
+    inside = np.flatnonzero((col >= 0) & (col < wc) & (row >= 0) & (row < hc))
+    nb, weight = matches.neighbour[inside], matches.weight[inside]
     cls = library.labels[nb].astype(np.int64)
-    classes, dense = np.unique(cls, return_inverse=True)
+    classes, dense = _kept_classes(cls, weight, library.n_classes, params.vote_floor * params.threshold)
+    keep = dense >= 0
+    if not keep.all():
+        inside, nb, weight, dense = inside[keep], nb[keep], weight[keep], dense[keep]
+    n_maps = len(classes) * n_s
     slot = dense * n_s + library.scale_index[nb]
     flat = (slot * hc + row[inside]) * wc + col[inside]
-    impulses = np.bincount(flat, weights=matches.weight[inside], minlength=len(classes) * n_s * hc * wc)
-    heat = impulses.astype(np.float32).reshape(len(classes), n_s, hc, wc)
+    impulses = np.bincount(flat, weights=weight, minlength=n_maps * hc * wc).astype(np.float32)
+    per_map = impulses.reshape(n_maps, hc, wc)
     s = params.sigma_px / cell
-    gain = np.float32(2.0 * np.pi * s * s)  # a unit impulse blurred by a unit-mass Gaussian peaks at 1/(2 pi s^2)
-    for a in range(len(classes)):
-        for si in range(n_s):
-            if heat[a, si].any():
-                heat[a, si] = cv2.GaussianBlur(heat[a, si], (0, 0), s, borderType=cv2.BORDER_CONSTANT) * gain
+    for k in np.flatnonzero(np.bincount(slot, minlength=n_maps)):
+        cv2.GaussianBlur(per_map[k], (0, 0), s, dst=per_map[k], borderType=cv2.BORDER_CONSTANT)  # in place
+    per_map *= np.float32(2.0 * np.pi * s * s)  # a unit impulse blurred by a unit-mass Gaussian peaks at 1/(2 pi s^2)
+    heat = per_map.reshape(len(classes), n_s, hc, wc)
     return HeatMaps(classes, heat, cell)
+
+
+def _kept_classes(
+    cls: NDArray[np.int64], weight: NDArray[np.float32], n_classes: int, floor: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Return the classes that get a map (ascending) and each vote's map index (-1: class dropped)."""
+    count = np.bincount(cls, minlength=n_classes)
+    kept = count > 0
+    if floor > 0:
+        kept &= np.bincount(cls, weights=weight, minlength=n_classes) >= floor
+    classes = np.flatnonzero(kept).astype(np.int64)
+    lut = np.full(n_classes, -1, np.int64)
+    lut[classes] = np.arange(len(classes))
+    return classes, lut[cls]
 
 
 def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionParams) -> list[Detection]:

@@ -30,7 +30,7 @@ def _tiny_library(n_classes=2) -> TemplateLibrary:
 def test_heat_is_blurred_impulses_with_peak_weight():
     """One vote of weight w at p + v gives a heat maximum of ~w at the cell of p + v."""
     lib = _tiny_library(1)
-    params = RecognitionParams(sigma_px=8.0, heat_cell_px=4)
+    params = RecognitionParams(sigma_px=8.0, heat_cell_px=4, vote_floor=0.0)  # one light vote: keep its map
     pos = np.array([[50.0, 45.0]], np.float32)
     maps = heat_maps(pos, Matches(np.array([0]), np.array([0]), np.array([3.0], np.float32)), lib, (100, 100), params)
     h = maps.heat[0, 0]
@@ -100,3 +100,57 @@ def test_local_nbnn_and_nbnn_agree_on_tiny_case(synth_library):
 def test_blank_frame_has_no_detection(synth_library):
     """A noise-only frame yields no detection above the default threshold."""
     assert recognize(canvas(seed=9), synth_library, PARAMS) == []
+
+
+def _floor_case():
+    """Votes at one place: class 0 strong (12), 1 medium (6), 2 weak (4), 3 weak inside + strong outside."""
+    lib = _tiny_library(5)
+    pos = np.array([[50.0, 45.0], [500.0, 45.0]], np.float32)  # the second lands outside a 100 x 100 frame
+    q = np.array([0, 0, 0, 0, 0, 0, 1])
+    nb = np.array([0, 0, 0, 1, 2, 3, 3])
+    w = np.array([4.0, 4.0, 4.0, 6.0, 4.0, 4.9, 20.0], np.float32)
+    return lib, pos, Matches(q, nb, w)
+
+
+def test_vote_floor_prunes_exactly_the_light_classes():
+    """Classes whose summed in-frame vote weight is below vote_floor x threshold get no map; the rest keep
+    the maps they have without pruning (out-of-frame votes do not count towards the weight)."""
+    lib, pos, m = _floor_case()
+    full = heat_maps(pos, m, lib, (100, 100), RecognitionParams(threshold=10.0, vote_floor=0.0))
+    pruned = heat_maps(pos, m, lib, (100, 100), RecognitionParams(threshold=10.0, vote_floor=0.5))
+    assert full.classes.tolist() == [0, 1, 2, 3]
+    assert pruned.classes.tolist() == [0, 1]  # 4 < 5 and 4.9 < 5 (the 20 falls outside the frame)
+    np.testing.assert_array_equal(pruned.heat, full.heat[:2])
+    edge = heat_maps(pos, m, lib, (100, 100), RecognitionParams(threshold=10.0, vote_floor=0.4))
+    assert edge.classes.tolist() == [0, 1, 2, 3]  # exactly at the floor (4.0) is kept
+
+
+def test_vote_floor_keeps_the_detections():
+    """Pruning leaves the detection's place, label, box and score as they are; only the pruned classes leave
+    its probabilities, the others renormalised."""
+    lib, pos, m = _floor_case()
+    base = RecognitionParams(threshold=10.0, vote_floor=0.0)
+    (a,) = detections(heat_maps(pos, m, lib, (100, 100), base), lib, base)
+    p = dataclasses.replace(base, vote_floor=0.5)
+    (b,) = detections(heat_maps(pos, m, lib, (100, 100), p), lib, p)
+    assert (a.x, a.y, a.w, a.h, a.label, a.score) == (b.x, b.y, b.w, b.h, b.label, b.score)
+    assert b.label == "c0" and a.score == pytest.approx(12.0, rel=0.05)
+    assert {k for k, _ in a.probs} == {"c0", "c1", "c2", "c3"} and {k for k, _ in b.probs} == {"c0", "c1"}
+    assert dict(b.probs)["c0"] == pytest.approx(dict(a.probs)["c0"] / (dict(a.probs)["c0"] + dict(a.probs)["c1"]))
+
+
+def test_vote_floor_keeps_detections_on_pasted_products(synth_library):
+    """On a frame with two pasted products the default floor and no floor give the same detections."""
+    img = paste(paste(canvas(seed=4), face_at_scale(1), (70, 110)), face_at_scale(3), (230, 120))
+    got = [recognize(img, synth_library, dataclasses.replace(PARAMS, vote_floor=f)) for f in (0.0, 0.25, 0.9)]
+    key = [[(d.label, d.x, d.y, d.score) for d in found] for found in got]
+    assert len(key[0]) == 2 and key[0] == key[1] == key[2]
+
+
+def test_no_votes_no_maps():
+    """Without matches there are no maps and no detections (and no blur of an empty stack)."""
+    lib = _tiny_library(2)
+    params = RecognitionParams()
+    empty = Matches(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.float32))
+    maps = heat_maps(np.zeros((0, 2), np.float32), empty, lib, (100, 100), params)
+    assert maps.heat.shape == (0, 1, 25, 25) and detections(maps, lib, params) == []

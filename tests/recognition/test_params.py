@@ -1,0 +1,28 @@
+import pytest
+
+from retailmap.config import params_from_table
+from retailmap.errors import ConfigError
+from retailmap.recognition.params import RecognitionParams
+
+
+@pytest.mark.parametrize("floor", [-0.1, 1.0, 1.5])
+def test_vote_floor_outside_unit_interval_rejected(floor):
+    """vote_floor must lie in [0, 1): above 1 it could prune a class able to make a detection."""
+    with pytest.raises(ConfigError, match="vote_floor"):
+        RecognitionParams(vote_floor=floor)
+
+
+def test_vote_floor_default_and_zero():
+    """The default prunes (0 < floor < 1), and 0 (no pruning) is accepted."""
+    assert 0 < RecognitionParams().vote_floor < 1
+    assert RecognitionParams(vote_floor=0.0).vote_floor == 0.0
+
+
+def test_vote_floor_not_in_library_key():
+    """The floor is a per-frame setting: changing it does not invalidate the template library cache."""
+    assert RecognitionParams(vote_floor=0.0).library_key() == RecognitionParams(vote_floor=0.5).library_key()
+
+
+def test_vote_floor_from_toml_table():
+    """vote_floor loads from a config table like the other recognition parameters."""
+    assert params_from_table(RecognitionParams, {"vote_floor": 0.5}).vote_floor == 0.5
