@@ -50,6 +50,15 @@ STEP_M = 0.3
 SPEED_MPS = 0.5
 SEED = 0
 DEFAULT_FLOOR = RecognitionParams().vote_floor
+FLOOR_SWEEP = (
+    "Choice of the default vote floor (one-off sweep on 2026-12-12, voting stage alone on the same matches, "
+    "20 rendered model-store and 12 large-store frames): floors 0, 0.1, 0.25, 0.5, 0.75, 0.99 give identical "
+    "detections (place, box, label, score) and precision / recall on both; heat maps per frame at 1,000 "
+    "products 902 / 388 / 202 / 113 / 64 / 46 and voting 0.18 / 0.064 / 0.029 / 0.014 / 0.010 / 0.007 s; the "
+    "largest change of a detection's class probability 0 / 0 / 0.011 / 0.036 / 0.040 / 0.074 (model store: 0 "
+    "up to 0.25, 0.009 at 0.5). 0.25 keeps the model store's probabilities exact. On 93 grocery photos (photo"
+    " preset, threshold 15) floors 0, 0.25 and 0.5 rank the same top-5 classes for every photo."
+)
 
 
 def sub_catalog(store: Store, full: Catalog, n: int, root: Path) -> tuple[Catalog, set[str]]:
@@ -267,8 +276,13 @@ def main() -> None:
         f"{1 / m_on['total']:.1f} frames/s on the model store, an 8 px mesh {1 / m8['total']:.1f}. Memory at "
         f"{l_on['products']} products: {l_on['maxrss_mb'] / 1024:.1f} GB peak RSS (target < 4 GB); building the "
         f"library takes {l_on['build_s']:.0f} s and its HNSW index {l_on['index_s']:.0f} s (both cached on disk by "
-        "the processing job; this benchmark caches nothing).",
+        "the processing job; this benchmark caches nothing). Detection quality falls with catalog size on these "
+        f"frames: precision / recall {m_on['precision']:.2f} / {m_on['recall']:.2f} at {m_on['products']}, "
+        f"{s_on['precision']:.2f} / {s_on['recall']:.2f} at {s_on['products']}, {l_on['precision']:.2f} / "
+        f"{l_on['recall']:.2f} at {l_on['products']} products ({l_on['true']} true products in those frames; more "
+        f"similar packs to confuse), while HNSW recall@1 is {m_on['recall_at_1']:.2f} already at the model store.",
     ]
+    lines += ["", FLOOR_SWEEP]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:

@@ -84,8 +84,8 @@ class RecognitionParams:
         Classes whose summed vote weight in a frame is below ``vote_floor x threshold`` get no heat map (a
         class's heat never exceeds its summed vote weight, so with a floor < 1 they cannot make a detection;
         they only drop out of other detections' ``probs``). 0 keeps every class with a vote. In [0, 1).
-        Default chosen on rendered model- and large-store frames (detections unchanged, voting 6x faster at
-        1,000 products; benchmarks/RESULTS.md).
+        Default chosen on rendered model- and large-store frames: detections unchanged, voting 6-13x faster at
+        1,000 products, probabilities on the model store unchanged (benchmarks/RESULTS.md).
     overlap
         Two maxima closer than this fraction of the product box (per axis) are one object.
     top_k
