@@ -56,7 +56,8 @@ def cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
 
 
 def save_library(lib: TemplateLibrary, path: Path) -> None:
-    """Write ``lib`` to ``path`` atomically (temporary file, then rename)."""
+    """Write ``lib`` to ``path`` atomically (temporary file, then rename), creating its folder."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
     np.savez(
         tmp,

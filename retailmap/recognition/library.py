@@ -115,7 +115,11 @@ def build_library(
             log.warning("%s: unusable cache (%s), rebuilding", path, exc)
     lib = _build(catalog, params, pixels_per_metre, key, progress)
     if path is not None:
-        save_library(lib, path)
+        try:
+            save_library(lib, path)
+        except OSError as exc:  # a read-only catalog still recognises, it is only rebuilt next time
+            log.warning("%s: cannot cache the template library (%s)", path, exc)
+            return lib
         for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*"):
             if not old.name.startswith(path.stem):
                 old.unlink(missing_ok=True)

@@ -69,3 +69,15 @@ def test_hnsw_graph_cached_beside_library(tmp_path):
     ib = shared_index(b, PARAMS)
     q = a.descriptors[::7]
     np.testing.assert_array_equal(ia.query(q, 5)[1], ib.query(q, 5)[1])
+
+
+def test_cache_folder_created_and_unwritable_cache_tolerated(tmp_path, caplog):
+    """A missing cache folder is created; a cache that cannot be written warns and still returns the library."""
+    cat = write_catalog(tmp_path / "cat", seeds=(7,))
+    lib = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=tmp_path / "new" / "cache")
+    assert lib.cache_file is not None and lib.cache_file.exists()
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("not a folder")
+    kept = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=blocker / "cache")
+    assert kept.cache_file is None and kept.key == lib.key and "cannot cache" in caplog.text
+    np.testing.assert_array_equal(kept.descriptors, lib.descriptors)
