@@ -8,6 +8,7 @@ segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.run_files
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator
@@ -25,20 +26,20 @@ from .evaluate import evaluate_run
 from .frames import recognise_frames
 from .geometry import Pose2D, transform_points
 from .mapping.departments import SegmentationParams, segment_sides
-from .mapping.projection import FrameView, ProjectionParams, project_pixels, view_of_frame
+from .mapping.placement import place_detections
+from .mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
 from .mapping.records import DepartmentSpan, SoftObject
 from .mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
 from .maps import load_map
 from .recognition.library import build_library
 from .recognition.params import RecognitionParams
-from .recognition.records import Detection
+from .recognition.rescale import ScaleWindow, to_library_scale
 from .render import save_image
 from .render.departments import render_department_map, render_virtual_map
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
 from .shelves import ShelfParams, extract_shelves, shelf_sides
 from .shelves.records import ShelfSide
 from .upload.any_upload import read_upload
-from .upload.camera import CameraModel
 from .upload.ingest import IngestParams, iter_frames
 
 log = logging.getLogger(__name__)
@@ -58,18 +59,29 @@ class ProcessParams:
     Attributes
     ----------
     edge_margin_frac
-        Detections whose centre lies within this fraction of the image width of its left or right edge are
-        dropped: the product is cut off and its centre unreliable; it is seen whole in a neighbouring frame.
+        Detections whose centre lies within this fraction of the recognised image's width of its left or right
+        edge are dropped: the product is cut off and its centre unreliable; a neighbouring frame sees it whole.
     workers
         Worker processes for recognition (1 = in this process).
+    rescale_tolerance
+        A frame whose face depth differs from the shelf offset by more than this fraction is resized by
+        depth / offset before recognition, so products show at the library's scale (a far frame's central
+        window is enlarged, a near frame shrunk: :func:`~retailmap.recognition.rescale.to_library_scale`).
+    max_rescale
+        Frames that would need a larger factor (or smaller than its inverse) are skipped as ``off_scale``: too
+        far for the products to be resolved, or too near to be seen whole.
     """
 
     edge_margin_frac: float = 0.08
     workers: int = 2
+    rescale_tolerance: float = 0.1
+    max_rescale: float = 2.0
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
         check(self.workers >= 1, "workers must be >= 1")
+        check(self.rescale_tolerance >= 0, "rescale_tolerance must be >= 0")
+        check(self.max_rescale >= 1, "max_rescale must be >= 1")
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,38 +111,11 @@ class RunResult:
     """The shelf sides the objects refer to."""
 
 
-def _probs_vector(det: Detection, index: dict[str, int], n: int) -> npt.NDArray[np.float64]:
-    v = np.zeros(n)
-    for pid, p in det.probs:
-        if pid in index:
-            v[index[pid]] += p
-    s = v.sum()
-    return v / s if s > 0 else v
-
-
-def _place(
-    dets: tuple[Detection, ...],
-    camera: CameraModel,
-    pose: Pose2D,
-    view: FrameView,
-    frame: int,
-    index: dict[str, int],
-    n_products: int,
-    params: StageParams,
-) -> list[PlacedDetection]:
-    margin = params.process.edge_margin_frac * camera.width
-    keep = [d for d in dets if margin <= d.centre[0] <= camera.width - margin]
-    if not keep:
-        return []
-    px = np.array([d.centre for d in keep])
-    pts, along, level, ok = project_pixels(camera, pose, view, px, params.projection)
-    return [
-        PlacedDetection(
-            view.side.id, float(along[i]), int(level[i]), pts[i, :2].copy(), _probs_vector(d, index, n_products), frame
-        )
-        for i, d in enumerate(keep)
-        if ok[i]
-    ]
+def _scale_factor(ratio: float, params: ProcessParams) -> float | None:
+    """Resize factor for a frame whose face lies at ``ratio`` x the shelf offset (None: off scale)."""
+    if not math.isfinite(ratio) or ratio > params.max_rescale or ratio < 1.0 / params.max_rescale:
+        return None
+    return 1.0 if abs(ratio - 1.0) <= params.rescale_tolerance else ratio
 
 
 def process_run(
@@ -182,7 +167,7 @@ def process_run(
     lib_seconds = time.perf_counter() - t_lib
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     skipped: Counter[str] = Counter()
-    views: dict[int, tuple[Pose2D, FrameView]] = {}
+    views: dict[int, tuple[Pose2D, FrameView, ScaleWindow]] = {}
     laser_on_base = np.array([upload.scans.mount.x, upload.scans.mount.y])
 
     def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
@@ -198,8 +183,14 @@ def process_run(
                 skipped[why] += 1
                 progress(index + 1, upload.frame_count)
                 continue
-            views[index] = (item.pose, view)
-            yield index, item.frame.image
+            factor = _scale_factor(view_depth(camera, item.pose, view) / p.shelves.offset_m, p.process)
+            if factor is None:
+                skipped["off_scale"] += 1
+                progress(index + 1, upload.frame_count)
+                continue
+            image, window = to_library_scale(item.frame.image, factor)
+            views[index] = (item.pose, view, window)
+            yield index, image
 
     placed: list[PlacedDetection] = []
     used = 0
@@ -212,9 +203,10 @@ def process_run(
         pixels_per_metre=ppm,
         workers=p.process.workers,
     ):
-        pose, view = views.pop(res.index)
+        pose, view, window = views.pop(res.index)
         used += 1
-        placed.extend(_place(res.detections, camera, pose, view, res.index, index, len(index), p))
+        dets = window.unscale(res.detections, p.process.edge_margin_frac)
+        placed.extend(place_detections(dets, camera, pose, view, res.index, index, p.projection))
         progress(res.index + 1, upload.frame_count)
     frame_seconds = time.perf_counter() - t_frames
 

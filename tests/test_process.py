@@ -122,3 +122,15 @@ def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
     )
     assert code == 2 and "garden" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize(
+    ("ratio", "factor"), [(1.0, 1.0), (1.08, 1.0), (0.93, 1.0), (1.5, 1.5), (0.6, 0.6), (2.4, None), (0.3, None)]
+)
+def test_frames_brought_to_library_scale(ratio, factor):
+    """Near the shelf offset a frame is used as it is; off it, resized by depth / offset; too far off, skipped."""
+    from retailmap.process import _scale_factor
+
+    assert _scale_factor(ratio, ProcessParams()) == factor
+    with pytest.raises(ValueError, match="max_rescale"):
+        ProcessParams(max_rescale=0.5)

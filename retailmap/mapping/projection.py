@@ -144,6 +144,24 @@ def view_of_frame(
     return FrameView(side, VerticalPlane(hit, n), dist, laser_range_m), ""
 
 
+def view_depth(camera: CameraModel, pose: Pose2D, view: FrameView) -> float:
+    """Distance in metres along the optical axis from the camera to the face plane of ``view``.
+
+    Notes
+    -----
+    A face at depth D along the axis shows fx / D pixels per metre at the image centre, so D / offset is the
+    factor by which a frame must be enlarged to show products at the scale of a library built for the shelf
+    offset (infinite when the axis runs parallel to the face).
+    """
+    rot, centre = camera.optical_in_map(pose)
+    axis = rot[:, 2]
+    n = view.plane.normal
+    den = float(axis[:2] @ n)
+    if abs(den) < 1e-9:
+        return math.inf
+    return abs(float((view.plane.point - centre[:2]) @ n) / den)
+
+
 def shelf_level(z: npt.ArrayLike, levels: tuple[tuple[float, float], ...]) -> npt.NDArray[np.int64]:
     """Shelf level index of heights ``z`` (metres): the level containing it, else the nearest one."""
     zz = np.atleast_1d(np.asarray(z, dtype=np.float64))

@@ -9,6 +9,7 @@ from retailmap.mapping.projection import (
     face_normal,
     project_pixels,
     shelf_level,
+    view_depth,
     view_of_frame,
 )
 from retailmap.shelves.records import ShelfSide
@@ -70,3 +71,19 @@ def test_laser_corrects_pose_error_across_the_aisle():
 def test_shelf_level_nearest():
     """Heights between or beyond levels go to the nearest level."""
     assert shelf_level([0.1, 0.3, 0.46, 0.47, 0.9], ((0.2, 0.45), (0.48, 0.73))).tolist() == [0, 0, 0, 1, 1]
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.2, -0.35])
+def test_view_depth_sets_the_image_scale(yaw):
+    """Depth is the distance along the optical axis to the face: fx / depth pixels per metre at the centre."""
+    pose = Pose2D(2.0, 0.61, yaw)
+    view, _ = view_of_frame(CAM, pose, [SIDE], 0.61 / math.cos(yaw), np.array([2.0, 0.61]), P)
+    assert view is not None
+    depth = view_depth(CAM, pose, view)
+    assert depth == pytest.approx(view.map_distance_m, rel=1e-6)
+    assert depth == pytest.approx(0.61 / math.cos(yaw), rel=1e-6)
+    hit = view.plane.point
+    pts = np.array([[hit[0] - 0.05, 0.0, 0.46], [hit[0] + 0.05, 0.0, 0.46]])
+    uv, _ = project_points(CAM, pose, pts)
+    px_per_m = float(np.hypot(*(uv[1] - uv[0]))) / 0.1
+    assert px_per_m == pytest.approx(CAM.fx / depth * math.cos(yaw), rel=0.03)  # foreshortened by the angle
