@@ -168,6 +168,7 @@ def process_run(
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     skipped: Counter[str] = Counter()
     views: dict[int, tuple[Pose2D, FrameView, ScaleWindow]] = {}
+    rescaled = [0]  # frames brought to the library scale (counted inside the generator)
     laser_on_base = np.array([upload.scans.mount.x, upload.scans.mount.y])
 
     def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
@@ -188,6 +189,7 @@ def process_run(
                 skipped["off_scale"] += 1
                 progress(index + 1, upload.frame_count)
                 continue
+            rescaled[0] += factor != 1.0
             image, window = to_library_scale(item.frame.image, factor)
             views[index] = (item.pose, view, window)
             yield index, image
@@ -223,7 +225,7 @@ def process_run(
             "catalog": str(catalog_path),
             "truth": None if truth_path is None else str(truth_path),
         },
-        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items()))},
+        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items())), "rescaled": rescaled[0]},
         "detections": len(placed),
         "objects": len(final),
         "sides_with_departments": len({s.side_id for s in spans}),

@@ -42,6 +42,7 @@ def test_run_dir_files(processed):
     rep = json.loads((out / "report.json").read_text())
     fr = rep["frames"]
     assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
+    assert 0 < fr["rescaled"] < fr["used"]  # the robot swerves round the box and turns at end-stands
     assert rep["seconds"] > 0
 
 
