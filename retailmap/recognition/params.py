@@ -1,8 +1,9 @@
 """Parameters of product recognition (SPEC.md section 5), one validated frozen dataclass.
 
-Defaults are the paper's where it gives them (the 5 px mesh, Cleveland et al. 2015, IV-C) and otherwise values
-chosen by measurement on data that is not the real-photo test set (``templates_extra_train`` photos and
-synthetic pastes; see ``benchmarks/RESULTS.md``).
+Defaults are the paper's where it gives them (the 5 px template mesh, Cleveland et al. 2015, IV-C) and otherwise
+values chosen by measurement on data that is not the real-photo test set (``templates_extra_train`` photos,
+synthetic pastes, rendered simulator frames; see ``benchmarks/RESULTS.md``). The frame mesh departs from the
+paper's 5 px on purpose: equal frame and template steps alias (see ``frame_step_px``).
 """
 
 from __future__ import annotations
@@ -39,7 +40,13 @@ class RecognitionParams:
     grid_step_px
         Mesh step of dense SIFT on templates (pixels at library scale). Paper: 5.
     frame_step_px
-        Mesh step of dense SIFT on frames. Paper: 5; larger is faster.
+        Mesh step of dense SIFT on frames; larger is faster. Paper: 5, but 6 by measurement: with equal frame
+        and template steps every frame descriptor of a product sits at one fixed sub-mesh offset from the
+        template's mesh, so whichever template's mesh happens to line up best with the frame wins the regions
+        a brand's variants share; a step coprime to ``grid_step_px`` (gcd 1) visits every offset within a few
+        descriptors of each product. At 1,000 products label accuracy went 0.84 -> 0.98 (0.85-1.00 depending
+        on a 0-4 px image shift at step 5, 0.98-1.00 at step 6), model store 0.86-0.99 -> 1.00, and frames are
+        ~1.4x faster (benchmarks/RESULTS.md, "Accuracy at 1,000 products").
     patch_px
         Width of one SIFT descriptor window (4 x 4 bins) in pixels.
     min_contrast
@@ -110,7 +117,7 @@ class RecognitionParams:
     """
 
     grid_step_px: int = 5
-    frame_step_px: int = 5
+    frame_step_px: int = 6
     patch_px: float = 24.0
     min_contrast: float = 6.0
     colour_weight: float = 1.0

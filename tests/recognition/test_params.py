@@ -1,3 +1,5 @@
+import math
+
 import pytest
 
 from retailmap.config import params_from_table
@@ -26,3 +28,13 @@ def test_vote_floor_not_in_library_key():
 def test_vote_floor_from_toml_table():
     """vote_floor loads from a config table like the other recognition parameters."""
     assert params_from_table(RecognitionParams, {"vote_floor": 0.5}).vote_floor == 0.5
+
+
+def test_default_frame_and_template_meshes_do_not_alias():
+    """Frame and template mesh steps are coprime, so a product's frame descriptors meet every sub-mesh offset.
+
+    With equal steps (the paper's 5 / 5) the offset is one constant per product and decides between a brand's
+    variants (benchmarks/RESULTS.md, "Accuracy at 1,000 products").
+    """
+    p = RecognitionParams()
+    assert math.gcd(p.frame_step_px, p.grid_step_px) == 1
