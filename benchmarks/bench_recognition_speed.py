@@ -60,6 +60,42 @@ FLOOR_SWEEP = (
     " preset, threshold 15) floors 0, 0.25 and 0.5 rank the same top-5 classes for every photo."
 )
 
+ACCURACY_1000 = """### Accuracy at 1,000 products
+
+Diagnosis (one-off, 2026-12-12; robot-mode settings of the run above: step 5 px frames, k = 10, ef 48, threshold
+40; the benchmark's 10 large-store frames, 64 fully visible products, plus 10 hold-out frames from other views,
+60 products). Nearest-neighbour recall, k, K_w and the threshold are not the cause: exact search scores like
+HNSW; k = 20 / 40 gain 2 products and add false positives; K_w = 2000 does not bind (765 descriptors per product
+on average); every true product has a detection centred on it (none missed), the failing ones score 330-2,400,
+far above 40. All 10 errors are a label given to another variant of the same brand (shared logo, layout and
+colours; band and icon differ), and which variant wins depends on where the frame's 5 px mesh falls on the
+product: shifting the image down by 0-4 px moves label accuracy between 0.84 and 1.00. With equal frame and
+template steps, every descriptor of a product sits at the same sub-mesh offset from a template's mesh, so the
+variant whose template mesh happens to line up better is nearer in the shared regions (in one failure, 83-87 %
+of the descriptors of the shared logo rows were nearer the wrong variant; the distinctive band rows were
+73-90 % nearer the right one, but at 1,000 products the (k+1)th-neighbour background is close there and their
+votes are light). Camera height and shelf heights are fixed, so one offset holds for whole frames and runs: the
+64-product 0.99 was a lucky offset (0.86 at 3-4 px). A frame step coprime to the template step (6 px) meets
+every offset within five descriptors of each product; it is now the default.
+
+| frames | setting | shift 0 px | 1 px | 2 px | 3 px | 4 px | s / frame |
+|---|---|---|---|---|---|---|---|
+| large, benchmark 10 | step 5 (exact search: 0.85 / 0.86 / 0.86 at 0 px) | 0.83 / 0.84 / 0.84 | 0.95 / 0.97 / 0.97 | 0.97 / 1.00 / 1.00 | 0.85 / 0.88 / 0.88 | 0.86 / 0.88 / 0.88 | 0.56 |
+| large, benchmark 10 | step 6 | 0.98 / 0.98 / 0.98 | | 0.98 / 0.98 / 0.98 | | | 0.40 |
+| large, hold-out 10 | step 5 | 0.84 / 0.88 / 0.88 | 1.00 / 1.00 / 1.00 | 1.00 / 1.00 / 1.00 | 0.88 / 0.93 / 0.93 | 0.81 / 0.85 / 0.85 | 0.57 |
+| large, hold-out 10 | step 6 | 0.97 / 0.98 / 0.98 | 0.97 / 0.98 / 0.98 | 0.97 / 0.98 / 0.98 | 0.98 / 1.00 / 1.00 | 0.97 / 0.98 / 0.98 | 0.46 |
+| model, benchmark 10 | step 5 | 0.97 / 0.99 / 0.99 | 0.97 / 0.99 / 0.99 | 0.96 / 0.97 / 0.97 | 0.84 / 0.86 / 0.86 | 0.83 / 0.86 / 0.86 | 0.36 |
+| model, benchmark 10 | step 6 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.24 |
+
+Cells: precision / recall / label accuracy with the frame shifted down by that many pixels (true boxes moved
+along). Step 7 gives 0.98-1.00 too (0.33 s at 1,000 products); step 4 finds every product but precision falls
+to 0.93 (more descriptors, more summed weight against the absolute threshold); step 3 0.79-0.83. Other
+candidates at 1,000 products, step 5, shift 0: HNSW ef 96 / 192 identical to ef 48; exact k = 20 0.85 / 0.88
+/ 0.88, k = 40 0.80 / 0.88 / 0.88. Real photos (photo preset, which inherits the frame step; tuning quarter,
+100 photos): top-1 86 % at step 5, 87 % at step 6, top-5 96 % both, 0.44 -> 0.29 s per photo. The
+250-product row was not re-run."""  # noqa: E501 (markdown table rows)
+"""Kept in the section when the benchmark rewrites it (the one-off diagnosis, not re-measured by this script)."""
+
 
 def sub_catalog(store: Store, full: Catalog, n: int, root: Path) -> tuple[Catalog, set[str]]:
     """Write an ``n``-product sub-catalog: whole faces in a seeded order, then distractors; return it + faces."""
@@ -282,7 +318,7 @@ def main() -> None:
         f"{l_on['recall']:.2f} at {l_on['products']} products ({l_on['true']} true products in those frames; more "
         f"similar packs to confuse), while HNSW recall@1 is {m_on['recall_at_1']:.2f} already at the model store.",
     ]
-    lines += ["", FLOOR_SWEEP]
+    lines += ["", FLOOR_SWEEP, "", ACCURACY_1000]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
