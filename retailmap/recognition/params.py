@@ -215,6 +215,7 @@ class RecognitionParams:
 
 
 UNKNOWN_SCALE = {
+    "frame_step_px": 5,
     "scales": (1.2, 1.7, 2.4),
     "rotations_deg": (-15.0, 0.0, 15.0),
     "descriptors_per_class": 3000,
@@ -227,6 +228,8 @@ UNKNOWN_SCALE = {
 ~1.4 apart around ``template_height_px`` and +-15 degree rotations, with K_w raised to cover the nine views; a
 lower threshold (products seen at an unknown, often oblique pose collect fewer coherent votes) and sparse
 verification of the top 3 classes of each detection plus the class with most sparse matches in its box, inliers
-weighted (1 + n)^2. Chosen on the grocery ``templates_extra_train`` photos and a
+weighted (1 + n)^2. The photo figures were measured with the paper's 5 px frame mesh, so the preset keeps it (photos
+vary in scale and position, so the mesh aliasing of robot frames matters less; 6 px measured 87 % vs 86 % on the
+tuning quarter only). Chosen on the grocery ``templates_extra_train`` photos and a
 tuning quarter of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off:
 their labels are already ~97 % right and it would cost a sparse SIFT pass per detection."""
