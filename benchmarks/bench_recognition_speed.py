@@ -233,8 +233,10 @@ def main() -> None:
     both = [DEFAULT_FLOOR, 0.0]
     n = args.frames
     hn = dict(backend="hnsw", ef=48, recall=False)
+    d = RecognitionParams().frame_step_px  # the default frame mesh; 5 px (the paper's) shown beside it
     configs: list[dict[str, Any]] = [
-        dict(store_name="model", subset=0, step=5, **{**hn, "recall": True}, floors=both, n_frames=n),
+        dict(store_name="model", subset=0, step=d, **{**hn, "recall": True}, floors=both, n_frames=n),
+        dict(store_name="model", subset=0, step=5, **hn, floors=[DEFAULT_FLOOR], n_frames=n),
         dict(store_name="model", subset=0, step=8, **hn, floors=[DEFAULT_FLOOR], n_frames=n),
         dict(
             store_name="model", subset=0, step=8, **{**hn, "ef": 24, "recall": True}, floors=[DEFAULT_FLOOR], n_frames=n
@@ -242,15 +244,16 @@ def main() -> None:
         dict(
             store_name="model",
             subset=0,
-            step=5,
+            step=d,
             backend="exact",
             ef=48,
             recall=False,
             floors=[DEFAULT_FLOOR],
             n_frames=max(2, n // 2),
         ),
-        dict(store_name="large", subset=250, step=5, **hn, floors=both, n_frames=n),
-        dict(store_name="large", subset=0, step=5, **hn, floors=both, n_frames=n),
+        dict(store_name="large", subset=250, step=d, **hn, floors=both, n_frames=n),
+        dict(store_name="large", subset=0, step=d, **hn, floors=both, n_frames=n),
+        dict(store_name="large", subset=0, step=5, **hn, floors=[DEFAULT_FLOOR], n_frames=n),
     ]
     results = []
     for c in configs:
@@ -264,9 +267,10 @@ def main() -> None:
     load_end = os.getloadavg()
     minutes = (time.perf_counter() - t_start) / 60
     by = {(r["store"], r["step"], r["backend"], r["floor"]): r for r in results}
-    m_on, m_off = by[("model", 5, "hnsw ef=48", DEFAULT_FLOOR)], by[("model", 5, "hnsw ef=48", 0.0)]
-    s_on = by[("large subset", 5, "hnsw ef=48", DEFAULT_FLOOR)]
-    l_on, l_off = by[("large", 5, "hnsw ef=48", DEFAULT_FLOOR)], by[("large", 5, "hnsw ef=48", 0.0)]
+    m_on, m_off = by[("model", d, "hnsw ef=48", DEFAULT_FLOOR)], by[("model", d, "hnsw ef=48", 0.0)]
+    s_on = by[("large subset", d, "hnsw ef=48", DEFAULT_FLOOR)]
+    l_on, l_off = by[("large", d, "hnsw ef=48", DEFAULT_FLOOR)], by[("large", d, "hnsw ef=48", 0.0)]
+    m5, l5 = by[("model", 5, "hnsw ef=48", DEFAULT_FLOOR)], by[("large", 5, "hnsw ef=48", DEFAULT_FLOOR)]
     m8 = by[("model", 8, "hnsw ef=48", DEFAULT_FLOOR)]
     quality = ("precision", "recall", "accuracy")
     same = "the same" if all(a[q] == b[q] for a, b in ((m_on, m_off), (l_on, l_off)) for q in quality) else "changed"
@@ -308,15 +312,18 @@ def main() -> None:
         f"({l_off['maps']:g} -> {l_on['maps']:g} maps) and at {m_on['products']} from {m_off['voting']:.3f} to "
         f"{m_on['voting']:.3f}, with {same} precision / recall / label accuracy "
         f"({l_on['precision']:.2f} / {l_on['recall']:.2f} / {l_on['accuracy']:.2f} vs {l_off['precision']:.2f} / "
-        f"{l_off['recall']:.2f} / {l_off['accuracy']:.2f} at {l_on['products']}). The paper's 5 px frame mesh gives "
-        f"{1 / m_on['total']:.1f} frames/s on the model store, an 8 px mesh {1 / m8['total']:.1f}. Memory at "
+        f"{l_off['recall']:.2f} / {l_off['accuracy']:.2f} at {l_on['products']}). The default {d} px frame mesh gives "
+        f"{1 / m_on['total']:.1f} frames/s per process on the model store, the paper's 5 px {1 / m5['total']:.1f} "
+        f"(precision / recall / label accuracy {m5['precision']:.2f} / {m5['recall']:.2f} / {m5['accuracy']:.2f}; at "
+        f"{l5['products']} products {l5['precision']:.2f} / {l5['recall']:.2f} / {l5['accuracy']:.2f}: the mesh "
+        f"aliasing below), an 8 px mesh {1 / m8['total']:.1f}. Memory at "
         f"{l_on['products']} products: {l_on['maxrss_mb'] / 1024:.1f} GB peak RSS (target < 4 GB); building the "
         f"library takes {l_on['build_s']:.0f} s and its HNSW index {l_on['index_s']:.0f} s (both cached on disk by "
-        "the processing job; this benchmark caches nothing). Detection quality falls with catalog size on these "
+        "the processing job; this benchmark caches nothing). Detection quality by catalog size on these "
         f"frames: precision / recall {m_on['precision']:.2f} / {m_on['recall']:.2f} at {m_on['products']}, "
         f"{s_on['precision']:.2f} / {s_on['recall']:.2f} at {s_on['products']}, {l_on['precision']:.2f} / "
-        f"{l_on['recall']:.2f} at {l_on['products']} products ({l_on['true']} true products in those frames; more "
-        f"similar packs to confuse), while HNSW recall@1 is {m_on['recall_at_1']:.2f} already at the model store.",
+        f"{l_on['recall']:.2f} at {l_on['products']} products ({l_on['true']} true products in those frames); "
+        f"HNSW recall@1 against exact search is {m_on['recall_at_1']:.2f} at the model store.",
     ]
     lines += ["", FLOOR_SWEEP, "", ACCURACY_1000]
     body = "\n".join(lines)
