@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from .mapping.departments import SegmentationParams
 from .maps import load_map
 from .process import ProcessParams, RunResult, StageParams, process_run
 from .render import render_shelves, save_image
@@ -103,7 +104,11 @@ def run_demo(
         paths.map_yaml,
         paths.catalog,
         root / "run",
-        params=StageParams(process=ProcessParams(workers=workers)),
+        # the operator knows the store's shelving standard: boundaries snap to its sections (measured to help)
+        params=StageParams(
+            process=ProcessParams(workers=workers),
+            segmentation=SegmentationParams(section_width_m=store.params.section_width_m),
+        ),
         truth_path=paths.truth,
         progress=lambda d, n: frames("processing", d, n),
     )

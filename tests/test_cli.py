@@ -35,3 +35,18 @@ def test_demo_writes_everything(tmp_path, capsys):
         "store/upload/video.mp4",
     ):
         assert (tmp_path / "demo" / name).exists(), name
+
+
+def test_process_section_width_option(tmp_path, capsys):
+    """--section-width turns on snapping to the store's sections; a nonsense width is a one-line error, exit 2."""
+    from retailmap.cli.process_cmd import stage_params
+
+    assert stage_params(None, 1).segmentation.section_width_m is None
+    assert stage_params(None, 1, 1.22).segmentation.section_width_m == 1.22
+    cfg = tmp_path / "p.toml"
+    cfg.write_text("[segmentation]\nsection_width_m = 0.9\n")
+    assert stage_params(cfg, 1).segmentation.section_width_m == 0.9
+    assert stage_params(cfg, 1, 1.5).segmentation.section_width_m == 1.5  # the command line wins
+    code = main(["process", str(tmp_path), "--map", "m.yaml", "--catalog", "c", "--out", "o", "--section-width", "-1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "section_width_m" in err and len(err.splitlines()) == 1

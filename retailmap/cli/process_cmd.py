@@ -37,6 +37,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--truth", type=Path, help="ground truth (truth.json) to evaluate against")
     p.add_argument("--workers", type=int, help=f"recognition worker processes (default: {min(2, os.cpu_count() or 1)})")
     p.add_argument(
+        "--section-width",
+        type=float,
+        metavar="M",
+        help="the store's standard shelf section width in metres (e.g. 1.22 for 4 ft gondolas): department "
+        "boundaries snap to its multiples along each side; default off (or [segmentation] section_width_m)",
+    )
+    p.add_argument(
         "--config",
         type=Path,
         help="TOML with tables [process] [ingest] [shelves] [recognition] [projection] [virtual_map] [segmentation]",
@@ -44,8 +51,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
-def stage_params(config: Path | None, workers: int | None) -> StageParams:
-    """All stage parameters from ``--config``, with ``--workers`` applied."""
+def stage_params(config: Path | None, workers: int | None, section_width: float | None = None) -> StageParams:
+    """All stage parameters from ``--config``, with ``--workers`` and ``--section-width`` applied."""
     return StageParams(
         process=params_from_config(
             ProcessParams, config, "process", {"workers": workers or (None if config else min(2, os.cpu_count() or 1))}
@@ -55,7 +62,7 @@ def stage_params(config: Path | None, workers: int | None) -> StageParams:
         recognition=params_from_config(RecognitionParams, config, "recognition"),
         projection=params_from_config(ProjectionParams, config, "projection"),
         virtual_map=params_from_config(VirtualMapParams, config, "virtual_map"),
-        segmentation=params_from_config(SegmentationParams, config, "segmentation"),
+        segmentation=params_from_config(SegmentationParams, config, "segmentation", {"section_width_m": section_width}),
     )
 
 
@@ -74,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
             args.map,
             args.catalog,
             args.out,
-            params=stage_params(args.config, args.workers),
+            params=stage_params(args.config, args.workers, args.section_width),
             truth_path=args.truth,
             progress=tick,
         )
