@@ -97,7 +97,10 @@ def print_summary(report: dict[str, object], out: Path) -> None:
     fr = report["frames"]
     assert isinstance(fr, dict)
     skipped = ", ".join(f"{n} {k}" for k, n in fr["skipped"].items()) or "none"
-    print(f"frames: {fr['used']} of {fr['total']} used (skipped: {skipped}); {report['frames_per_second']} frames/s")
+    print(
+        f"frames: {fr['used']} of {fr['total']} used (skipped: {skipped}; {fr.get('rescaled', 0)} brought to the "
+        f"library's scale); {report['frames_per_second']} frames/s"
+    )
     print(
         f"objects: {report['objects']}; sides with departments: {report['sides_with_departments']} "
         f"of {report['sides_total']}"
