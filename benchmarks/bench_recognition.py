@@ -183,7 +183,8 @@ PARAM_SEARCH = "\n".join(
         "the box's sparse SIFT features (one exact search against all templates' keypoints, a keypoint votes for "
         "the class of its nearest template keypoint when that beats the nearest of any other class by ratio "
         "0.8; true class first for 73 %, in the top 3 for 87 %). Top 3 + 1 such class, weight (1 + n): 85.8 %; "
-        "weight (1 + n)^1.5 or ^2: 87.0 % (^2 kept); + 2 classes ^2: 87.0 %; + 3: 87.7 %; ratio 0.9 + 1 class: 88.3 "
+        "weight (1 + n)^1.5 or ^2: 87.0 % (^2 kept); + 2 classes ^2: 87.0 %; + 3: 87.7 % (1 kept: each extra "
+        "class costs a homography per detection); ratio 0.9 + 1 class: 88.3 "
         "% (not kept: the same ratio as the verification keeps one setting); verifying the top 5 without extras "
         "^2: 86.4 %; the top 3 of every class by inliers (a full baseline pass per box, does not scale to large "
         "catalogs): 85.8 %.",
