@@ -168,7 +168,6 @@ def process_run(
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     skipped: Counter[str] = Counter()
     views: dict[int, tuple[Pose2D, FrameView, ScaleWindow]] = {}
-    rescaled = [0]  # frames brought to the library scale (counted inside the generator)
     laser_on_base = np.array([upload.scans.mount.x, upload.scans.mount.y])
 
     def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
@@ -189,13 +188,12 @@ def process_run(
                 skipped["off_scale"] += 1
                 progress(index + 1, upload.frame_count)
                 continue
-            rescaled[0] += factor != 1.0
             image, window = to_library_scale(item.frame.image, factor)
             views[index] = (item.pose, view, window)
             yield index, image
 
     placed: list[PlacedDetection] = []
-    used = 0
+    used = rescaled = 0
     t_frames = time.perf_counter()
     for res in recognise_frames(
         admitted(),
@@ -207,6 +205,7 @@ def process_run(
     ):
         pose, view, window = views.pop(res.index)
         used += 1
+        rescaled += window.factor != 1.0
         dets = window.unscale(res.detections, p.process.edge_margin_frac)
         placed.extend(place_detections(dets, camera, pose, view, res.index, index, p.projection))
         progress(res.index + 1, upload.frame_count)
@@ -225,7 +224,7 @@ def process_run(
             "catalog": str(catalog_path),
             "truth": None if truth_path is None else str(truth_path),
         },
-        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items())), "rescaled": rescaled[0]},
+        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items())), "rescaled": rescaled},
         "detections": len(placed),
         "objects": len(final),
         "sides_with_departments": len({s.side_id for s in spans}),
