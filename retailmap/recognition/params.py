@@ -232,4 +232,4 @@ weighted (1 + n)^2. The photo figures were measured with the paper's 5 px frame 
 vary in scale and position, so the mesh aliasing of robot frames matters less; 6 px measured 87 % vs 86 % on the
 tuning quarter only). Chosen on the grocery ``templates_extra_train`` photos and a
 tuning quarter of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off:
-their labels are already ~97 % right and it would cost a sparse SIFT pass per detection."""
+their labels are already ~99.9 % right (rendered frames) and it would cost a sparse SIFT pass per detection."""
