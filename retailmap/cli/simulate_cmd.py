@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
 
 from ..config import load_toml, params_from_table
+from ..sim.localization import POSE_NOISE, LocalizationParams, pose_noise
 from ..sim.params import PRESETS, StoreParams, preset
 from ..sim.records import Store
+from ..sim.robot_run import RobotRunParams
 from ..sim.run import RunParams, simulate_run
 from ..sim.store import generate_store
 from ..sim.write import StorePaths, write_store
@@ -38,6 +41,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         type=Path,
         help="TOML file whose [store] table overrides preset fields (e.g. aisle_width_m, unit_rows)",
     )
+    p.add_argument(
+        "--pose-noise",
+        choices=POSE_NOISE,
+        default="typical",
+        help="localisation error of the recorded poses: 'typical' (a few cm, < 1 deg; default) or 'harsh' (real "
+        "AMCL in long aisles: 0.1-0.3 m drifting along the aisle, 2-5 deg, re-localisation jumps); a "
+        "[localization] table in --config overrides its fields",
+    )
     p.add_argument("--fps", type=float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)")
     p.add_argument("--store-only", action="store_true", help="write the store but do not simulate a run")
     p.add_argument("--no-bag", action="store_true", help="write only the bundle form of the upload")
@@ -53,6 +64,18 @@ def store_params(args: argparse.Namespace) -> StoreParams:
     fields = {f: getattr(base, f) for f in base.__dataclass_fields__}
     fields.update(table)
     return params_from_table(StoreParams, fields, where=f"{args.config} [store]")
+
+
+def run_params(args: argparse.Namespace) -> RunParams:
+    """Run settings from the command line: frame rate, bag, pose noise (with ``[localization]`` overrides)."""
+    table = {} if args.config is None else dict(load_toml(args.config).get("localization", {}))
+    base = pose_noise(args.pose_noise)
+    fields = {f: getattr(base, f) for f in base.__dataclass_fields__}
+    fields.update(table)
+    where = f"{args.config} [localization]" if args.config else "[localization]"
+    loc = params_from_table(LocalizationParams, fields, where=where)
+    name = args.pose_noise if not table else f"{args.pose_noise}+config"
+    return RunParams(fps=args.fps, write_bag=not args.no_bag, robot=RobotRunParams(localization=loc), pose_noise=name)
 
 
 def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
@@ -89,10 +112,14 @@ def run(args: argparse.Namespace) -> int:
                 store,
                 paths.truth,
                 paths.root,
-                params=RunParams(fps=args.fps, write_bag=not args.no_bag),
+                params=run_params(args),
                 rng=args.seed,
                 progress=tick,
             )
+        if not rp.completed:
+            print(f"warning: the robot did not drive its whole route: {rp.stop_reason}", file=sys.stderr)
+        if rp.unfilmed_sides:
+            print(f"warning: side(s) {list(rp.unfilmed_sides)} less than 90 % filmed", file=sys.stderr)
         print(f"route:   {rp.route}")
         print(f"upload:  {rp.bundle} (bundle, {rp.frames} frames over {rp.duration_s:.0f} s)")
         if rp.bag is not None:

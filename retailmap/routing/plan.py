@@ -282,6 +282,9 @@ def retrace_route(
     sides = [by_id[seg.side_id] for seg in result.route.segments]
     starts = graph.snap(np.array([s.start for s in sides]).reshape(-1, 2), pp.snap_m)
     ends = graph.snap(np.array([s.end for s in sides]).reshape(-1, 2), pp.snap_m)
+    if (starts < 0).any() or (ends < 0).any():
+        # the obstacle covers a side end: film from the nearest drivable cell within COVERED_SNAP_M instead
+        sides, starts, ends = _move_covered_ends(graph, sides, starts, ends)
     st = result.route.start
     depot = int(graph.snap(np.array([[st.x, st.y]]), pp.snap_m)[0])
     if depot < 0 or (starts < 0).any() or (ends < 0).any():
@@ -293,6 +296,29 @@ def retrace_route(
         log.warning("an obstacle closes a passage of the route; keeping the static route's paths")
         return result.route
     return dataclasses.replace(result.route, segments=segments, waypoints=waypoints, path=path)
+
+
+#: How far a side end covered by a newly seen obstacle may move to the nearest drivable cell (m).
+COVERED_SNAP_M = 1.0
+
+
+def _move_covered_ends(
+    graph: FreeSpaceGraph, sides: list[ShelfSide], starts: npt.NDArray[np.int64], ends: npt.NDArray[np.int64]
+) -> tuple[list[ShelfSide], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Move side ends that no longer snap onto the graph to their nearest node within :data:`COVERED_SNAP_M`."""
+    out, starts, ends = list(sides), starts.copy(), ends.copy()
+    for k, s in enumerate(sides):
+        moved = {}
+        for name, nodes in (("start", starts), ("end", ends)):
+            if nodes[k] < 0:
+                node = int(graph.snap(getattr(s, name)[None, :], COVERED_SNAP_M)[0])
+                nodes[k] = node
+                if node >= 0:
+                    moved[name] = graph.node_position(np.array([node]))[0]
+        if moved:
+            log.info("side %d: an obstacle covers its %s; filming from the nearest free cell", s.id, "/".join(moved))
+            out[k] = dataclasses.replace(s, **moved)
+    return out, starts, ends
 
 
 def _assemble(

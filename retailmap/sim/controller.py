@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.spatial import cKDTree
 
 from ..config import check
 from ..geometry import Pose2D, transform_points, wrap_angle
@@ -113,15 +114,47 @@ class ControllerParams:
 
 
 @dataclass(frozen=True, slots=True)
+class DriveEvent:
+    """Something that kept the robot from following its path exactly, at time ``t`` (s) and map ``x, y``.
+
+    ``kind`` is ``stuck`` (no progress for ``stuck_timeout_s``: the stop point ``target`` was given up) or
+    ``time_limit`` (``max_duration_s`` ran out).
+    """
+
+    t: float
+    x: float
+    y: float
+    kind: str
+    target: tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
 class Trajectory:
     """The true motion: ``stamps (N,)`` s at the control rate, ``poses (N, 3)`` x, y, yaw in the map.
 
-    ``completed`` tells whether the end of the path was reached within ``max_duration_s``.
+    ``completed`` is true only when the end of the path was reached within ``max_duration_s`` *and* no stop
+    point was given up on the way; ``events`` says where and why otherwise.
     """
 
     stamps: FloatArray
     poses: FloatArray
     completed: bool
+    events: tuple[DriveEvent, ...] = ()
+
+    @property
+    def stop_reason(self) -> str | None:
+        """``None`` for a completed drive, else a one-line account of the first thing that went wrong."""
+        if self.completed:
+            return None
+        if not self.events:
+            return "the end of the path was not reached"
+        e = self.events[0]
+        what = {"stuck": "stuck, gave up the stop point", "time_limit": "time limit reached before the end"}
+        more = f" (+{len(self.events) - 1} more)" if len(self.events) > 1 else ""
+        return (
+            f"{what.get(e.kind, e.kind)} at ({e.x:.2f}, {e.y:.2f}) after {e.t:.0f} s, "
+            f"heading for ({e.target[0]:.2f}, {e.target[1]:.2f}){more}"
+        )
 
 
 def laser_sensor(
@@ -179,6 +212,11 @@ class _Path:
         i = min(int(np.searchsorted(self.s, s, side="right")) - 1, len(self.len) - 1)
         u = (s - self.s[i]) / self.len[i] if self.len[i] > 0 else 0.0
         return np.asarray(self.xy[i] + u * (self.xy[i + 1] - self.xy[i]), dtype=np.float64)
+
+    def points(self, s: FloatArray) -> FloatArray:
+        """Points ``(M, 2)`` at arc lengths ``s (M,)`` (clamped to the path)."""
+        a = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.total)
+        return np.stack([np.interp(a, self.s, self.xy[:, 0]), np.interp(a, self.s, self.xy[:, 1])], axis=-1)
 
     def project(self, p: FloatArray, s_lo: float, s_hi: float) -> float:
         """Arc length of the point of the path within ``[s_lo, s_hi]`` nearest to ``p``."""
@@ -244,6 +282,7 @@ def follow_path(
     out = [(t0, x, y, yaw)]
     steps = int(prm.max_duration_s * prm.control_rate_hz)
     completed = False
+    events: list[DriveEvent] = []
     best_progress, best_k = (-1, -1.0), 0
     stuck_steps = max(1, round(prm.stuck_timeout_s * prm.control_rate_hz))
     for k in range(1, steps + 1):
@@ -257,17 +296,14 @@ def follow_path(
                 best_progress, best_k = (stop_i, s), k
             stuck = k - best_k > stuck_steps
             if stuck:
-                log.info(
-                    "controller: no progress for %.0f s near (%.2f, %.2f); skipping a stop point",
-                    prm.stuck_timeout_s,
-                    x,
-                    y,
-                )
+                target = line.point(stop_s)
+                log.info("controller: no progress for %.0f s near (%.2f, %.2f)", prm.stuck_timeout_s, x, y)
+                events.append(DriveEvent(t0 + k * dt, x, y, "stuck", (float(target[0]), float(target[1]))))
                 best_k = k
             if (
                 stuck
                 or np.linalg.norm(line.point(stop_s) - here) < prm.waypoint_tolerance_m
-                or bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0])
+                or _blocked_stop_reached(line, s, stop_s, pose, pts, prm)
             ):
                 s = stop_s
                 if stop_i + 1 < len(line.stops):
@@ -279,17 +315,42 @@ def follow_path(
         if goal is None:  # at the end: align the heading and stop
             err = 0.0 if final_yaw is None else float(wrap_angle(final_yaw - yaw))
             if abs(err) < prm.yaw_tolerance_rad and abs(v) < 1e-6:
-                completed = True
+                completed = not events
                 break
             v, w = 0.0, float(np.clip(prm.heading_gain * err, -prm.max_angular_speed, prm.max_angular_speed))
         else:
             v, w = _command(goal, pts, headings, v, dt, prm)
         x, y, yaw = _integrate(x, y, yaw, v, w, dt)
         out.append((t0 + k * dt, x, y, yaw))
-    if not completed:
+    else:
+        end = wp[-1]
+        events.append(DriveEvent(out[-1][0], x, y, "time_limit", (float(end[0]), float(end[1]))))
         log.warning("controller stopped after %.0f s without reaching the end of the path", prm.max_duration_s)
     arr = np.asarray(out, dtype=np.float64)
-    return Trajectory(arr[:, 0].copy(), np.ascontiguousarray(arr[:, 1:]), completed)
+    return Trajectory(arr[:, 0].copy(), np.ascontiguousarray(arr[:, 1:]), completed, tuple(events))
+
+
+def _blocked_stop_reached(
+    line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
+) -> bool:
+    """Whether a stop point an obstacle sits on counts as reached: the robot is at the last free point before it.
+
+    Notes
+    -----
+    A stop point inside an inflated obstacle (a box at the end of a filming line) cannot be reached. Counting it
+    reached as soon as the obstacle is *seen* would let the carrot run ahead and the robot cut the corner,
+    leaving the rest of the line unfilmed; so the robot first drives along the path to where the blocked
+    stretch begins (within ``safety_margin`` plus 0.1 m, where its braking stops it).
+    """
+    if not bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0]):
+        return False
+    step = 0.5 * max(prm.waypoint_tolerance_m, 0.05)
+    ahead = np.arange(s, stop_s + 1e-9, step)
+    if ahead.size == 0:
+        return True
+    blocked = _blocked(line.points(ahead), pose, pts, prm.inflation)
+    first = float(ahead[int(np.argmax(blocked))]) if blocked.any() else stop_s
+    return s >= first - (0.1 + prm.safety_margin)
 
 
 def _blocked(p: FloatArray, pose: Pose2D, pts: FloatArray, radius: float) -> npt.NDArray[np.bool_]:
@@ -298,8 +359,8 @@ def _blocked(p: FloatArray, pose: Pose2D, pts: FloatArray, radius: float) -> npt
     if len(pts) == 0:
         return np.zeros(len(q), dtype=bool)
     world = transform_points(pose, pts)
-    d2 = np.sum((q[:, None, :] - world[None, :, :]) ** 2, axis=2)
-    return np.asarray(d2.min(axis=1) < radius * radius)
+    dist, _ = cKDTree(world).query(q, distance_upper_bound=radius)
+    return np.asarray(dist < radius)
 
 
 def _carrot(line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams) -> FloatArray:
@@ -309,18 +370,27 @@ def _carrot(line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray,
     -----
     A goal just behind an obstacle is a local minimum of the nearest-free-point rule, so when the path within
     the horizon is blocked the carrot goes ``inflation + lookahead`` past the blocked stretch: deviating
-    around the obstacle then brings the robot closer to its goal than stopping in front of it.
+    around the obstacle then brings the robot closer to its goal than stopping in front of it. The carrot never
+    passes the current stop point: when the obstacle covers the stop point itself, the carrot waits at the last
+    free point before it (the robot films the line as far as it can; the stop point then counts as reached).
     """
     step = 0.5 * max(prm.waypoint_tolerance_m, 0.05)
     ahead = np.arange(s, min(s + prm.horizon_m, line.total) + 1e-9, step)
-    samples = np.stack([line.point(float(a)) for a in ahead]) if ahead.size else np.zeros((0, 2))
+    samples = line.points(ahead)
     blocked = _blocked(samples, pose, pts, prm.inflation)
+    cs = min(s + prm.lookahead_m, stop_s)
     if blocked.any():
-        cs = min(float(ahead[np.flatnonzero(blocked)[-1]]) + prm.inflation + prm.lookahead_m, line.total)
-        while cs < line.total and bool(_blocked(line.point(cs), pose, pts, prm.inflation)[0]):
-            cs = min(cs + step, line.total)
-    else:
-        cs = min(s + prm.lookahead_m, stop_s)
+        j0 = int(np.argmax(blocked))
+        if float(ahead[j0]) < stop_s:
+            if bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0]) and (
+                stop_s > float(ahead[-1]) or blocked[j0 : int(np.searchsorted(ahead, stop_s))].all()
+            ):
+                cs = min(cs, max(float(ahead[j0]) - step, s))
+            else:
+                j1 = j0 + int(np.argmin(blocked[j0:])) if not blocked[j0:].all() else len(ahead) - 1
+                cs = min(float(ahead[j1]) + prm.inflation + prm.lookahead_m, stop_s)
+                while cs < stop_s and bool(_blocked(line.point(cs), pose, pts, prm.inflation)[0]):
+                    cs = min(cs + step, stop_s)
     world = line.point(cs)
     c, sn = math.cos(pose.yaw), math.sin(pose.yaw)
     d = world - np.array([pose.x, pose.y])
@@ -333,9 +403,6 @@ def _command(
     """Velocity command toward the free point nearest ``goal`` (Guzzi et al.'s heading choice)."""
     dist = float(np.hypot(goal[0], goal[1]))
     bearing = math.atan2(goal[1], goal[0])
-    if abs(bearing) > prm.turn_in_place_rad and dist > prm.waypoint_tolerance_m:
-        w = math.copysign(prm.max_angular_speed, bearing)
-        return 0.0, float(np.clip(prm.heading_gain * bearing, -abs(w), abs(w)))
     free = free_distances(pts, headings, prm.inflation, prm.horizon_m)
     ux, uy = np.cos(headings), np.sin(headings)
     # the free point nearest the goal along each heading: the goal's projection, clipped to the free stretch
@@ -344,7 +411,13 @@ def _command(
     # ties (e.g. a clear path) go to the heading closest to the goal's bearing
     best = int(np.argmin(miss + 1e-6 * np.abs(headings - bearing)))
     alpha = float(headings[best])
+    if abs(bearing) > abs(alpha) + prm.heading_step_rad and reach[best] < 1e-9:
+        alpha = bearing  # no heading gets nearer (the goal is behind): face it first
     w = float(np.clip(prm.heading_gain * alpha, -prm.max_angular_speed, prm.max_angular_speed))
+    if abs(alpha) > prm.turn_in_place_rad and dist > prm.waypoint_tolerance_m:
+        # turn on the spot toward the *chosen* free heading, not toward the goal itself: turning toward a goal
+        # behind an obstacle while the free heading points elsewhere makes the robot dither in place
+        return 0.0, w
     ahead = float(free[int(np.argmin(np.abs(headings)))])
     v = prm.max_speed * max(0.0, 1.0 - abs(alpha) / prm.turn_in_place_rad)
     # brake in time for the obstacle ahead and for the carrot (a stop point when it is one); braking is not

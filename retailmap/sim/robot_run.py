@@ -1,5 +1,8 @@
 """The robot run: drive a planned route with the reactive controller, then localise and scan along it.
 
+The controller steers on a local costmap (:mod:`.costmap`: the map's obstacles and the box, within 3 m), as a
+navigation stack does; the recorded scans are ray-cast.
+
 Ties :mod:`.controller`, :mod:`.localization` and :mod:`.laser` together with one seed. The camera frames are
 rendered afterwards from the *true* trajectory (the renderer's job); the upload gets the *estimated* poses,
 the scans and the frames (:func:`retailmap.upload.write_bundle` / :func:`retailmap.upload.write_bag`).
@@ -15,7 +18,8 @@ import numpy.typing as npt
 
 from ..maps import OccupancyGrid
 from ..upload.records import PoseTrack, ScanSet
-from .controller import ControllerParams, Trajectory, follow_path, laser_sensor
+from .controller import ControllerParams, Trajectory, follow_path
+from .costmap import costmap_sensor
 from .laser import LaserParams, LaserSimulator, Obstacle, scan_run
 from .localization import LocalizationParams, estimate_poses
 
@@ -77,7 +81,7 @@ def drive_route(
     g = np.random.default_rng(rng)
     loc_rng, laser_rng = g.spawn(2)
     laser = LaserSimulator(grid, prm.laser)
-    truth = follow_path(waypoints, laser_sensor(laser, extra_obstacles), prm.controller, t0=t0)
+    truth = follow_path(waypoints, costmap_sensor(grid, extra_obstacles), prm.controller, t0=t0)
     poses = estimate_poses(truth.stamps, truth.poses, prm.localization, loc_rng)
     scans = scan_run(laser, truth.stamps, truth.poses, extra_obstacles, laser_rng)
     return RobotRun(truth, poses, scans)

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..config import check
 from ..errors import RetailmapError
+from ..mapping.coverage import CoverageParams
 from ..routing.plan import PlanResult, plan_route, retrace_route
 from ..routing.route import write_route
 from ..shelves.masks import rasterize_polygons
@@ -26,6 +27,7 @@ from ..upload.bundle import write_bundle
 from ..upload.camera import CameraModel
 from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
+from .drive_truth import coverage_document, drive_document, true_coverage
 from .photometric import PhotometricParams
 from .records import Store
 from .render import render_run
@@ -52,6 +54,10 @@ class RunParams:
         Also write the rosbag2 MCAP form of the upload.
     robot
         Controller, laser and localisation settings.
+    pose_noise
+        Name of the localisation setting in ``robot`` (``typical``, ``harsh`` or ``custom``), for the truth.
+    coverage
+        What counts as the camera seeing a stretch of a side (the shelf heights come from the store).
     render, photometric
         Camera scene and image-degradation settings.
     """
@@ -59,6 +65,8 @@ class RunParams:
     fps: float = 4.0
     write_bag: bool = True
     robot: RobotRunParams = field(default_factory=RobotRunParams)
+    pose_noise: str = "typical"
+    coverage: CoverageParams = field(default_factory=CoverageParams)
     render: RenderParams = field(default_factory=RenderParams)
     photometric: PhotometricParams = field(default_factory=PhotometricParams)
 
@@ -76,6 +84,9 @@ class RunPaths:
     truth: Path
     frames: int
     duration_s: float
+    completed: bool = True
+    stop_reason: str | None = None
+    unfilmed_sides: tuple[int, ...] = ()
 
 
 _END = object()
@@ -157,10 +168,14 @@ def simulate_run(
         route = retrace_route(plan, store.grid, rasterize_polygons(obstacles, store.grid.frame))
     run = drive_route(store.grid, route.waypoints, obstacles, prm.robot, drive_rng)
     if not run.truth.completed:
-        log.warning("the simulated robot did not finish its route (stopped at the time limit)")
+        log.warning("the simulated robot did not drive its whole route: %s", run.truth.stop_reason)
     t0, t1 = float(run.truth.stamps[0]), float(run.truth.stamps[-1])
     stamps = np.arange(t0, t1, 1.0 / prm.fps)
     true_poses, _ = run.true_track().interpolate_many(stamps)
+    coverage = true_coverage(store, cam, true_poses, prm.coverage)
+    unfilmed = [c.side_id for c in coverage if not c.filmed(prm.coverage.filmed_fraction)]
+    if unfilmed:
+        log.warning("the camera saw less than %.0f %% of side(s) %s", 100 * prm.coverage.filmed_fraction, unfilmed)
     frames = render_run(
         store, cam, true_poses, stamps, render_rng, params=prm.render, photometric=prm.photometric, progress=progress
     )
@@ -199,7 +214,9 @@ def simulate_run(
         "fps": prm.fps,
         "frames": len(stamps),
         "duration_s": round(t1 - t0, 3),
-        "completed": bool(run.truth.completed),
+        **drive_document(run.truth, plan.route.waypoints),
+        "pose_noise": prm.pose_noise,
+        "coverage": coverage_document(coverage, prm.coverage.filmed_fraction),
         "trajectory": {
             "stamps": [round(float(s), 3) for s in run.truth.stamps],
             "poses": [[round(float(v), 4) for v in p] for p in run.truth.poses],
@@ -207,4 +224,14 @@ def simulate_run(
     }
     write_truth(doc, truth_path)
     log.info("simulated run: %d frames over %.1f s", len(stamps), t1 - t0)
-    return RunPaths(route_json, bundle_dir, bag_dir, Path(truth_path), len(stamps), t1 - t0)
+    return RunPaths(
+        route_json,
+        bundle_dir,
+        bag_dir,
+        Path(truth_path),
+        len(stamps),
+        t1 - t0,
+        run.truth.completed,
+        run.truth.stop_reason,
+        tuple(unfilmed),
+    )
