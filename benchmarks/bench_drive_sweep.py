@@ -12,11 +12,14 @@ Usage: ``nice -n 10 python benchmarks/bench_drive_sweep.py [--model-seeds 50] [-
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import math
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from _results import machine, write_section
@@ -26,9 +29,9 @@ from retailmap.routing.plan import plan_route, retrace_route
 from retailmap.shelves.masks import rasterize_polygons
 from retailmap.sim import generate_store, preset
 from retailmap.sim.controller import ControllerParams, follow_path
-from retailmap.sim.costmap import costmap_sensor
 from retailmap.sim.drive_truth import WAYPOINT_PASS_M, true_coverage, waypoint_pass_rate
 from retailmap.sim.localization import estimate_poses, pose_noise
+from retailmap.sim.sensing import costmap_sensor
 from retailmap.upload.camera import CameraModel
 from retailmap.upload.records import PoseTrack
 
@@ -150,26 +153,48 @@ def findings(groups: dict[str, list[Drive]]) -> list[str]:
     return out
 
 
+def _print(d: Drive) -> None:
+    print(
+        f"{d.preset:5s} seed {d.seed:4d}: completed {d.completed!s:5s} events {d.events} "
+        f"waypoints {100 * d.waypoints_passed:5.1f} % sides {d.sides_filmed}/{d.sides} "
+        f"worst side {d.worst_side_id} {100 * d.worst_side:5.1f} % "
+        f"harsh p90 {d.pose_err['harsh'][1]:.2f} m  cpu {d.cpu_s:.0f} s {d.reason}",
+        flush=True,
+    )
+
+
+def _load(cache: Path, job: tuple[str, int]) -> Drive | None:
+    """A cached drive result, if the cache holds one."""
+    f = cache / f"{job[0]}_{job[1]}.json"
+    if not f.is_file():
+        return None
+    doc = json.loads(f.read_text(encoding="utf-8"))
+    doc["pose_err"] = {k: tuple(v) for k, v in doc["pose_err"].items()}
+    return Drive(**doc)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model-seeds", type=int, default=50, help="model-store seeds 0..N-1 (plus 947)")
     ap.add_argument("--large-seeds", type=int, default=10, help="large-store seeds 0..N-1")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--presets", nargs="+", default=["model", "large"], choices=["model", "large"])
+    ap.add_argument("--cache", type=Path, help="folder of per-seed results: reused when present, written when new")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     jobs = [("model", s) for s in [*range(args.model_seeds), 947]] + [("large", s) for s in range(args.large_seeds)]
+    jobs = [j for j in jobs if j[0] in args.presets]
     t0 = time.perf_counter()
-    drives: list[Drive] = []
+    cached: dict[tuple[str, int], Drive | None] = {j: _load(args.cache, j) for j in jobs} if args.cache else {}
+    todo = [j for j in jobs if cached.get(j) is None]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        for d in pool.map(drive_seed, jobs):
-            drives.append(d)
-            print(
-                f"{d.preset:5s} seed {d.seed:4d}: completed {d.completed!s:5s} events {d.events} "
-                f"waypoints {100 * d.waypoints_passed:5.1f} % sides {d.sides_filmed}/{d.sides} "
-                f"worst side {d.worst_side_id} {100 * d.worst_side:5.1f} % "
-                f"harsh p90 {d.pose_err['harsh'][1]:.2f} m  cpu {d.cpu_s:.0f} s {d.reason}",
-                flush=True,
-            )
+        for j, new in zip(todo, pool.map(drive_seed, todo), strict=True):
+            cached[j] = new
+            if args.cache:  # saved as it comes, so an interrupted sweep resumes
+                args.cache.mkdir(parents=True, exist_ok=True)
+                (args.cache / f"{j[0]}_{j[1]}.json").write_text(json.dumps(dataclasses.asdict(new)), encoding="utf-8")
+            _print(new)
+    drives = [d for d in (cached[j] for j in jobs) if d is not None]
     wall = time.perf_counter() - t0
     groups = {name: [d for d in drives if d.preset == name] for name in ("model", "large")}
     groups = {k: v for k, v in groups.items() if v}

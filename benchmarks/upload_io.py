@@ -25,8 +25,9 @@ import numpy as np
 
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.maps import OccupancyGrid
-from retailmap.sim.controller import ControllerParams, follow_path, laser_sensor
+from retailmap.sim.controller import ControllerParams, follow_path
 from retailmap.sim.laser import LaserSimulator
+from retailmap.sim.sensing import laser_sensor
 from retailmap.upload.bundle import read_bundle, write_bundle
 from retailmap.upload.camera import CameraModel
 from retailmap.upload.records import Frame, PoseTrack, ScanSet

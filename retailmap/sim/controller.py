@@ -4,15 +4,18 @@ Each control step the robot (1) advances its progress along the planned polyline
 lookahead ahead on the path (moved further on while it lies inside an obstacle, so the goal is always beyond
 it), (3) inflates the obstacle points of the current laser scan by the robot radius plus a margin and, among
 headings in front of it, drives toward the *free point nearest the carrot*, and (4) integrates the unicycle.
-Sharp corners of the path are stop points: the robot reaches them and turns in place. Obstacles not in the
-map are avoided because they are in the scan; once past them the carrot pulls the robot back to its path.
+Sharp corners of the path are stop points: the robot reaches them and turns in place (toward the free heading
+the reactive rule chose, never toward a goal behind an obstacle). Obstacles not in the map are avoided because
+they are sensed; once past them the carrot pulls the robot back to its path. A stop point an obstacle covers
+counts as reached at the last free point before it. When the robot makes no progress for ``stuck_timeout_s``
+it gives the stop point up, and the time limit ends the drive: both are :class:`DriveEvent` records, and such a
+drive is not ``completed``.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,14 +24,12 @@ from scipy.spatial import cKDTree
 
 from ..config import check
 from ..geometry import Pose2D, transform_points, wrap_angle
-from .laser import LaserSimulator, Obstacle, scan_points
+from .path_line import PathLine
+from .sensing import Sensor
 
 log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
-
-#: ``sense(pose) -> (P, 2)`` obstacle points in base_link (metres) seen from the true pose.
-Sensor = Callable[[Pose2D], FloatArray]
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,24 +158,6 @@ class Trajectory:
         )
 
 
-def laser_sensor(
-    laser: LaserSimulator,
-    extra_obstacles: Sequence[Obstacle] = (),
-    *,
-    beam_step_rad: float = math.radians(2.0),
-    max_range: float = 3.0,
-) -> Sensor:
-    """Make a :data:`Sensor` from a laser simulator: a coarse, short, noise-free scan is all a reactive step needs."""
-    p = laser.params
-    angles = np.arange(p.angle_min, p.angle_max + 1e-9, beam_step_rad)
-
-    def sense(pose: Pose2D) -> FloatArray:
-        r = laser.scan(pose, extra_obstacles, angles=angles, max_range=max_range, noise=False)
-        return scan_points(angles, r, p.mount)
-
-    return sense
-
-
 def free_distances(points: FloatArray, headings: FloatArray, radius: float, horizon: float) -> FloatArray:
     """How far ``(A,)`` the robot centre can move along each heading before touching an inflated point.
 
@@ -191,45 +174,6 @@ def free_distances(points: FloatArray, headings: FloatArray, radius: float, hori
     inside = (d2 < radius * radius) & (a > 0)
     entry = np.where(inside, a - np.sqrt(np.maximum(radius * radius - d2, 0.0)), np.inf)
     return np.asarray(np.clip(entry.min(axis=1), 0.0, horizon), dtype=np.float64)
-
-
-class _Path:
-    """A polyline with arc lengths, stop points and projection of a position onto a stretch of it."""
-
-    def __init__(self, xy: FloatArray, corner: float) -> None:
-        keep = np.concatenate([[True], np.linalg.norm(np.diff(xy, axis=0), axis=1) > 1e-9])
-        self.xy = xy[keep]
-        seg = np.diff(self.xy, axis=0)
-        self.len = np.linalg.norm(seg, axis=1)
-        self.s = np.concatenate([[0.0], np.cumsum(self.len)])
-        head = np.arctan2(seg[:, 1], seg[:, 0])
-        turn = np.abs(wrap_angle(np.diff(head))) if head.size > 1 else np.zeros(0)
-        self.stops = np.concatenate([self.s[1:-1][turn > corner], [self.s[-1]]])
-        self.total = float(self.s[-1])
-
-    def point(self, s: float) -> FloatArray:
-        s = min(max(s, 0.0), self.total)
-        i = min(int(np.searchsorted(self.s, s, side="right")) - 1, len(self.len) - 1)
-        u = (s - self.s[i]) / self.len[i] if self.len[i] > 0 else 0.0
-        return np.asarray(self.xy[i] + u * (self.xy[i + 1] - self.xy[i]), dtype=np.float64)
-
-    def points(self, s: FloatArray) -> FloatArray:
-        """Points ``(M, 2)`` at arc lengths ``s (M,)`` (clamped to the path)."""
-        a = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.total)
-        return np.stack([np.interp(a, self.s, self.xy[:, 0]), np.interp(a, self.s, self.xy[:, 1])], axis=-1)
-
-    def project(self, p: FloatArray, s_lo: float, s_hi: float) -> float:
-        """Arc length of the point of the path within ``[s_lo, s_hi]`` nearest to ``p``."""
-        n = len(self.len)
-        i0 = min(max(int(np.searchsorted(self.s, s_lo, side="right")) - 1, 0), n - 1)
-        i1 = max(min(int(np.searchsorted(self.s, s_hi, side="right")), n), i0 + 1)
-        a, b = self.xy[i0:i1], self.xy[i0 + 1 : i1 + 1]
-        e = b - a
-        ll = np.maximum(np.sum(e * e, axis=1), 1e-18)
-        u = np.clip(np.sum((p - a) * e, axis=1) / ll, 0.0, 1.0)
-        d = np.linalg.norm(a + u[:, None] * e - p, axis=1)
-        k = int(np.argmin(d))
-        return float(min(max(self.s[i0 + k] + u[k] * self.len[i0 + k], s_lo), s_hi))
 
 
 def follow_path(
@@ -265,7 +209,7 @@ def follow_path(
     wp = np.asarray(path, dtype=np.float64)
     if wp.ndim != 2 or wp.shape[1] not in (2, 3) or len(wp) < 1:
         raise ValueError(f"path must be (K, 2) or (K, 3) with K >= 1, got {wp.shape}")
-    line = _Path(wp[:, :2], prm.corner_angle_rad) if len(wp) > 1 else None
+    line = PathLine(wp[:, :2], prm.corner_angle_rad) if len(wp) > 1 else None
     if start is None:
         yaw0 = wp[0, 2] if wp.shape[1] == 3 else 0.0
         if line is not None and line.total > 0:
@@ -331,7 +275,7 @@ def follow_path(
 
 
 def _blocked_stop_reached(
-    line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
+    line: PathLine, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
 ) -> bool:
     """Whether a stop point an obstacle sits on counts as reached: the robot is at the last free point before it.
 
@@ -363,7 +307,9 @@ def _blocked(p: FloatArray, pose: Pose2D, pts: FloatArray, radius: float) -> npt
     return np.asarray(dist < radius)
 
 
-def _carrot(line: _Path, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams) -> FloatArray:
+def _carrot(
+    line: PathLine, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
+) -> FloatArray:
     """Carrot in base_link: a lookahead ahead on the path, or well beyond an obstacle blocking the path.
 
     Notes

@@ -19,9 +19,9 @@ import numpy.typing as npt
 from ..maps import OccupancyGrid
 from ..upload.records import PoseTrack, ScanSet
 from .controller import ControllerParams, Trajectory, follow_path
-from .costmap import costmap_sensor
 from .laser import LaserParams, LaserSimulator, Obstacle, scan_run
 from .localization import LocalizationParams, estimate_poses
+from .sensing import costmap_sensor
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,8 +20,21 @@ keys sorted, so the same seed gives a byte-identical file)::
       "gaps": [{"side_id", "level", "start_m", "end_m"}],
       "glass": [{"side_id", "start_m", "end_m", "z_min_m", "z_max_m"}],
       "obstacle": {"center": [x, y], "size_m", "height_m", "yaw"} or null,
-      "run": null                     filled in by the run writer (trajectory etc.)
+      "run": null                     filled in by the run writer (:func:`retailmap.sim.run.simulate_run`):
     }
+
+The run section::
+
+    {"route", "bundle", "bag", "fps", "frames", "duration_s",
+     "completed": bool,               the end was reached with no stop point given up
+     "stop_reason": str or null,      one line: what went wrong first, where, heading where
+     "events": [{"t", "x", "y", "kind": "stuck" | "time_limit", "target": [x, y]}],
+     "waypoints_passed": 0.99,        share of the static plan's waypoints passed within 0.35 m
+     "pose_noise": "typical",         the localisation setting of the recorded poses ("harsh", ...)
+     "coverage": {"sides_total", "sides_filmed", "filmed_threshold": 0.9,
+                  "per_side": [{"side_id", "filmed_fraction", "seen": [[start_m, end_m], ...]}]},
+                                      per side with products, what the camera saw from the true poses
+     "trajectory": {"stamps": [...], "poses": [[x, y, yaw], ...]}}
 
 A side is a face of a shelf in driving order: a robot with a right-facing camera drives ``face_start ->
 face_end`` with the shelf on its right (each shelf circled clockwise). ``edge`` is the index ``i`` of the shelf

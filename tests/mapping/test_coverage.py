@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.mapping.coverage import (
@@ -113,3 +115,20 @@ def test_params_are_validated():
     for bad in ({"step_m": 0}, {"heights_m": ()}, {"max_incidence_rad": 2.0}, {"filmed_fraction": 0}):
         with pytest.raises(ConfigError):
             CoverageParams(**bad)  # type: ignore[arg-type]
+
+
+@settings(max_examples=25)
+@given(
+    st.lists(
+        st.tuples(st.floats(-4.0, 4.0), st.floats(-0.6, 1.0), st.floats(-math.pi, math.pi)), min_size=1, max_size=6
+    )
+)
+def test_more_frames_never_see_less(poses):
+    """Coverage is a union: adding frames never lowers it, frame order does not matter, fractions are in [0, 1]."""
+    p = CoverageParams(step_m=0.05)
+    (all_,) = side_coverage(CAM, poses, [FACE], p)
+    (first,) = side_coverage(CAM, poses[:1], [FACE], p)
+    (rev,) = side_coverage(CAM, poses[::-1], [FACE], p)
+    assert 0.0 <= first.filmed_fraction <= all_.filmed_fraction <= 1.0
+    assert rev.filmed_fraction == all_.filmed_fraction and rev.seen == all_.seen
+    assert sum(b - a for a, b in all_.seen) == pytest.approx(all_.filmed_fraction * FACE.length_m)

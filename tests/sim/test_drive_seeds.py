@@ -10,8 +10,8 @@ from retailmap.routing.plan import plan_route, retrace_route
 from retailmap.shelves.masks import rasterize_polygons
 from retailmap.sim import generate_store, preset
 from retailmap.sim.controller import ControllerParams, follow_path
-from retailmap.sim.costmap import costmap_sensor
 from retailmap.sim.drive_truth import true_coverage, waypoint_pass_rate
+from retailmap.sim.sensing import costmap_sensor
 from retailmap.upload.camera import CameraModel
 from retailmap.upload.records import PoseTrack
 

@@ -11,7 +11,13 @@ def test_run_completes_and_truth_has_trajectory(model_run):
     """The robot finishes its route (around the box) and the truth file gains the run with its trajectory."""
     doc = read_truth(model_run["truth"])
     run = doc["run"]
-    assert run["completed"] is True
+    assert run["completed"] is True and run["stop_reason"] is None and run["events"] == []
+    assert run["waypoints_passed"] >= 0.97 and run["pose_noise"] == "typical"
+    cov = run["coverage"]
+    product_sides = {s["id"] for s in doc["sides"] if s["departments"]}
+    assert {c["side_id"] for c in cov["per_side"]} == product_sides and cov["sides_total"] == len(product_sides)
+    assert cov["sides_filmed"] == cov["sides_total"]  # the whole route driven: every side filmed
+    assert min(c["filmed_fraction"] for c in cov["per_side"]) >= 0.9
     traj = np.array(run["trajectory"]["poses"])
     route = json.loads(model_run["route"].read_text())
     # the robot passes within 0.3 m of every shelf side's middle: it filmed every side it was asked to

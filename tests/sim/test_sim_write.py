@@ -113,3 +113,31 @@ def test_cli_simulate(tmp_path, capsys):
     cfg.write_text("[store]\nobstacle = false\n")
     assert main(["simulate", "--out", str(tmp_path / "y"), "--config", str(cfg), "--store-only"]) == 0
     assert read_truth(tmp_path / "y" / "truth.json")["obstacle"] is None
+
+
+def test_cli_pose_noise_setting(tmp_path):
+    """--pose-noise picks the localisation setting; a [localization] table overrides it; unknown keys refused."""
+    import argparse
+
+    import pytest
+
+    from retailmap.cli.simulate_cmd import run_params
+    from retailmap.errors import ConfigError
+    from retailmap.sim.localization import pose_noise
+
+    def ns(noise, config=None):
+        return argparse.Namespace(pose_noise=noise, config=config, fps=4.0, no_bag=True)
+
+    assert run_params(ns("typical")).robot.localization == pose_noise("typical")
+    harsh = run_params(ns("harsh"))
+    assert harsh.robot.localization == pose_noise("harsh") and harsh.pose_noise == "harsh"
+    cfg = tmp_path / "n.toml"
+    cfg.write_text("[localization]\njump_rate_hz = 0.0\n")
+    custom = run_params(ns("harsh", cfg))
+    assert custom.robot.localization == pose_noise("harsh", jump_rate_hz=0.0) and custom.pose_noise == "harsh+config"
+    cfg.write_text("[localization]\nno_such_key = 1\n")
+    with pytest.raises(ConfigError, match="no_such_key"):
+        run_params(ns("harsh", cfg))
+    with pytest.raises(SystemExit) as exc:  # argparse refuses an unknown choice
+        main(["simulate", "--out", str(tmp_path / "z"), "--pose-noise", "awful"])
+    assert exc.value.code == 2

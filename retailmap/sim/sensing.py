@@ -1,23 +1,27 @@
-"""A local-costmap obstacle sensor for the controller: the map's obstacle edges plus obstacles not in the map.
+"""Obstacle sensors for the controller: a local costmap (the default) and a coarse laser scan.
 
 A navigation stack does not steer on the raw scan: its local costmap holds the static map's obstacles and
 whatever the laser has marked (here the movable box, once it is within range). :func:`costmap_sensor` returns
 the obstacle points within ``max_range_m`` of the robot from a KD-tree of the occupied cells that border free
 space and of points along the outline of every extra obstacle, so a control step costs a ball query instead of
-a ray cast (the recorded scans are still ray-cast by :mod:`.laser`).
+a ray cast (the recorded scans are still ray-cast by :mod:`.laser`). :func:`laser_sensor` ray-casts a
+coarse, short scan every step instead (what the controller used before; slower).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from ..geometry import FloatArray, Pose2D, inverse, transform_points
 from ..maps import OccupancyGrid
-from .controller import Sensor
-from .laser import Obstacle, obstacle_edges
+from .laser import LaserSimulator, Obstacle, obstacle_edges, scan_points
+
+#: ``sense(pose) -> (P, 2)`` obstacle points in base_link (metres) seen from the true pose.
+Sensor = Callable[[Pose2D], FloatArray]
 
 
 def _border_cells(grid: OccupancyGrid) -> FloatArray:
@@ -43,7 +47,7 @@ def _outline_points(obstacles: Sequence[Obstacle], step: float) -> FloatArray:
 def costmap_sensor(
     grid: OccupancyGrid, extra_obstacles: Sequence[Obstacle] = (), *, max_range_m: float = 3.0
 ) -> Sensor:
-    """Make a :data:`~.controller.Sensor` that returns costmap obstacle points near the robot, in base_link.
+    """Make a :data:`Sensor` that returns costmap obstacle points near the robot, in base_link.
 
     Parameters
     ----------
@@ -60,5 +64,23 @@ def costmap_sensor(
     def sense(pose: Pose2D) -> FloatArray:
         idx = tree.query_ball_point([pose.x, pose.y], max_range_m)
         return transform_points(inverse(pose), pts[np.sort(np.asarray(idx, dtype=np.int64))].reshape(-1, 2))
+
+    return sense
+
+
+def laser_sensor(
+    laser: LaserSimulator,
+    extra_obstacles: Sequence[Obstacle] = (),
+    *,
+    beam_step_rad: float = math.radians(2.0),
+    max_range: float = 3.0,
+) -> Sensor:
+    """Make a :data:`Sensor` from a laser simulator: a coarse, short, noise-free scan is all a reactive step needs."""
+    p = laser.params
+    angles = np.arange(p.angle_min, p.angle_max + 1e-9, beam_step_rad)
+
+    def sense(pose: Pose2D) -> FloatArray:
+        r = laser.scan(pose, extra_obstacles, angles=angles, max_range=max_range, noise=False)
+        return scan_points(angles, r, p.mount)
 
     return sense
