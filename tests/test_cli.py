@@ -49,4 +49,4 @@ def test_process_section_width_option(tmp_path, capsys):
     assert stage_params(cfg, 1, 1.5).segmentation.section_width_m == 1.5  # the command line wins
     code = main(["process", str(tmp_path), "--map", "m.yaml", "--catalog", "c", "--out", "o", "--section-width", "-1"])
     err = capsys.readouterr().err.strip()
-    assert code == 2 and "section_width_m" in err and len(err.splitlines()) == 1
+    assert code == 2 and "--section-width" in err and len(err.splitlines()) == 1

@@ -6,8 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from ..config import load_toml, params_from_table
+from ..config import params_from_config
 from ..routing import SolveResult, SolverKind, SolverParams, read_atsp, solve_atsp
+from .args import non_negative_int, positive_float
 
 
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
@@ -20,20 +21,16 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
         "unvisited (the paper's baseline); auto = exact if it finishes in half the time limit, else lkh "
         "(default: %(default)s)",
     )
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="time limit in seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="random seed of LKH (default: %(default)s)")
+    p.add_argument(
+        "--time-limit", type=positive_float, default=None, metavar="S", help="time limit in seconds (default 60)"
+    )
+    p.add_argument("--seed", type=non_negative_int, default=0, help="random seed of LKH (default: %(default)s)")
     p.add_argument("--config", default=None, metavar="TOML", help="TOML file whose [routing] table sets SolverParams")
 
 
 def solver_params(args: argparse.Namespace) -> SolverParams:
     """SolverParams from ``--config`` (table ``[routing]``) and ``--time-limit``."""
-    table = load_toml(args.config).get("routing") if args.config else None
-    params = params_from_table(SolverParams, table, where=f"{args.config} [routing]")
-    if args.time_limit is not None:
-        params = params_from_table(
-            SolverParams, {**(table or {}), "time_limit_s": args.time_limit}, where="--time-limit"
-        )
-    return params
+    return params_from_config(SolverParams, args.config, "routing", {"time_limit_s": args.time_limit})
 
 
 def result_fields(result: SolveResult) -> dict[str, Any]:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
 
 from ..catalog import load_catalog
-from ..config import load_toml, params_from_table
+from ..config import params_from_config, params_from_table
 from ..recognition import RecognitionParams, build_library
 from ..recognition.params import UNKNOWN_SCALE
+from .args import positive_float
 
 
 def add_library_options(p: argparse.ArgumentParser) -> None:
@@ -17,7 +17,7 @@ def add_library_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", help="TOML file; its [recognition] table overrides RecognitionParams defaults")
     p.add_argument(
         "--pixels-per-metre",
-        type=float,
+        type=positive_float,
         default=None,
         help="frame pixels per metre at the shelf (fx / shelf distance); omit for photos of unknown scale "
         "(then templates are tried at 3 scales x 3 rotations)",
@@ -31,12 +31,12 @@ def params_from_args(args: argparse.Namespace) -> RecognitionParams:
     Without ``--pixels-per-metre`` the scale is unknown and :data:`UNKNOWN_SCALE` applies first (several
     template scales and rotations); keys in the config file still win.
     """
-    table: dict[str, Any] = {}
-    if args.pixels_per_metre is None:
-        table.update(UNKNOWN_SCALE)
-    if getattr(args, "config", None):
-        table.update(load_toml(args.config).get("recognition") or {})
-    return params_from_table(RecognitionParams, table, where=f"{getattr(args, 'config', '')} [recognition]")
+    base = (
+        RecognitionParams()
+        if args.pixels_per_metre is not None
+        else params_from_table(RecognitionParams, UNKNOWN_SCALE)
+    )
+    return params_from_config(RecognitionParams, getattr(args, "config", None), "recognition", base=base)
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

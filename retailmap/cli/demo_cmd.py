@@ -8,6 +8,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..pipeline import run_demo
+from .args import non_negative_int, positive_int
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,8 +24,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         ),
     )
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default: demo_out)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the simulated store and run (default: 0)")
-    p.add_argument("--workers", type=int, default=2, help="recognition worker processes (default: 2)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the simulated store and run (default: 0)")
+    p.add_argument("--workers", type=positive_int, default=2, help="recognition worker processes (default: 2)")
     p.set_defaults(func=run)
 
 

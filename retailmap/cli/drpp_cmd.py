@@ -7,6 +7,7 @@ import json
 
 from ..routing import read_drpp, solve_atsp, tour_to_arc_order
 from ..routing.drpp_walk import campos_to_atsp, expand_walk
+from .args import positive_int
 from .atsp_cmd import add_solver_arguments, result_fields, solver_params
 
 
@@ -23,7 +24,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "walk every arc driven.",
     )
     p.add_argument("file", help="Campos-format DRPP instance")
-    p.add_argument("--depot", type=int, default=None, metavar="V", help="start/end vertex (1-based as in the file)")
+    p.add_argument(
+        "--depot", type=positive_int, default=None, metavar="V", help="start/end vertex (1-based as in the file)"
+    )
     add_solver_arguments(p)
     p.set_defaults(func=run)
 

@@ -14,6 +14,7 @@ from ..routing.plan import PlanParams, plan_route
 from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
 from ..shelves.params import ShelfParams
+from .args import finite_float, non_negative_int, positive_float
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -40,14 +41,16 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument(
         "--start",
         nargs=3,
-        type=float,
+        type=finite_float,
         metavar=("X", "Y", "YAW"),
         help="start / dock pose in map metres and radians (default: drivable cell nearest the map origin)",
     )
-    p.add_argument("--offset", type=float, help="distance from shelf face to driving line, metres (default 0.61)")
+    p.add_argument(
+        "--offset", type=positive_float, help="distance from shelf face to driving line, metres (default 0.61)"
+    )
     p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (default right)")
-    p.add_argument("--time-limit", type=float, metavar="S", help="solver time limit in seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the LKH heuristic (default 0)")
+    p.add_argument("--time-limit", type=positive_float, metavar="S", help="solver time limit in seconds (default 60)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the LKH heuristic (default 0)")
     p.add_argument("--config", metavar="TOML", help="TOML file with tables [shelves], [paths], [routing], [plan]")
     p.set_defaults(func=run)
 

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import logging
 import os
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
@@ -12,10 +15,14 @@ from ..config import params_from_config
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
+from ..out_paths import check_output_dir
 from ..process import ProcessParams, StageParams, process_run
 from ..recognition.params import RecognitionParams
 from ..shelves.params import ShelfParams
 from ..upload.ingest import IngestParams
+from .args import positive_float, positive_int
+
+log = logging.getLogger(__name__)
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -35,10 +42,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--catalog", required=True, type=Path, help="planogram catalog folder")
     p.add_argument("--out", required=True, type=Path, help="RUN_DIR to write")
     p.add_argument("--truth", type=Path, help="ground truth (truth.json) to evaluate against")
-    p.add_argument("--workers", type=int, help=f"recognition worker processes (default: {min(2, os.cpu_count() or 1)})")
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        help=f"recognition worker processes (default: {min(2, cpu_count())}; at most the machine's cores)",
+    )
     p.add_argument(
         "--section-width",
-        type=float,
+        type=positive_float,
         metavar="M",
         help="the store's standard shelf section width in metres (e.g. 1.22 for 4 ft gondolas): department "
         "boundaries snap to its multiples along each side; default off (or [segmentation] section_width_m)",
@@ -51,12 +62,28 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
+def cpu_count() -> int:
+    """The cores this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_workers(params: ProcessParams) -> ProcessParams:
+    """``params`` with ``workers`` capped at the machine's cores (saying so on standard error)."""
+    cores = cpu_count()
+    if params.workers <= cores:
+        return params
+    print(f"retailmap process: {params.workers} workers capped at this machine's {cores} cores", file=sys.stderr)
+    return dataclasses.replace(params, workers=cores)
+
+
 def stage_params(config: Path | None, workers: int | None, section_width: float | None = None) -> StageParams:
     """All stage parameters from ``--config``, with ``--workers`` and ``--section-width`` applied."""
+    default_workers = ProcessParams(workers=min(2, cpu_count()))
     return StageParams(
-        process=params_from_config(
-            ProcessParams, config, "process", {"workers": workers or (None if config else min(2, os.cpu_count() or 1))}
-        ),
+        process=params_from_config(ProcessParams, config, "process", {"workers": workers}, base=default_workers),
         ingest=params_from_config(IngestParams, config, "ingest"),
         shelves=params_from_config(ShelfParams, config, "shelves"),
         recognition=params_from_config(RecognitionParams, config, "recognition"),
@@ -68,6 +95,9 @@ def stage_params(config: Path | None, workers: int | None, section_width: float 
 
 def run(args: argparse.Namespace) -> int:
     """Process with a progress bar, then print the summary and the metrics if truth was given."""
+    check_output_dir(args.out, (args.upload, args.map, args.catalog, args.truth, args.config), marker="report.json")
+    params = stage_params(args.config, args.workers, args.section_width)
+    params = dataclasses.replace(params, process=cap_workers(params.process))
     bars: list[tqdm] = []  # opened at the first frame, so input errors before it stay one line
 
     def tick(done: int, total: int) -> None:
@@ -81,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             args.map,
             args.catalog,
             args.out,
-            params=stage_params(args.config, args.workers, args.section_width),
+            params=params,
             truth_path=args.truth,
             progress=tick,
         )

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from collections import Counter
 
-from ..config import load_toml, params_from_table
+from ..config import params_from_config
 from ..maps import load_map
 from ..render import render_shelves, save_image
 from ..shelves.extract import extract_shelves
 from ..shelves.geojson import write_geojson
 from ..shelves.params import ShelfParams
 from ..shelves.sides import shelf_sides
+from .args import positive_float
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -29,7 +29,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("map", help="map_server YAML file")
     p.add_argument("--out", required=True, help="GeoJSON file to write (shelves and sides)")
     p.add_argument("--image", help="overlay PNG to write")
-    p.add_argument("--offset", type=float, help="distance between shelf face and driving line, metres (0.61)")
+    p.add_argument("--offset", type=positive_float, help="distance between shelf face and driving line, metres (0.61)")
     p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (right)")
     p.add_argument("--config", help="TOML file; its [shelves] table sets any ShelfParams field")
     p.set_defaults(func=run)
@@ -37,15 +37,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Extract, write, print a short summary."""
-    table = load_toml(args.config).get("shelves", {}) if args.config else {}
-    params = params_from_table(ShelfParams, table, where=f"{args.config} [shelves]")
-    overrides: dict[str, object] = {}
-    if args.offset is not None:
-        overrides["offset_m"] = args.offset
-    if args.camera_side is not None:
-        overrides["camera_side"] = args.camera_side
-    if overrides:
-        params = params_from_table(ShelfParams, {**_as_table(params), **overrides}, where="command line")
+    params = params_from_config(
+        ShelfParams, args.config, "shelves", {"offset_m": args.offset, "camera_side": args.camera_side}
+    )
     grid = load_map(args.map)
     ex = extract_shelves(grid, params)
     res = shelf_sides(ex.shelves, grid, params)
@@ -62,9 +56,3 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"wrote {args.out}" + (f" and {args.image}" if args.image else ""))
     return 0
-
-
-def _as_table(params: ShelfParams) -> dict[str, object]:
-    table = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
-    table["camera_side"] = params.camera_side.value
-    return table

@@ -7,12 +7,13 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..config import load_toml, params_from_table
+from ..config import params_from_config
 from ..sim.params import PRESETS, StoreParams, preset
 from ..sim.records import Store
 from ..sim.run import RunParams, simulate_run
 from ..sim.store import generate_store
 from ..sim.write import StorePaths, write_store
+from .args import non_negative_int, positive_float
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -32,13 +33,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("--out", required=True, type=Path, help="output folder (created)")
     p.add_argument("--preset", choices=PRESETS, default="model", help="store preset (default: model)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: 0)")
     p.add_argument(
         "--config",
         type=Path,
         help="TOML file whose [store] table overrides preset fields (e.g. aisle_width_m, unit_rows)",
     )
-    p.add_argument("--fps", type=float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)")
+    p.add_argument(
+        "--fps", type=positive_float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)"
+    )
     p.add_argument("--store-only", action="store_true", help="write the store but do not simulate a run")
     p.add_argument("--no-bag", action="store_true", help="write only the bundle form of the upload")
     p.set_defaults(func=run)
@@ -46,13 +49,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def store_params(args: argparse.Namespace) -> StoreParams:
     """Return the preset, with the ``[store]`` table of ``--config`` applied."""
-    base = preset(args.preset)
-    if args.config is None:
-        return base
-    table = dict(load_toml(args.config).get("store", {}))
-    fields = {f: getattr(base, f) for f in base.__dataclass_fields__}
-    fields.update(table)
-    return params_from_table(StoreParams, fields, where=f"{args.config} [store]")
+    return params_from_config(StoreParams, args.config, "store", base=preset(args.preset))
 
 
 def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
