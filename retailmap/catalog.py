@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import csv
 import logging
+import math
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import CatalogError
+from .inputs import MAX_IMAGE_PIXELS, MAX_TEXT_BYTES, check_image_pixels
 
 log = logging.getLogger(__name__)
 
@@ -28,6 +30,26 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 DEFAULT_SIZE_M = (0.15, 0.20)
 DEFAULT_DEPARTMENT = "all"
 _COLOUR = re.compile(r"^#[0-9a-fA-F]{6}$")
+#: Largest product front face accepted, metres (a pallet display is about 1.2 m).
+MAX_PRODUCT_SIZE_M = 5.0
+
+
+def check_product_id(pid: str, where: str) -> None:
+    """Refuse a product id that is not a plain name: ids name folders under ``templates/``, never paths.
+
+    Raises
+    ------
+    CatalogError
+        If ``pid`` is ``.`` / ``..``, holds a path separator, a NUL or a control character, or starts with ``.``.
+    """
+    bad = (
+        pid in (".", "..")
+        or pid.startswith(".")
+        or any(c in pid for c in ("/", "\\", "\0", ":"))
+        or any(ord(c) < 32 for c in pid)
+    )
+    if bad:
+        raise CatalogError(f"{where}: product id {pid!r} is not a plain name (no '/', '\\', ':' or leading '.')")
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,6 +115,7 @@ def _check_images(paths: Iterable[Path], where: str) -> None:
     import cv2  # local: catalog loading without verification must not need OpenCV
 
     for path in paths:
+        check_image_pixels(path, MAX_IMAGE_PIXELS, error=CatalogError, what="template image")
         try:
             ok = cv2.imread(str(path), cv2.IMREAD_REDUCED_GRAYSCALE_8) is not None
         except cv2.error:
@@ -103,12 +126,17 @@ def _check_images(paths: Iterable[Path], where: str) -> None:
 
 def _read_csv(path: Path, required: Iterable[str]) -> list[tuple[int, dict[str, str]]]:
     try:
-        with path.open(newline="", encoding="utf-8") as fh:
+        if path.stat().st_size > MAX_TEXT_BYTES:
+            raise CatalogError(f"{path}: larger than {MAX_TEXT_BYTES // 2**20} MB")
+        with path.open(newline="", encoding="utf-8-sig") as fh:  # -sig: a spreadsheet's byte-order mark
             reader = csv.DictReader(fh)
             missing = [c for c in required if c not in (reader.fieldnames or [])]
             if missing:
                 raise CatalogError(f"{path}: missing column(s) {', '.join(missing)}")
-            return [(i + 2, {k: (v or "").strip() for k, v in row.items() if k}) for i, row in enumerate(reader)]
+            return [
+                (i + 2, {k: v.strip() if isinstance(v, str) else "" for k, v in row.items() if k})
+                for i, row in enumerate(reader)
+            ]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise CatalogError(f"{path}: cannot read ({exc})") from None
 
@@ -160,6 +188,7 @@ def load_catalog(root: str | Path, *, verify_images: bool = True) -> Catalog:
         pid = row["id"]
         if not pid:
             raise CatalogError(f"{where}: empty product id")
+        check_product_id(pid, where)
         if pid in seen:
             raise CatalogError(f"{where}: duplicate product id '{pid}'")
         seen.add(pid)
@@ -167,8 +196,11 @@ def load_catalog(root: str | Path, *, verify_images: bool = True) -> Catalog:
             w, h = float(row["width_m"]), float(row["height_m"])
         except ValueError:
             raise CatalogError(f"{where}: width_m/height_m must be numbers") from None
-        if not (w > 0 and h > 0):
-            raise CatalogError(f"{where}: product size must be positive, got {w} x {h}")
+        if not (math.isfinite(w) and math.isfinite(h) and 0 < w <= MAX_PRODUCT_SIZE_M and 0 < h <= MAX_PRODUCT_SIZE_M):
+            raise CatalogError(
+                f"{where}: product size must be positive, finite and at most {MAX_PRODUCT_SIZE_M} m, got "
+                f"{row['width_m']} x {row['height_m']}"
+            )
         depts = tuple(d for d in (x.strip() for x in row["departments"].split(";")) if d)
         if not depts:
             raise CatalogError(f"{where}: product '{pid}' has no department")
@@ -197,7 +229,8 @@ def _load_plain_folder(base: Path, verify_images: bool) -> Catalog:
     if not folder.is_dir():
         raise CatalogError(f"{base}: neither products.csv nor a templates/ folder")
     products = []
-    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        check_product_id(sub.name, str(sub))
         templates = _templates(base, sub.name)
         if not templates:
             log.warning("%s: no images, folder ignored", sub)

@@ -23,11 +23,16 @@ import yaml
 
 from .errors import MapFormatError
 from .geometry import GridFrame, Pose2D
+from .inputs import MAX_MAP_CELLS, check_image_pixels, load_yaml
 
 log = logging.getLogger(__name__)
 
 #: Cell values of :attr:`OccupancyGrid.data`, as in ROS ``nav_msgs/OccupancyGrid``.
 FREE, OCCUPIED, UNKNOWN = 0, 100, -1
+
+#: Accepted cell sizes in metres: finer than 1 mm or coarser than 10 m is not a store map (and 1e-9 m would make
+#: every metre-sized kernel billions of cells wide).
+MIN_RESOLUTION_M, MAX_RESOLUTION_M = 1e-3, 10.0
 
 
 class MapMode(Enum):
@@ -93,6 +98,8 @@ def _require(doc: dict[str, Any], key: str, path: Path) -> Any:
 
 
 def _number(value: Any, key: str, path: Path) -> float:
+    if isinstance(value, bool):
+        raise MapFormatError(f"{path}: '{key}' must be a number, got {value!r}")
     try:
         out = float(value)
     except (TypeError, ValueError):
@@ -103,13 +110,13 @@ def _number(value: Any, key: str, path: Path) -> float:
 
 
 def grey_to_cells(
-    grey: npt.NDArray[np.floating[Any]],
+    grey: npt.NDArray[Any],
     *,
     negate: bool,
     occupied_thresh: float,
     free_thresh: float,
     mode: MapMode = MapMode.TRINARY,
-    alpha: npt.NDArray[np.floating[Any]] | None = None,
+    alpha: npt.NDArray[Any] | None = None,
 ) -> npt.NDArray[np.int8]:
     """Convert grey values ``(H, W)`` in ``[0, 255]`` to ``int8`` cell values exactly as nav2's map_io does.
 
@@ -122,7 +129,10 @@ def grey_to_cells(
     if mode is MapMode.RAW:
         raw = np.rint(grey).astype(np.int16)
         return np.where(raw > 100, UNKNOWN, raw).astype(np.int8)
-    p = (grey if negate else 255.0 - grey) / 255.0
+    p = np.array(grey, dtype=np.float32)  # one float32 copy, worked on in place (memory: 5 bytes per cell)
+    if not negate:
+        np.subtract(255.0, p, out=p)
+    p /= 255.0
     out = np.full(grey.shape, UNKNOWN, dtype=np.int8)
     if mode is MapMode.SCALE:
         mid = np.rint((p - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
@@ -153,23 +163,26 @@ def load_map(yaml_path: str | Path) -> OccupancyGrid:
         If the YAML or image is missing, unreadable or has invalid fields.
     """
     path = Path(yaml_path)
-    if not path.is_file():
+    if not path.exists():
         raise MapFormatError(f"{path}: map YAML not found")
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise MapFormatError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    doc = load_yaml(path, error=MapFormatError)  # aliases refused: an alias bomb cannot expand
     if not isinstance(doc, dict):
         raise MapFormatError(f"{path}: expected a mapping of map_server keys")
     image_name = _require(doc, "image", path)
     resolution = _number(_require(doc, "resolution", path), "resolution", path)
-    if resolution <= 0:
-        raise MapFormatError(f"{path}: 'resolution' must be positive, got {resolution}")
+    if not MIN_RESOLUTION_M <= resolution <= MAX_RESOLUTION_M:
+        raise MapFormatError(
+            f"{path}: 'resolution' must be between {MIN_RESOLUTION_M} and {MAX_RESOLUTION_M} m per cell, "
+            f"got {resolution}"
+        )
     origin = _require(doc, "origin", path)
     if not isinstance(origin, list | tuple) or len(origin) != 3:
         raise MapFormatError(f"{path}: 'origin' must be [x, y, yaw], got {origin!r}")
     ox, oy, oyaw = (_number(v, "origin", path) for v in origin)
-    negate = bool(int(_number(doc.get("negate", 0), "negate", path)))
+    negate_value = _number(doc.get("negate", 0), "negate", path)
+    if negate_value not in (0.0, 1.0):
+        raise MapFormatError(f"{path}: 'negate' must be 0 or 1, got {doc.get('negate')!r}")
+    negate = bool(negate_value)
     occ = _number(doc.get("occupied_thresh", 0.65), "occupied_thresh", path)
     free = _number(doc.get("free_thresh", 0.25), "free_thresh", path)
     if not 0.0 <= free <= occ <= 1.0:
@@ -179,21 +192,30 @@ def load_map(yaml_path: str | Path) -> OccupancyGrid:
     except ValueError:
         raise MapFormatError(f"{path}: unknown mode {doc.get('mode')!r} (trinary, scale, raw)") from None
 
-    image_path = (path.parent / str(image_name)).resolve()
+    if not isinstance(image_name, str) or not image_name.strip():
+        raise MapFormatError(f"{path}: 'image' must be a file name, got {image_name!r}")
+    image_path = (path.parent / image_name).resolve()
     if not image_path.is_file():
         raise MapFormatError(f"{path}: image '{image_name}' not found")
-    img = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
+    # the header first: a PGM claiming 100000 x 100000 must not reach the decoder
+    check_image_pixels(image_path, MAX_MAP_CELLS, error=MapFormatError, what="map image")
+    try:
+        img = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
+    except cv2.error:
+        img = None
     if img is None or img.size == 0:
         raise MapFormatError(f"{image_path}: not a readable image")
+    if img.shape[0] * img.shape[1] > MAX_MAP_CELLS:  # a format whose header was not read
+        raise MapFormatError(f"{image_path}: {img.shape[1]} x {img.shape[0]} cells, more than {MAX_MAP_CELLS}")
     if img.dtype == np.uint16:
-        img = (img / 257.0).round().astype(np.uint8)
+        img = (img // 257).astype(np.uint8) + ((img % 257) >= 129)
     alpha = None
     if img.ndim == 3:
         if img.shape[2] == 4:
-            alpha = img[:, :, 3].astype(np.float64)
-        grey = img[:, :, :3].astype(np.float64).mean(axis=2)
+            alpha = img[:, :, 3]
+        grey = img[:, :, :3].mean(axis=2, dtype=np.float32)
     else:
-        grey = img.astype(np.float64)
+        grey = img
     data = grey_to_cells(grey, negate=negate, occupied_thresh=occ, free_thresh=free, mode=mode, alpha=alpha)
     frame = GridFrame(resolution, Pose2D(ox, oy, oyaw), int(data.shape[0]), int(data.shape[1]))
     log.debug("loaded %s: %d x %d cells at %.3f m", path, frame.width, frame.height, resolution)

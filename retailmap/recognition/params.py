@@ -31,6 +31,25 @@ class Backend(StrEnum):
     HNSW = "hnsw"
 
 
+#: Largest accepted value of the fields that size an allocation (see ``__post_init__``).
+_UPPER_BOUNDS: dict[str, float] = {
+    "template_height_px": 2000,
+    "patch_px": 256,
+    "sigma_px": 1000,
+    "k": 1000,
+    "hnsw_m": 256,
+    "hnsw_ef": 10000,
+    "hnsw_ef_construction": 10000,
+    "vocabulary_size": 65536,
+    "descriptors_per_class": 100000,
+    "max_detections": 10000,
+    "top_k": 1000,
+    "verify_top": 100,
+    "verify_extra": 100,
+    "verify_neighbours": 1000,
+}
+
+
 @dataclass(frozen=True, slots=True)
 class RecognitionParams:
     """Everything that shapes the template library and the per-frame recogniser.
@@ -189,6 +208,14 @@ class RecognitionParams:
         check(0 < self.verify_ratio < 1, f"verify_ratio must be in (0, 1), got {self.verify_ratio}")
         check(self.verify_ransac_px > 0, f"verify_ransac_px must be > 0, got {self.verify_ransac_px}")
         check(self.verify_margin >= 0, f"verify_margin must be >= 0, got {self.verify_margin}")
+        # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
+        # zeros must be refused here rather than exhaust the machine's memory
+        for name, limit in _UPPER_BOUNDS.items():
+            value = getattr(self, name)
+            check(value <= limit, f"{name} must be <= {limit}, got {value}")
+        views = len(self.scales) * len(self.rotations_deg) * len(self.aspects)
+        check(views <= 64, f"scales x rotations_deg x aspects must give <= 64 template views, got {views}")
+        check(max(self.scales) <= 8, f"scales must be <= 8, got {self.scales}")
 
     def library_key(self) -> dict[str, Any]:
         """Return the fields that shape the template library (the cache key), as plain values."""

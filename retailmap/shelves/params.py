@@ -19,6 +19,10 @@ class CameraSide(Enum):
     LEFT = "left"
 
 
+#: Largest length (metres) and area (square metres) a shelf parameter may take.
+MAX_LENGTH_M, MAX_AREA_M2 = 50.0, 2500.0
+
+
 @dataclass(frozen=True, slots=True)
 class ShelfParams:
     """Everything shelf extraction and shelf sides need; loadable from a TOML ``[shelves]`` table.
@@ -134,6 +138,10 @@ class ShelfParams:
             value = getattr(self, name)
             check(value > 0, f"{name} must be > 0, got {value}")
         check(self.robot_radius_m >= 0, f"robot_radius_m must be >= 0, got {self.robot_radius_m}")
+        for name in (*non_negative, *positive, "robot_radius_m"):  # each sizes a kernel in cells: bound them
+            value = getattr(self, name)
+            limit = MAX_AREA_M2 if name.endswith("_m2") else MAX_LENGTH_M
+            check(value <= limit, f"{name} must be <= {limit}, got {value}")
         check(self.dash_min_aspect >= 1, f"dash_min_aspect must be >= 1, got {self.dash_min_aspect}")
         check(
             0 <= self.dash_angle_tol_deg < 90, f"dash_angle_tol_deg must be in [0, 90), got {self.dash_angle_tol_deg}"

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 import warnings
+import zipfile
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -22,6 +24,7 @@ import numpy.typing as npt
 
 from ..errors import UploadError
 from ..geometry import Pose2D
+from ..inputs import MAX_TEXT_BYTES, load_json
 from .camera import CameraModel
 from .camera_io import load_camera_yaml, save_camera_yaml
 from .records import Frame, PoseTrack, ScanSet, Upload, first_decrease
@@ -41,6 +44,11 @@ class BundleInfo(NamedTuple):
     path: Path
     video: Path
     frame_count: int
+
+
+#: Largest ``frames.csv`` / ``poses.csv`` read, bytes, and largest inflated ``scans.npz``.
+MAX_CSV_BYTES = MAX_TEXT_BYTES * 4
+MAX_SCAN_BYTES = 4_000_000_000
 
 
 def _noop(done: int) -> None:
@@ -171,15 +179,21 @@ def _write_scans(path: Path, scans: ScanSet) -> tuple[Path, Path]:
 def _read_csv(path: Path, header: str) -> npt.NDArray[np.float64]:
     ncol = header.count(",") + 1
     try:
-        with path.open(encoding="utf-8") as fh:
+        if path.stat().st_size > MAX_CSV_BYTES:
+            raise UploadError(f"{path}: larger than the {MAX_CSV_BYTES // 2**20} MB limit of a table")
+        with path.open(encoding="utf-8-sig") as fh:  # -sig: a spreadsheet's byte-order mark is not the header
             first = fh.readline().strip().replace(" ", "")
             if first != header:
                 raise UploadError(f"{path}: header must be '{header}', got '{first}'")
             with warnings.catch_warnings():  # an empty table is reported below, not as a numpy warning
                 warnings.simplefilter("ignore", UserWarning)
                 data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=np.float64)
+    except UnicodeDecodeError as exc:
+        raise UploadError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except ValueError as exc:
         raise UploadError(f"{path}: not numeric CSV ({str(exc).splitlines()[0]})") from None
+    except OSError as exc:
+        raise UploadError(f"{path}: cannot read ({exc.strerror or exc})") from None
     if data.size == 0:
         data = np.zeros((0, ncol))
     if data.shape[1] != ncol:
@@ -198,8 +212,23 @@ def _check_time_order(path: Path, stamps: npt.NDArray[np.float64], what: str) ->
         )
 
 
+def _scalar(npz: Any, key: str, default: float, path: Path) -> float:
+    if key not in npz.files:
+        return default
+    value = np.asarray(npz[key])
+    if value.size != 1 or not np.issubdtype(value.dtype, np.number):
+        raise UploadError(f"{path}: '{key}' must be one number, got shape {value.shape} of {value.dtype}")
+    return float(value.reshape(-1)[0])
+
+
 def _read_scans(path: Path) -> ScanSet:
     try:
+        with zipfile.ZipFile(path) as zf:  # the sizes first: a small .npz may claim gigabytes once inflated
+            inflated = sum(info.file_size for info in zf.infolist())
+        if inflated > MAX_SCAN_BYTES:
+            raise UploadError(
+                f"{path}: inflates to {inflated / 1e9:.1f} GB, more than the {MAX_SCAN_BYTES / 1e9:g} GB limit"
+            )
         with np.load(path, allow_pickle=False) as npz:
             missing = [k for k in ("timestamps", "angles", "ranges") if k not in npz.files]
             if missing:
@@ -207,11 +236,19 @@ def _read_scans(path: Path) -> ScanSet:
             stamps = np.asarray(npz["timestamps"], dtype=np.float64).reshape(-1)
             angles = np.asarray(npz["angles"], dtype=np.float64).reshape(-1)
             ranges = np.asarray(npz["ranges"], dtype=np.float32)
-            rmin = float(npz["range_min"]) if "range_min" in npz.files else 0.0
-            rmax = float(npz["range_max"]) if "range_max" in npz.files else float("inf")
-            mount = npz["laser_mount"].astype(float).tolist() if "laser_mount" in npz.files else [0.0, 0.0, 0.0]
-    except (OSError, ValueError) as exc:
-        raise UploadError(f"{path}: cannot be read as .npz ({exc})") from None
+            rmin = _scalar(npz, "range_min", 0.0, path)
+            rmax = _scalar(npz, "range_max", float("inf"), path)
+            mount = npz["laser_mount"].astype(float).reshape(-1).tolist() if "laser_mount" in npz.files else [0.0] * 3
+    except (OSError, ValueError, TypeError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise UploadError(
+            f"{path}: cannot be read as .npz ({' '.join(str(exc).split()) or type(exc).__name__})"
+        ) from None
+    if len(mount) != 3 or not all(math.isfinite(v) for v in mount):
+        raise UploadError(f"{path}: 'laser_mount' must be 3 finite numbers [x, y, yaw], got {mount}")
+    if not (np.isfinite(stamps).all() and np.isfinite(angles).all()):
+        raise UploadError(f"{path}: 'timestamps' and 'angles' must be finite")
+    if not (math.isfinite(rmin) and rmin >= 0 and rmax > rmin):
+        raise UploadError(f"{path}: need 0 <= range_min < range_max, got {rmin}, {rmax}")
     if ranges.shape != (stamps.size, angles.size):
         raise UploadError(
             f"{path}: ranges shape {ranges.shape} != (timestamps, angles) = ({stamps.size}, {angles.size})"
@@ -276,11 +313,11 @@ def read_bundle(directory: str | Path, *, verify_frames: bool = False) -> Upload
     poses = PoseTrack(pz[:, 0].copy(), np.ascontiguousarray(pz[:, 1:4]))
     scans = _read_scans(root / "scans.npz")
     meta: dict[str, Any] = {"format": FORMAT}
-    if (root / "bundle.json").is_file():
-        try:
-            meta.update(json.loads((root / "bundle.json").read_text(encoding="utf-8")))
-        except json.JSONDecodeError as exc:
-            raise UploadError(f"{root / 'bundle.json'}: not valid JSON ({exc})") from None
+    if (root / "bundle.json").exists():
+        doc = load_json(root / "bundle.json", error=UploadError, max_bytes=1_000_000)
+        if not isinstance(doc, dict):
+            raise UploadError(f"{root / 'bundle.json'}: expected a JSON object, got {type(doc).__name__}")
+        meta.update(doc)
     n_frames = len(frame_stamps)
     for name, count in (("frames.csv", n_frames), ("poses.csv", len(poses)), ("scans.npz", len(scans))):
         if count == 0:

@@ -29,12 +29,17 @@ import numpy.typing as npt
 import yaml
 
 from ..errors import ConfigError, UploadError
+from ..inputs import MAX_IMAGE_PIXELS, finite_number, load_yaml
 from .camera import CameraModel, MountPose
 
 FloatArray = npt.NDArray[np.float64]
 
 _MOUNT_KEYS = ("x", "y", "z", "roll", "pitch", "yaw")
 _REQUIRED = ("image_width", "image_height", "camera_matrix", "distortion_coefficients", "mount")
+
+
+#: Largest frame side accepted, pixels.
+MAX_SIDE_PX = 16384
 
 
 def camera_to_dict(camera: CameraModel, name: str = "side_camera") -> dict[str, Any]:
@@ -100,11 +105,19 @@ def camera_from_dict(doc: Any, path: Path = Path("camera.yaml")) -> CameraModel:
         raise UploadError(f"{path}: distortion_model '{model}' not supported (plumb_bob)")
     k = _matrix(doc, "camera_matrix", 9, path)
     d = _matrix(doc, "distortion_coefficients", 5, path)
+    assert isinstance(mount_doc, dict)
+    mount_values = {key: finite_number(mount_doc[key], f"mount.{key}", path, error=UploadError) for key in _MOUNT_KEYS}
+    width, height = (doc[k] for k in ("image_width", "image_height"))
+    for key, value in (("image_width", width), ("image_height", height)):
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_SIDE_PX:
+            raise UploadError(f"{path}: '{key}' must be an integer in [1, {MAX_SIDE_PX}], got {value!r}")
+    if width * height > MAX_IMAGE_PIXELS:
+        raise UploadError(f"{path}: {width} x {height} frames exceed the {MAX_IMAGE_PIXELS / 1e6:g} megapixel limit")
     try:
-        mount = MountPose(**{key: float(mount_doc[key]) for key in _MOUNT_KEYS})  # type: ignore[index]
+        mount = MountPose(**mount_values)
         return CameraModel(
-            width=int(doc["image_width"]),
-            height=int(doc["image_height"]),
+            width=width,
+            height=height,
             fx=k[0],
             fy=k[4],
             cx=k[2],
@@ -125,13 +138,9 @@ def load_camera_yaml(path: str | Path) -> CameraModel:
         If the file is missing, not YAML, or lacks a field (all missing fields are named).
     """
     p = Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UploadError(f"{p}: camera file not found") from None
-    except yaml.YAMLError as exc:
-        raise UploadError(f"{p}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    return camera_from_dict(doc, p)
+    if not p.exists():
+        raise UploadError(f"{p}: camera file not found")
+    return camera_from_dict(load_yaml(p, error=UploadError), p)
 
 
 def camera_info_arrays(camera: CameraModel) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:

@@ -28,6 +28,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from ..errors import UploadError
 from ..geometry import Pose2D
+from ..inputs import load_yaml
 from .bag_topics import DEFAULT_TOPICS, stamp_to_seconds
 from .bag_topics import BagFrameIds as BagFrameIds
 from .bag_topics import BagTopics as BagTopics
@@ -113,11 +114,25 @@ def read_bag(
         backwards, the tf tree does not link the camera to ``base_frame``, or scans change their beam layout.
     """
     bag = _bag_path(path)
+    if bag.is_dir():
+        _check_metadata(bag / "metadata.yaml")
     try:
         with _open(bag) as reader:
             return _read_meta(bag, reader, topics, camera, base_frame)
-    except (AnyReaderError, OSError) as exc:
-        raise UploadError(f"{bag}: cannot be read as a bag ({exc})") from None
+    except (AnyReaderError, OSError, UnicodeDecodeError, KeyError, ValueError, TypeError, IndexError) as exc:
+        if isinstance(exc, UploadError):
+            raise
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise UploadError(f"{bag}: cannot be read as a bag ({detail[:300]})") from None
+
+
+def _check_metadata(path: Path) -> None:
+    """Refuse a rosbag2 ``metadata.yaml`` that is not UTF-8, not YAML, has aliases or is not a bag's metadata."""
+    if not path.exists():
+        raise UploadError(f"{path.parent}: a rosbag2 folder needs metadata.yaml (not found)")
+    doc = load_yaml(path, error=UploadError, max_bytes=16_000_000)
+    if not isinstance(doc, dict) or not isinstance(doc.get("rosbag2_bagfile_information"), dict):
+        raise UploadError(f"{path}: not rosbag2 metadata (no 'rosbag2_bagfile_information' mapping)")
 
 
 def _read_meta(bag: Path, reader: AnyReader, topics: BagTopics, camera: CameraModel | None, base_frame: str) -> Upload:
