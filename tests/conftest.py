@@ -21,6 +21,15 @@ def shared_data_dir() -> Path:
     return Path(os.environ.get("RETAILMAP_SHARED_DATA", REPO.parent / "shared" / "data"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _library_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Template libraries are cached in a session folder, not the user's ~/.cache (worker processes inherit it)."""
+    from retailmap.recognition.cache import CACHE_ENV
+
+    if not os.environ.get(CACHE_ENV):
+        os.environ[CACHE_ENV] = str(tmp_path_factory.mktemp("library_cache"))
+
+
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
     path = shared_data_dir()

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+from pathlib import Path
 
 from ..catalog import load_catalog
 from ..config import params_from_config, params_from_table
+from ..errors import InputError
 from ..recognition import RecognitionParams, build_library
+from ..recognition.cache import CACHE_ENV
 from ..recognition.params import UNKNOWN_SCALE
 from .args import positive_float
 
@@ -23,6 +27,28 @@ def add_library_options(p: argparse.ArgumentParser) -> None:
         "(then templates are tried at 3 scales x 3 rotations)",
     )
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the library cache")
+    add_cache_option(p)
+
+
+def add_cache_option(p: argparse.ArgumentParser) -> None:
+    """Add ``--cache DIR`` (where template libraries are cached)."""
+    p.add_argument(
+        "--cache",
+        metavar="DIR",
+        help="folder for the template library cache (default: $RETAILMAP_CACHE_DIR, $XDG_CACHE_HOME/retailmap "
+        "or ~/.cache/retailmap; never the catalog folder)",
+    )
+
+
+def use_cache_option(args: argparse.Namespace) -> None:
+    """Apply ``--cache DIR``: through the environment, so worker processes use the same folder."""
+    folder = getattr(args, "cache", None)
+    if folder is None:
+        return
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"--cache {path}: is a file, not a folder")
+    os.environ[CACHE_ENV] = str(path.resolve())
 
 
 def params_from_args(args: argparse.Namespace) -> RecognitionParams:
@@ -58,6 +84,7 @@ def run_build(args: argparse.Namespace) -> int:
     """Build the library and print its summary."""
     from tqdm import tqdm
 
+    use_cache_option(args)
     catalog = load_catalog(args.catalog)
     params = params_from_args(args)
     with tqdm(total=len(catalog.products), desc="templates", unit="product", leave=False) as bar:

@@ -9,6 +9,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..evaluate import evaluate_run
+from ..out_paths import check_output_file
 from ..sim.truth import read_truth
 
 
@@ -40,6 +41,8 @@ def _load(path: Path) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate, print the tables, optionally write JSON."""
+    if args.json:
+        check_output_file(args.json, option="--json")
     deps = _load(args.run_dir / "departments.json")
     objs = _load(args.run_dir / "virtual_map.json")["objects"]
     truth = read_truth(args.truth)

@@ -7,6 +7,7 @@ import argparse
 from ..config import params_from_config
 from ..geometry import Pose2D
 from ..maps import load_map
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.route import render_route
 from ..routing.costs import PathParams
@@ -57,6 +58,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary and any dropped sides."""
+    check_output_file(args.out)
+    if args.image:
+        check_output_file(args.image, option="--image")
     shelf_params = params_from_config(
         ShelfParams, args.config, "shelves", {"offset_m": args.offset, "camera_side": args.camera_side}
     )

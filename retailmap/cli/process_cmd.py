@@ -21,6 +21,7 @@ from ..recognition.params import RecognitionParams
 from ..shelves.params import ShelfParams
 from ..upload.ingest import IngestParams
 from .args import positive_float, positive_int
+from .catalog_cmd import add_cache_option, use_cache_option
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +60,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         type=Path,
         help="TOML with tables [process] [ingest] [shelves] [recognition] [projection] [virtual_map] [segmentation]",
     )
+    add_cache_option(p)
     p.set_defaults(func=run)
 
 
@@ -95,6 +97,7 @@ def stage_params(config: Path | None, workers: int | None, section_width: float 
 
 def run(args: argparse.Namespace) -> int:
     """Process with a progress bar, then print the summary and the metrics if truth was given."""
+    use_cache_option(args)
     check_output_dir(args.out, (args.upload, args.map, args.catalog, args.truth, args.config), marker="report.json")
     params = stage_params(args.config, args.workers, args.section_width)
     params = dataclasses.replace(params, process=cap_workers(params.process))

@@ -13,9 +13,11 @@ import numpy as np
 
 from ..catalog import load_catalog
 from ..errors import InputError
+from ..inputs import MAX_IMAGE_PIXELS, check_image_pixels
+from ..out_paths import check_output_file
 from ..recognition import Detection, build_library, recognize
 from ..render.detections import draw_detections
-from .catalog_cmd import add_library_options, params_from_args
+from .catalog_cmd import add_library_options, params_from_args, use_cache_option
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -55,12 +57,23 @@ def detection_json(d: Detection) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Recognise every image and write the JSON (and annotated images)."""
+    use_cache_option(args)
+    if args.json_out:
+        check_output_file(args.json_out, option="--json")
+    if args.annotated:
+        check_output_file(args.annotated, option="--image")
     catalog = load_catalog(args.catalog)
     params = params_from_args(args)
     lib = build_library(catalog, params, pixels_per_metre=args.pixels_per_metre, cache=not args.no_cache)
     results = []
     for i, name in enumerate(args.images):
-        raw = cv2.imread(name, cv2.IMREAD_COLOR)
+        if not Path(name).is_file():
+            raise InputError(f"{name}: image not found (or not a file)")
+        check_image_pixels(name, MAX_IMAGE_PIXELS, what="image")
+        try:
+            raw = cv2.imread(name, cv2.IMREAD_COLOR)
+        except cv2.error:
+            raw = None
         if raw is None:
             raise InputError(f"{name}: image not found or not readable")
         img = np.asarray(raw, np.uint8)
@@ -75,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     doc: Any = results[0] if len(results) == 1 else results
     text = json.dumps(doc, indent=2)
     if args.json_out:
-        Path(args.json_out).write_text(text + "\n")
+        Path(args.json_out).write_text(text + "\n", encoding="utf-8")
     else:
         sys.stdout.write(text + "\n")
     return 0

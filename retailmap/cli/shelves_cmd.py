@@ -7,6 +7,7 @@ from collections import Counter
 
 from ..config import params_from_config
 from ..maps import load_map
+from ..out_paths import check_output_file
 from ..render import render_shelves, save_image
 from ..shelves.extract import extract_shelves
 from ..shelves.geojson import write_geojson
@@ -37,6 +38,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Extract, write, print a short summary."""
+    check_output_file(args.out)
+    if args.image:
+        check_output_file(args.image, option="--image")
     params = params_from_config(
         ShelfParams, args.config, "shelves", {"offset_m": args.offset, "camera_side": args.camera_side}
     )

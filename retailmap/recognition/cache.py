@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,8 @@ from ..errors import CatalogError
 from .params import RecognitionParams
 from .records import SparseFeatures, TemplateLibrary
 
-CACHE_DIRNAME = ".retailmap_cache"
+#: Environment variable naming the cache folder (set by the CLI's ``--cache DIR``).
+CACHE_ENV = "RETAILMAP_CACHE_DIR"
 _FORMAT = 1
 
 
@@ -33,19 +35,23 @@ def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: f
     return h.hexdigest()
 
 
+def user_cache_dir() -> Path:
+    """The folder libraries are cached in by default.
+
+    ``$RETAILMAP_CACHE_DIR`` if set (the CLI's ``--cache DIR`` sets it, so worker processes find the same
+    folder), else ``$XDG_CACHE_HOME/retailmap``, else ``~/.cache/retailmap``. Never the catalog folder: a catalog
+    is the user's input and may be shared or read-only.
+    """
+    explicit = os.environ.get(CACHE_ENV)
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "retailmap"
+
+
 def cache_dir_for(catalog: Catalog) -> Path:
-    """Return ``<catalog>/.retailmap_cache`` if writable, else the user cache dir."""
-    local = catalog.root / CACHE_DIRNAME
-    try:
-        local.mkdir(exist_ok=True)
-        probe = local / ".write_test"
-        probe.write_bytes(b"")
-        probe.unlink()
-        return local
-    except OSError:
-        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "retailmap"
-        base.mkdir(parents=True, exist_ok=True)
-        return base
+    """Return the cache folder for ``catalog`` (:func:`user_cache_dir`; one folder for every catalog)."""
+    return user_cache_dir()
 
 
 def cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
@@ -80,7 +86,20 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
 
 
 def load_library(path: Path, key: str) -> TemplateLibrary:
-    """Read a library written by :func:`save_library`; ``ValueError`` if its key is not ``key``."""
+    """Read a library written by :func:`save_library`.
+
+    Raises
+    ------
+    ValueError
+        If its key is not ``key``, or the file is damaged (truncated, not an ``.npz``, an array missing).
+    """
+    try:
+        return _load_library(path, key)
+    except (EOFError, KeyError, zipfile.BadZipFile, TypeError) as exc:
+        raise ValueError(f"damaged ({' '.join(str(exc).split()) or type(exc).__name__})") from None
+
+
+def _load_library(path: Path, key: str) -> TemplateLibrary:
     with np.load(path, allow_pickle=False) as z:
         if str(z["key"]) != key:
             raise ValueError("key mismatch")

@@ -88,7 +88,8 @@ def build_library(
     cache
         Read and write the ``.npz`` cache (key: catalog files + parameters).
     cache_dir
-        Cache folder; default ``<catalog>/.retailmap_cache`` or, if that is not writable, the user cache dir.
+        Cache folder; default the user cache folder (:func:`~.cache.user_cache_dir`: ``$RETAILMAP_CACHE_DIR``,
+        ``$XDG_CACHE_HOME/retailmap`` or ``~/.cache/retailmap``). A damaged cache file is rebuilt with a warning.
     progress
         Called as ``progress(done, total)`` per product while building.
 
@@ -112,7 +113,7 @@ def build_library(
             log.info("template library loaded from %s", path)
             return dataclasses.replace(lib, cache_file=path)
         except (OSError, ValueError, KeyError) as exc:
-            log.warning("%s: unusable cache (%s), rebuilding", path, exc)
+            log.warning("%s: unusable library cache (%s), rebuilding it", path, exc)
     lib = _build(catalog, params, pixels_per_metre, key, progress)
     if path is not None:
         try:

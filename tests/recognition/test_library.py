@@ -48,11 +48,15 @@ def test_cache_reused_and_invalidated(tmp_path):
     assert d.key == c.key  # sigma is a frame-time parameter, not part of the library
 
 
-def test_default_cache_beside_catalog(tmp_path):
-    """Without cache_dir the cache lives in <catalog>/.retailmap_cache."""
+def test_default_cache_in_user_cache_dir(tmp_path, monkeypatch):
+    """Without cache_dir the cache lives in $XDG_CACHE_HOME/retailmap, never in the catalog folder."""
+    monkeypatch.delenv("RETAILMAP_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     cat = write_catalog(tmp_path / "cat", seeds=(6,))
+    before = sorted(p.name for p in (tmp_path / "cat").rglob("*"))
     build_library(cat, PARAMS, pixels_per_metre=PPM)
-    assert len(list((tmp_path / "cat" / ".retailmap_cache").glob("library-*.npz"))) == 1
+    assert len(list((tmp_path / "xdg" / "retailmap").glob("library-*.npz"))) == 1
+    assert sorted(p.name for p in (tmp_path / "cat").rglob("*")) == before
 
 
 def test_hnsw_graph_cached_beside_library(tmp_path):
