@@ -62,14 +62,15 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.json_out, option="--json")
     if args.annotated:
         check_output_file(args.annotated, option="--image")
+    for name in args.images:  # before the library is built: a typo must not cost a build
+        if not Path(name).is_file():
+            raise InputError(f"{name}: image not found (or not a file)")
+        check_image_pixels(name, MAX_IMAGE_PIXELS, what="image")
     catalog = load_catalog(args.catalog)
     params = params_from_args(args)
     lib = build_library(catalog, params, pixels_per_metre=args.pixels_per_metre, cache=not args.no_cache)
     results = []
     for i, name in enumerate(args.images):
-        if not Path(name).is_file():
-            raise InputError(f"{name}: image not found (or not a file)")
-        check_image_pixels(name, MAX_IMAGE_PIXELS, what="image")
         try:
             raw = cv2.imread(name, cv2.IMREAD_COLOR)
         except cv2.error:
