@@ -81,3 +81,10 @@ def test_catalogue_cases_are_fresh_per_scratch(world, tmp_path):
         case.build(world, scratch)
         shutil.rmtree(scratch)
     assert [tree_digest(p) for p in (world.bundle, world.catalog, world.map, world.truth)] == digests
+
+
+def test_real_documents_fit_their_schemas(world):
+    """The shape checks accept what the simulator and `process` really write (no false refusals)."""
+    from retailmap.doc_schema import TRUTH, check_doc
+
+    check_doc(json.loads(world.truth.read_text(encoding="utf-8")), TRUTH, world.truth)

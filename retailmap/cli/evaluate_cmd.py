@@ -7,8 +7,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..doc_schema import DEPARTMENTS, TRUTH, VIRTUAL_MAP, check_doc
+from ..errors import InputError, TruthError
 from ..evaluate import evaluate_run
+from ..inputs import load_json
 from ..out_paths import check_output_file
 from ..sim.truth import read_truth
 
@@ -30,22 +32,24 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
-def _load(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (is this a RUN_DIR written by `retailmap process`?)") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON ({exc})") from None
+def _load(path: Path, schema: Any) -> Any:
+    if not path.exists():
+        raise InputError(f"{path}: not found (is this a RUN_DIR written by `retailmap process`?)")
+    doc = load_json(path)
+    check_doc(doc, schema, path)
+    return doc
 
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate, print the tables, optionally write JSON."""
     if args.json:
         check_output_file(args.json, option="--json")
-    deps = _load(args.run_dir / "departments.json")
-    objs = _load(args.run_dir / "virtual_map.json")["objects"]
+    if not args.run_dir.is_dir():
+        raise InputError(f"{args.run_dir}: RUN_DIR not found (or not a folder)")
+    deps = _load(args.run_dir / "departments.json", DEPARTMENTS)
+    objs = _load(args.run_dir / "virtual_map.json", VIRTUAL_MAP)["objects"]
     truth = read_truth(args.truth)
+    check_doc(truth, TRUTH, args.truth, error=TruthError)
     m = evaluate_run(deps, objs, truth)
     names = {k: v["name"] for k, v in deps.get("totals", {}).items()}
     print("| department | true m | measured m | length error % | length error cm | labelling error % |")
