@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _results import machine, write_section
 
+from retailmap.camera import CameraModel
 from retailmap.catalog import Catalog, load_catalog, save_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize_frame
 from retailmap.recognition.dense_sift import describe
@@ -43,7 +44,6 @@ from retailmap.recognition.nn import ExactIndex
 from retailmap.recognition.scoring import Score, score_frame
 from retailmap.sim import FrameRenderer, Store, generate_store, preset, write_store
 from retailmap.sim.frame_truth import face_poses, product_boxes
-from retailmap.upload.camera import CameraModel
 
 OFFSET_M = 0.61
 STEP_M = 0.3

@@ -25,10 +25,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from retailmap.camera import CameraModel
 from retailmap.geometry import Pose2D
 from retailmap.sim import Store, generate_store, preset
 from retailmap.sim.render import FrameRenderer, render_run
-from retailmap.upload.camera import CameraModel
 
 HERE = Path(__file__).resolve().parent
 OFFSET_M = 0.61

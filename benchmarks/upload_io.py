@@ -23,12 +23,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from retailmap.camera import CameraModel
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.maps import OccupancyGrid
 from retailmap.sim.controller import ControllerParams, follow_path, laser_sensor
 from retailmap.sim.laser import LaserSimulator
 from retailmap.upload.bundle import read_bundle, write_bundle
-from retailmap.upload.camera import CameraModel
 from retailmap.upload.records import Frame, PoseTrack, ScanSet
 from retailmap.upload.rosbag import read_bag, write_bag
 

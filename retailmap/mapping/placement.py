@@ -7,9 +7,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel
 from ..geometry import Pose2D
 from ..recognition.records import Detection
-from ..upload.camera import CameraModel
 from .projection import FrameView, ProjectionParams, project_pixels
 from .virtual_map import PlacedDetection
 

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel, pixel_rays
 from ..config import check
 from ..geometry import FloatArray, Pose2D
+from ..planes import VerticalPlane, intersect_vertical_plane
 from ..shelves.records import ShelfSide
-from ..upload.camera import CameraModel, pixel_rays
-from ..upload.planes import VerticalPlane, intersect_vertical_plane
 
 
 @dataclass(frozen=True, slots=True)

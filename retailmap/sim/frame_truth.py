@@ -3,7 +3,7 @@
 Used to score recognition on rendered frames (``benchmarks/bench_recognition_sim.py``,
 ``tests/recognition/test_sim_frames.py``). Boxes come from projecting the 4 corners of each placement's
 front rectangle (:meth:`~retailmap.sim.records.Face.texture_quad`) with
-:func:`~retailmap.upload.camera.project_points`, the same geometry the renderer uses.
+:func:`~retailmap.camera.project_points`, the same geometry the renderer uses.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..camera import CameraModel, project_points
 from ..geometry import Pose2D
-from ..upload.camera import CameraModel, project_points
 from .records import Face, Store
 
 

@@ -33,8 +33,8 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import DEFAULT_HFOV
 from ..config import check
-from ..upload.camera import DEFAULT_HFOV
 
 Image = npt.NDArray[np.uint8]
 #: The noise bank holds this many frames' worth of samples.

@@ -1,8 +1,8 @@
 """The side camera's frames: the store's textured surfaces projected at a robot pose, then photometric effects.
 
 :class:`FrameRenderer` draws one frame; :func:`render_run` streams the frames of a whole run for the upload
-writer. Geometry follows :mod:`retailmap.upload.camera` exactly (same optical frame, intrinsics and mount), so a
-map point projected with :func:`~retailmap.upload.camera.project_points` lands where the renderer drew it.
+writer. Geometry follows :mod:`retailmap.camera` exactly (same optical frame, intrinsics and mount), so a
+map point projected with :func:`~retailmap.camera.project_points` lands where the renderer drew it.
 
 Notes
 -----
@@ -25,9 +25,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel, undistort_pixels
 from ..errors import ConfigError
 from ..geometry import Pose2D, wrap_angle
-from ..upload.camera import CameraModel, undistort_pixels
 from ..upload.records import Frame
 from .photometric import PhotometricParams, apply_photometric, exposure_walk
 from .raster import Footprint, Image, Surface, View, draw_overlay, draw_surface, lod_level, potentially_visible

@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from ..camera import CameraModel
 from ..config import check
 from ..errors import RetailmapError
 from ..routing.plan import PlanResult, plan_route, retrace_route
 from ..routing.route import write_route
 from ..shelves.masks import rasterize_polygons
 from ..upload.bundle import write_bundle
-from ..upload.camera import CameraModel
 from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
 from .photometric import PhotometricParams

@@ -1,4 +1,7 @@
-"""Uploaded robot runs: camera model, in-memory records, bundle folder and rosbag readers/writers.
+"""Uploaded robot runs: in-memory records, camera calibration files, bundle folder and rosbag readers/writers.
+
+The camera geometry itself (:class:`~retailmap.camera.CameraModel`, shelf planes) is sensor geometry and lives in
+:mod:`retailmap.camera` and :mod:`retailmap.planes`.
 
 The input contract of processing is documented in ``docs/upload_format.md``. :func:`read_upload` opens either
 form by looking at the path.
@@ -9,21 +12,12 @@ from .bag_topics import BagFrameIds as BagFrameIds
 from .bag_topics import BagTopics as BagTopics
 from .bundle import read_bundle as read_bundle
 from .bundle import write_bundle as write_bundle
-from .camera import CameraModel as CameraModel
-from .camera import MountPose as MountPose
-from .camera import pixel_rays as pixel_rays
-from .camera import project_points as project_points
 from .camera_io import load_camera_yaml as load_camera_yaml
 from .camera_io import save_camera_yaml as save_camera_yaml
 from .ingest import IngestParams as IngestParams
 from .ingest import SkipReason as SkipReason
 from .ingest import iter_frames as iter_frames
 from .ingest import plan_frames as plan_frames
-from .planes import VerticalPlane as VerticalPlane
-from .planes import intersect_vertical_plane as intersect_vertical_plane
-from .planes import pixels_to_shelf as pixels_to_shelf
-from .planes import plane_homography as plane_homography
-from .planes import shelf_plane_at_range as shelf_plane_at_range
 from .records import Frame as Frame
 from .records import PoseTrack as PoseTrack
 from .records import ScanSet as ScanSet

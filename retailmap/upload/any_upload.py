@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
+from ..camera import CameraModel
 from ..errors import UploadError
 from .bag_topics import DEFAULT_TOPICS, BagTopics
 from .bundle import read_bundle
-from .camera import CameraModel
 from .records import Upload
 from .rosbag import read_bag
 

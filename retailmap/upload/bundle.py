@@ -20,9 +20,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel
 from ..errors import UploadError
 from ..geometry import Pose2D
-from .camera import CameraModel
 from .camera_io import load_camera_yaml, save_camera_yaml
 from .records import Frame, PoseTrack, ScanSet, Upload, first_decrease
 

@@ -13,7 +13,7 @@
     mount: {parent_frame: base_link, x: 0.0, y: 0.0, z: 0.46, roll: 0.0, pitch: 0.0, yaw: -1.5707963}
 
 The first block is what ROS calibration tools write; ``mount`` (metres, radians; the camera *body* frame on
-base_link, see :mod:`retailmap.upload.camera`) is ours and required, since processing cannot place a detection
+base_link, see :mod:`retailmap.camera`) is ours and required, since processing cannot place a detection
 without it. Rectification and projection matrices are written for ROS tools and ignored on reading.
 """
 
@@ -28,8 +28,8 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from ..camera import CameraModel, MountPose
 from ..errors import ConfigError, UploadError
-from .camera import CameraModel, MountPose
 
 FloatArray = npt.NDArray[np.float64]
 

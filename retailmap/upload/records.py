@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import BASE_ORIGIN, CameraModel
 from ..geometry import Pose2D, interpolate_pose, wrap_angle
-from .camera import BASE_ORIGIN, CameraModel
 
 FloatArray = npt.NDArray[np.float64]
 

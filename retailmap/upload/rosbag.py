@@ -26,12 +26,12 @@ import numpy.typing as npt
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.typesys import Stores, get_typestore
 
+from ..camera import CameraModel, MountPose
 from ..errors import UploadError
 from ..geometry import Pose2D
 from .bag_topics import DEFAULT_TOPICS, stamp_to_seconds
 from .bag_topics import BagFrameIds as BagFrameIds
 from .bag_topics import BagTopics as BagTopics
-from .camera import CameraModel, MountPose
 from .camera_io import camera_from_info
 from .records import Frame, PoseTrack, ScanSet, Upload
 from .rosbag_writer import write_bag as write_bag

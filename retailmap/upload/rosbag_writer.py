@@ -18,8 +18,8 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from ..camera import CameraModel
 from .bag_topics import DEFAULT_FRAME_IDS, DEFAULT_TOPICS, BagFrameIds, BagTopics, stamp_to_ns
-from .camera import CameraModel
 from .camera_io import camera_info_arrays
 from .records import Frame, PoseTrack, ScanSet
 from .tf import quaternion_from_matrix

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel, project_points
 from retailmap.geometry import Pose2D
 from retailmap.mapping.placement import place_detections, probs_vector
 from retailmap.mapping.projection import ProjectionParams, view_of_frame
 from retailmap.recognition import Detection
 from retailmap.shelves.records import ShelfSide
-from retailmap.upload.camera import CameraModel, project_points
 
 SIDE = ShelfSide(
     3, 1, 0, np.array([0.0, 0.61]), np.array([4.0, 0.61]), np.array([0.0, 0.0]), np.array([4.0, 0.0]), 0.61

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel, project_points
 from retailmap.geometry import Pose2D
 from retailmap.mapping.projection import (
     ProjectionParams,
@@ -13,7 +14,6 @@ from retailmap.mapping.projection import (
     view_of_frame,
 )
 from retailmap.shelves.records import ShelfSide
-from retailmap.upload.camera import CameraModel, project_points
 
 # a face along y = 0 from x = 0 to x = 4, driven eastward at y = 0.61: the shelf (south) is on the robot's right
 SIDE = ShelfSide(

@@ -7,12 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
 from retailmap.recognition.scoring import Score, score_frame
 from retailmap.sim import FrameRenderer, generate_store, preset, write_store
 from retailmap.sim.frame_truth import face_poses, product_boxes
-from retailmap.upload.camera import CameraModel
 
 OFFSET_M = 0.61
 

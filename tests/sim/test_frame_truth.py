@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from retailmap.camera import CameraModel, project_points
 from retailmap.sim import generate_store, preset
 from retailmap.sim.frame_truth import face_poses, product_boxes
-from retailmap.upload.camera import CameraModel, project_points
 
 
 def test_pose_looks_at_the_face_from_the_offset():

@@ -9,13 +9,13 @@ import cv2
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel, pixel_rays, project_points
 from retailmap.errors import ConfigError
 from retailmap.geometry import Pose2D
 from retailmap.sim import Face, Placement, Store, generate_store, preset, render_packaging
 from retailmap.sim.atlas import BACK_PANEL
 from retailmap.sim.render import FrameRenderer, motion_from_poses, render_run
 from retailmap.sim.render_params import RenderParams
-from retailmap.upload.camera import CameraModel, pixel_rays, project_points
 
 OFFSET_M = 0.61
 

@@ -10,7 +10,7 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from retailmap.upload.camera import R_BODY_OPTICAL, rotation_rpy
+from retailmap.camera import R_BODY_OPTICAL, rotation_rpy
 from retailmap.upload.rosbag import BagTopics, read_bag
 from retailmap.upload.tf import quaternion_from_matrix
 

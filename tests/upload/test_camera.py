@@ -11,11 +11,11 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from retailmap.camera import CameraModel, MountPose, distortion_maps, pixel_rays, project_points
 from retailmap.errors import UploadError
 from retailmap.geometry import Pose2D
-from retailmap.upload.camera import CameraModel, MountPose, distortion_maps, pixel_rays, project_points
+from retailmap.planes import VerticalPlane, intersect_vertical_plane, pixels_to_shelf, plane_homography
 from retailmap.upload.camera_io import camera_info_arrays, load_camera_yaml, save_camera_yaml
-from retailmap.upload.planes import VerticalPlane, intersect_vertical_plane, pixels_to_shelf, plane_homography
 from retailmap.upload.tf import matrix_from_quaternion, quaternion_from_matrix
 
 
@@ -202,7 +202,7 @@ def test_distortion_maps() -> None:
     mx, my = distortion_maps(cam)
     pinhole = np.array([mx[5, 3], my[5, 3]])
     xy = (pinhole - [31.5, 23.5]) / 55.0
-    from retailmap.upload.camera import distort_normalised
+    from retailmap.camera import distort_normalised
 
     back = distort_normalised(cam, xy[None]) * 55.0 + [31.5, 23.5]
     np.testing.assert_allclose(back[0], [3.0, 5.0], atol=1e-3)

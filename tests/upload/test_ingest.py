@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from retailmap.upload.camera import CameraModel
+from retailmap.camera import CameraModel
 from retailmap.upload.ingest import IngestParams, SkipReason, iter_frames, plan_frames, sharpness
 from retailmap.upload.records import Frame, PoseTrack, ScanSet, Upload
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from upload_fixtures import Run
 
+from retailmap.camera import CameraModel, MountPose
 from retailmap.errors import UploadError
 from retailmap.upload.bundle import read_bundle, write_bundle
-from retailmap.upload.camera import CameraModel, MountPose
 from retailmap.upload.rosbag import BagTopics, read_bag, write_bag
 
 

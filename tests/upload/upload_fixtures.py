@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from retailmap.upload.camera import CameraModel
+from retailmap.camera import CameraModel
 from retailmap.upload.records import Frame, PoseTrack, ScanSet
 
 

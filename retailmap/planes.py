@@ -1,7 +1,7 @@
 """Shelf faces as vertical planes: ray-plane intersection, the plane from a laser range, plane homographies.
 
 This is the geometry processing uses to put a detection onto the shelf (SPEC.md section 5 "Projection"):
-back-project the pixel (:func:`~retailmap.upload.camera.pixel_rays`), intersect the ray with the shelf face
+back-project the pixel (:func:`~retailmap.camera.pixel_rays`), intersect the ray with the shelf face
 found by the laser (:func:`shelf_plane_at_range`). The frame renderer uses the inverse direction: a textured
 planar patch drawn into the image with :func:`plane_homography`.
 """
@@ -14,8 +14,8 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..geometry import Pose2D
 from .camera import BASE_ORIGIN, CameraModel, pixel_rays
+from .geometry import Pose2D
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -136,7 +136,7 @@ def plane_homography(
     H
         ``(3, 3)``: ``[u_img, v_img, 1] ~ H [a, b, 1]`` for the point ``origin + a u_axis + b v_axis``; use it
         with ``cv2.warpPerspective(texture, H, (width, height))`` (pinhole image; apply distortion after, see
-        :func:`~retailmap.upload.camera.distortion_maps`).
+        :func:`~retailmap.camera.distortion_maps`).
     front
         ``(3,)`` the third row of ``H`` in camera depth units: plane points with ``front @ [a, b, 1] <= 0``
         are behind the camera. Clip the patch to the part in front before warping, because a homography
