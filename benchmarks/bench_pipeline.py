@@ -22,11 +22,11 @@ from typing import Any
 from _results import machine, write_section
 
 from retailmap.catalog import load_catalog
-from retailmap.evaluate import evaluate_run
 from retailmap.mapping.departments import SegmentationParams, segment_sides
 from retailmap.mapping.virtual_map import renumber
-from retailmap.process import ProcessParams, StageParams, process_run
-from retailmap.run_files import departments_dict, virtual_map_dict
+from retailmap.processing.evaluate import evaluate_run
+from retailmap.processing.job import ProcessParams, StageParams, process_run
+from retailmap.processing.run_files import departments_dict, virtual_map_dict
 from retailmap.sim.params import preset
 from retailmap.sim.run import RunParams, simulate_run
 from retailmap.sim.store import generate_store

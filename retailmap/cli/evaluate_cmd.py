@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..evaluate import evaluate_run
+from ..processing.evaluate import evaluate_run
 from ..sim.truth import read_truth
 
 

@@ -12,7 +12,7 @@ from ..config import params_from_config
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
-from ..process import ProcessParams, StageParams, process_run
+from ..processing.job import ProcessParams, StageParams, process_run
 from ..recognition.params import RecognitionParams
 from ..shelves.params import ShelfParams
 from ..upload.ingest import IngestParams

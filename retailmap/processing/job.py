@@ -2,7 +2,8 @@
 
 upload (bundle folder or bag) -> per frame: pose at its time, laser range along the camera bearing, the side
 in view -> recognition (parallel) -> detections projected onto the side -> virtual map -> department
-segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.run_files`) -> metrics if truth is given.
+segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.processing.run_files`) -> metrics if
+truth is given.
 """
 
 from __future__ import annotations
@@ -19,28 +20,28 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .catalog import Catalog, load_catalog
-from .config import check
-from .errors import CatalogError
+from ..catalog import Catalog, load_catalog
+from ..config import check
+from ..errors import CatalogError
+from ..geometry import Pose2D, transform_points
+from ..mapping.departments import SegmentationParams, segment_sides
+from ..mapping.placement import place_detections
+from ..mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
+from ..mapping.records import DepartmentSpan, SoftObject
+from ..mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
+from ..maps import load_map
+from ..recognition.library import build_library
+from ..recognition.params import RecognitionParams
+from ..recognition.rescale import ScaleWindow, to_library_scale
+from ..render import save_image
+from ..render.departments import render_department_map, render_virtual_map
+from ..shelves import ShelfParams, extract_shelves, shelf_sides
+from ..shelves.records import ShelfSide
+from ..upload.any_upload import read_upload
+from ..upload.ingest import IngestParams, iter_frames
 from .evaluate import evaluate_run
 from .frames import recognise_frames
-from .geometry import Pose2D, transform_points
-from .mapping.departments import SegmentationParams, segment_sides
-from .mapping.placement import place_detections
-from .mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
-from .mapping.records import DepartmentSpan, SoftObject
-from .mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
-from .maps import load_map
-from .recognition.library import build_library
-from .recognition.params import RecognitionParams
-from .recognition.rescale import ScaleWindow, to_library_scale
-from .render import save_image
-from .render.departments import render_department_map, render_virtual_map
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
-from .shelves import ShelfParams, extract_shelves, shelf_sides
-from .shelves.records import ShelfSide
-from .upload.any_upload import read_upload
-from .upload.ingest import IngestParams, iter_frames
 
 log = logging.getLogger(__name__)
 
@@ -282,7 +283,7 @@ def _load_truth(path: str | Path | None, catalog: Catalog) -> dict[str, Any] | N
     """Read a truth file and check its departments exist in the catalog (a mismatched pair is an input error)."""
     if path is None:
         return None
-    from .sim.truth import read_truth
+    from ..sim.truth import read_truth
 
     doc = read_truth(path)
     known = {d.id for d in catalog.departments}

@@ -6,7 +6,7 @@ import pytest
 
 from retailmap.catalog import Catalog, Department, Product
 from retailmap.mapping.records import DepartmentSpan, SoftObject
-from retailmap.run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv
+from retailmap.processing.run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv
 from retailmap.shelves.records import ShelfSide
 
 

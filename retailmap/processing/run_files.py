@@ -28,10 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from .catalog import Catalog
-from .mapping.departments import department_totals
-from .mapping.records import DepartmentSpan, SoftObject
-from .shelves.records import ShelfSide
+from ..catalog import Catalog
+from ..mapping.departments import department_totals
+from ..mapping.records import DepartmentSpan, SoftObject
+from ..shelves.records import ShelfSide
 
 
 def _r(x: float, nd: int = 4) -> float:

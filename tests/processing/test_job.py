@@ -7,7 +7,7 @@ import shutil
 import pytest
 
 from retailmap.cli import main
-from retailmap.process import ProcessParams, StageParams, process_run
+from retailmap.processing.job import ProcessParams, StageParams, process_run
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +130,7 @@ def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
 )
 def test_frames_brought_to_library_scale(ratio, factor):
     """Near the shelf offset a frame is used as it is; off it, resized by depth / offset; too far off, skipped."""
-    from retailmap.process import _scale_factor
+    from retailmap.processing.job import _scale_factor
 
     assert _scale_factor(ratio, ProcessParams()) == factor
     with pytest.raises(ValueError, match="max_rescale"):

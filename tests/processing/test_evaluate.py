@@ -1,6 +1,6 @@
 import pytest
 
-from retailmap.evaluate import evaluate_run
+from retailmap.processing.evaluate import evaluate_run
 
 TRUTH = {
     "sides": [

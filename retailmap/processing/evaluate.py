@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from .config import check
-from .geometry import FloatArray
+from ..config import check
+from ..geometry import FloatArray
 
 
 @dataclass(frozen=True, slots=True)

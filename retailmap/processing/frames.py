@@ -19,11 +19,11 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from .catalog import load_catalog
-from .recognition.detect import recognize
-from .recognition.library import TemplateLibrary, build_library
-from .recognition.params import RecognitionParams
-from .recognition.records import Detection
+from ..catalog import load_catalog
+from ..recognition.detect import recognize
+from ..recognition.library import TemplateLibrary, build_library
+from ..recognition.params import RecognitionParams
+from ..recognition.records import Detection
 
 log = logging.getLogger(__name__)
 
