@@ -7,9 +7,9 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..documents.truth import read_truth
 from ..errors import InputError
 from ..processing.evaluate import evaluate_run
-from ..sim.truth import read_truth
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

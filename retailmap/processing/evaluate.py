@@ -1,8 +1,9 @@
 """Metrics of a processed run against a ground-truth file (SPEC.md section 8; paper Tables II, III).
 
-The truth file is the simulator's ``truth.json`` (schema in :mod:`retailmap.sim.truth`); a surveyed store can
-write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched by geometry (a
-run's side is the truth side whose face line it lies on), so the run may have extracted its shelves itself.
+The truth file is a ``truth.json`` (schema in :mod:`retailmap.documents.truth`), as the simulator writes it; a
+surveyed store can write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched
+by geometry (a run's side is the truth side whose face line it lies on), so the run may have extracted its
+shelves itself.
 """
 
 from __future__ import annotations

@@ -283,7 +283,7 @@ def _load_truth(path: str | Path | None, catalog: Catalog) -> dict[str, Any] | N
     """Read a truth file and check its departments exist in the catalog (a mismatched pair is an input error)."""
     if path is None:
         return None
-    from ..sim.truth import read_truth
+    from ..documents.truth import read_truth
 
     doc = read_truth(path)
     known = {d.id for d in catalog.departments}

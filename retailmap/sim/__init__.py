@@ -2,13 +2,15 @@
 
 :func:`generate_store` builds a :class:`Store` from :class:`StoreParams` (presets ``model`` and ``large`` via
 :func:`preset`) and a seed; :func:`write_store` writes its map, ``planogram_db`` catalog and ``truth.json``
-(schema in :mod:`retailmap.sim.truth`). The robot run (laser, controller, camera renderer, upload writers) builds
+(schema in :mod:`retailmap.documents.truth`). The robot run (laser, controller, camera renderer, upload writers) builds
 on the :class:`Store`: each :class:`Face` places product images with :meth:`Face.texture_quad`, and
 :func:`render_packaging` draws any product's pack at any resolution. :class:`FrameRenderer` draws the side
 camera's frames at any robot pose (:class:`RenderParams`, :class:`PhotometricParams`) and :func:`render_run`
 streams a whole run's frames.
 """
 
+from ..documents.truth import read_truth as read_truth
+from ..documents.truth import write_truth as write_truth
 from .catalog_gen import SimCatalog as SimCatalog
 from .catalog_gen import generate_catalog as generate_catalog
 from .catalog_gen import write_catalog as write_catalog
@@ -33,8 +35,6 @@ from .render import Rendered as Rendered
 from .render import render_run as render_run
 from .render_params import RenderParams as RenderParams
 from .store import generate_store as generate_store
-from .truth import read_truth as read_truth
 from .truth import truth_document as truth_document
-from .truth import write_truth as write_truth
 from .write import StorePaths as StorePaths
 from .write import write_store as write_store

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..camera import CameraModel
 from ..config import check
+from ..documents.truth import read_truth, write_truth
 from ..errors import RetailmapError
 from ..routing.plan import PlanResult, plan_route, retrace_route
 from ..routing.route import write_route
@@ -31,7 +32,6 @@ from .records import Store
 from .render import render_run
 from .render_params import RenderParams
 from .robot_run import RobotRunParams, drive_route
-from .truth import read_truth, write_truth
 
 log = logging.getLogger(__name__)
 

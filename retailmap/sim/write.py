@@ -17,12 +17,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..documents.truth import write_truth
 from ..maps import save_map
 from .catalog_gen import write_catalog
 from .params import preset
 from .records import Store
 from .store import generate_store
-from .truth import truth_document, write_truth
+from .truth import truth_document
 
 MAP_NAME = "map.yaml"
 CATALOG_NAME = "planogram_db"

@@ -2,7 +2,7 @@ import json
 
 import numpy as np
 
-from retailmap.sim.truth import read_truth
+from retailmap.documents.truth import read_truth
 from retailmap.upload.bundle import read_bundle
 from retailmap.upload.rosbag import read_bag
 

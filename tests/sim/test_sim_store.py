@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import shapely
 
+from retailmap.documents.truth import dumps_truth
 from retailmap.errors import ConfigError
 from retailmap.sim.layout import polygon_mask
 from retailmap.sim.params import MIN_AISLE_M, MIN_GLASS_M, ONE_FOOT_M, preset
 from retailmap.sim.store import generate_store
-from retailmap.sim.truth import dumps_truth, truth_document
+from retailmap.sim.truth import truth_document
 
 
 @pytest.fixture(scope="module", params=[0, 1, 2])

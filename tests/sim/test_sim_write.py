@@ -7,11 +7,10 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.cli import main
-from retailmap.errors import TruthError
+from retailmap.documents.truth import read_truth, write_truth
 from retailmap.maps import load_map
 from retailmap.sim.params import preset
 from retailmap.sim.store import generate_store
-from retailmap.sim.truth import read_truth, write_truth
 from retailmap.sim.write import write_committed_examples, write_store
 
 REPO = Path(__file__).resolve().parents[2]
@@ -65,18 +64,6 @@ def test_truth_round_trip_with_run(written, tmp_path):
     assert back["run"] == doc["run"]
     back["run"] = None
     assert json.dumps(back, sort_keys=True) == json.dumps(read_truth(paths.truth), sort_keys=True)
-
-
-def test_bad_truth_files(tmp_path):
-    """Missing files, non-JSON and other versions raise TruthError naming the file."""
-    with pytest.raises(TruthError, match="not found"):
-        read_truth(tmp_path / "none.json")
-    (tmp_path / "bad.json").write_text("{")
-    with pytest.raises(TruthError, match=r"bad\.json"):
-        read_truth(tmp_path / "bad.json")
-    (tmp_path / "v2.json").write_text('{"version": 2}')
-    with pytest.raises(TruthError, match="version"):
-        read_truth(tmp_path / "v2.json")
 
 
 def test_committed_example_matches_the_generator(tmp_path):

@@ -1,0 +1,95 @@
+"""The ground-truth document ``truth.json`` of a store (and, once the robot has run, of the run).
+
+The simulator writes it (:func:`retailmap.sim.truth.truth_document`); a surveyed store uses the same format.
+Processing and evaluation read it through :func:`read_truth` without importing the simulator.
+
+Schema, version 1 (metres in the map frame, heights ``z`` above the floor; every float rounded to 0.1 mm,
+keys sorted, so the same seed gives a byte-identical file)::
+
+    {
+      "version": 1,
+      "preset": "model",              the StoreParams preset name
+      "seed": 0,                      integer seed, or null
+      "map": "map.yaml",              the map_server YAML, relative to truth.json
+      "catalog": "planogram_db",      the catalog folder, relative to truth.json
+      "section_width_m": 0.9,         departments are whole sections of this width
+      "shelf_levels": [[z0, z1], ...] clear space of each shelf level, lowest first (level index = position)
+      "shelf_edge_m": 0.03,           shelf board / price strip height just below each level's z0
+      "shelves": [{"id", "polygon": [[x, y], ...] (counter-clockwise), "against_wall", "wall_edge"}],
+      "sides": [{"id", "shelf_id", "edge", "face_start": [x, y], "face_end": [x, y], "length_m",
+                 "departments": [{"department_id", "start_m", "end_m"}]}],
+      "products": [{"product_id", "side_id", "start_m", "end_m", "level", "z_min_m", "z_max_m",
+                    "position": [x, y]}],
+      "gaps": [{"side_id", "level", "start_m", "end_m"}],
+      "glass": [{"side_id", "start_m", "end_m", "z_min_m", "z_max_m"}],
+      "obstacle": {"center": [x, y], "size_m", "height_m", "yaw"} or null,
+      "run": null                     filled in by the run writer (trajectory etc.)
+    }
+
+A side is a face of a shelf in driving order: a robot with a right-facing camera drives ``face_start ->
+face_end`` with the shelf on its right (each shelf circled clockwise). ``edge`` is the index ``i`` of the shelf
+polygon edge ``polygon[i] -> polygon[i + 1]`` it lies on (traversed backwards). ``start_m`` / ``end_m`` are metres
+along the side from ``face_start``. Sides without departments are end panels (no products). A product's
+``position`` is the centre of its front face on the face line; one entry per facing.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from ..errors import TruthError
+
+VERSION = 1
+DECIMALS = 4
+REQUIRED = ("version", "map", "shelf_levels", "shelves", "sides", "products", "glass", "obstacle")
+
+
+def _round(value: Any) -> Any:
+    if isinstance(value, float):
+        r = round(value, DECIMALS)
+        return 0.0 if r == 0 else r  # no "-0.0"
+    if isinstance(value, dict):
+        return {k: _round(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_round(v) for v in value]
+    return value
+
+
+def dumps_truth(doc: dict[str, Any]) -> str:
+    """Return the canonical text of a truth document: floats rounded, keys sorted, one-space indent, final newline."""
+    return json.dumps(_round(doc), sort_keys=True, indent=1, allow_nan=False) + "\n"
+
+
+def write_truth(doc: dict[str, Any], path: str | Path) -> Path:
+    """Write a truth document (from the simulator's ``truth_document``, or one read back and given a ``run``)."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(dumps_truth(doc), encoding="utf-8")
+    return out
+
+
+def read_truth(path: str | Path) -> dict[str, Any]:
+    """Read and check a ``truth.json``.
+
+    Raises
+    ------
+    TruthError
+        If the file is missing, not JSON, of another version or lacks a required key.
+    """
+    src = Path(path)
+    try:
+        doc = json.loads(src.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise TruthError(f"{src}: truth file not found") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise TruthError(f"{src}: not valid JSON ({exc})") from None
+    if not isinstance(doc, dict):
+        raise TruthError(f"{src}: expected a JSON object")
+    if doc.get("version") != VERSION:
+        raise TruthError(f"{src}: truth version {doc.get('version')!r} not understood (expected {VERSION})")
+    missing = [k for k in REQUIRED if k not in doc]
+    if missing:
+        raise TruthError(f"{src}: missing key(s) {', '.join(missing)}")
+    return doc
