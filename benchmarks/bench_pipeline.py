@@ -64,8 +64,8 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
         "label_max": max(m["shelf_labelling_error_pct"].values()),
         "label_by": m["shelf_labelling_error_pct"],
         "cls": m["classification_accuracy_pct"],
-        "ratio": m["recognised_objects_ratio"],
-        "loc": m["localisation_error_m"],
+        "ratio": m["recognized_objects_ratio"],
+        "loc": m["localization_error_m"],
         "fps": rep["frames_per_second"],
         "frames": rep["frames"]["total"],
         "drive_s": run.duration_s,
@@ -125,7 +125,7 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             "Paper: 12.25 % (13.3 cm), 7.65-35 %, 86.84 %.",
             "",
             "| case | dept length error % | cm | worst dept labelling error % | snapped to sections: length / worst "
-            "labelling % | classification % | recognised ratio | localisation m | frames/s processed | simulated "
+            "labelling % | classification % | recognized ratio | localization m | frames/s processed | simulated "
             "run time / drive time |",
             "|---|---|---|---|---|---|---|---|---|---|",
             *rows,

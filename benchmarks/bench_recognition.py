@@ -2,7 +2,7 @@
 
 Whole-image classification: the label of the strongest detection (or of the strongest class when nothing
 passes the threshold); top-5 from the strongest detection's probabilities, then the class heat maxima.
-Runs the voting recogniser (Local NBNN, NBNN) with the iconic templates alone and with the two extra
+Runs the voting recognizer (Local NBNN, NBNN) with the iconic templates alone and with the two extra
 training photos per class added as templates, and the sparse SIFT + RANSAC baseline, in one run.
 
     python benchmarks/bench_recognition.py [--every N] [--no-write]
@@ -155,7 +155,7 @@ PARAM_SEARCH = "\n".join(
         "| scales (1.2, 1.7, 2.4) | 48.4 % | 74.2 % |",
         "| rotations (-15, 0, 15) deg | 75.8 % | 90.3 % |",
         "| chroma features, weight 1.0 | 82.3 % | 93.5 % |",
-        "| per-template share of K_w, crops normalised to 200 px high (needed for photo templates) | 74.2 % | 93.5 % |",
+        "| per-template share of K_w, crops normalized to 200 px high (needed for photo templates) | 74.2 % | 93.5 % |",
         "| RootSIFT (the defaults below) | 82.3 % | 96.8 % |",
         "| (alternatives: 5 rotations +-20 deg: 83.9 %; 4 scales (1, 1.4, 2, 2.8): 79.0 %) | | |",
         "| (alternatives before RootSIFT: colour weight 0.5 / 1.5: 77.4 %; sigma 24: 82.3 %; k=20: 82.3 %; "

@@ -1,4 +1,4 @@
-"""Recognition on rendered simulator frames with ground truth, voting recogniser and sparse baseline side by side.
+"""Recognition on rendered simulator frames with ground truth, voting recognizer and sparse baseline side by side.
 
 The model store (seeds 0 and 1) is generated; the robot stands 0.61 m in front of every face that holds
 products, every 0.3 m along it, driving along the face with the side camera looking at it. Frames are rendered

@@ -161,8 +161,8 @@ class CameraModel:
         return math.atan2(float(z[1]), float(z[0]))
 
 
-def distort_normalised(camera: CameraModel, xy: npt.ArrayLike) -> FloatArray:
-    """Apply plumb_bob distortion to normalised image coordinates ``(N, 2)`` (``x = X/Z``, ``y = Y/Z``).
+def distort_normalized(camera: CameraModel, xy: npt.ArrayLike) -> FloatArray:
+    """Apply plumb_bob distortion to normalized image coordinates ``(N, 2)`` (``x = X/Z``, ``y = Y/Z``).
 
     Notes
     -----
@@ -212,7 +212,7 @@ def project_points(camera: CameraModel, pose: Pose2D, points: npt.ArrayLike) -> 
     front = z > MIN_DEPTH_M
     with np.errstate(divide="ignore", invalid="ignore"):
         xy = cam[:, :2] / np.where(front, z, np.nan)[:, None]
-    xyd = distort_normalised(camera, xy)
+    xyd = distort_normalized(camera, xy)
     uv = np.stack([camera.fx * xyd[:, 0] + camera.cx, camera.fy * xyd[:, 1] + camera.cy], axis=1)
     u0, v0 = camera.fx * xy[:, 0] + camera.cx, camera.fy * xy[:, 1] + camera.cy
     w, h = camera.width, camera.height
@@ -225,7 +225,7 @@ def project_points(camera: CameraModel, pose: Pose2D, points: npt.ArrayLike) -> 
 
 
 def undistort_pixels(camera: CameraModel, pixels: npt.ArrayLike) -> FloatArray:
-    """Normalised image coordinates ``(N, 2)`` of pixels ``(N, 2)``, distortion removed (OpenCV iteration)."""
+    """Normalized image coordinates ``(N, 2)`` of pixels ``(N, 2)``, distortion removed (OpenCV iteration)."""
     px = np.asarray(pixels, dtype=np.float64).reshape(-1, 1, 2)
     if not any(camera.distortion):
         flat = px.reshape(-1, 2)

@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description=(
             "Compare RUN_DIR's departments and virtual objects with a truth file: per department the true and "
             "measured shelf length and its error (paper Table II) and the share of its shelf labelled otherwise "
-            "(Table III); classification accuracy, recognised-objects ratio and object localisation error."
+            "(Table III); classification accuracy, recognized-objects ratio and object localization error."
         ),
     )
     p.add_argument("run_dir", type=Path, help="a folder written by `retailmap process`")
@@ -55,8 +55,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"mean department length error: {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm)")
     print(
         f"classification accuracy: {m['classification_accuracy_pct']} %  "
-        f"recognised objects ratio: {m['recognised_objects_ratio']}  "
-        f"localisation error: {m['localisation_error_m']} m"
+        f"recognized objects ratio: {m['recognized_objects_ratio']}  "
+        f"localization error: {m['localization_error_m']} m"
     )
     if args.json:
         args.json.write_text(json.dumps(m, indent=1) + "\n", encoding="utf-8")

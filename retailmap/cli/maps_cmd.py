@@ -12,7 +12,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``map-info`` subcommand."""
     p = sub.add_parser(
         "map-info",
-        help="summarise a ROS map_server map (size, resolution, free/occupied/unknown share)",
+        help="summarize a ROS map_server map (size, resolution, free/occupied/unknown share)",
         description="Load a ROS map_server YAML + image exactly as map_server does and print a JSON summary.",
     )
     p.add_argument("map", help="map_server YAML file")

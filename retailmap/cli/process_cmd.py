@@ -24,7 +24,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "process",
         help="process an uploaded run into a department map (images, tables, report)",
         description=(
-            "Read an uploaded run (bundle folder or rosbag2/ROS1 bag), recognise the products in every frame "
+            "Read an uploaded run (bundle folder or rosbag2/ROS1 bag), recognize the products in every frame "
             "against the catalog, place them on the shelf sides of the map, build the virtual map, segment each "
             "side into departments, and write RUN_DIR: department_map.png, virtual_map.png, departments.json/"
             ".csv, virtual_map.json, report.json. RUN_DIR is replaced only when processing succeeds."
@@ -110,7 +110,7 @@ def print_summary(report: dict[str, object], out: Path) -> None:
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
             f"classification accuracy {m['classification_accuracy_pct']} %, "
-            f"recognised objects {m['recognised_objects_ratio']}"
+            f"recognized objects {m['recognized_objects_ratio']}"
         )
     warnings = report.get("warnings")
     for w in warnings if isinstance(warnings, list) else []:

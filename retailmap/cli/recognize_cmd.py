@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "recognize",
         help="find catalog products in images (soft detections with class probabilities)",
-        description="Recognise catalog products in images with dense SIFT, Local NBNN and Gaussian voting. "
+        description="Recognize catalog products in images with dense SIFT, Local NBNN and Gaussian voting. "
         'Prints (or writes with --json) per image {"image", "detections": [{"x", "y", "w", "h", "label", '
         '"score", "probs": {product_id: p}}]} with pixel boxes and the top-5 probabilities; a list for several '
         "images. The template library is cached (see `retailmap catalog build`).",
@@ -54,7 +54,7 @@ def detection_json(d: Detection) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Recognise every image and write the JSON (and annotated images)."""
+    """Recognize every image and write the JSON (and annotated images)."""
     catalog = load_catalog(args.catalog)
     params = params_from_args(args)
     lib = build_library(catalog, params, pixels_per_metre=args.pixels_per_metre, cache=not args.no_cache)

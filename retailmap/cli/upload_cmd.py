@@ -14,7 +14,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     d = BagTopics()
     p = sub.add_parser(
         "upload-info",
-        help="check and summarise an uploaded robot run (bundle folder or rosbag2/ROS1 bag)",
+        help="check and summarize an uploaded robot run (bundle folder or rosbag2/ROS1 bag)",
         description=(
             "Read an upload exactly as processing does (see docs/upload_format.md) and print a JSON summary: "
             "frames, poses and scans with their time spans, the camera, and how many frames fall outside the "

@@ -1,7 +1,7 @@
 """Department segmentation of a shelf side by dynamic programming (paper IV-D).
 
 The soft objects of one side, ordered along it, form a string ``S_1 .. S_n``; the segmentation cuts it into at
-most ``kmax`` runs, each labelled with one department, maximising the total log-probability that each object
+most ``kmax`` runs, each labelled with one department, maximizing the total log-probability that each object
 belongs to its run's department, minus a penalty per run.
 """
 
@@ -36,7 +36,7 @@ class SegmentationParams:
         Log-likelihood (nats) a run must gain to be worth a new department boundary. Without it the recurrence
         always prefers ``kmax`` runs, because cutting a run never lowers ``max_t score``.
     prob_floor
-        Floor on the probability that an object belongs to a department, so one misrecognised object costs a
+        Floor on the probability that an object belongs to a department, so one misrecognized object costs a
         bounded ``log(prob_floor)`` rather than vetoing its true department.
     section_width_m
         If set, department boundaries snap to the nearest multiple of this standard section width (measured from

@@ -15,7 +15,7 @@ from .virtual_map import PlacedDetection
 
 
 def probs_vector(det: Detection, index: Mapping[str, int], n: int) -> npt.NDArray[np.float64]:
-    """``(n,)`` probabilities over the catalog's products from a detection's top-k pairs, renormalised."""
+    """``(n,)`` probabilities over the catalog's products from a detection's top-k pairs, renormalized."""
     v = np.zeros(n)
     for pid, p in det.probs:
         if pid in index:

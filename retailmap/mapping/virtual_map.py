@@ -101,7 +101,7 @@ def build_virtual_map(
 
     Notes
     -----
-    Merging sums the class probabilities and renormalises (each observation is one vote of confidence),
+    Merging sums the class probabilities and renormalizes (each observation is one vote of confidence),
     averages the centres and counts observations. Each detection goes to the nearest compatible object of its
     side and level, else starts a new one.
     """

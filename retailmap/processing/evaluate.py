@@ -113,7 +113,7 @@ def evaluate_run(
         ``department_length_error_pct`` (mean over departments of ``|measured - true| / true``),
         ``department_length_error_cm`` (mean absolute difference), ``per_department`` (true and measured metres,
         errors), ``shelf_labelling_error_pct`` (department id -> % of its true shelf length labelled otherwise),
-        ``classification_accuracy_pct``, ``recognised_objects_ratio``, ``localisation_error_m``.
+        ``classification_accuracy_pct``, ``recognized_objects_ratio``, ``localization_error_m``.
 
     Notes
     -----
@@ -183,16 +183,16 @@ def evaluate_run(
 def _object_metrics(
     objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams
 ) -> dict[str, Any]:
-    """Classification accuracy, recognised-objects ratio (seed 002) and localisation error of the objects."""
+    """Classification accuracy, recognized-objects ratio (seed 002) and localization error of the objects."""
     products = list(truth.get("products", []))
     if not products:
-        return {"classification_accuracy_pct": None, "recognised_objects_ratio": None, "localisation_error_m": None}
+        return {"classification_accuracy_pct": None, "recognized_objects_ratio": None, "localization_error_m": None}
     centres = np.array([p["position"] for p in products], dtype=float)
     half = np.array([0.5 * (float(p["end_m"]) - float(p["start_m"])) for p in products])
     levels = np.array([int(p.get("level", -1)) for p in products])
     correct = matched = 0
     errors: list[float] = []
-    recognised = np.zeros(len(products), dtype=bool)
+    recognized = np.zeros(len(products), dtype=bool)
     for o in objects:
         pos = np.asarray(o["position"], dtype=float)
         d = np.hypot(*(centres - pos).T)
@@ -207,11 +207,11 @@ def _object_metrics(
         errors.append(float(d[k]))
         if str(o["label"]) == str(products[k]["product_id"]):
             correct += 1
-            recognised[k] = True
+            recognized[k] = True
     return {
         "classification_accuracy_pct": round(100.0 * correct / matched, 3) if matched else None,
-        "recognised_objects_ratio": round(float(recognised.mean()), 4),
-        "localisation_error_m": round(float(np.mean(errors)), 4) if errors else None,
+        "recognized_objects_ratio": round(float(recognized.mean()), 4),
+        "localization_error_m": round(float(np.mean(errors)), 4) if errors else None,
         "objects_matched": matched,
         "objects_total": len(objects),
         "products_total": len(products),

@@ -50,7 +50,7 @@ def _work(index: int, image: npt.NDArray[np.uint8]) -> FrameResult:
     return FrameResult(index, tuple(recognize(image, _WORKER["library"], _WORKER["params"])))
 
 
-def recognise_frames(
+def recognize_frames(
     frames: Iterable[tuple[int, npt.NDArray[np.uint8]]],
     *,
     catalog_root: Path,
@@ -59,7 +59,7 @@ def recognise_frames(
     pixels_per_metre: float | None,
     workers: int = 1,
 ) -> Iterator[FrameResult]:
-    """Recognise ``(index, image)`` frames, yielding results in input order.
+    """Recognize ``(index, image)`` frames, yielding results in input order.
 
     Parameters
     ----------

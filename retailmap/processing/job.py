@@ -40,10 +40,14 @@ from ..shelves.records import ShelfSide
 from ..upload.any_upload import read_upload
 from ..upload.ingest import IngestParams, iter_frames
 from .evaluate import evaluate_run
-from .frames import recognise_frames
+from .frames import recognize_frames
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
 
 log = logging.getLogger(__name__)
+
+#: Version of ``report.json``. 2: the metrics keys are spelled ``recognized_objects_ratio`` and
+#: ``localization_error_m`` (version 1, unversioned, had ``recognised_`` / ``localisation_``).
+REPORT_VERSION = 2
 
 #: Called as ``progress(frames_done, frames_total)``.
 FrameProgress = Callable[[int, int], None]
@@ -60,7 +64,7 @@ class ProcessParams:
     Attributes
     ----------
     edge_margin_frac
-        Detections whose centre lies within this fraction of the recognised image's width of its left or right
+        Detections whose centre lies within this fraction of the recognized image's width of its left or right
         edge are dropped: the product is cut off and its centre unreliable; a neighbouring frame sees it whole.
     workers
         Worker processes for recognition (1 = in this process).
@@ -196,7 +200,7 @@ def process_run(
     placed: list[PlacedDetection] = []
     used = rescaled = 0
     t_frames = time.perf_counter()
-    for res in recognise_frames(
+    for res in recognize_frames(
         admitted(),
         catalog_root=catalog.root,
         library=library,
@@ -219,6 +223,7 @@ def process_run(
 
     total = upload.frame_count
     report: dict[str, Any] = {
+        "version": REPORT_VERSION,
         "inputs": {
             "upload": str(upload_path),
             "map": str(map_path),
@@ -237,7 +242,7 @@ def process_run(
     warnings = []
     if used and not placed:
         warnings.append(
-            f"no product of catalog {catalog.root} was recognised in {used} usable frames: "
+            f"no product of catalog {catalog.root} was recognized in {used} usable frames: "
             "is it the catalog of this store?"
         )
     if not used:

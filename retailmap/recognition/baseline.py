@@ -1,6 +1,6 @@
 """The simple baseline a user might try first: sparse SIFT + ratio test + RANSAC homography per template.
 
-Returns the same :class:`~.records.Detection` records as the voting recogniser, for side-by-side comparison.
+Returns the same :class:`~.records.Detection` records as the voting recognizer, for side-by-side comparison.
 One detection per product whose homography has enough inliers; probabilities proportional to inlier counts.
 """
 

@@ -105,7 +105,7 @@ def dense_sift(
     positions
         ``(N, 2)`` float32 ``(x, y)`` centres to use instead of the mesh.
     root
-        Return RootSIFT (square root of the L1-normalised descriptor; still unit L2 norm).
+        Return RootSIFT (square root of the L1-normalized descriptor; still unit L2 norm).
 
     Returns
     -------
@@ -117,7 +117,7 @@ def dense_sift(
     Notes
     -----
     Orientation is fixed at 0: products on a shelf stand upright, and dense matching relies on the mesh
-    rather than on per-keypoint normalisation. Descriptors that come out all zero are dropped.
+    rather than on per-keypoint normalization. Descriptors that come out all zero are dropped.
     """
     if positions is None:
         positions = grid_positions(gray.shape, step, border=patch_px / 2.0)
@@ -133,7 +133,7 @@ def dense_sift(
     pos = np.array([kp.pt for kp in kps_out], np.float32).reshape(-1, 2)
     desc = desc.astype(np.float32)
     if root:
-        # RootSIFT (Arandjelovic & Zisserman 2012): L2 of sqrt(L1-normalised) = Hellinger kernel on histograms.
+        # RootSIFT (Arandjelovic & Zisserman 2012): L2 of sqrt(L1-normalized) = Hellinger kernel on histograms.
         l1 = desc.sum(axis=1)
         keep = l1 > 0
         return pos[keep], np.sqrt(desc[keep] / l1[keep, None])

@@ -1,4 +1,4 @@
-"""Recognise products in one frame: dense SIFT -> NBNN matches -> Gaussian votes -> soft detections."""
+"""Recognize products in one frame: dense SIFT -> NBNN matches -> Gaussian votes -> soft detections."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ class Recognition(NamedTuple):
 def recognize_frame(
     image: NDArray[np.uint8], library: TemplateLibrary, params: RecognitionParams | None = None
 ) -> Recognition:
-    """Recognise the products in ``image`` and report how long each stage took.
+    """Recognize the products in ``image`` and report how long each stage took.
 
     Parameters
     ----------

@@ -117,7 +117,7 @@ def build_library(
     if path is not None:
         try:
             save_library(lib, path)
-        except OSError as exc:  # a read-only catalog still recognises, it is only rebuilt next time
+        except OSError as exc:  # a read-only catalog still recognizes, it is only rebuilt next time
             log.warning("%s: cannot cache the template library (%s)", path, exc)
             return lib
         for old in path.parent.glob(path.name.rsplit("-", 1)[0] + "-*"):

@@ -33,7 +33,7 @@ class Backend(StrEnum):
 
 @dataclass(frozen=True, slots=True)
 class RecognitionParams:
-    """Everything that shapes the template library and the per-frame recogniser.
+    """Everything that shapes the template library and the per-frame recognizer.
 
     Attributes
     ----------
@@ -55,7 +55,7 @@ class RecognitionParams:
     colour_weight
         Weight of the 8 chroma features appended to each SIFT descriptor (0: grey SIFT only).
     root_sift
-        Use RootSIFT (Hellinger-normalised SIFT) instead of L2-normalised SIFT.
+        Use RootSIFT (Hellinger-normalized SIFT) instead of L2-normalized SIFT.
     white_level
         Template pixels brighter than this in every channel count as the white background around the product.
     template_height_px

@@ -23,7 +23,7 @@ class Detection:
     score
         Heat-map maximum P(S) of the label (summed vote weight; compare to ``RecognitionParams.threshold``).
     probs
-        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalised to sum to 1.
+        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalized to sum to 1.
     """
 
     x: float

@@ -22,16 +22,16 @@ from .records import Detection
 
 
 class ScaleWindow(NamedTuple):
-    """Where the recognised image came from: ``frame = (x0, y0) + recognised / factor`` (pixels).
+    """Where the recognized image came from: ``frame = (x0, y0) + recognized / factor`` (pixels).
 
     Attributes
     ----------
     factor
-        Enlargement from frame pixels to recognised-image pixels.
+        Enlargement from frame pixels to recognized-image pixels.
     x0, y0
         Top-left corner of the window in the frame.
     width, height
-        Size of the recognised image in pixels.
+        Size of the recognized image in pixels.
     """
 
     factor: float
@@ -41,9 +41,9 @@ class ScaleWindow(NamedTuple):
     height: int
 
     def unscale(self, detections: Iterable[Detection], edge_margin_frac: float = 0.0) -> tuple[Detection, ...]:
-        """Detections of the recognised image in frame pixels, dropping those centred near its left/right edge.
+        """Detections of the recognized image in frame pixels, dropping those centred near its left/right edge.
 
-        A box whose centre lies within ``edge_margin_frac`` of the recognised image's width of its left or right
+        A box whose centre lies within ``edge_margin_frac`` of the recognized image's width of its left or right
         edge is a product cut off by the image border (or by the window): its centre is unreliable.
         """
         margin = edge_margin_frac * self.width
@@ -56,7 +56,7 @@ class ScaleWindow(NamedTuple):
 
 
 def to_library_scale(image: NDArray[np.uint8], factor: float) -> tuple[NDArray[np.uint8], ScaleWindow]:
-    """Return the image to recognise for a frame whose products show ``1 / factor`` of the library scale.
+    """Return the image to recognize for a frame whose products show ``1 / factor`` of the library scale.
 
     Parameters
     ----------

@@ -107,7 +107,7 @@ def verify(
     the most :func:`match_counts`; a candidate outside the detection's kept probabilities gets the smallest kept
     one (its vote share was at most that). Candidate S gets n_S = the most RANSAC inliers of any of its
     templates and p'_S proportional to p_S (1 + n_S)^a with a = ``verify_power`` (other classes keep p_S),
-    renormalised: the inliers act as an independent likelihood factor, so a class without geometric support keeps
+    renormalized: the inliers act as an independent likelihood factor, so a class without geometric support keeps
     its vote-based rank relative to the others and a well-supported one can overtake.
     """
     sp = library.sparse

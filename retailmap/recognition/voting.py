@@ -71,7 +71,7 @@ def heat_maps(
     -----
     A match of frame descriptor i (position p_i) to library descriptor j (offset v_j, class S) votes at
     p_i + v_j with weight w_ij into H_S: H_S(x) = sum w_ij exp(-||x - p_i - v_j||^2 / (2 sigma^2)).
-    Each stamp peaks at its weight (the discretised kernel overshoots by < 1e-4 for sigma >= 1 cell), so
+    Each stamp peaks at its weight (the discretized kernel overshoots by < 1e-4 for sigma >= 1 cell), so
     max_x H_S(x) <= W_S = sum_ij w_ij over the votes of S inside the frame, summed over scales too. A class
     with W_S < threshold can never make a detection; it could only add a small probability to another class's
     detection. Classes with W_S < ``vote_floor`` x ``threshold`` are therefore dropped before any map is made:
@@ -128,7 +128,7 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
     within ``overlap`` x the box of an accepted detection (on both axes) is the same object and is dropped;
     so overlapping evidence for different classes ends as ONE object. Its probabilities are
     p_S proportional to max of H_S within one sigma of the maximum, over every class, keeping the top-k and
-    renormalising them to sum to 1.
+    renormalizing them to sum to 1.
     """
     if len(maps.classes) == 0:
         return []

@@ -51,7 +51,7 @@ def render_department_map(
 ) -> Image:
     """Draw every shelf side coloured by department, with a legend of department names and total lengths.
 
-    Filmed sides without a department (no products recognised) are drawn grey.
+    Filmed sides without a department (no products recognized) are drawn grey.
 
     Returns
     -------

@@ -25,7 +25,7 @@ from ..shelves.masks import inflated_free_mask
 from ..shelves.records import ShelfSide
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
-from .route import DroppedSide, Route, RouteSegment, discretise
+from .route import DroppedSide, Route, RouteSegment, discretize
 from .solve import solve_atsp
 from .solvers.base import SolverKind, SolverParams
 
@@ -157,7 +157,7 @@ def plan_route(
     -----
     Costs are integer millimetres: ``s_jk`` = free-space path length from the end of side ``j`` to the start
     of side ``k``; the depot is a zero-length required arc. The route cost is the ATSP tour cost plus the
-    constant total side length (Laporte 1997), so minimising the tour minimises the route.
+    constant total side length (Laporte 1997), so minimizing the tour minimizes the route.
     """
     t0 = time.perf_counter()
     sp = shelf_params or ShelfParams()
@@ -312,21 +312,21 @@ def _assemble(
     for k in order:
         s = sides[int(k)]
         conn = _connection(graph, here, here_node, s.start, int(starts[k]))
-        way.append(discretise(conn, pp.connection_spacing_m)[:-1])
+        way.append(discretize(conn, pp.connection_spacing_m)[:-1])
         path.append(conn[1:])
         line = np.array([s.start, s.end])
         if graph.line_free(s.start, s.end):
-            way.append(discretise(line, pp.waypoint_spacing_m, yaw=s.heading))
+            way.append(discretize(line, pp.waypoint_spacing_m, yaw=s.heading))
             path.append(s.end[None, :])
         else:  # an obstacle (seen after planning) stands on the filming line: film from the nearest detour
             detour = _connection(graph, s.start, int(starts[k]), s.end, int(ends[k]))
-            way.append(discretise(detour, pp.waypoint_spacing_m))
+            way.append(discretize(detour, pp.waypoint_spacing_m))
             path.append(detour[1:])
         segments.append(RouteSegment(s.id, s.shelf_id, s.start, s.end))
         here, here_node = s.end, int(ends[k])
     home = np.array([start.x, start.y])
     conn = _connection(graph, here, here_node, home, depot)
-    back = discretise(conn, pp.connection_spacing_m)
+    back = discretize(conn, pp.connection_spacing_m)
     if len(back):
         back[-1, 2] = start.yaw
     way.append(back)

@@ -54,7 +54,7 @@ class Route:
     Attributes
     ----------
     cost_m
-        Closed-route driving length the solver optimised: sides plus free-space connections, metres.
+        Closed-route driving length the solver optimized: sides plus free-space connections, metres.
     lower_bound_m
         Proven lower bound on ``cost_m`` (``None`` when the solver gives none).
     optimal
@@ -154,7 +154,7 @@ def write_route(route: Route, json_path: str | Path) -> tuple[Path, Path]:
     return jp, yp
 
 
-def discretise(points: FloatArray, spacing_m: float, yaw: float | None = None) -> FloatArray:
+def discretize(points: FloatArray, spacing_m: float, yaw: float | None = None) -> FloatArray:
     """Poses ``(K, 3)`` every ``spacing_m`` along a polyline ``(N, 2)``, ends included.
 
     The yaw is the local direction of travel unless a fixed ``yaw`` is given (a shelf side is driven straight).

@@ -140,7 +140,7 @@ def polygon_mask(frame: GridFrame, polygon: npt.ArrayLike) -> npt.NDArray[np.boo
     return mask
 
 
-def rasterise(p: StoreParams, units: tuple[ShelfUnit, ...], name: str = "map") -> OccupancyGrid:
+def rasterize(p: StoreParams, units: tuple[ShelfUnit, ...], name: str = "map") -> OccupancyGrid:
     """Draw the occupancy grid as a floor plan: walls and units occupied, everything else free (no unknown cells)."""
     res = p.resolution_m
     w, h = round(p.floor_width_m / res), round(p.floor_depth_m / res)

@@ -62,7 +62,7 @@ def _ou(n: int, dt: float, sigma: float, tau: float, rng: np.random.Generator) -
 
     Notes
     -----
-    Exact discretisation: ``e_{k+1} = a e_k + sqrt(1 - a^2) sigma w_k`` with ``a = exp(-dt / tau)``,
+    Exact discretization: ``e_{k+1} = a e_k + sqrt(1 - a^2) sigma w_k`` with ``a = exp(-dt / tau)``,
     ``w_k ~ N(0, 1)``, so ``Var(e_k) = sigma^2`` for every ``k``.
     """
     a = math.exp(-dt / tau)
@@ -83,7 +83,7 @@ def estimate_poses(
     params: LocalizationParams | None = None,
     rng: np.random.Generator | int | None = None,
 ) -> PoseTrack:
-    """Simulate the localisation estimate of a true trajectory.
+    """Simulate the localization estimate of a true trajectory.
 
     Parameters
     ----------

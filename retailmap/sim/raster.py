@@ -1,4 +1,4 @@
-"""Rasterising textured planar rectangles into a pinhole image with a z-buffer.
+"""Rasterizing textured planar rectangles into a pinhole image with a z-buffer.
 
 A :class:`Surface` is a rectangle in the map (shelf faces, floor and ceiling tiles, walls, the box) carrying a
 texture pyramid; an :class:`Overlay` is a translucent pane (glass) that adds a reflection over what lies behind it.

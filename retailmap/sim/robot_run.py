@@ -1,4 +1,4 @@
-"""The robot run: drive a planned route with the reactive controller, then localise and scan along it.
+"""The robot run: drive a planned route with the reactive controller, then localize and scan along it.
 
 Ties :mod:`.controller`, :mod:`.localization` and :mod:`.laser` together with one seed. The camera frames are
 rendered afterwards from the *true* trajectory (the renderer's job); the upload gets the *estimated* poses,
@@ -22,7 +22,7 @@ from .localization import LocalizationParams, estimate_poses
 
 @dataclass(frozen=True, slots=True)
 class RobotRunParams:
-    """Settings of a simulated run: controller, laser and localisation error model."""
+    """Settings of a simulated run: controller, laser and localization error model."""
 
     controller: ControllerParams = field(default_factory=ControllerParams)
     laser: LaserParams = field(default_factory=LaserParams)
@@ -51,7 +51,7 @@ def drive_route(
     *,
     t0: float = 0.0,
 ) -> RobotRun:
-    """Drive ``waypoints`` on ``grid`` around ``extra_obstacles``; localise and scan along the way.
+    """Drive ``waypoints`` on ``grid`` around ``extra_obstacles``; localize and scan along the way.
 
     Parameters
     ----------
@@ -62,9 +62,9 @@ def drive_route(
     extra_obstacles
         Obstacles not in the map (the movable box), shapely polygons or ``(K, 2)`` corners.
     params
-        Controller, laser and localisation settings.
+        Controller, laser and localization settings.
     rng
-        One seed for the whole run (localisation noise, laser noise); the same seed gives the same run.
+        One seed for the whole run (localization noise, laser noise); the same seed gives the same run.
     t0
         Time of the first pose (s).
 

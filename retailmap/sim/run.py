@@ -51,7 +51,7 @@ class RunParams:
     write_bag
         Also write the rosbag2 MCAP form of the upload.
     robot
-        Controller, laser and localisation settings.
+        Controller, laser and localization settings.
     render, photometric
         Camera scene and image-degradation settings.
     """
@@ -127,7 +127,7 @@ def simulate_run(
     Parameters
     ----------
     store
-        The generated store (its static map is what the planner and localisation know).
+        The generated store (its static map is what the planner and localization know).
     truth_path
         The store's ``truth.json``; its ``run`` section is filled in.
     out_dir
@@ -135,7 +135,7 @@ def simulate_run(
     params, camera
         Run settings and the robot's camera (default :class:`CameraModel`).
     rng
-        Seed of everything random in the run (driving noise, localisation, laser, image noise).
+        Seed of everything random in the run (driving noise, localization, laser, image noise).
     plan
         The route to drive, if already planned on ``store.grid``; planned here otherwise.
     progress

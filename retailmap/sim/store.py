@@ -12,7 +12,7 @@ import numpy.typing as npt
 from ..errors import ConfigError
 from ..maps import OccupancyGrid
 from .catalog_gen import generate_catalog
-from .layout import face_sections, layout_units, polygon_mask, rasterise, unit_faces
+from .layout import face_sections, layout_units, polygon_mask, rasterize, unit_faces
 from .params import StoreParams
 from .records import Face, Obstacle, ShelfUnit, Store
 from .stocking import department_sequence, place_glass, spans_of, stock_faces
@@ -121,7 +121,7 @@ def generate_store(params: StoreParams, rng: np.random.Generator | int | None = 
     faces_t = tuple(done)
     placements, gaps = stock_faces(faces_t, sim_catalog.catalog.products, params, stock_rng)
     glass = place_glass(faces_t, params, glass_rng)
-    grid = rasterise(params, units, name=f"{params.preset}_store")
+    grid = rasterize(params, units, name=f"{params.preset}_store")
     obstacle = place_obstacle(grid, params, obstacle_rng) if params.obstacle else None
     log.info(
         "store %s: %d units, %d faces, %d sections, %d placements",

@@ -86,7 +86,7 @@ def write_bundle(
     fps
         Nominal frame rate written into the video container (timestamps in ``frames.csv`` are authoritative).
     metadata
-        Extra JSON-serialisable run information for ``bundle.json``.
+        Extra JSON-serializable run information for ``bundle.json``.
     progress
         Called with the number of frames written so far.
 

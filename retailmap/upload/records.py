@@ -40,7 +40,7 @@ def first_decrease(stamps: FloatArray) -> int | None:
 
 @dataclass(frozen=True, slots=True)
 class PoseTrack:
-    """The localisation estimate: ``stamps (N,)`` float64 s (non-decreasing), ``poses (N, 3)`` x, y (m), yaw (rad)."""
+    """The localization estimate: ``stamps (N,)`` float64 s (non-decreasing), ``poses (N, 3)`` x, y (m), yaw (rad)."""
 
     stamps: FloatArray
     poses: FloatArray
@@ -81,7 +81,7 @@ class PoseTrack:
         return interpolate_pose(t, float(self.stamps[i]), self.pose(i), float(self.stamps[j]), self.pose(j))
 
     def interpolate_many(self, t: npt.ArrayLike) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
-        """Vectorised :meth:`interpolate`: ``(K, 3)`` poses (NaN outside the span) and a ``(K,)`` inside mask."""
+        """Vectorized :meth:`interpolate`: ``(K, 3)`` poses (NaN outside the span) and a ``(K,)`` inside mask."""
         ts = np.asarray(t, dtype=np.float64).reshape(-1)
         out = np.full((ts.size, 3), np.nan)
         n = len(self)
@@ -218,7 +218,7 @@ class Upload:
     camera
         The camera model with its mount.
     poses
-        Localisation estimates (``/amcl_pose`` or ``poses.csv``).
+        Localization estimates (``/amcl_pose`` or ``poses.csv``).
     scans
         Laser scans.
     frames

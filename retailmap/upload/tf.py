@@ -38,7 +38,7 @@ def quaternion_from_matrix(rot: npt.ArrayLike) -> FloatArray:
 
 
 def matrix_from_quaternion(q: npt.ArrayLike) -> FloatArray:
-    """Rotation matrix ``(3, 3)`` of a quaternion ``(x, y, z, w)`` (normalised first)."""
+    """Rotation matrix ``(3, 3)`` of a quaternion ``(x, y, z, w)`` (normalized first)."""
     x, y, z, w = np.asarray(q, dtype=np.float64) / np.linalg.norm(np.asarray(q, dtype=np.float64))
     return np.array(
         [

@@ -30,7 +30,7 @@ def test_detection_lands_where_its_product_is():
     assert placed.side_id == 3 and placed.frame == 7 and placed.level == 1
     assert placed.along_m == pytest.approx(2.1, abs=1e-6)
     np.testing.assert_allclose(placed.position, [2.1, 0.0], atol=1e-6)
-    np.testing.assert_allclose(placed.probs, [0.6 / 0.9, 0.3 / 0.9])  # unknown id dropped, renormalised
+    np.testing.assert_allclose(placed.probs, [0.6 / 0.9, 0.3 / 0.9])  # unknown id dropped, renormalized
 
 
 def test_probs_vector_of_unknown_products_is_zero():

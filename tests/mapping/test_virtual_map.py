@@ -18,7 +18,7 @@ def _det(side, along, probs, level=0):
 
 
 def test_repeated_observations_merge_and_average():
-    """Three sightings of one product merge: probabilities summed and renormalised, centre averaged."""
+    """Three sightings of one product merge: probabilities summed and renormalized, centre averaged."""
     dets = [_det(0, 1.00, [0.8, 0.2]), _det(0, 1.06, [0.6, 0.4]), _det(0, 0.97, [0.7, 0.3])]
     (obj,) = build_virtual_map(dets, _cat())
     assert obj.observations == 3

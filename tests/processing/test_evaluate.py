@@ -56,8 +56,8 @@ def test_perfect_run_scores_zero_error():
     m = evaluate_run(run, objs, TRUTH)
     assert m["department_length_error_pct"] == pytest.approx(0.0, abs=1e-9)
     assert m["shelf_labelling_error_pct"] == {"a": 0.0, "b": 0.0}
-    assert m["classification_accuracy_pct"] == 100.0 and m["recognised_objects_ratio"] == 1.0
-    assert m["localisation_error_m"] == pytest.approx(0.015, abs=1e-3)
+    assert m["classification_accuracy_pct"] == 100.0 and m["recognized_objects_ratio"] == 1.0
+    assert m["localization_error_m"] == pytest.approx(0.015, abs=1e-3)
 
 
 def test_shifted_boundary_and_missing_side_are_counted():
@@ -82,4 +82,4 @@ def test_shifted_boundary_and_missing_side_are_counted():
     assert per["b"]["measured_m"] == pytest.approx(1.5)
     assert m["shelf_labelling_error_pct"]["b"] == pytest.approx(25.0, abs=0.5)
     assert m["shelf_labelling_error_pct"]["a"] == pytest.approx(100 * 4 / 6, abs=0.5)
-    assert m["classification_accuracy_pct"] == 50.0 and m["recognised_objects_ratio"] == 0.5
+    assert m["classification_accuracy_pct"] == 50.0 and m["recognized_objects_ratio"] == 0.5

@@ -43,7 +43,7 @@ def test_run_dir_files(processed):
     fr = rep["frames"]
     assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
     assert 0 < fr["rescaled"] < fr["used"]  # the robot swerves round the box and turns at end-stands
-    assert rep["seconds"] > 0
+    assert rep["seconds"] > 0 and rep["version"] == 2
 
 
 def test_model_store_accuracy(processed):
@@ -52,8 +52,8 @@ def test_model_store_accuracy(processed):
     assert m["department_length_error_pct"] < 12.25  # paper Table II
     assert max(m["shelf_labelling_error_pct"].values()) < 35.0  # paper Table III's worst department
     assert m["classification_accuracy_pct"] > 86.84  # paper
-    assert m["recognised_objects_ratio"] > 0.8
-    assert m["localisation_error_m"] < 0.1
+    assert m["recognized_objects_ratio"] > 0.8
+    assert m["localization_error_m"] < 0.1
 
 
 def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
@@ -68,8 +68,8 @@ def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
         "department_length_error_cm",
         "shelf_labelling_error_pct",
         "classification_accuracy_pct",
-        "recognised_objects_ratio",
-        "localisation_error_m",
+        "recognized_objects_ratio",
+        "localization_error_m",
     ):
         assert m[key] == res.report["metrics"][key], key
 

@@ -20,7 +20,7 @@ def _found(img):
 
 @pytest.mark.parametrize("factor", [0.5, 0.8, 1.0, 1.3, 2.0])
 def test_boxes_map_back_onto_the_product(factor):
-    """The product appears ``factor`` x larger in the recognised image; its box maps back onto it in the frame."""
+    """The product appears ``factor`` x larger in the recognized image; its box maps back onto it in the frame."""
     img = _frame()
     out, window = to_library_scale(img, factor)
     found = _found(out)
@@ -31,7 +31,7 @@ def test_boxes_map_back_onto_the_product(factor):
 
 
 def test_far_frames_cost_no_more_than_near_ones():
-    """A far frame is recognised as a full-size window, a near one as the whole frame shrunk."""
+    """A far frame is recognized as a full-size window, a near one as the whole frame shrunk."""
     img = _frame()
     assert to_library_scale(img, 1.8)[0].shape == img.shape
     assert to_library_scale(img, 0.5)[0].shape == (240, 320, 3)
@@ -39,8 +39,8 @@ def test_far_frames_cost_no_more_than_near_ones():
     assert same is img and window.factor == 1.0
 
 
-def test_edge_detections_dropped_in_the_recognised_image():
-    """Boxes centred within the edge margin of the recognised image (cut off by its border) are dropped."""
+def test_edge_detections_dropped_in_the_recognized_image():
+    """Boxes centred within the edge margin of the recognized image (cut off by its border) are dropped."""
     _, window = to_library_scale(_frame(), 2.0)
     dets = [Detection(x - 20.0, 200.0, 40.0, 60.0, "p", 1.0, ()) for x in (10.0, 320.0, 630.0)]
     assert len(window.unscale(dets, 0.08)) == 1 and len(window.unscale(dets, 0.0)) == 3

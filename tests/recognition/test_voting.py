@@ -127,7 +127,7 @@ def test_vote_floor_prunes_exactly_the_light_classes():
 
 def test_vote_floor_keeps_the_detections():
     """Pruning leaves the detection's place, label, box and score as they are; only the pruned classes leave
-    its probabilities, the others renormalised."""
+    its probabilities, the others renormalized."""
     lib, pos, m = _floor_case()
     base = RecognitionParams(threshold=10.0, vote_floor=0.0)
     (a,) = detections(heat_maps(pos, m, lib, (100, 100), base), lib, base)

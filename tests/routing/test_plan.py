@@ -40,7 +40,7 @@ def test_route_is_proven_optimal_and_beats_greedy(model_plan):
     r = model_plan.route
     assert r.optimal and r.lower_bound_m == pytest.approx(r.cost_m)
     assert r.greedy_cost_m >= r.cost_m
-    # the drawn path is string-pulled: never longer than the optimised graph cost, and not absurdly shorter
+    # the drawn path is string-pulled: never longer than the optimized graph cost, and not absurdly shorter
     assert 0.9 * r.cost_m <= r.path_length_m <= r.cost_m + 1e-6
     assert r.cost_m >= sum(s.length for s in r.segments)
 

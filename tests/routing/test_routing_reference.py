@@ -56,5 +56,5 @@ def test_drpp_optimum(shared_data: Path, name: str, optimum: int) -> None:
 
 
 def test_reference_tables_found() -> None:
-    """The OPTIMA tables were found, so the parametrised tests above are not silently empty."""
+    """The OPTIMA tables were found, so the parametrized tests above are not silently empty."""
     assert len(TSPLIB) == 13 and len(DRPP) == 20

@@ -1,4 +1,4 @@
-"""AMCL-like localisation: seeded, bounded, slowly varying error."""
+"""AMCL-like localization: seeded, bounded, slowly varying error."""
 
 from __future__ import annotations
 

@@ -68,7 +68,7 @@ def test_motion_blur_removes_horizontal_detail_more_with_speed() -> None:
 
 
 def test_blur_kernel_keeps_the_mean() -> None:
-    """A blur of fractional length is a normalised kernel: the image mean is unchanged."""
+    """A blur of fractional length is a normalized kernel: the image mean is unchanged."""
     img = texture().astype(np.float32)
     out = motion_blur(img, 4.3)
     assert float(out.mean()) == pytest.approx(float(img.mean()), rel=1e-3)

@@ -202,7 +202,7 @@ def test_distortion_maps() -> None:
     mx, my = distortion_maps(cam)
     pinhole = np.array([mx[5, 3], my[5, 3]])
     xy = (pinhole - [31.5, 23.5]) / 55.0
-    from retailmap.camera import distort_normalised
+    from retailmap.camera import distort_normalized
 
-    back = distort_normalised(cam, xy[None]) * 55.0 + [31.5, 23.5]
+    back = distort_normalized(cam, xy[None]) * 55.0 + [31.5, 23.5]
     np.testing.assert_allclose(back[0], [3.0, 5.0], atol=1e-3)

@@ -23,7 +23,7 @@ def test_interpolate_midpoint_and_yaw_across_pi() -> None:
 
 
 def test_interpolate_many_matches_interpolate() -> None:
-    """The vectorised interpolation equals the scalar one, NaN outside the span."""
+    """The vectorized interpolation equals the scalar one, NaN outside the span."""
     rng = np.random.default_rng(1)
     t = np.cumsum(rng.random(30) + 0.01)
     track = PoseTrack(t, np.column_stack([rng.random(30), rng.random(30), rng.uniform(-3, 3, 30)]))

@@ -1,4 +1,4 @@
-"""``retailmap upload-info``: summarises good uploads, exits 2 with one line on bad ones."""
+"""``retailmap upload-info``: summarizes good uploads, exits 2 with one line on bad ones."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from retailmap.upload.rosbag import write_bag
 
 
 def test_upload_info_on_bundle_and_bag(run: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Both forms are recognised and summarised with the same counts; --decode counts every frame."""
+    """Both forms are recognized and summarized with the same counts; --decode counts every frame."""
     write_bundle(tmp_path / "b", run.frames(), run.poses, run.scans, run.camera, fps=4.0)
     write_bag(tmp_path / "g", run.frames(), run.poses, run.scans, run.camera)
     assert upload_kind(tmp_path / "b") == "bundle" and upload_kind(tmp_path / "g") == "bag"
