@@ -14,6 +14,7 @@ a second rather than after the frames in flight.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import logging
 import multiprocessing
@@ -101,10 +102,8 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
     processes = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
-        try:
+        with contextlib.suppress(OSError, ValueError, AttributeError):  # already gone
             proc.terminate()
-        except (OSError, ValueError, AttributeError):  # already gone
-            pass
     for proc in processes:
         try:
             proc.join(timeout=2.0)

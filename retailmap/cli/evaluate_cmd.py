@@ -8,11 +8,11 @@ from pathlib import Path
 from typing import Any
 
 from ..doc_schema import DEPARTMENTS, TRUTH, VIRTUAL_MAP, check_doc
+from ..documents.truth import read_truth
 from ..errors import InputError, TruthError
-from ..evaluate import evaluate_run
 from ..inputs import load_json
 from ..out_paths import check_output_file
-from ..sim.truth import read_truth
+from ..processing.evaluate import evaluate_run
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description=(
             "Compare RUN_DIR's departments and virtual objects with a truth file: per department the true and "
             "measured shelf length and its error (paper Table II) and the share of its shelf labelled otherwise "
-            "(Table III); classification accuracy, recognised-objects ratio and object localisation error."
+            "(Table III); classification accuracy, recognized-objects ratio and object localization error."
         ),
     )
     p.add_argument("run_dir", type=Path, help="a folder written by `retailmap process`")
@@ -62,8 +62,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"mean department length error: {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm)")
     print(
         f"classification accuracy: {m['classification_accuracy_pct']} %  "
-        f"recognised objects ratio: {m['recognised_objects_ratio']}  "
-        f"localisation error: {m['localisation_error_m']} m"
+        f"recognized objects ratio: {m['recognized_objects_ratio']}  "
+        f"localization error: {m['localization_error_m']} m"
     )
     if args.json:
         args.json.write_text(json.dumps(m, indent=1) + "\n", encoding="utf-8")

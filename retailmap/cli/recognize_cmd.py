@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "recognize",
         help="find catalog products in images (soft detections with class probabilities)",
-        description="Recognise catalog products in images with dense SIFT, Local NBNN and Gaussian voting. "
+        description="Recognize catalog products in images with dense SIFT, Local NBNN and Gaussian voting. "
         'Prints (or writes with --json) per image {"image", "detections": [{"x", "y", "w", "h", "label", '
         '"score", "probs": {product_id: p}}]} with pixel boxes and the top-5 probabilities; a list for several '
         "images. The template library is cached (see `retailmap catalog build`).",
@@ -56,7 +56,7 @@ def detection_json(d: Detection) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Recognise every image and write the JSON (and annotated images)."""
+    """Recognize every image and write the JSON (and annotated images)."""
     use_cache_option(args)
     if args.json_out:
         check_output_file(args.json_out, option="--json")

@@ -22,10 +22,10 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel
 from ..errors import UploadError
 from ..geometry import Pose2D
 from ..inputs import MAX_TEXT_BYTES, load_json
-from .camera import CameraModel
 from .camera_io import load_camera_yaml, save_camera_yaml
 from .records import Frame, PoseTrack, ScanSet, Upload, first_decrease
 
@@ -94,7 +94,7 @@ def write_bundle(
     fps
         Nominal frame rate written into the video container (timestamps in ``frames.csv`` are authoritative).
     metadata
-        Extra JSON-serialisable run information for ``bundle.json``.
+        Extra JSON-serializable run information for ``bundle.json``.
     progress
         Called with the number of frames written so far.
 
