@@ -36,6 +36,10 @@ class UploadError(InputError):
     """An uploaded run (bundle folder or bag) is missing data or is inconsistent."""
 
 
+class NothingUsableError(RetailmapError):
+    """A job ran but produced nothing usable (no frame placed on a shelf, no product found); nothing written."""
+
+
 class NoShelvesError(RetailmapError):
     """No shelf could be extracted from a map."""
 

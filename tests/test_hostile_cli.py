@@ -85,6 +85,6 @@ def test_catalogue_cases_are_fresh_per_scratch(world, tmp_path):
 
 def test_real_documents_fit_their_schemas(world):
     """The shape checks accept what the simulator and `process` really write (no false refusals)."""
-    from retailmap.doc_schema import TRUTH, check_doc
+    from retailmap.documents.schema import TRUTH, check_doc
 
     check_doc(json.loads(world.truth.read_text(encoding="utf-8")), TRUTH, world.truth)

@@ -304,7 +304,7 @@ def test_camera_yaml_any_document(tmp_path, doc):
 @given(doc=values)
 def test_truth_document_any_shape(tmp_path, doc):
     """Any JSON value where a truth side belongs: the shape check names the file, or it fits."""
-    from retailmap.doc_schema import TRUTH, check_doc
+    from retailmap.documents.schema import TRUTH, check_doc
     from retailmap.errors import TruthError
 
     try:

@@ -7,9 +7,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..doc_schema import DEPARTMENTS, TRUTH, VIRTUAL_MAP, check_doc
+from ..documents.schema import DEPARTMENTS, VIRTUAL_MAP, check_doc
 from ..documents.truth import read_truth
-from ..errors import InputError, TruthError
+from ..errors import InputError
 from ..inputs import load_json
 from ..out_paths import check_output_file
 from ..processing.evaluate import evaluate_run
@@ -49,7 +49,6 @@ def run(args: argparse.Namespace) -> int:
     deps = _load(args.run_dir / "departments.json", DEPARTMENTS)
     objs = _load(args.run_dir / "virtual_map.json", VIRTUAL_MAP)["objects"]
     truth = read_truth(args.truth)
-    check_doc(truth, TRUTH, args.truth, error=TruthError)
     m = evaluate_run(deps, objs, truth)
     names = {k: v["name"] for k, v in deps.get("totals", {}).items()}
     print("| department | true m | measured m | length error % | length error cm | labelling error % |")

@@ -40,6 +40,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import TruthError
+from ..inputs import load_json
+from .schema import TRUTH as TRUTH_SHAPE
+from .schema import check_doc
 
 VERSION = 1
 DECIMALS = 4
@@ -79,12 +82,9 @@ def read_truth(path: str | Path) -> dict[str, Any]:
         If the file is missing, not JSON, of another version or lacks a required key.
     """
     src = Path(path)
-    try:
-        doc = json.loads(src.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise TruthError(f"{src}: truth file not found") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise TruthError(f"{src}: not valid JSON ({exc})") from None
+    if not src.exists():
+        raise TruthError(f"{src}: truth file not found")
+    doc = load_json(src, error=TruthError)
     if not isinstance(doc, dict):
         raise TruthError(f"{src}: expected a JSON object")
     if doc.get("version") != VERSION:
@@ -92,4 +92,5 @@ def read_truth(path: str | Path) -> dict[str, Any]:
     missing = [k for k in REQUIRED if k not in doc]
     if missing:
         raise TruthError(f"{src}: missing key(s) {', '.join(missing)}")
+    check_doc(doc, TRUTH_SHAPE, src, error=TruthError)  # the keys processing and evaluation read
     return doc

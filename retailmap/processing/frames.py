@@ -7,10 +7,9 @@ template library; at most ``2 x workers`` frames are in flight, and results come
 from __future__ import annotations
 
 import logging
-import multiprocessing
 from collections import deque
 from collections.abc import Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ from ..recognition.detect import recognize
 from ..recognition.library import TemplateLibrary, build_library
 from ..recognition.params import RecognitionParams
 from ..recognition.records import Detection
+from ..workers import worker_pool
 
 log = logging.getLogger(__name__)
 
@@ -74,14 +74,9 @@ def recognize_frames(
         for index, image in frames:
             yield FrameResult(index, tuple(recognize(image, library, params)))
         return
-    # spawn, not fork: the parent holds OpenMP / OpenCV thread pools (faiss, SIFT) that a forked child inherits
-    # locked, which deadlocks the worker's first library call
-    with ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_init_worker,
-        initargs=(str(catalog_root), params, pixels_per_metre),
-    ) as pool:
+    # workers ignore Ctrl-C, die with this process and are killed at once if anything here raises (an
+    # interruption included), so stopping never waits for the frames in flight (retailmap.workers)
+    with worker_pool(workers, _init_worker, (str(catalog_root), params, pixels_per_metre)) as pool:
         pending: deque[Future[FrameResult]] = deque()
         for index, image in frames:
             pending.append(pool.submit(_work, index, image))

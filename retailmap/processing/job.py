@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from ..catalog import Catalog, load_catalog
 from ..config import check
-from ..errors import CatalogError
+from ..errors import CatalogError, NothingUsableError
 from ..geometry import Pose2D, transform_points
 from ..mapping.departments import SegmentationParams, segment_sides
 from ..mapping.placement import place_detections
@@ -247,6 +247,13 @@ def process_run(
         )
     if not used:
         warnings.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
+    if not used or not final:
+        # an empty result must not replace an earlier RUN_DIR: that would lose the last good map
+        skipped_text = ", ".join(f"{n} {k}" for k, n in sorted(skipped.items())) or "none"
+        why = warnings[-1] if warnings else "no product could be placed on a shelf side"
+        raise NothingUsableError(
+            f"{upload_path}: nothing usable: {why} (of {total} frames skipped: {skipped_text}); {out} not written"
+        )
     for w in warnings:
         log.warning(w)
     report["warnings"] = warnings

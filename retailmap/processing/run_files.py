@@ -12,18 +12,15 @@
     inputs, ``frames`` ``{"total", "used", "skipped": {reason: count}}``, ``seconds``, timings, metrics.
 
 A run is assembled in a staging folder beside ``RUN_DIR`` and moved into place at the end
-(:class:`StagedDir`), so an interrupted or failed run never leaves half-written files in ``RUN_DIR``.
+(:class:`~.staging.StagedDir`), so an interrupted or failed run never leaves half-written files in ``RUN_DIR``.
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import shutil
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import numpy as np
@@ -32,6 +29,7 @@ from ..catalog import Catalog
 from ..mapping.departments import department_totals
 from ..mapping.records import DepartmentSpan, SoftObject
 from ..shelves.records import ShelfSide
+from .staging import StagedDir as StagedDir
 
 
 def _r(x: float, nd: int = 4) -> float:
@@ -119,35 +117,3 @@ def write_departments_csv(path: Path, doc: Mapping[str, Any]) -> None:
 def write_json(path: Path, doc: Any) -> None:
     """Write ``doc`` as indented JSON."""
     path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-
-
-class StagedDir:
-    """A staging folder that becomes ``target`` only when the ``with`` block succeeds.
-
-    On success the old ``target`` (if any) is replaced; on an exception the staging folder is removed and
-    ``target`` is left exactly as it was.
-    """
-
-    def __init__(self, target: str | Path) -> None:
-        self.target = Path(target)
-        self.path = Path()
-
-    def __enter__(self) -> Path:
-        self.target.parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", dir=self.target.parent))
-        return self.path
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        if exc_type is not None:
-            shutil.rmtree(self.path, ignore_errors=True)
-            return
-        if self.target.exists():
-            old = self.target.with_name(f".{self.target.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            self.target.rename(old)
-            self.path.rename(self.target)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            self.path.rename(self.target)
