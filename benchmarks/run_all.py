@@ -16,6 +16,7 @@ SCRIPTS = [
     "bench_recognition.py",
     "bench_recognition_speed.py",
     "bench_pipeline.py",
+    "bench_hostile.py",
 ]
 
 

@@ -8,7 +8,9 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..demo import run_demo
+from ..processing.job import ProcessParams
 from .args import non_negative_int, positive_int
+from .process_cmd import cap_workers
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -40,11 +42,12 @@ def run(args: argparse.Namespace) -> int:
             bars[what] = tqdm(total=total, desc=what, unit="frame")
         bars[what].update(max(0, done - bars[what].n))
 
+    workers = cap_workers(ProcessParams(workers=args.workers)).workers
     try:
         res = run_demo(
             args.out,
             seed=args.seed,
-            workers=args.workers,
+            workers=workers,
             stage=lambda msg: tqdm.write(f"... {msg}"),
             frames=frames,
         )

@@ -77,7 +77,7 @@ def cap_workers(params: ProcessParams) -> ProcessParams:
     cores = cpu_count()
     if params.workers <= cores:
         return params
-    print(f"retailmap process: {params.workers} workers capped at this machine's {cores} cores", file=sys.stderr)
+    print(f"retailmap: {params.workers} workers capped at this machine's {cores} cores", file=sys.stderr)
     return dataclasses.replace(params, workers=cores)
 
 

@@ -60,7 +60,7 @@ class PathParams:
     sources_per_batch: int = 32
 
     def __post_init__(self) -> None:
-        check(self.resolution_m > 0, f"path resolution_m must be positive, got {self.resolution_m}")
+        check(0.01 <= self.resolution_m <= 1.0, f"path resolution_m must be in [0.01, 1] m, got {self.resolution_m}")
         check(self.sources_per_batch >= 1, "sources_per_batch must be >= 1")
 
 

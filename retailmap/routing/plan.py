@@ -57,8 +57,14 @@ class PlanParams:
     snap_m: float = 0.3
 
     def __post_init__(self) -> None:
-        check(self.waypoint_spacing_m > 0, "waypoint_spacing_m must be positive")
-        check(self.connection_spacing_m > 0, "connection_spacing_m must be positive")
+        check(
+            0.01 <= self.waypoint_spacing_m <= 100,
+            f"waypoint_spacing_m must be in [0.01, 100], got {self.waypoint_spacing_m}",
+        )
+        check(
+            0.01 <= self.connection_spacing_m <= 100,
+            f"connection_spacing_m must be in [0.01, 100], got {self.connection_spacing_m}",
+        )
         check(self.snap_m >= 0, "snap_m must be >= 0")
 
 

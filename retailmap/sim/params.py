@@ -16,6 +16,7 @@ from typing import Any
 
 from ..config import check
 from ..errors import ConfigError
+from ..inputs import MAX_MAP_CELLS
 
 #: 5 ft: the retailer's minimum aisle width (SPEC.md section 9).
 MIN_AISLE_M = 1.524
@@ -152,6 +153,13 @@ class StoreParams:
         for name in positive:
             v = getattr(self, name)
             check(isinstance(v, int | float) and math.isfinite(v) and v > 0, f"{name} must be positive, got {v!r}")
+        cells = (self.floor_width_m / self.resolution_m) * (self.floor_depth_m / self.resolution_m)
+        check(cells <= MAX_MAP_CELLS, f"the floor makes {cells:.3g} map cells, more than the {MAX_MAP_CELLS:.0e} limit")
+        check(self.template_px_per_m <= 5000, f"template_px_per_m must be <= 5000, got {self.template_px_per_m}")
+        check(
+            self.unit_rows * self.unit_cols <= 10_000 and sum(_tuple(self.products_per_department)) <= 100_000,
+            "at most 10,000 shelving units and 100,000 products",
+        )
         check(
             self.aisle_width_m >= MIN_AISLE_M - 1e-9,
             f"aisle_width_m must be at least 5 ft ({MIN_AISLE_M} m), got {self.aisle_width_m}",
