@@ -40,6 +40,10 @@ class NothingUsableError(RetailmapError):
     """A job ran but produced nothing usable (no frame placed on a shelf, no product found); nothing written."""
 
 
+class WorkerError(RetailmapError):
+    """A worker process died (killed, or out of memory) before returning its result."""
+
+
 class NoShelvesError(RetailmapError):
     """No shelf could be extracted from a map."""
 

@@ -10,6 +10,7 @@ import logging
 from collections import deque
 from collections.abc import Iterable, Iterator
 from concurrent.futures import Future
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..catalog import load_catalog
+from ..errors import WorkerError
 from ..recognition.detect import recognize
 from ..recognition.library import TemplateLibrary, build_library
 from ..recognition.params import RecognitionParams
@@ -81,6 +83,13 @@ def recognize_frames(
         for index, image in frames:
             pending.append(pool.submit(_work, index, image))
             while len(pending) >= 2 * workers:
-                yield pending.popleft().result()
+                yield _result(pending.popleft())
         while pending:
-            yield pending.popleft().result()
+            yield _result(pending.popleft())
+
+
+def _result(future: Future[FrameResult]) -> FrameResult:
+    try:
+        return future.result()
+    except BrokenProcessPool:
+        raise WorkerError("a recognition worker process died (killed, or out of memory: try fewer --workers)") from None
