@@ -624,7 +624,7 @@ CASES: tuple[Case, ...] = (
 #: Failure classes of an outcome, as in issue 14's table.
 FAILURES = ("traceback", "wrong exit code", "hang or memory blow-up", "silent wrong result", "data loss", "messages")
 
-_OURS = re.compile(r"^(retailmap |WARNING |INFO |DEBUG |warning: |usage: )")
+_OURS = re.compile(r"^(retailmap[ :]|WARNING |INFO |DEBUG |warning: |usage: )")
 _BAR = re.compile(r"^\s*[\w .-]*:\s*\d+%\||^\s*[\w .-]*:\s*\d+\w* \[")
 
 
