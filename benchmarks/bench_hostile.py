@@ -1,6 +1,6 @@
 """Hostile inputs and interruptions through the real CLI: every case of ``tests/hostile.py``, plus signals.
 
-Simulates the model store (seed 0, 2 frames/s) and processes it once for a real RUN_DIR, then runs each
+Simulates the model store (seed 0, 2 frames/s; or reuses one), then runs each
 catalogue case as ``python -m retailmap ...`` in a subprocess under a memory limit (``RLIMIT_AS``) and a time
 limit, and judges it as the test suite does (exit code, one error line naming the file or key, no traceback,
 no library chatter, guarded files unchanged). Then interrupts ``process --workers 2`` with SIGINT to the
@@ -8,11 +8,13 @@ process group, SIGTERM and SIGKILL to the main process, and measures how long it
 a worker survives; and loads large maps to state peak memory as a multiple of the input file.
 
 Prints the tables and rewrites the ``## Hostile inputs and interruptions`` section of ``benchmarks/RESULTS.md``.
-Run from the repository root: ``nice -n 10 python benchmarks/bench_hostile.py`` (about 15 minutes on 2 cores).
+Run from the repository root: ``nice -n 10 python benchmarks/bench_hostile.py [--world SIM_DIR] [--real-run]``
+(about 15 minutes on 2 idle cores; ``--world`` reuses a simulated store, ``--real-run`` processes it first).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import resource
 import shutil
@@ -68,19 +70,30 @@ def run_cli(argv: list[str], cwd: Path, timeout: float = TIME_LIMIT_S) -> tuple[
     return code, text, seconds, rss
 
 
-def make_world(root: Path) -> World:
-    """Simulate the model store and process its run once (the RUN_DIR the data-loss cases guard)."""
-    sim = root / "sim"
-    code, err, secs, _ = run_cli(["simulate", "--out", str(sim), "--seed", "0", "--fps", "2"], root, 1800)
-    if code != 0:
-        raise SystemExit(f"simulate failed: {err[-2000:]}")
-    print(f"simulated the model store in {secs:.0f} s", flush=True)
+def make_world(root: Path, sim: Path | None, real_run: bool) -> World:
+    """Simulate the model store (or reuse ``sim``) and make the RUN_DIR the data-loss cases guard.
+
+    With ``real_run`` the run is processed for a real RUN_DIR; otherwise a small stand-in (what the test suite
+    uses) saves the processing time: the guarded folder only has to be an earlier RUN_DIR.
+    """
+    if sim is None:
+        sim = root / "sim"
+        code, err, secs, _ = run_cli(["simulate", "--out", str(sim), "--seed", "0", "--fps", "2"], root, 3600)
+        if code != 0:
+            raise SystemExit(f"simulate failed: {err[-2000:]}")
+        print(f"simulated the model store in {secs:.0f} s", flush=True)
     run = root / "run"
-    argv = ["process", str(sim / "upload"), "--map", str(sim / "map.yaml"), "--catalog", str(sim / "planogram_db")]
-    code, err, secs, _ = run_cli([*argv, "--out", str(run), "--workers", "2"], root, 3600)
-    if code != 0:
-        raise SystemExit(f"process failed: {err[-2000:]}")
-    print(f"processed the run in {secs:.0f} s", flush=True)
+    if real_run:
+        argv = ["process", str(sim / "upload"), "--map", str(sim / "map.yaml"), "--catalog", str(sim / "planogram_db")]
+        code, err, secs, _ = run_cli([*argv, "--out", str(run), "--workers", "2"], root, 3600)
+        if code != 0:
+            raise SystemExit(f"process failed: {err[-2000:]}")
+        print(f"processed the run in {secs:.0f} s", flush=True)
+    else:
+        run.mkdir()
+        (run / "departments.json").write_text('{"sides": [], "totals": {}}\n', encoding="utf-8")
+        (run / "virtual_map.json").write_text('{"products": [], "objects": []}\n', encoding="utf-8")
+        (run / "report.json").write_text('{"frames": {"used": 10}}\n', encoding="utf-8")
     return World(sim / "map.yaml", sim / "planogram_db", sim / "upload", sim / "upload_bag", sim / "truth.json", run)
 
 
@@ -192,10 +205,14 @@ def baseline_rss(root: Path) -> float:
 
 
 def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--world", type=Path, help="reuse a `retailmap simulate --seed 0 --fps 2` output folder")
+    parser.add_argument("--real-run", action="store_true", help="process the run for a real RUN_DIR (slower)")
+    args = parser.parse_args()
     root = Path(tempfile.mkdtemp(prefix="bench_hostile_"))
     os.environ.setdefault("RETAILMAP_CACHE_DIR", str(root / "cache"))
     try:
-        world = make_world(root)
+        world = make_world(root, args.world, args.real_run)
         rows = run_catalogue(world, root)
         signals = [interrupt(world, root, how) for how in ("SIGINT to the group", "SIGTERM", "SIGKILL")]
         base = baseline_rss(root)
