@@ -62,3 +62,15 @@ class TruthError(InputError):
 
 class CostMatrixError(InputError):
     """A cost matrix is not square, not integer, or has negative off-diagonal costs."""
+
+
+class DatabaseError(InputError):
+    """A store database file cannot be used: corrupt, not a database, or of a newer schema than this retailmap."""
+
+
+class StoreMismatchError(InputError):
+    """A run does not belong to the store it is added to (another map or shelf layer)."""
+
+
+class PlanogramError(InputError):
+    """A planogram file (``planogram.csv``) is missing or malformed."""
