@@ -1,0 +1,77 @@
+"""Synthetic processed runs: RUN_DIR documents made from a store's truth (perfect or seeded-noisy perception)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def write_synthetic_run(
+    truth: dict[str, Any],
+    out: Path,
+    *,
+    map_path: Path,
+    catalog_path: Path,
+    seed: int = 0,
+    drop: float = 0.0,
+    jitter_m: float = 0.0,
+    skip_sides: tuple[int, ...] = (),
+) -> Path:
+    """Write ``virtual_map.json``, ``departments.json`` and ``report.json`` as ``retailmap process`` would.
+
+    Every true facing becomes an object (label = truth, probability 0.9) unless dropped with probability
+    ``drop``; centres move by up to ``jitter_m``; sides in ``skip_sides`` were not filmed (no objects, no spans).
+    """
+    rng = np.random.default_rng(seed)
+    out.mkdir(parents=True, exist_ok=True)
+    objects: list[dict[str, Any]] = []
+    for q in truth["products"]:
+        if q["side_id"] in skip_sides or rng.random() < drop:
+            continue
+        d = float(rng.uniform(-jitter_m, jitter_m)) if jitter_m else 0.0
+        a, b = q["start_m"] + d, q["end_m"] + d
+        objects.append(
+            {
+                "id": len(objects),
+                "side_id": q["side_id"],
+                "start_m": round(a, 4),
+                "end_m": round(b, 4),
+                "along_m": round((a + b) / 2, 4),
+                "level": q["level"],
+                "position": q["position"],
+                "label": q["product_id"],
+                "confidence": 0.9,
+                "probs": {q["product_id"]: 0.9},
+                "observations": 3,
+            }
+        )
+    sides = [
+        {
+            "side_id": s["id"],
+            "shelf_id": s["shelf_id"],
+            "face_start": s["face_start"],
+            "face_end": s["face_end"],
+            "length_m": s["length_m"],
+            "departments": []
+            if s["id"] in skip_sides
+            else [
+                {
+                    "department_id": d["department_id"],
+                    "department_name": d["department_id"],
+                    "start_m": d["start_m"],
+                    "end_m": d["end_m"],
+                    "length_m": round(d["end_m"] - d["start_m"], 4),
+                }
+                for d in s["departments"]
+            ],
+        }
+        for s in truth["sides"]
+    ]
+    (out / "virtual_map.json").write_text(json.dumps({"products": [], "objects": objects}, indent=1))
+    (out / "departments.json").write_text(json.dumps({"sides": sides, "totals": {}}, indent=1))
+    report = {"inputs": {"map": str(map_path), "catalog": str(catalog_path)}, "frames": {"used": 100}}
+    (out / "report.json").write_text(json.dumps(report, indent=1))
+    return out
