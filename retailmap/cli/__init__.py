@@ -17,6 +17,7 @@ from ..errors import InputError, RetailmapError
 from . import (
     atsp_cmd,
     catalog_cmd,
+    changes_cmd,
     demo_cmd,
     drpp_cmd,
     evaluate_cmd,
@@ -41,6 +42,7 @@ _MODULES = (
     process_cmd,
     evaluate_cmd,
     history_cmd,
+    changes_cmd,
     atsp_cmd,
     drpp_cmd,
     upload_cmd,

@@ -7,9 +7,11 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..config import load_toml, params_from_table
+from ..config import load_toml, params_from_config, params_from_table
 from ..sim.params import PRESETS, StoreParams, preset
 from ..sim.records import Store
+from ..sim.revisit import RevisitParams, revisit_store
+from ..sim.revisit_files import load_base_store, write_revisit, write_store_planogram
 from ..sim.run import RunParams, simulate_run
 from ..sim.store import generate_store
 from ..sim.write import StorePaths, write_store
@@ -41,6 +43,16 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--fps", type=float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)")
     p.add_argument("--store-only", action="store_true", help="write the store but do not simulate a run")
     p.add_argument("--no-bag", action="store_true", help="write only the bundle form of the upload")
+    p.add_argument(
+        "--revisit",
+        type=Path,
+        metavar="DIR1",
+        help=(
+            "simulate DIR1's store again after seeded changes (departments swapped / resized by whole sections, "
+            "products moved, facings emptied; counts from the [revisit] table of --config): same map and "
+            "catalog, changes in DIR/truth.json 'changes', DIR1's planogram in DIR/planogram_db/"
+        ),
+    )
     p.set_defaults(func=run)
 
 
@@ -55,8 +67,23 @@ def store_params(args: argparse.Namespace) -> StoreParams:
     return params_from_table(StoreParams, fields, where=f"{args.config} [store]")
 
 
+def revisit(args: argparse.Namespace) -> tuple[StorePaths, Store]:
+    """Regenerate DIR1's store, change it with seed ``--seed`` and write it to ``--out``."""
+    base, _ = load_base_store(args.revisit, store_params(args) if args.config else None)
+    rp = params_from_config(RevisitParams, args.config, "revisit")
+    store, changes = revisit_store(base, rp, args.seed)
+    paths = write_revisit(args.revisit, store, changes, args.out)
+    print(
+        f"revisit of {args.revisit} (seed {args.seed}): {len(changes['departments'])} department changes, "
+        f"{len(changes['products_moved'])} products moved, {len(changes['emptied'])} facings emptied"
+    )
+    return paths, store
+
+
 def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
     """Generate and write the store, with a progress bar over the template images."""
+    if args.revisit is not None:
+        return revisit(args)
     params = store_params(args)
     store = generate_store(params, args.seed)
     with tqdm(total=len(store.catalog.designs), desc="packaging", unit="img", leave=False) as bar:
@@ -65,6 +92,7 @@ def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
             bar.update(done - bar.n)
 
         paths = write_store(store, args.out, tick)
+    write_store_planogram(store, paths.catalog)
     print(
         f"store '{params.preset}' seed {args.seed}: {len(store.units)} shelving units, {len(store.faces)} sides, "
         f"{len(store.catalog.catalog.departments)} departments, {len(store.catalog.catalog.products)} products, "

@@ -20,8 +20,9 @@ agree on it (two with the default). Every label change is returned as a :class:`
 
 Notes
 -----
-A product slot and a run's object **match** when they share side and level and their intervals overlap by
-at least ``match_overlap`` of the shorter one; each object matches at most one slot (largest overlap first).
+A product slot and a run's object **match** when they share side and level and their centres lie within
+``max(match_centre_frac x the narrower width, match_min_m)`` (neighbouring facings are a whole width apart); each object
+matches at most one slot (nearest pairs first).
 A side is **filmed** over ``[min start_m, max end_m]`` of the run's objects on it (widened by
 ``filmed_margin_m``); a stretch is filmed when its centre lies there and the run segmented that side.
 """
@@ -47,21 +48,26 @@ class ConfidenceParams:
     stretch_m
         Length of the cells a side is cut into for department labels (metres; a tenth of the 0.9 m section
         by default, so a one-section change is nine cells).
-    match_overlap
-        Fraction of the shorter interval two product intervals must share to be the same slot.
+    match_centre_frac
+        Two product intervals are the same slot when their centres are closer than this fraction of the
+        narrower one's width...
+    match_min_m
+        ... or than this distance, whichever is larger (localisation jitter on narrow products).
     filmed_margin_m
         The filmed stretch of a side is widened by this much at both ends.
     """
 
     max_confidence: int = 2
     stretch_m: float = 0.09
-    match_overlap: float = 0.5
+    match_centre_frac: float = 0.6
+    match_min_m: float = 0.04
     filmed_margin_m: float = 0.0
 
     def __post_init__(self) -> None:
         check(self.max_confidence >= 1, "max_confidence must be >= 1")
         check(0 < self.stretch_m <= 1.0, "stretch_m must be in (0, 1] metres")
-        check(0 < self.match_overlap <= 1, "match_overlap must be in (0, 1]")
+        check(0 < self.match_centre_frac <= 1, "match_centre_frac must be in (0, 1]")
+        check(self.match_min_m >= 0, "match_min_m must be >= 0")
         check(self.filmed_margin_m >= 0, "filmed_margin_m must be >= 0")
 
 
@@ -152,24 +158,25 @@ def stretch_labels(
     return out
 
 
-def _overlap(a0: float, a1: float, b0: float, b1: float) -> float:
-    short = min(a1 - a0, b1 - b0)
-    return max(0.0, min(a1, b1) - max(a0, b0)) / short if short > 0 else 0.0
+def _closeness(a0: float, a1: float, b0: float, b1: float, frac: float, floor_m: float) -> float:
+    """Centre distance of two intervals over the match tolerance ``max(frac x narrower width, floor_m)``."""
+    tol = max(frac * min(a1 - a0, b1 - b0), floor_m, 1e-9)
+    return abs((a0 + a1) / 2 - (b0 + b1) / 2) / tol
 
 
 def match_objects(
-    slots: Iterable[Slot], objects: Sequence[ObjectRecord], min_overlap: float
+    slots: Iterable[Slot], objects: Sequence[ObjectRecord], params: ConfidenceParams
 ) -> dict[int, ObjectRecord]:
-    """Pair slots with the run's objects (same side and level, overlap >= ``min_overlap``), best pairs first."""
+    """Pair slots with the run's objects: same side and level, centres within the match tolerance."""
     by_key: dict[tuple[int, int], list[ObjectRecord]] = {}
     for o in objects:
         by_key.setdefault((o.side_id, o.level), []).append(o)
     pairs = []
     for s in slots:
         for o in by_key.get((s.side_id, s.level), []):
-            f = _overlap(s.start_m, s.end_m, o.start_m, o.end_m)
-            if f >= min_overlap:
-                pairs.append((-f, s.slot, o.object_id, s, o))
+            f = _closeness(s.start_m, s.end_m, o.start_m, o.end_m, params.match_centre_frac, params.match_min_m)
+            if f <= 1.0:
+                pairs.append((f, s.slot, o.object_id, s, o))
     pairs.sort(key=lambda t: t[:3])
     taken_s: set[int] = set()
     taken_o: set[int] = set()
@@ -237,7 +244,7 @@ def fold_run(
     events: list[StateEvent] = []
     stretches = _fold_stretches(state, stretch_labels(sides, spans, p.stretch_m), run, p, events)
     filmed = filmed_intervals(objects, p.filmed_margin_m)
-    matched = match_objects(state.slots.values(), objects, p.match_overlap)
+    matched = match_objects(state.slots.values(), objects, p)
     used = {o.object_id for o in matched.values()}
     slots: dict[int, Slot] = {}
     for sid, s in state.slots.items():

@@ -1,0 +1,210 @@
+"""The change report's files: ``changes.json`` (typed, versioned), ``changes.csv`` and ``change_map.png``.
+
+``changes.json``, version 1 (metres; ``side_id`` and ``*_m`` as in ``departments.json``; ``position`` map
+metres)::
+
+    {"version": 1, "store": NAME, "run": {"seq", "run_id"}, "compared_with_runs": [seq, ...],
+     "summary": {"department_changes", "products_moved", "gaps", "new_products"},
+     "departments": [{"kind", "side_id", "department_id", "department_name", "start_m", "end_m", "gained_m",
+                      "lost_m", "change_m", "start_position", "end_position"}],
+     "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position",
+                         "replaced_product_id", "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
+     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "facings"}],
+     "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
+                       "position"}],
+     "warnings": [...]}
+
+``changes.csv`` has one row per item: ``type, kind, side_id, level, start_m, end_m, x, y, id, detail``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import Any, TypedDict
+
+import numpy as np
+
+from ..maps import OccupancyGrid
+from ..render.canvas import Canvas, Image, choose_scale
+from .changes import ChangeReport
+from .confidence import Slot
+from .run_docs import SideRecord
+
+VERSION = 1
+GAP_BGR = (0, 0, 230)
+MOVE_BGR = (160, 0, 160)
+NEW_BGR = (0, 140, 255)
+SIDE_BGR = (170, 170, 170)
+
+
+class ChangesDocument(TypedDict):
+    """The ``changes.json`` schema (module docstring)."""
+
+    version: int
+    store: str
+    run: dict[str, int]
+    compared_with_runs: list[int]
+    summary: dict[str, int]
+    departments: list[dict[str, Any]]
+    products_moved: list[dict[str, Any]]
+    gaps: list[dict[str, Any]]
+    new_products: list[dict[str, Any]]
+    warnings: list[str]
+
+
+def _r(v: float) -> float:
+    return round(float(v), 4)
+
+
+def _xy(p: tuple[float, float]) -> list[float]:
+    return [_r(p[0]), _r(p[1])]
+
+
+def _place(s: Slot) -> dict[str, Any]:
+    return {"side_id": s.side_id, "level": s.level, "start_m": _r(s.start_m), "end_m": _r(s.end_m),
+            "position": _xy(s.position)}  # fmt: skip
+
+
+def changes_document(
+    report: ChangeReport, department_names: dict[str, str], product_names: dict[str, str]
+) -> ChangesDocument:
+    """The ``changes.json`` document of a report."""
+    sides = {s.side_id: s for s in report.sides}
+    deps = []
+    for c in report.departments:
+        side = sides.get(c.side_id)
+        deps.append(
+            {"kind": c.kind, "side_id": c.side_id, "department_id": c.department_id,
+             "department_name": department_names.get(c.department_id, c.department_id), "start_m": _r(c.start_m),
+             "end_m": _r(c.end_m), "gained_m": _r(c.gained_m), "lost_m": _r(c.lost_m), "change_m": _r(c.change_m),
+             "start_position": None if side is None else _xy(side.point(c.start_m)),
+             "end_position": None if side is None else _xy(side.point(c.end_m))}
+        )  # fmt: skip
+    moves = [
+        {"product_id": m.product_id, "name": product_names.get(m.product_id, m.product_id), "side_id": m.to.side_id,
+         "level": m.to.level, "start_m": _r(m.to.start_m), "end_m": _r(m.to.end_m), "position": _xy(m.to.position),
+         "replaced_product_id": m.replaced_id, "from": None if m.origin is None else _place(m.origin)}
+        for m in report.moves
+    ]  # fmt: skip
+    gaps = [{**_place(g.slot), "expected_product_id": g.slot.product_id, "facings": 1} for g in report.gaps]
+    new = [
+        {"product_id": n.obj.product_id, "name": product_names.get(n.obj.product_id, n.obj.product_id),
+         "reason": n.reason, "probability": _r(n.obj.probability), "side_id": n.obj.side_id, "level": n.obj.level,
+         "start_m": _r(n.obj.start_m), "end_m": _r(n.obj.end_m), "position": _xy(n.obj.position)}
+        for n in report.new_products
+    ]  # fmt: skip
+    return {
+        "version": VERSION,
+        "store": report.store,
+        "run": {"seq": report.run_seq, "run_id": report.run_id},
+        "compared_with_runs": list(report.base_seqs),
+        "summary": {
+            "department_changes": len(deps),
+            "products_moved": len(moves),
+            "gaps": len(gaps),
+            "new_products": len(new),
+        },
+        "departments": deps,
+        "products_moved": moves,
+        "gaps": gaps,
+        "new_products": new,
+        "warnings": list(report.warnings),
+    }
+
+
+def write_changes_csv(doc: ChangesDocument, path: Path) -> Path:
+    """One row per change: ``type, kind, side_id, level, start_m, end_m, x, y, id, detail``."""
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["type", "kind", "side_id", "level", "start_m", "end_m", "x", "y", "id", "detail"])
+        for d in doc["departments"]:
+            x, y = d["start_position"] or ("", "")
+            w.writerow(["department", d["kind"], d["side_id"], "", d["start_m"], d["end_m"], x, y, d["department_id"],
+                        f"{d['change_m']:+.2f} m (gained {d['gained_m']:.2f}, lost {d['lost_m']:.2f})"])  # fmt: skip
+        for m in doc["products_moved"]:
+            src = m["from"]
+            detail = f"replaced {m['replaced_product_id']}" + (
+                "" if src is None else f"; was on side {src['side_id']} level {src['level']} at {src['start_m']:.2f} m"
+            )
+            w.writerow(["product", "moved", m["side_id"], m["level"], m["start_m"], m["end_m"], *m["position"],
+                        m["product_id"], detail])  # fmt: skip
+        for g in doc["gaps"]:
+            w.writerow(["gap", "out_of_stock", g["side_id"], g["level"], g["start_m"], g["end_m"], *g["position"],
+                        g["expected_product_id"], f"{g['facings']} facing(s) empty"])  # fmt: skip
+        for n in doc["new_products"]:
+            w.writerow(["product", n["reason"], n["side_id"], n["level"], n["start_m"], n["end_m"], *n["position"],
+                        n["product_id"], f"p = {n['probability']:.2f}"])  # fmt: skip
+    return path
+
+
+def write_changes_json(doc: ChangesDocument, path: Path) -> Path:
+    """Write ``changes.json``."""
+    path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    return path
+
+
+def _aisle(side: SideRecord) -> np.ndarray:
+    d = np.subtract(side.end, side.start)
+    return np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
+
+
+def render_change_map(
+    grid: OccupancyGrid, sides: tuple[SideRecord, ...], doc: ChangesDocument, colours: dict[str, tuple[int, int, int]]
+) -> Image:  # fmt: skip
+    """The store map with every change drawn where it is (legible at a glance).
+
+    Department changes are bands in the department's colour in front of the shelf face, labelled with the
+    department, the kind and the metres; gaps red crosses; moved products purple arrows from where they were;
+    new products orange dots.
+    """
+    canvas = Canvas(grid, choose_scale(grid))
+    by_id = {s.side_id: s for s in sides}
+    for s in sides:
+        canvas.polyline(np.array([s.start, s.end]), SIDE_BGR, thickness=2)
+    for k, d in enumerate(doc["departments"]):
+        side = by_id.get(d["side_id"])
+        if side is None:
+            continue
+        n = _aisle(side)
+        a, b = np.array(side.point(d["start_m"])), np.array(side.point(d["end_m"]))
+        near, far = 0.05, 0.35
+        quad = np.array([a + n * near, b + n * near, b + n * far, a + n * far])
+        colour = colours.get(d["department_id"], (120, 120, 120))
+        canvas.polygon(quad, colour, fill_alpha=0.9 if d["gained_m"] > 0 else 0.0, thickness=3)
+        sign = (
+            f"{d['change_m']:+.1f} m" if d["kind"] in ("grown", "shrunk") else f"{d['lost_m'] or d['gained_m']:.1f} m"
+        )
+        at = (a + b) / 2 + n * (0.6 + 0.35 * (k % 2))
+        canvas.label(at, f"{d['department_name']} {d['kind']} {sign}", (0, 0, 0), scale=0.7)
+    for m in doc["products_moved"]:
+        if m["from"] is not None:
+            canvas.arrow(np.array(m["from"]["position"]), np.array(m["position"]), MOVE_BGR, thickness=2)
+        canvas.polygon(_square(np.array(m["position"]), 0.08), MOVE_BGR, fill_alpha=1.0, thickness=1)
+    for item in doc["new_products"]:
+        canvas.polygon(_square(np.array(item["position"]), 0.06), NEW_BGR, fill_alpha=1.0, thickness=1)
+    for g in doc["gaps"]:
+        c = np.array(g["position"])
+        r = 0.12
+        canvas.polyline(np.array([c - r, c + r]), GAP_BGR, thickness=3)
+        canvas.polyline(np.array([c + np.array([-r, r]), c + np.array([r, -r])]), GAP_BGR, thickness=3)
+    sm = doc["summary"]
+    canvas.legend(
+        [
+            ("department gained (filled) / lost (outline)", (90, 90, 90)),
+            (f"out of stock: {sm['gaps']}", GAP_BGR),
+            (f"product moved (arrow from old place): {sm['products_moved']}", MOVE_BGR),
+            (f"new / unknown product: {sm['new_products']}", NEW_BGR),
+        ],
+        corner="outside",
+    )
+    canvas.title(
+        f"{doc['store']}: run {doc['run']['seq']} vs confirmed state - {sm['department_changes']} department "
+        f"changes, {sm['gaps']} gaps, {sm['products_moved']} moved"
+    )
+    return canvas.image
+
+
+def _square(c: np.ndarray, r: float) -> np.ndarray:
+    return np.asarray(c + np.array([[-r, -r], [r, -r], [r, r], [-r, r]]), dtype=np.float64)

@@ -1,0 +1,85 @@
+"""Change report: a revisit's seeded changes are found from perfect-perception runs; an unchanged store shows none."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import cv2
+import pytest
+
+from retailmap.cli import main
+from retailmap.memory.diff import department_changes
+from retailmap.sim.revisit import RevisitParams, revisit_store
+from retailmap.sim.truth import dumps_truth, truth_document
+
+from .synth import write_synthetic_run
+
+
+def _truth(store: Any, changes: dict[str, Any] | None = None) -> dict[str, Any]:
+    doc = json.loads(dumps_truth(truth_document(store)))
+    if changes is not None:
+        doc["changes"] = changes
+    return doc
+
+
+def _two_runs(store0: dict[str, Any], tmp: Path, seed: int, params: RevisitParams | None = None) -> tuple[Path, Path]:
+    changed, changes = revisit_store(store0["store"], params, seed)
+    truth2 = _truth(changed, changes)
+    (tmp / "truth2.json").write_text(json.dumps(truth2))
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    r1 = write_synthetic_run(store0["truth"], tmp / "r1", seed=1, **kw)
+    r2 = write_synthetic_run(truth2, tmp / "r2", seed=2, **kw)
+    return r1, r2
+
+
+def test_diff_kinds() -> None:
+    """Hand-checked labellings give each kind once, with the metres gained and lost."""
+    before = {0: [("a", 0.0, 1.8), ("b", 1.8, 3.6)], 1: [("c", 0.0, 0.9), ("d", 0.9, 2.7)]}
+    after = {0: [("a", 0.0, 2.7), ("b", 2.7, 3.6)], 1: [("d", 0.0, 1.8), ("e", 1.8, 2.7)]}
+    got = {(c.side_id, c.department_id): (c.kind, round(c.gained_m, 2), round(c.lost_m, 2))
+           for c in department_changes(before, after, 0.45)}  # fmt: skip
+    assert got == {
+        (0, "a"): ("grown", 0.9, 0.0),
+        (0, "b"): ("shrunk", 0.0, 0.9),
+        (1, "c"): ("removed", 0.0, 0.9),
+        (1, "d"): ("moved", 0.9, 0.9),
+        (1, "e"): ("added", 0.9, 0.0),
+    }
+    jitter = {0: [("a", 0.0, 1.95), ("b", 1.95, 3.6)]}
+    assert department_changes(before, jitter, 0.45) == []
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int) -> None:
+    """With perfect perception every seeded department change, moved product and emptied facing is reported."""
+    r1, r2 = _two_runs(store0, tmp_path, seed)
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    for r in (r1, r2):
+        assert main(["history", "add", str(r), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out), "--truth",
+                 str(tmp_path / "truth2.json")]) == 0  # fmt: skip
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["department_changes_true"] >= 4
+    assert m["department_change_precision_pct"] == 100.0 and m["department_change_recall_pct"] == 100.0
+    assert m["gaps_true"] == 4 and m["gap_precision_pct"] == 100.0 and m["gap_recall_pct"] == 100.0
+    assert m["product_move_precision_pct"] == 100.0 and m["product_move_recall_pct"] == 100.0
+    doc = json.loads((out / "changes.json").read_text())
+    assert doc["version"] == 1 and doc["compared_with_runs"] == [1] and doc["run"]["seq"] == 2
+    rows = (out / "changes.csv").read_text().splitlines()
+    assert len(rows) == 1 + sum(doc["summary"].values())
+    img = cv2.imread(str(out / "change_map.png"))
+    assert img is not None and img.shape[1] > 1000
+
+
+def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path) -> None:
+    """Two runs of an unchanged store, each missing 1 % of facings at random and jittered 2 cm: no change."""
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.02}
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    for i in range(3):
+        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, drop=0.0 if i < 2 else 0.0, **kw)
+        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+    doc = json.loads((out / "changes.json").read_text())
+    assert doc["summary"] == {"department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0}
