@@ -46,18 +46,27 @@ class ChangeParams:
     edge_margin_m
         Confirmed slots within this distance of the ends of the stretch the run filmed are not reported as
         gaps (the film may have started or ended there).
+    max_missing_facings
+        More confirmed facings than this unseen in a row on one level are not gaps but a stretch the run did
+        not really see (the movable box in front of it, a blurred stretch): a warning instead.
+    neighbour_m
+        A gap needs a product seen on its level within this distance of it: the spot was filmed.
     """
 
     min_department_change_m: float = 0.45
     min_move_probability: float = 0.5
     unsure_probability: float = 0.2
     edge_margin_m: float = 0.05
+    max_missing_facings: int = 2
+    neighbour_m: float = 0.3
 
     def __post_init__(self) -> None:
         check(self.min_department_change_m > 0, "min_department_change_m must be > 0")
         check(0 <= self.min_move_probability <= 1, "min_move_probability must be in [0, 1]")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
         check(self.edge_margin_m >= 0, "edge_margin_m must be >= 0")
+        check(self.max_missing_facings >= 1, "max_missing_facings must be >= 1")
+        check(self.neighbour_m >= 0, "neighbour_m must be >= 0")
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,6 +134,52 @@ def _nearest(slots: list[Slot], o: ObjectRecord) -> Slot | None:
     return min(slots, key=dist) if slots else None
 
 
+def _gaps(
+    prior: StoreState,
+    objects: tuple[ObjectRecord, ...],
+    matched: dict[int, ObjectRecord],
+    depts: list[DepartmentChange],
+    params: ChangeParams,
+) -> tuple[list[Gap], list[str]]:
+    """Confirmed slots the run filmed but did not see (see :class:`ChangeParams` for the two guards)."""
+    filmed = filmed_intervals(objects)
+    seen: dict[tuple[int, int], list[ObjectRecord]] = {}
+    for o in objects:
+        seen.setdefault((o.side_id, o.level), []).append(o)
+    rows: dict[tuple[int, int], list[Slot]] = {}
+    for s in prior.slots.values():
+        rows.setdefault((s.side_id, s.level), []).append(s)
+    gaps: list[Gap] = []
+    warnings: list[str] = []
+    for (side, level), slots in sorted(rows.items()):
+        if side not in filmed:
+            continue
+        lo, hi = filmed[side]
+        slots.sort(key=lambda s: s.start_m)
+        runs: list[list[Slot]] = [[]]
+        for s in slots:
+            centre = (s.start_m + s.end_m) / 2
+            inside = lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m
+            if s.slot in matched or not inside or _in_changed(side, centre, depts):
+                runs.append([])
+            else:
+                runs[-1].append(s)
+        near = seen.get((side, level), [])
+        for run in runs:
+            if not run:
+                continue
+            if len(run) > params.max_missing_facings:
+                warnings.append(
+                    f"side {side} level {level}: {len(run)} confirmed facings in a row not seen at "
+                    f"{run[0].start_m:.2f}-{run[-1].end_m:.2f} m (occluded or not filmed?); not reported as gaps"
+                )
+                continue
+            a, b = run[0].start_m, run[-1].end_m
+            if any(a - params.neighbour_m <= o.end_m and o.start_m <= b + params.neighbour_m for o in near):
+                gaps.extend(Gap(s) for s in run)
+    return gaps, warnings
+
+
 def compare(
     prior: StoreState,
     sides: tuple[SideRecord, ...],
@@ -132,7 +187,7 @@ def compare(
     objects: tuple[ObjectRecord, ...],
     params: ChangeParams,
     confidence: ConfidenceParams,
-) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct]]:
+) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], list[str]]:
     """Compare one run with a confirmed state (the rules of the module notes)."""
     before = confirmed_spans(prior)
     after: dict[int, list[tuple[str, float, float]]] = {}
@@ -155,17 +210,7 @@ def compare(
         if o.product_id in by_product:
             elsewhere = [x for x in by_product[o.product_id] if x.slot != sid]
             moves.append(ProductMove(o.product_id, o, s.product_id, _nearest(elsewhere, o)))
-    filmed = filmed_intervals(objects)
-    gaps: list[Gap] = []
-    for sid, s in sorted(prior.slots.items()):
-        if sid in matched or s.side_id not in filmed:
-            continue
-        lo, hi = filmed[s.side_id]
-        centre = (s.start_m + s.end_m) / 2
-        if lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m and not _in_changed(
-            s.side_id, centre, depts
-        ):
-            gaps.append(Gap(s))
+    gaps, warnings = _gaps(prior, objects, matched, depts, params)
     used = {o.object_id for o in matched.values()}
     new: list[NewProduct] = []
     for o in objects:
@@ -177,7 +222,7 @@ def compare(
             and not _in_changed(o.side_id, (o.start_m + o.end_m) / 2, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new
+    return depts, moves, gaps, new, warnings
 
 
 def store_changes(
@@ -214,12 +259,12 @@ def store_changes(
         for o in objects
     )  # fmt: skip
     sides = store_sides(conn, sid)
-    depts, moves, gaps, new = compare(prior, sides, spans, objects, p, cp)
+    depts, moves, gaps, new, gap_warnings = compare(prior, sides, spans, objects, p, cp)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = set(confirmed_spans(prior))
     unfilmed = tuple(sorted(had - segmented))
-    warnings = []
+    warnings = list(gap_warnings)
     if unfilmed:
         warnings.append(
             f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "

@@ -33,6 +33,8 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..config import check
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 
@@ -164,29 +166,85 @@ def _closeness(a0: float, a1: float, b0: float, b1: float, frac: float, floor_m:
     return abs((a0 + a1) / 2 - (b0 + b1) / 2) / tol
 
 
+def _centre(a: float, b: float) -> float:
+    return (a + b) / 2
+
+
+def side_offsets(slots: Iterable[Slot], objects: Sequence[ObjectRecord], window_m: float = 0.1) -> dict[int, float]:
+    """Per side, the run's systematic shift along it: the median offset of each object from its nearest slot.
+
+    Localisation drifts slowly, so a whole side's objects tend to be shifted alike; only offsets smaller than
+    ``window_m`` count.
+    """
+    by_side: dict[tuple[int, int], list[float]] = {}
+    for s in slots:
+        by_side.setdefault((s.side_id, s.level), []).append(_centre(s.start_m, s.end_m))
+    offsets: dict[int, list[float]] = {}
+    for o in objects:
+        cs = by_side.get((o.side_id, o.level))
+        if not cs:
+            continue
+        c = _centre(o.start_m, o.end_m)
+        d = min((c - x for x in cs), key=abs)
+        if abs(d) < window_m:
+            offsets.setdefault(o.side_id, []).append(d)
+    return {k: float(np.median(v)) for k, v in offsets.items()}
+
+
+def _align(
+    row_s: list[Slot], row_o: list[ObjectRecord], shift: float, p: ConfidenceParams
+) -> list[tuple[Slot, ObjectRecord]]:
+    """Order-preserving matching of one shelf level's slots and objects (most pairs, then least distance)."""
+    n, m = len(row_s), len(row_o)
+    score = np.zeros((n + 1, m + 1))
+    for i in range(1, n + 1):
+        s = row_s[i - 1]
+        for j in range(1, m + 1):
+            o = row_o[j - 1]
+            best = max(score[i - 1, j], score[i, j - 1])
+            f = _closeness(s.start_m + shift, s.end_m + shift, o.start_m, o.end_m, p.match_centre_frac, p.match_min_m)
+            if f <= 1.0:
+                best = max(best, score[i - 1, j - 1] + 1.0 - 0.01 * f)
+            score[i, j] = best
+    pairs = []
+    i, j = n, m
+    while i > 0 and j > 0:
+        if score[i, j] == score[i - 1, j]:
+            i -= 1
+        elif score[i, j] == score[i, j - 1]:
+            j -= 1
+        else:
+            pairs.append((row_s[i - 1], row_o[j - 1]))
+            i, j = i - 1, j - 1
+    return pairs
+
+
 def match_objects(
     slots: Iterable[Slot], objects: Sequence[ObjectRecord], params: ConfidenceParams
 ) -> dict[int, ObjectRecord]:
-    """Pair slots with the run's objects: same side and level, centres within the match tolerance."""
-    by_key: dict[tuple[int, int], list[ObjectRecord]] = {}
+    """Pair slots with the run's objects: same side and level, in order along it, centres within tolerance.
+
+    The run's shift along each side (:func:`side_offsets`) is taken out first; then each level's slots and
+    objects, both sorted along the side, are aligned by dynamic programming (most pairs, nearest on ties), so
+    jitter as large as a narrow product's width cannot swap neighbours.
+    """
+    slot_list = list(slots)
+    shift = side_offsets(slot_list, objects)
+    rows_s: dict[tuple[int, int], list[Slot]] = {}
+    rows_o: dict[tuple[int, int], list[ObjectRecord]] = {}
+    for s in slot_list:
+        rows_s.setdefault((s.side_id, s.level), []).append(s)
     for o in objects:
-        by_key.setdefault((o.side_id, o.level), []).append(o)
-    pairs = []
-    for s in slots:
-        for o in by_key.get((s.side_id, s.level), []):
-            f = _closeness(s.start_m, s.end_m, o.start_m, o.end_m, params.match_centre_frac, params.match_min_m)
-            if f <= 1.0:
-                pairs.append((f, s.slot, o.object_id, s, o))
-    pairs.sort(key=lambda t: t[:3])
-    taken_s: set[int] = set()
-    taken_o: set[int] = set()
+        rows_o.setdefault((o.side_id, o.level), []).append(o)
     out: dict[int, ObjectRecord] = {}
-    for _f, sid, oid, _s, o in pairs:
-        if sid in taken_s or oid in taken_o:
+    for key, row_s in rows_s.items():
+        row_o = rows_o.get(key)
+        if not row_o:
             continue
-        taken_s.add(sid)
-        taken_o.add(oid)
-        out[sid] = o
+        row_s.sort(key=lambda s: s.start_m + s.end_m)
+        row_o.sort(key=lambda o: o.start_m + o.end_m)
+        for s, o in _align(row_s, row_o, shift.get(key[0], 0.0), params):
+            out[s.slot] = o
     return out
 
 

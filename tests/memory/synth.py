@@ -19,17 +19,22 @@ def write_synthetic_run(
     drop: float = 0.0,
     jitter_m: float = 0.0,
     skip_sides: tuple[int, ...] = (),
+    occlude: tuple[int, int, float, float] | None = None,
 ) -> Path:
     """Write ``virtual_map.json``, ``departments.json`` and ``report.json`` as ``retailmap process`` would.
 
     Every true facing becomes an object (label = truth, probability 0.9) unless dropped with probability
-    ``drop``; centres move by up to ``jitter_m``; sides in ``skip_sides`` were not filmed (no objects, no spans).
+    ``drop``; centres move by up to ``jitter_m``; sides in ``skip_sides`` were not filmed (no objects, no spans);
+    ``occlude = (side, level, a, b)`` hides the facings centred in ``[a, b]`` there (the box in front).
     """
     rng = np.random.default_rng(seed)
     out.mkdir(parents=True, exist_ok=True)
     objects: list[dict[str, Any]] = []
     for q in truth["products"]:
         if q["side_id"] in skip_sides or rng.random() < drop:
+            continue
+        c = (q["start_m"] + q["end_m"]) / 2
+        if occlude is not None and (q["side_id"], q["level"]) == occlude[:2] and occlude[2] <= c <= occlude[3]:
             continue
         d = float(rng.uniform(-jitter_m, jitter_m)) if jitter_m else 0.0
         a, b = q["start_m"] + d, q["end_m"] + d

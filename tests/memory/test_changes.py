@@ -74,12 +74,32 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
 
 
 def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path) -> None:
-    """Two runs of an unchanged store, each missing 1 % of facings at random and jittered 2 cm: no change."""
+    """Runs of an unchanged store, jittered 2 cm, one with a stretch hidden by the box and one side not filmed:
+    no change is reported; the hidden stretch and the unfilmed side are warnings."""
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.02}
     db, out = tmp_path / "s.db", tmp_path / "changes"
-    for i in range(3):
-        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, drop=0.0 if i < 2 else 0.0, **kw)
+    for i, extra in enumerate([{}, {}, {"occlude": (0, 0, 1.0, 1.8), "skip_sides": (5,)}]):
+        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
         assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
     doc = json.loads((out / "changes.json").read_text())
     assert doc["summary"] == {"department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0}
+    assert any("side 0 level 0" in w for w in doc["warnings"])
+    assert any("not segmented" in w and "5" in w for w in doc["warnings"])
+
+
+def test_single_missed_facing_is_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
+    """One confirmed facing unseen among seen neighbours is reported as a gap, at its side, level and place."""
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    q = store0["truth"]["products"][10]
+    c = (q["start_m"] + q["end_m"]) / 2
+    for i, extra in enumerate([{}, {"occlude": (q["side_id"], q["level"], c - 0.01, c + 0.01)}]):
+        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
+        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+    gaps = json.loads((out / "changes.json").read_text())["gaps"]
+    assert [(g["side_id"], g["level"], g["expected_product_id"]) for g in gaps] == [
+        (q["side_id"], q["level"], q["product_id"])
+    ]
+    assert abs(gaps[0]["position"][0] - q["position"][0]) + abs(gaps[0]["position"][1] - q["position"][1]) < 1e-3

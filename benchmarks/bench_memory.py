@@ -1,0 +1,169 @@
+"""Store memory across runs: change reports between two runs of a store, against the simulator's truth.
+
+Per seed: simulate a small store (3 shelving units, 11 sides, 6 departments, 64 products, the movable box and
+a glass door), process its run; simulate it again after seeded changes (``simulate --revisit``: one department
+swap and one resize by a whole section, two product exchanges, four facings emptied), process that run; record
+both with ``history add`` and score ``changes --truth``. For the unchanged-store check, the store is simulated
+again with no changes (a new run seed; the box moves) and the change report must be empty.
+
+Goals (issue 11): department changes of >= one section precision and recall >= 95 %, gaps of >= one facing
+precision and recall >= 90 %, worst seed; no change reported between two runs of an unchanged store. Prints
+the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
+
+Usage: ``python benchmarks/bench_memory.py [--seeds 21 22 23 24 25] [--unchanged-seeds 21 22] [--jobs 2]
+[--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from _results import machine, write_section
+
+FPS = 2.0
+SMALL_STORE = """[store]
+floor_width_m = 8.0
+floor_depth_m = 7.5
+unit_rows = 2
+unit_cols = 1
+perimeter_walls = ["top"]
+perimeter_sections = 4
+"""
+UNCHANGED = """[revisit]
+department_swaps = 0
+department_resizes = 0
+product_swaps = 0
+facings_emptied = 0
+"""
+
+
+def _cli(*args: str, log: Path) -> None:
+    with log.open("a") as fh:
+        fh.write(f"$ retailmap {' '.join(args)}\n")
+        fh.flush()
+        subprocess.run([sys.executable, "-m", "retailmap", *args], check=True, stdout=fh, stderr=subprocess.STDOUT)
+
+
+def _store(root: Path, seed: int, config: Path, log: Path, revisit_of: Path | None = None) -> Path:
+    if not (root / "upload" / "frames.csv").exists():
+        extra = [] if revisit_of is None else ["--revisit", str(revisit_of)]
+        _cli("simulate", "--out", str(root), "--seed", str(seed), "--config", str(config), "--fps", str(FPS),
+             "--no-bag", *extra, log=log)  # fmt: skip
+    run = root.with_name(root.name + "_run")
+    if not (run / "departments.json").exists():
+        _cli("process", str(root / "upload"), "--map", str(root / "map.yaml"), "--catalog",
+             str(root / "planogram_db"), "--out", str(run), "--section-width", "0.9", log=log)  # fmt: skip
+    return run
+
+
+def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: Path) -> dict[str, Any]:
+    db = work / f"{name}.db"
+    db.unlink(missing_ok=True)
+    for r in runs:
+        _cli("history", "add", str(r), "--db", str(db), "--store", name, log=log)
+    out = work / f"{name}_changes"
+    _cli("changes", "--db", str(db), "--store", name, "--out", str(out),
+         *([] if truth is None else ["--truth", str(truth)]), log=log)  # fmt: skip
+    doc = json.loads((out / "changes.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text()) if truth is not None else {}
+    return {"summary": doc["summary"], "metrics": metrics}
+
+
+def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
+    """Simulate, process and compare one seed's runs."""
+    w = work / f"seed{seed}"
+    w.mkdir(parents=True, exist_ok=True)
+    cfg, cfg_same = w / "store.toml", w / "unchanged.toml"
+    cfg.write_text(SMALL_STORE)
+    cfg_same.write_text(SMALL_STORE + UNCHANGED)
+    log = w / "log.txt"
+    t = time.perf_counter()
+    base = _store(w / "base", seed, cfg, log)
+    changed = _store(w / "changed", seed + 1000, cfg, log, revisit_of=w / "base")
+    res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], w / "changed" / "truth.json", log)}
+    if unchanged:
+        same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
+        res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
+    res["seconds"] = round(time.perf_counter() - t)
+    return res
+
+
+def _fmt(v: float | None) -> str:
+    return "-" if v is None else f"{v:.1f}"
+
+
+def main() -> None:
+    """Run every seed, print the table, update RESULTS.md."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[21, 22, 23, 24, 25])
+    ap.add_argument("--unchanged-seeds", type=int, nargs="*", default=[21, 22])
+    ap.add_argument("--jobs", type=int, default=2, help="seeds processed at once")
+    ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
+    ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
+    args = ap.parse_args()
+    work = args.work or Path(tempfile.mkdtemp(prefix="bench_memory_"))
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
+    lines = [
+        "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
+        "| gap precision % | gap recall % | moves precision % / recall % | unchanged store: items reported |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        m = r["metrics"]
+        same = r.get("unchanged")
+        same_txt = (
+            "-"
+            if same is None
+            else str(sum(same.values()))
+            + ("" if not sum(same.values()) else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
+        )
+        lines.append(
+            f"| {r['seed']} | {m['department_changes_true']} / {m['department_changes_reported']} "
+            f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
+            f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
+            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {same_txt} |"
+        )
+
+    def worst(key: str) -> float:
+        vals = [r["metrics"][key] for r in rows if r["metrics"][key] is not None]
+        return min(vals) if vals else float("nan")
+
+    wd = min(worst("department_change_precision_pct"), worst("department_change_recall_pct"))
+    wg = min(worst("gap_precision_pct"), worst("gap_recall_pct"))
+    same_items = [sum(r["unchanged"].values()) for r in rows if "unchanged" in r]
+    findings = [
+        f"- Worst seed, department changes (>= one 0.9 m section): {wd:.1f} % (goal 95 %: "
+        f"{'met' if wd >= 95 else 'NOT met'}).",
+        f"- Worst seed, gaps (>= one facing): {wg:.1f} % (goal 90 %: {'met' if wg >= 90 else 'NOT met'}).",
+        f"- Unchanged store ({len(same_items)} seed(s)): {sum(same_items)} items reported in total "
+        f"(goal 0: {'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
+        f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
+        f"({args.jobs} seeds at once, {FPS:g} frames/s runs).",
+    ]
+    body = "\n".join([
+        machine(),
+        "",
+        "Small store (3 units, 11 sides, 6 departments, 64 products, box + glass), runs filmed at "
+        f"{FPS:g} frames/s and processed with `--section-width 0.9`; the revisit changes: 1 department swap, 1 resize "
+        "by one section, 2 product exchanges, 4 facings emptied. `python benchmarks/bench_memory.py`.",
+        "",
+        *lines,
+        "",
+        *findings,
+    ])  # fmt: skip
+    print(body)
+    if not args.no_write:
+        write_section("Store memory: changes between runs", body)
+
+
+if __name__ == "__main__":
+    main()
