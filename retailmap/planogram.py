@@ -6,7 +6,9 @@ One row per run of facings of one product on one shelf level::
 
 ``side_id`` is the shelf side (as ``departments.json`` numbers them), ``start_m`` / ``end_m`` metres along it
 from its ``face_start``, ``level`` the shelf level (0 = lowest), ``facings`` how many adjacent copies of the
-product fill the interval, ``department_id`` the department the plan puts there (may be empty). The simulator
+product fill the interval, ``department_id`` the department the plan puts there (may be empty). Optional
+``x0, y0, x1, y1`` are the map positions of the interval's ends on the shelf face: with them a planogram is
+placed by geometry, whatever numbering of sides it was written with. The simulator
 writes the planogram of every store it generates (its stocking), and a revisit carries the plan of the store
 before its changes.
 """
@@ -20,7 +22,7 @@ from pathlib import Path
 
 from .errors import PlanogramError
 
-COLUMNS = ("side_id", "start_m", "end_m", "level", "product_id", "facings", "department_id")
+COLUMNS = ("side_id", "start_m", "end_m", "level", "product_id", "facings", "department_id", "x0", "y0", "x1", "y1")
 REQUIRED = COLUMNS[:6]
 
 
@@ -35,6 +37,7 @@ class PlanogramRow:
     product_id: str
     facings: int
     department_id: str = ""
+    ends: tuple[float, float, float, float] | None = None
 
     @property
     def facing_m(self) -> float:
@@ -60,9 +63,11 @@ def read_planogram(path: str | Path) -> tuple[PlanogramRow, ...]:
                 raise PlanogramError(f"{src}: missing column(s) {', '.join(missing)}")
             for i, rec in enumerate(reader, start=2):
                 try:
+                    xy = [rec.get(k) or "" for k in ("x0", "y0", "x1", "y1")]
+                    ends = (float(xy[0]), float(xy[1]), float(xy[2]), float(xy[3])) if all(xy) else None
                     row = PlanogramRow(int(rec["side_id"]), float(rec["start_m"]), float(rec["end_m"]),
                                        int(rec["level"]), rec["product_id"].strip(), int(rec["facings"]),
-                                       (rec.get("department_id") or "").strip())  # fmt: skip
+                                       (rec.get("department_id") or "").strip(), ends)  # fmt: skip
                 except (TypeError, ValueError):
                     raise PlanogramError(
                         f"{src}:{i}: side_id, level, facings must be integers, start_m/end_m numbers"
@@ -87,6 +92,7 @@ def write_planogram(rows: Iterable[PlanogramRow], path: str | Path) -> Path:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(COLUMNS)
         for r in sorted(rows, key=lambda r: (r.side_id, r.level, r.start_m)):
+            xy = ["", "", "", ""] if r.ends is None else [f"{v:.4f}" for v in r.ends]
             w.writerow([r.side_id, f"{r.start_m:.4f}", f"{r.end_m:.4f}", r.level, r.product_id, r.facings,
-                        r.department_id])  # fmt: skip
+                        r.department_id, *xy])  # fmt: skip
     return out

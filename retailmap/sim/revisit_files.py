@@ -27,7 +27,10 @@ PLANOGRAM_NAME = "planogram.csv"
 
 
 def planogram_rows(store: Store) -> list[PlanogramRow]:
-    """The store's stocking as planogram rows: adjacent facings of one product on one level form one row."""
+    """The store's stocking as planogram rows: adjacent facings of one product on one level form one row.
+
+    Side ids are the simulator's face ids; the ``x0, y0, x1, y1`` columns place rows on any numbering.
+    """
     dept_at: dict[int, list[tuple[float, float, str]]] = {
         f.id: [(d.start_m, d.end_m, d.department_id) for d in f.departments] for f in store.faces
     }
@@ -39,10 +42,14 @@ def planogram_rows(store: Store) -> list[PlanogramRow]:
         k = (q.side_id, q.level, q.product_id, dept)
         if rows and key == k and q.start_m - rows[-1].end_m < 0.03:
             last = rows[-1]
+            assert last.ends is not None
+            end = store.faces[q.side_id].point(q.end_m)
             rows[-1] = PlanogramRow(last.side_id, last.start_m, q.end_m, last.level, last.product_id,
-                                    last.facings + 1, dept)  # fmt: skip
+                                    last.facings + 1, dept, (*last.ends[:2], float(end[0]), float(end[1])))  # fmt: skip
         else:
-            rows.append(PlanogramRow(q.side_id, q.start_m, q.end_m, q.level, q.product_id, 1, dept))
+            a, b = store.faces[q.side_id].point(q.start_m), store.faces[q.side_id].point(q.end_m)
+            ends = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+            rows.append(PlanogramRow(q.side_id, q.start_m, q.end_m, q.level, q.product_id, 1, dept, ends))
         key = k
     return rows
 

@@ -18,7 +18,7 @@ from .synth import write_synthetic_run
 
 
 def _truth(store: Any, changes: dict[str, Any] | None = None) -> dict[str, Any]:
-    doc = json.loads(dumps_truth(truth_document(store)))
+    doc: dict[str, Any] = json.loads(dumps_truth(truth_document(store)))
     if changes is not None:
         doc["changes"] = changes
     return doc
