@@ -163,7 +163,8 @@ def render_change_map(
     by_id = {s.side_id: s for s in sides}
     for s in sides:
         canvas.polyline(np.array([s.start, s.end]), SIDE_BGR, thickness=2)
-    for k, d in enumerate(doc["departments"]):
+    texts: dict[int, list[str]] = {}
+    for d in doc["departments"]:
         side = by_id.get(d["side_id"])
         if side is None:
             continue
@@ -173,11 +174,14 @@ def render_change_map(
         quad = np.array([a + n * near, b + n * near, b + n * far, a + n * far])
         colour = colours.get(d["department_id"], (120, 120, 120))
         canvas.polygon(quad, colour, fill_alpha=0.9 if d["gained_m"] > 0 else 0.0, thickness=3)
-        sign = (
-            f"{d['change_m']:+.1f} m" if d["kind"] in ("grown", "shrunk") else f"{d['lost_m'] or d['gained_m']:.1f} m"
-        )
-        at = (a + b) / 2 + n * (0.6 + 0.35 * (k % 2))
-        canvas.label(at, f"{d['department_name']} {d['kind']} {sign}", (0, 0, 0), scale=0.7)
+        grown = d["kind"] in ("grown", "shrunk")
+        metres = f"{d['change_m']:+.1f} m" if grown else f"{max(d['lost_m'], d['gained_m']):.1f} m"
+        texts.setdefault(d["side_id"], []).append(f"{d['department_name']} {d['kind']} {metres}")
+    for side_id, lines in texts.items():
+        side = by_id[side_id]
+        mid = np.array(side.point(side.length_m / 2)) + _aisle(side) * 0.75
+        for i, text in enumerate(lines):  # stacked, one line per change, on the aisle side of the shelf
+            canvas.label(mid + np.array([0.0, -0.3 * (i - (len(lines) - 1) / 2)]), text, (0, 0, 0), scale=0.7)
     for m in doc["products_moved"]:
         if m["from"] is not None:
             canvas.arrow(np.array(m["from"]["position"]), np.array(m["position"]), MOVE_BGR, thickness=2)

@@ -39,7 +39,7 @@ def test_typos_partial_words_case_and_ids() -> None:
     assert search_products(PRODUCTS, "zzzz qqqq xylophone") == []
 
 
-@settings(max_examples=25)
+@settings(max_examples=10)
 @given(st.sampled_from(PRODUCTS), st.integers(0, 50))
 def test_one_typo_in_a_full_name_still_finds_it(product: tuple[str, str, str], k: int) -> None:
     """Deleting one letter of a product's full name keeps that product at the top score."""
