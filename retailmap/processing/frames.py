@@ -19,11 +19,11 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from .catalog import load_catalog
-from .recognition.detect import recognize
-from .recognition.library import TemplateLibrary, build_library
-from .recognition.params import RecognitionParams
-from .recognition.records import Detection
+from ..catalog import load_catalog
+from ..recognition.detect import recognize
+from ..recognition.library import TemplateLibrary, build_library
+from ..recognition.params import RecognitionParams
+from ..recognition.records import Detection
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +50,7 @@ def _work(index: int, image: npt.NDArray[np.uint8]) -> FrameResult:
     return FrameResult(index, tuple(recognize(image, _WORKER["library"], _WORKER["params"])))
 
 
-def recognise_frames(
+def recognize_frames(
     frames: Iterable[tuple[int, npt.NDArray[np.uint8]]],
     *,
     catalog_root: Path,
@@ -59,7 +59,7 @@ def recognise_frames(
     pixels_per_metre: float | None,
     workers: int = 1,
 ) -> Iterator[FrameResult]:
-    """Recognise ``(index, image)`` frames, yielding results in input order.
+    """Recognize ``(index, image)`` frames, yielding results in input order.
 
     Parameters
     ----------
