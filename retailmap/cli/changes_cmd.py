@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from ..config import load_toml, params_from_table
+from ..documents.truth import read_truth
 from ..errors import InputError
 from ..memory.change_files import changes_document, render_change_map, write_changes_csv, write_changes_json
 from ..memory.change_metrics import change_metrics
@@ -16,7 +17,6 @@ from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map
 from ..render import save_image
-from ..sim.truth import read_truth
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

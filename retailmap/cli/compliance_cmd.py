@@ -29,7 +29,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="planogram compliance of a processed run: missing, misplaced, wrong department, % per department",
         description=(
             "Check every planned facing of a planogram (planogram_db/<store>/planogram.csv) against RUN_DIR's "
-            "recognised products: ok, missing (out of stock), misplaced (another product) or wrong department "
+            "recognized products: ok, missing (out of stock), misplaced (another product) or wrong department "
             "(a product the catalog does not allow there); compliance % per department. Writes "
             "DIR/compliance.json, DIR/compliance.csv and DIR/compliance.png."
         ),

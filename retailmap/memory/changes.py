@@ -9,7 +9,7 @@
   holds elsewhere (the product came from there);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches;
-- **new products**: objects of a product the store never held, or recognised too unsurely to name.
+- **new products**: objects of a product the store never held, or recognized too unsurely to name.
 
 The report is a :class:`ChangeReport`; :mod:`retailmap.memory.change_files` writes it.
 """
@@ -39,10 +39,10 @@ class ChangeParams:
         Department stretches gained or lost shorter than this are segmentation jitter, not change (half the
         0.9 m section by default: a change of one whole section is always reported).
     min_move_probability
-        A product seen at another product's confirmed place counts as moved there only when recognised with
+        A product seen at another product's confirmed place counts as moved there only when recognized with
         at least this probability (and the replaced product is not among its likely labels).
     unsure_probability
-        Objects recognised below this probability are reported as unknown products.
+        Objects recognized below this probability are reported as unknown products.
     edge_margin_m
         Confirmed slots within this distance of the ends of the stretch the run filmed are not reported as
         gaps (the film may have started or ended there).

@@ -54,7 +54,7 @@ class ConfidenceParams:
         Two product intervals are the same slot when their centres are closer than this fraction of the
         narrower one's width...
     match_min_m
-        ... or than this distance, whichever is larger (localisation jitter on narrow products).
+        ... or than this distance, whichever is larger (localization jitter on narrow products).
     filmed_margin_m
         The filmed stretch of a side is widened by this much at both ends.
     """

@@ -4,7 +4,7 @@
 (map, shelf layer, departments, products), refuse a run of another store, skip a run already recorded (same
 content hash), store the run's objects and department spans, and fold it into the confirmed state
 (:mod:`retailmap.memory.confidence`), writing every label change to ``history``. Two writers at once are
-serialised by the database lock; an interrupted add rolls back and leaves the database as before.
+serialized by the database lock; an interrupted add rolls back and leaves the database as before.
 """
 
 from __future__ import annotations

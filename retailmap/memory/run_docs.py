@@ -2,7 +2,7 @@
 
 The run's identity is :func:`content_hash`: SHA-256 over the exact bytes of ``virtual_map.json`` and
 ``departments.json`` (not ``report.json``, whose timings differ between two processings of one upload). Adding
-the same run twice is recognised by it. The store's identity is the map it was processed on
+the same run twice is recognized by it. The store's identity is the map it was processed on
 (:func:`map_hash`, over the grid's cells, resolution and origin) and the shelf layer found on it
 (:func:`shelf_hash`, over every side's id, shelf and end points to the centimetre).
 """
@@ -49,7 +49,7 @@ class SpanRecord:
 
 @dataclass(frozen=True, slots=True)
 class ObjectRecord:
-    """A recognised object: where (side, level, interval, map position), what (``product_id``) and how sure."""
+    """A recognized object: where (side, level, interval, map position), what (``product_id``) and how sure."""
 
     object_id: int
     side_id: int

@@ -10,9 +10,10 @@ import cv2
 import pytest
 
 from retailmap.cli import main
+from retailmap.documents.truth import dumps_truth
 from retailmap.memory.diff import department_changes
 from retailmap.sim.revisit import RevisitParams, revisit_store
-from retailmap.sim.truth import dumps_truth, truth_document
+from retailmap.sim.truth import truth_document
 
 from .synth import write_synthetic_run
 
