@@ -76,8 +76,8 @@ def load_base_store(base_dir: Path, params: StoreParams | None = None) -> tuple[
     p = params or preset(str(doc.get("preset", "model")))
     store = generate_store(p, int(doc["seed"]))
     again = json.loads(dumps_truth(truth_document(store, MAP_NAME, CATALOG_NAME)))
-    for key in ("shelves", "sides", "products"):
-        if again[key] != doc[key]:
+    for key in sorted(set(again) - {"run", "changes"}):
+        if again[key] != doc.get(key):
             raise TruthError(f"{truth_path}: regenerated store differs in '{key}' (generated with another --config?)")
     return store, doc
 
