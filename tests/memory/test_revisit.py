@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from retailmap.cli import main
-from retailmap.errors import ConfigError
+from retailmap.documents.truth import write_truth
+from retailmap.errors import ConfigError, TruthError
 from retailmap.memory.db import open_db, write_transaction
+from retailmap.sim import preset
 from retailmap.sim.revisit import RevisitParams, revisit_store
+from retailmap.sim.revisit_files import load_base_store
 
 
 def test_same_seed_same_changes_other_seed_others(store0: dict[str, Any]) -> None:
@@ -47,16 +49,11 @@ def test_one_line_errors_for_bad_databases(tmp_path: Path, capsys: pytest.Captur
     assert "newer than this retailmap" in capsys.readouterr().err
 
 
-def test_revisit_refuses_other_parameters(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """A revisit regenerated with other store parameters than DIR1's is refused with one line."""
-    d1 = tmp_path / "d1"
-    assert main(["simulate", "--out", str(d1), "--seed", "2", "--store-only"]) == 0
-    cfg = tmp_path / "c.toml"
-    cfg.write_text("[store]\nglass_sections = 0\n")
-    capsys.readouterr()
-    assert main(["simulate", "--out", str(tmp_path / "d2"), "--revisit", str(d1), "--seed", "3", "--config",
-                 str(cfg), "--store-only"]) == 2  # fmt: skip
-    assert "regenerated store differs" in capsys.readouterr().err
-    assert main(["simulate", "--out", str(tmp_path / "d3"), "--revisit", str(d1), "--seed", "3", "--store-only"]) == 0
-    truth = json.loads((tmp_path / "d3" / "truth.json").read_text())
-    assert truth["changes"]["seed"] == 3 and (tmp_path / "d3" / "planogram_db" / "planogram.csv").exists()
+def test_revisit_refuses_other_parameters(store0: dict[str, Any], tmp_path: Path) -> None:
+    """A base store regenerated with other store parameters than it was made with is refused with one line."""
+    write_truth(store0["truth"], tmp_path / "truth.json")
+    store, _ = load_base_store(tmp_path)
+    assert len(store.placements) == len(store0["truth"]["products"])
+    with pytest.raises(TruthError, match="regenerated store differs in 'glass'") as err:
+        load_base_store(tmp_path, preset("model", glass_sections=0))
+    assert "\n" not in str(err.value)
