@@ -14,8 +14,10 @@ import numpy.typing as npt
 
 from ..maps import OccupancyGrid
 from .interiors import interior_labels
+from .joints import split_joints
 from .masks import Mask, border_connected, cells, open_thick
 from .params import ShelfParams
+from .walls import wall_thickness
 
 Cells = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
 
@@ -35,9 +37,25 @@ def _wall_labels(
             continue
         sub = labels[y : y + h, x : x + w] == k
         holes = ~border_connected(~sub) & ~sub
-        if holes.any() and grid.free[y : y + h, x : x + w][holes].sum() >= min_cells:
+        free = grid.free[y : y + h, x : x + w]
+        encloses = holes.any() and free[holes].sum() >= min_cells
+        if encloses or (w * h >= 10 * min_cells and _encloses_with_door(sub, free, 10 * min_cells)):
             walls.add(k)
     return walls
+
+
+def _encloses_with_door(sub: Mask, free: Mask, min_free_cells: float) -> bool:
+    """Whether a component is a wall with doors: a thin outline whose convex hull holds much free floor.
+
+    A wall with a door in it encloses no hole, but it covers less than a quarter of its convex hull and the hull
+    holds at least ``min_free_cells`` free cells (joined gondolas, even a comb, fill their hull far more).
+    """
+    contours, _ = cv2.findContours(sub.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    hull = cv2.convexHull(np.vstack(contours))
+    inside = np.zeros(sub.shape, np.uint8)
+    cv2.fillConvexPoly(inside, hull, 1)
+    area = int(inside.sum())
+    return area > 0 and sub.sum() < 0.25 * area and int((free & (inside > 0) & ~sub).sum()) >= min_free_cells
 
 
 def _blobs(mask: Mask) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
@@ -89,7 +107,7 @@ def split_necks(
 
 def segment(
     filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p: ShelfParams
-) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask]:
+) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask, float]:
     """Cut the obstacles into shelf candidates.
 
     Parameters
@@ -109,12 +127,16 @@ def segment(
         ``(cols, rows, against_wall)`` per candidate blob.
     wall
         ``(H, W)`` the outer wall without perimeter shelving and the shelves seeded in it.
+    wall_thickness_m
+        The wall thickness ``t`` used (given, or estimated by :func:`~retailmap.shelves.walls.wall_thickness`).
 
     Notes
     -----
     Components that touch the image border or the exterior, or enclose free floor, are the outer wall. In a
     wall component every shelf-sized SLAM inside (see :func:`interior_labels`) is a shelf, and what a disk
-    thicker than a wall fits into is perimeter shelving. A free-standing component is split by its insides
+    ``max(wall_shelf_ratio * t, t + wall_shelf_extra_m)`` across fits into is perimeter shelving (a wall
+    stretch markedly thicker than the wall), cut into units where gondolas join it or each other
+    (:func:`~retailmap.shelves.joints.split_joints`). A free-standing component is split by its insides
     only if they make up at least half of it (racks standing end to end); otherwise it is one blob, split
     at necks thinner than ``neck_width_m``.
     """
@@ -131,15 +153,18 @@ def segment(
     use_seeds[0] = False
     seeded = np.where(use_seeds[labels], seeded, 0)
     wall_all = is_wall[labels] & (seeded == 0)
-    thick = open_thick(wall_all, p.wall_max_thickness_m / res + 1.0)
+    t = p.wall_thickness_m or wall_thickness(wall_all, res, p.wall_max_thickness_m)
+    thick = open_thick(wall_all, max(p.wall_shelf_ratio * t, t + p.wall_shelf_extra_m) / res + 1.0)
     wall = wall_all & ~thick
     near_wall = cv2.dilate((wall | exterior).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     min_contact = cells(p.min_edge_m, grid.frame)
-    out: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]] = [(xs, ys, True) for xs, ys in _blobs(thick)]
+    out: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]] = [
+        (a, b, True) for xs, ys in _blobs(thick) for a, b in split_joints(xs, ys, p, res)
+    ]
     for xs, ys in _labelled_blobs(seeded, n_seeded):
         if len(xs):
             out.append((xs, ys, bool(near_wall[ys, xs].sum() >= min_contact)))
     loose = filled & ~is_wall[labels] & ~use_seeds[labels]
     for xs, ys in _blobs(loose):
-        out += [(a, b, False) for a, b in split_necks(xs, ys, p, res)]
-    return out, wall
+        out += [(a, b, False) for px, py in split_necks(xs, ys, p, res) for a, b in split_joints(px, py, p, res)]
+    return out, wall, float(t)

@@ -8,8 +8,12 @@ Both map families of SPEC.md section 3 go through one pipeline:
    enclosing free floor, is the outer wall;
 4. the outer wall is opened with a disk thicker than a wall: what survives is perimeter shelving
    (``against_wall=True``), the rest is wall; other components are split at thin necks (touching racks);
-5. each blob becomes its minimum-area rectangle, or its simplified contour when the rectangle fits badly;
-6. size filter (chair legs and pillars are too small, unmapped rooms too deep); free edges probed.
+   the wall is thicker than the store's wall thickness (estimated from the map) by a clear margin;
+5. joined gondolas (T, L, comb, twins, a gondola joined to wall shelving) are cut into rectangular units;
+6. each blob becomes its minimum-area rectangle, or its simplified contour when the rectangle fits badly;
+7. size filter (chair legs and pillars are too small, unmapped rooms too deep); the rest is classified as
+   ``shelf``, ``wall_shelf`` or ``fixture`` by shape and size (:mod:`.classify`); free edges are probed
+   against the store floor (free space inside the outer wall's hull).
 """
 
 from __future__ import annotations
@@ -17,17 +21,20 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from ..errors import NoShelvesError
 from ..geometry import FloatArray
 from ..maps import OccupancyGrid
 from .blobs import segment
+from .classify import Candidate, classify
 from .dashes import join_dashes
 from .masks import Mask, cells, close_gaps, fill_enclosed
 from .params import ShelfParams
 from .polygons import BlobShape, fit_polygon, free_edges
 from .records import Shelf
+from .walls import store_floor
 
 log = logging.getLogger(__name__)
 
@@ -63,7 +70,10 @@ class ShelfExtraction:
     Attributes
     ----------
     shelves
-        Shelves with ids ``0 .. n-1``, ordered top to bottom, then left to right (by centroid).
+        Shelves to film (``shelf`` and ``wall_shelf``; fixtures too if ``route_fixtures``) with ids
+        ``0 .. n-1``, ordered top to bottom, then left to right (by centroid).
+    fixtures
+        Blobs classified ``fixture`` and not routed, ids from ``n`` on, in the same order.
     dropped
         Blobs that were not shelves, with reasons.
     obstacles
@@ -72,6 +82,8 @@ class ShelfExtraction:
         ``(H, W)`` bool: the outer wall without the perimeter shelving cut from it.
     dash_joins
         Number of gaps bridged between collinear dashes.
+    wall_thickness_m
+        The wall thickness used for wall shelving (given or estimated).
     """
 
     shelves: tuple[Shelf, ...]
@@ -79,6 +91,13 @@ class ShelfExtraction:
     obstacles: Mask = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
     wall: Mask = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
     dash_joins: int = 0
+    fixtures: tuple[Shelf, ...] = ()
+    wall_thickness_m: float = 0.0
+
+    @property
+    def layer(self) -> tuple[Shelf, ...]:
+        """Shelves and fixtures: the whole shelf layer."""
+        return self.shelves + self.fixtures
 
 
 def _judge(shape: BlobShape, area_m2: float, p: ShelfParams) -> str | None:
@@ -115,40 +134,80 @@ def extract_shelves(grid: OccupancyGrid, params: ShelfParams | None = None) -> S
 
     Notes
     -----
-    Perimeter shelving is whatever of the outer wall a disk of diameter ``wall_max_thickness_m`` plus one cell
-    fits into (morphological opening): walls are thinner than shelving units. Its polygon includes the stretch
-    of wall behind it, and its wall-facing edges are not free.
+    Perimeter shelving is whatever of the outer wall a disk of diameter ``max(wall_shelf_ratio * t,
+    t + wall_shelf_extra_m)`` plus one cell fits into (morphological opening), ``t`` the wall thickness: walls
+    are thinner than shelving units. Its polygon includes the stretch of wall behind it; its wall-facing edge
+    looks onto the wall or beyond it, not onto the store floor, and is not filmed.
     """
     p = params or ShelfParams()
     frame, res = grid.frame, grid.resolution
-    occ = close_gaps(grid.occupied, cells(p.close_gap_m, frame))
-    occ, joins = join_dashes(occ, frame, p)
+    occ0 = close_gaps(grid.occupied, cells(p.close_gap_m, frame))
+    occ, joins = join_dashes(occ0, frame, p)
+    bridged = occ & ~occ0
     filled, exterior = fill_enclosed(occ, grid.unknown, grid.free, cells(p.close_gap_m, frame), p.speck_max_m2 / res**2)
-    candidates, wall = segment(filled, occ, exterior, grid, p)
-    probe_free = grid.free & ~filled
-    kept: list[tuple[BlobShape, bool]] = []
+    candidates, wall, t_wall = segment(filled, occ, exterior, grid, p)
+    probe_free = store_floor(grid.free & ~filled, wall)
+    unknown = grid.unknown
+    kept: list[tuple[BlobShape, Candidate]] = []
     dropped: list[DroppedBlob] = []
     for xs, ys, from_wall in candidates:
         shape = fit_polygon(xs, ys, frame, p)
         area = len(xs) * res * res
         why = _judge(shape, area, p)
         if why is None:
-            kept.append((shape, from_wall))
+            outlined = bool(unknown[ys, xs].mean() >= 0.3)
+            kept.append((shape, _candidate(shape, from_wall, bool(bridged[ys, xs].any()), outlined)))
         else:
             centre = frame.cell_to_world([ys.mean()], [xs.mean()])[0]
             dropped.append(DroppedBlob(centre, area, shape.length_m, shape.depth_m, from_wall, why))
-    kept.sort(key=lambda t: (-float(t[0].polygon[:, 1].mean()), float(t[0].polygon[:, 0].mean())))
-    shelves = tuple(
-        Shelf(i, shape.polygon, from_wall, free_edges(shape.polygon, probe_free, frame, p))
-        for i, (shape, from_wall) in enumerate(kept)
+    kinds = classify([c for _, c in kept], p)
+    order = sorted(
+        range(len(kept)),
+        key=lambda i: (-float(kept[i][0].polygon[:, 1].mean()), float(kept[i][0].polygon[:, 0].mean())),
     )
+    routed = [i for i in order if kinds[i][0] != "fixture" or p.route_fixtures]
+    fixed = [i for i in order if kinds[i][0] == "fixture" and not p.route_fixtures]
+    layer = []
+    for new_id, i in enumerate(routed + fixed):
+        shape, kind = kept[i][0], kinds[i]
+        edges = free_edges(shape.polygon, probe_free, frame, p)
+        if kind[0] == "wall_shelf" and _both_long_sides_free(shape.polygon, edges):
+            kind = ("shelf", f"gondola joined to the wall at its end ({kind[1]})")
+        layer.append(Shelf(new_id, shape.polygon, kind[0] == "wall_shelf", edges, kind[0], kind[1]))
+    shelves, fixtures = tuple(layer[: len(routed)]), tuple(layer[len(routed) :])
     log.info(
-        "%s: %d shelves (%d against walls), %d blobs dropped",
+        "%s: %d shelves (%d against walls), %d fixtures, %d blobs dropped; wall %.2f m",
         grid.name,
         len(shelves),
         sum(s.against_wall for s in shelves),
+        len(fixtures),
         len(dropped),
+        t_wall,
     )
     if not shelves:
-        raise NoShelvesError(f"{grid.name}: no shelves found ({len(dropped)} obstacle blobs, none shelf-sized)")
-    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins)
+        raise NoShelvesError(
+            f"{grid.name}: no shelves found ({len(fixtures)} fixtures, {len(dropped)} obstacle blobs too small)"
+        )
+    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins, fixtures, t_wall)
+
+
+def _both_long_sides_free(polygon: np.ndarray, edges: tuple[bool, ...]) -> bool:
+    """Whether a rectangle's two long edges both look onto the store floor (a gondola, not wall shelving)."""
+    if len(polygon) != 4:
+        return False
+    lengths = np.hypot(*(np.roll(polygon, -1, axis=0) - polygon).T)
+    long = [i for i in range(4) if lengths[i] >= lengths[(i + 1) % 4]]
+    return all(edges[i] for i in long[:2]) and len(long) >= 2
+
+
+def _candidate(shape: BlobShape, from_wall: bool, dashed: bool, outlined: bool) -> Candidate:
+    """What classification needs of a fitted blob: its rectangle's centre, long axis and size."""
+    rect = cv2.minAreaRect(shape.polygon.astype(np.float32))
+    box = cv2.boxPoints(rect).astype(np.float64)
+    e1, e2 = box[1] - box[0], box[2] - box[1]
+    e = e1 if np.hypot(*e1) >= np.hypot(*e2) else e2
+    axis = e / max(float(np.hypot(*e)), 1e-12)
+    cx, cy = rect[0]
+    return Candidate(
+        np.array([cx, cy]), axis, shape.length_m, shape.depth_m, shape.fill, from_wall, dashed, bool(outlined)
+    )

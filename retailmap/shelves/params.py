@@ -45,12 +45,24 @@ class ShelfParams:
         Obstacle cells up to this far from a shelf's inside belong to that shelf (its outline).
     neck_width_m
         A blob joined to another only by a neck thinner than this is split there (touching racks).
+    wall_thickness_m
+        The store's wall thickness; 0 (default): estimated from the map (the median crest thickness of the outer
+        wall's stretches thinner than ``wall_max_thickness_m``, see :func:`~retailmap.shelves.walls.wall_thickness`).
     wall_max_thickness_m
-        Walls are at most this thick; anything thicker on the outer wall is perimeter shelving.
+        Walls are at most this thick (the cap of the estimate).
+    wall_shelf_ratio, wall_shelf_extra_m
+        A stretch of the outer wall at least ``max(ratio * t, t + extra)`` thick (``t`` the wall thickness) is
+        shelving against the wall, whatever lies beyond the wall.
+    thin_max_m
+        Blobs no thicker than this (a joined dashed rack, slightly bent) are always output as their rectangle.
+    joint_max_fill, joint_min_width_m, joint_min_cover, joint_max_units
+        A blob filling less than ``joint_max_fill`` of its minimum-area rectangle may be joined gondolas (T, L,
+        comb, twins back to back of different lengths): it is cut into rectangles at least ``joint_min_width_m``
+        wide, longest first, if at most ``joint_max_units`` of them cover ``joint_min_cover`` of the blob.
     wall_enclose_min_m2
         A blob whose holes hold at least this much free floor is a wall (it encloses the store).
     min_length_m, min_area_m2
-        Smaller blobs (chair legs, pillars, noise) are not shelves.
+        Smaller blobs (chair legs, thin pillars, noise) are dropped: not even fixtures.
     max_depth_m
         Blobs whose shorter side is longer than this are not shelves (unmapped rooms, large machinery).
     rect_min_fill
@@ -62,6 +74,28 @@ class ShelfParams:
         A point of an edge is free if most cells between half this and this far outside it are free ...
     free_min_fraction
         ... along at least this fraction of the edge.
+    rail_max_depth_m
+        Classification: a blob at most this deep is a ``fixture`` (a rail, a barrier), unless it is a rack of
+        joined dashes.
+    fixture_min_fill
+        ... a blob filling less than this of its minimum-area rectangle is a ``fixture`` (a counter, a desk
+        with a return, a curved deli counter);
+    shelf_min_length_m, shelf_min_aspect
+        ... a unit shorter than this, or with length / depth below this, is a ``fixture`` (a desk, a bin, a
+        pallet, a display table, a column), unless it stands in a run of units end to end that is (bookshelves
+        in a row);
+    small_outlines_are_shelves
+        ... except SLAM outlines (a blob seen only from outside, its inside unknown), kept as shelves: a laser
+        cannot tell a 1 m bookshelf from a pallet;
+    run_gap_m, run_lateral_tol_m, run_depth_tol_m
+        ... units are in one run if they point the same way (10 degrees), their facing ends are at most
+        ``run_gap_m`` apart, their axes at most ``run_lateral_tol_m`` apart and their depths differ by at most
+        ``run_depth_tol_m``;
+    checkout_min_count, checkout_max_length_m, checkout_max_gap_m
+        ... at least ``checkout_min_count`` parallel units at most ``checkout_max_length_m`` long standing side
+        by side at most ``checkout_max_gap_m`` apart are checkout counters with their lanes (``fixture``).
+    route_fixtures
+        Route fixtures as shelves too (default: they are kept in the shelf layer, not filmed).
     offset_m
         Distance between a shelf face and the robot's driving line (paper: 2 ft).
     camera_side
@@ -84,13 +118,33 @@ class ShelfParams:
     interior_min_m2: float = 0.05
     outline_max_m: float = 0.15
     neck_width_m: float = 0.2
-    wall_max_thickness_m: float = 0.3
+    wall_thickness_m: float = 0.0
+    wall_max_thickness_m: float = 0.6
+    wall_shelf_ratio: float = 1.8
+    wall_shelf_extra_m: float = 0.2
+    thin_max_m: float = 0.3
+    joint_max_fill: float = 0.95
+    joint_min_width_m: float = 0.3
+    joint_min_cover: float = 0.85
+    joint_max_units: int = 12
     wall_enclose_min_m2: float = 4.0
     min_length_m: float = 0.6
     min_area_m2: float = 0.25
     max_depth_m: float = 3.0
     rect_min_fill: float = 0.85
     simplify_tol_m: float = 0.1
+    rail_max_depth_m: float = 0.2
+    fixture_min_fill: float = 0.7
+    shelf_min_length_m: float = 2.0
+    shelf_min_aspect: float = 2.0
+    small_outlines_are_shelves: bool = True
+    run_gap_m: float = 0.8
+    run_lateral_tol_m: float = 0.4
+    run_depth_tol_m: float = 0.3
+    checkout_min_count: int = 3
+    checkout_max_length_m: float = 3.5
+    checkout_max_gap_m: float = 1.3
+    route_fixtures: bool = False
     free_probe_m: float = 0.3
     free_min_fraction: float = 0.5
     offset_m: float = 0.61
@@ -113,6 +167,15 @@ class ShelfParams:
             "outline_max_m",
             "neck_width_m",
             "min_area_m2",
+            "wall_thickness_m",
+            "wall_shelf_extra_m",
+            "rail_max_depth_m",
+            "shelf_min_length_m",
+            "run_gap_m",
+            "run_lateral_tol_m",
+            "run_depth_tol_m",
+            "checkout_max_length_m",
+            "checkout_max_gap_m",
         )
         for name in non_negative:
             value = getattr(self, name)
@@ -124,6 +187,8 @@ class ShelfParams:
             "interior_min_m2",
             "min_length_m",
             "max_depth_m",
+            "thin_max_m",
+            "joint_min_width_m",
             "simplify_tol_m",
             "free_probe_m",
             "offset_m",
@@ -138,5 +203,12 @@ class ShelfParams:
         check(
             0 <= self.dash_angle_tol_deg < 90, f"dash_angle_tol_deg must be in [0, 90), got {self.dash_angle_tol_deg}"
         )
+        check(self.wall_shelf_ratio >= 1, f"wall_shelf_ratio must be >= 1, got {self.wall_shelf_ratio}")
+        check(self.shelf_min_aspect >= 1, f"shelf_min_aspect must be >= 1, got {self.shelf_min_aspect}")
+        check(0 < self.joint_max_fill <= 1, f"joint_max_fill must be in (0, 1], got {self.joint_max_fill}")
+        check(0 < self.joint_min_cover <= 1, f"joint_min_cover must be in (0, 1], got {self.joint_min_cover}")
+        check(self.joint_max_units >= 1, f"joint_max_units must be >= 1, got {self.joint_max_units}")
+        check(self.checkout_min_count >= 2, f"checkout_min_count must be >= 2, got {self.checkout_min_count}")
+        check(0 <= self.fixture_min_fill <= 1, f"fixture_min_fill must be in [0, 1], got {self.fixture_min_fill}")
         check(0 < self.rect_min_fill <= 1, f"rect_min_fill must be in (0, 1], got {self.rect_min_fill}")
         check(0 < self.free_min_fraction <= 1, f"free_min_fraction must be in (0, 1], got {self.free_min_fraction}")

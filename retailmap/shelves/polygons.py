@@ -64,7 +64,7 @@ def fit_polygon(
     The minimum-area rectangle of the cell centres is grown by one cell in both directions, so its sides lie on
     the cells' outer edges (a filled ``a x b`` block of cells gives exactly ``a x b`` cells). When the blob fills
     less than ``rect_min_fill`` of it (a round desk, an L-shaped counter), the blob's outer contour is simplified
-    by Douglas-Peucker and grown by half a cell instead; blobs no thicker than ``wall_max_thickness_m``
+    by Douglas-Peucker and grown by half a cell instead; blobs no thicker than ``thin_max_m``
     (a joined dashed rack, slightly bent) always get the rectangle.
     """
     pts = np.stack([xs, ys], axis=1).astype(np.float32)
@@ -73,7 +73,7 @@ def fit_polygon(
     fill = float(len(xs)) / ((rw + 1.0) * (rh + 1.0))
     length_m = (max(rw, rh) + 1.0) * frame.resolution
     depth_m = (min(rw, rh) + 1.0) * frame.resolution
-    if fill >= params.rect_min_fill or depth_m <= params.wall_max_thickness_m:
+    if fill >= params.rect_min_fill or depth_m <= params.thin_max_m:
         box = cv2.boxPoints(rect).astype(np.float64)
         world = frame.cell_to_world(box[:, 1], box[:, 0])
         return BlobShape(canonical(world), "rectangle", fill, length_m, depth_m)

@@ -25,12 +25,19 @@ class Shelf:
     free_edges
         One flag per polygon edge ``polygon[i] -> polygon[i + 1]``: whether that edge faces free space and is a
         shelf face the robot should film.
+    kind
+        ``"shelf"`` (free-standing), ``"wall_shelf"`` (shelving against the wall) or ``"fixture"`` (not shelving:
+        a checkout, a counter, a rail, a table...; kept in the shelf layer, not filmed by default).
+    reason
+        Why the blob got its kind, one line with the numbers.
     """
 
     id: int
     polygon: FloatArray
     against_wall: bool = False
     free_edges: tuple[bool, ...] = ()
+    kind: str = "shelf"
+    reason: str = ""
 
     @property
     def centroid(self) -> FloatArray:

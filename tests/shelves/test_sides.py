@@ -52,7 +52,7 @@ def test_camera_left_counter_clockwise():
 def test_shelf_against_wall_three_sides():
     """A perimeter shelf standing on the bottom wall gets 3 sides; its side faces are clipped near the wall."""
     data = room(8.0, 6.0, 0.1)
-    paint(data, 3.0, 0.1, 5.0, 1.1)
+    paint(data, 2.5, 0.1, 5.5, 1.1)  # 3 x 1 m: long enough to be shelving, not a fixture
     grid = grid_of(data)
     ex = extract_shelves(grid)
     assert len(ex.shelves) == 1 and ex.shelves[0].against_wall

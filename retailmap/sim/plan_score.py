@@ -1,0 +1,100 @@
+"""Score a shelf layer against a plan's truth: shelving found at IoU >= 0.5, filming spent on non-shelving."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from shapely.geometry import LineString, Polygon
+
+from ..shelves.records import Shelf, ShelfSide
+from .plans import StorePlan
+
+
+@dataclass(frozen=True, slots=True)
+class PlanScore:
+    """How well a shelf layer matches a plan's truth.
+
+    Attributes
+    ----------
+    units, found
+        Number of true shelving units, and how many have a routed shelf at IoU >= ``iou_min``.
+    missed
+        Names of the units not found.
+    filmed_m, wasted_m
+        Filmed face length in total, and on faces that are not shelving.
+    wasted
+        Names of the truth objects (or ``"nothing"``) that wasted filming was spent on.
+    fixtures, fixtures_routed
+        Number of true fixtures, and how many of them get filmed.
+    """
+
+    units: int
+    found: int
+    missed: tuple[str, ...]
+    filmed_m: float
+    wasted_m: float
+    wasted: tuple[str, ...]
+    fixtures: int
+    fixtures_routed: int
+
+    @property
+    def found_fraction(self) -> float:
+        """Fraction of shelving units found."""
+        return self.found / self.units if self.units else 1.0
+
+    @property
+    def wasted_fraction(self) -> float:
+        """Fraction of the filmed length spent on non-shelving."""
+        return self.wasted_m / self.filmed_m if self.filmed_m > 0 else 0.0
+
+
+def iou(a: Polygon, b: Polygon) -> float:
+    """Intersection over union of two polygons (0 when either is empty)."""
+    union = a.union(b).area
+    return float(a.intersection(b).area / union) if union > 0 else 0.0
+
+
+def score_plan(
+    plan: StorePlan, shelves: Sequence[Shelf], sides: Sequence[ShelfSide], *, iou_min: float = 0.5
+) -> PlanScore:
+    """Score routed ``shelves`` and their ``sides`` against ``plan``'s truth.
+
+    Notes
+    -----
+    A true unit is found when a shelf polygon overlaps it with IoU >= ``iou_min``. A side's filmed face counts
+    as shelving when the face, pushed 5 cm into its shelf, lies mostly (> 50 % of its length within 0.1 m) on a
+    true shelving unit; otherwise its length is wasted, charged to the truth object it lies on (or nothing).
+    """
+    polys = [Polygon(s.polygon).buffer(0) for s in shelves]
+    missed, found = [], 0
+    for unit in plan.shelving:
+        if any(iou(unit.polygon, p) >= iou_min for p in polys):
+            found += 1
+        else:
+            missed.append(unit.name)
+    centre = {s.id: Polygon(s.polygon).centroid for s in shelves}
+    shelving = [o.polygon.buffer(0.1) for o in plan.shelving]
+    filmed = wasted = 0.0
+    on: list[str] = []
+    routed_fixtures: set[str] = set()
+    for d in sides:
+        face = LineString([d.face_start, d.face_end])
+        length = face.length
+        filmed += length
+        c = centre.get(d.shelf_id)
+        if c is not None:  # move the face 5 cm toward the shelf's centre, into the drawn object
+            mid = face.interpolate(0.5, normalized=True)
+            v = (c.x - mid.x, c.y - mid.y)
+            n = max(1e-9, (v[0] ** 2 + v[1] ** 2) ** 0.5)
+            face = LineString([(p[0] + 0.05 * v[0] / n, p[1] + 0.05 * v[1] / n) for p in face.coords])
+        if max((face.intersection(p).length for p in shelving), default=0.0) > 0.5 * length:
+            continue
+        wasted += length
+        hit = [o.name for o in plan.objects if o.kind == "fixture" and o.polygon.buffer(0.1).intersects(face)]
+        on.extend(hit or ["nothing"])
+        routed_fixtures.update(hit)
+    n_fix = sum(o.kind == "fixture" for o in plan.objects)
+    return PlanScore(
+        len(plan.shelving), found, tuple(missed), filmed, wasted, tuple(sorted(set(on))), n_fix, len(routed_fixtures)
+    )
