@@ -98,6 +98,21 @@ class Canvas:
             )
         cv2.putText(self.image, text, org, FONT, s, colour, th, cv2.LINE_AA)
 
+    def labels(self, items: Sequence[tuple[FloatArray, str, Colour]], *, scale: float = 1.0) -> None:
+        """Texts at map points that never overprint each other: moved nearby on a leader line when taken.
+
+        Call before :meth:`legend` and :meth:`title` (labels stay inside the map area). See
+        :func:`retailmap.render.labels.place_labels`.
+        """
+        from .labels import Label, place_labels
+
+        pts = [self.px(at)[0] for at, _, _ in items]
+        place_labels(
+            self.image,
+            [Label((float(p[0]), float(p[1])), text, colour) for p, (_, text, colour) in zip(pts, items, strict=True)],
+            font_scale=self.text_scale * scale,
+        )
+
     def title(self, text: str) -> None:
         """Add a title bar across the top of the image."""
         s = self.text_scale * 1.2

@@ -21,8 +21,9 @@ START_BGR: Colour = (0, 0, 220)
 def render_route(grid: OccupancyGrid, shelves: Sequence[Shelf], route: Route, *, scale: int | None = None) -> Image:
     """Draw a planned route over the map.
 
-    Shelf sides are green arrows numbered in driving order, connecting stretches magenta, the start a red
-    disc; the title gives the length, how it compares with the greedy baseline and whether it is proven optimal.
+    Shelf sides are green arrows numbered in driving order (numbers that would overprint move aside on a
+    leader line), connecting stretches magenta, the start a red disc, the legend beside the map; the title
+    gives the length, how it compares with the greedy baseline and whether it is proven optimal.
 
     Returns
     -------
@@ -36,8 +37,10 @@ def render_route(grid: OccupancyGrid, shelves: Sequence[Shelf], route: Route, *,
     canvas.polyline(route.path, CONNECT_BGR, thickness=max(1, thick - 1))
     for seg in route.segments:
         canvas.arrow(seg.start, seg.end, SEGMENT_BGR, thickness=thick)
-    for n, seg in enumerate(route.segments, start=1):
-        canvas.label(0.5 * (seg.start + seg.end), str(n), SEGMENT_BGR, scale=0.7)
+    canvas.labels(
+        [(0.5 * (seg.start + seg.end), str(n), SEGMENT_BGR) for n, seg in enumerate(route.segments, start=1)],
+        scale=0.7,
+    )
     centre = canvas.px(np.array([route.start.x, route.start.y]))[0]
     cv2.circle(canvas.image, (int(centre[0]), int(centre[1])), 4 * thick, START_BGR, -1, cv2.LINE_AA)
     proof = (
@@ -50,7 +53,8 @@ def render_route(grid: OccupancyGrid, shelves: Sequence[Shelf], route: Route, *,
             (f"{len(route.segments)} shelf sides, numbered in driving order", SEGMENT_BGR),
             ("connecting drive", CONNECT_BGR),
             ("start / dock", START_BGR),
-        ]
+        ],
+        corner="outside",
     )
     canvas.title(
         f"{grid.name}: route {route.cost_m:.1f} m ({proof}, {route.solver}); greedy {route.greedy_cost_m:.1f} m"

@@ -14,6 +14,9 @@ import numpy.typing as npt
 
 from .params import ShelfParams
 
+#: A row of a candidate rectangle counts as full when this fraction of its cells is in the blob.
+ROW_FULL = 0.97
+
 Cells = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
 Rect = tuple[int, int, int, int]  # row0, col0, row1, col1 (exclusive)
 
@@ -33,8 +36,8 @@ def _along_rows(mask: npt.NDArray[np.bool_], min_width: int, tol: int) -> list[t
     """All-True rectangles at least ``min_width`` tall along the rows, within ``tol`` cells of the longest.
 
     Returns ``(long side, short side, rect)`` per candidate: each run of the mask eroded by a ``min_width`` x 1
-    column (cells with ``min_width`` cells of blob above and below) is grown up and down as far as its columns
-    stay full.
+    column (cells with ``min_width`` cells of blob above and below) is grown up and down as far as its rows
+    stay full (``ROW_FULL`` of their cells: a turned raster is ragged by a cell along its edges).
     """
     k = np.ones((min_width, 1), np.uint8)
     eroded = cv2.erode(mask.astype(np.uint8), k, borderType=cv2.BORDER_CONSTANT, borderValue=0) > 0
@@ -45,7 +48,7 @@ def _along_rows(mask: npt.NDArray[np.bool_], min_width: int, tol: int) -> list[t
     top = int(length.max())
     out = []
     for a, b in {(int(x), int(y)) for x, y, n in zip(c0, c1, length, strict=True) if n >= top - tol}:
-        full = np.asarray(mask[:, a:b].all(axis=1), dtype=bool)
+        full = np.asarray(mask[:, a:b].mean(axis=1) >= ROW_FULL, dtype=bool)
         _, lo, hi = _runs(full[None, :])
         j = int(np.argmax(hi - lo))
         out.append((b - a, int(hi[j] - lo[j]), (int(lo[j]), a, int(hi[j]), b)))

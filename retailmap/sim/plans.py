@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.affinity import rotate
+from shapely.affinity import rotate, translate
 from shapely.geometry import Point, Polygon, box
 
 from ..geometry import GridFrame, Pose2D
@@ -100,7 +100,24 @@ def _raster(
     return OccupancyGrid(data, frame, name=name)
 
 
-def walled_plan(seed: int, resolution: float = 0.05) -> StorePlan:
+def _turned(
+    size: tuple[float, float], objects: list[PlanObject], others: list[Polygon], degrees: float
+) -> tuple[tuple[float, float], list[PlanObject], list[Polygon]]:
+    """Rotate a plan's geometry by ``degrees`` about its centre and shift it into a grid 1 m larger all round."""
+    if degrees == 0:
+        return size, objects, others
+    centre = (size[0] / 2, size[1] / 2)
+    polys = [rotate(o.polygon, degrees, origin=centre) for o in objects]
+    rest = [rotate(p, degrees, origin=centre) for p in others]
+    x0, y0, x1, y1 = shapely.unary_union([*polys, *rest]).bounds
+    dx, dy = 1.0 - x0, 1.0 - y0
+    polys = [translate(p, dx, dy) for p in polys]
+    rest = [translate(p, dx, dy) for p in rest]
+    turned = [PlanObject(o.name, o.kind, p) for o, p in zip(objects, polys, strict=True)]
+    return (x1 - x0 + 2.0, y1 - y0 + 2.0), turned, rest
+
+
+def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
     """A store inside walls with wall shelving, free-standing and joined gondolas (see the module docstring).
 
     Parameters
@@ -109,6 +126,8 @@ def walled_plan(seed: int, resolution: float = 0.05) -> StorePlan:
         Every dimension is drawn from ``numpy.random.default_rng(seed)``.
     resolution
         Cell size in metres.
+    rotation_deg
+        The whole plan turned by this much (counter-clockwise) before rasterising.
 
     Returns
     -------
@@ -187,8 +206,10 @@ def walled_plan(seed: int, resolution: float = 0.05) -> StorePlan:
             objects.append(PlanObject("L short arm", "shelf", box(cx1 - gd, bar_y + gd, cx1, bar_y + gd + up)))
     outside = FREE if seed % 2 == 0 else UNKNOWN
     size = (width + 2 * m, height + 2 * m)
-    inside = box(x0, y0, x1, y1)
-    grid = _raster(size, [*walls, *(o.polygon for o in objects)], outside, inside, resolution, f"walled_{seed}")
+    size, objects, rest = _turned(size, objects, [*walls, box(x0, y0, x1, y1)], rotation_deg)
+    walls, inside = rest[:-1], rest[-1]
+    name = f"walled_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "")
+    grid = _raster(size, [*walls, *(o.polygon for o in objects)], outside, inside, resolution, name)
     return StorePlan(grid, tuple(objects), tuple(walls), "walled", seed)
 
 
@@ -198,7 +219,7 @@ def _rail(points: list[tuple[float, float]], width: float) -> Polygon:
     return Polygon(line.buffer(width / 2, cap_style="flat", join_style="mitre").exterior)
 
 
-def open_plan(seed: int, resolution: float = 0.05) -> StorePlan:
+def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
     """A store plan without walls: gondola blocks in narrow aisles, and fixtures (see the module docstring).
 
     Parameters
@@ -207,6 +228,8 @@ def open_plan(seed: int, resolution: float = 0.05) -> StorePlan:
         Every dimension and placement is drawn from ``numpy.random.default_rng(seed)``.
     resolution
         Cell size in metres.
+    rotation_deg
+        The whole plan turned by this much (counter-clockwise) before rasterising.
 
     Returns
     -------
@@ -224,18 +247,17 @@ def open_plan(seed: int, resolution: float = 0.05) -> StorePlan:
         depth = _u(rng, 0.9, 1.3)
         aisle = _u(rng, 1.4, 2.0)
         rows = int(rng.integers(5, 8))
+        if bx + length > width - 4.0:
+            break
         y = y_top
         for r in range(rows):
             objects.append(PlanObject(f"gondola {b}.{r}", "shelf", box(bx, y - depth, bx + length, y)))
             y -= depth + aisle
         bx += length + _u(rng, 2.2, 3.0)
-        if bx > width - 6.0:
-            break
     # single-sided units along the top edge of the plan beyond the blocks, and along the right edge
-    if width - bx > 4.0:
-        objects.append(PlanObject("perimeter unit top", "shelf", box(bx, height - 1.1, width - 1.0, height - 0.5)))
-    lowest = min(float(o.polygon.bounds[1]) for o in objects)
-    objects.append(PlanObject("perimeter unit right", "shelf", box(width - 1.1, 8.0, width - 0.5, lowest - 0.5)))
+    if width - 3.5 - bx > 3.0:
+        objects.append(PlanObject("perimeter unit top", "shelf", box(bx, height - 1.1, width - 3.5, height - 0.5)))
+    objects.append(PlanObject("perimeter unit right", "shelf", box(width - 1.1, 8.0, width - 0.5, height - 2.0)))
     taken = [o.polygon.buffer(1.3) for o in objects]
 
     def free(p: Polygon) -> bool:
@@ -297,14 +319,16 @@ def open_plan(seed: int, resolution: float = 0.05) -> StorePlan:
             place("deli counter", Polygon(counter.exterior), gap=0.5)
             place("deli rail", rail, gap=1.0)
             break
-    grid = _raster((width, height), [o.polygon for o in objects], FREE, None, resolution, f"open_{seed}")
+    size, objects, _ = _turned((width, height), objects, [], rotation_deg)
+    name = f"open_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "")
+    grid = _raster(size, [o.polygon for o in objects], FREE, None, resolution, name)
     return StorePlan(grid, tuple(objects), (), "open", seed)
 
 
-def store_plan(family: str, seed: int, resolution: float = 0.05) -> StorePlan:
+def store_plan(family: str, seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
     """The plan of ``family`` (``"walled"`` or ``"open"``) for ``seed``."""
     if family == "walled":
-        return walled_plan(seed, resolution)
+        return walled_plan(seed, resolution, rotation_deg)
     if family == "open":
-        return open_plan(seed, resolution)
+        return open_plan(seed, resolution, rotation_deg)
     raise ValueError(f"unknown plan family {family!r} (known: {', '.join(FAMILIES)})")
