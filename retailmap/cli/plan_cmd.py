@@ -13,6 +13,7 @@ from ..routing.costs import PathParams
 from ..routing.plan import PlanParams, plan_route
 from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
+from ..shelves.layer import read_layer
 from ..shelves.params import ShelfParams
 
 
@@ -22,7 +23,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "plan",
         help="plan the shortest route passing every shelf side with the camera facing it",
         description=(
-            "Extract the shelves of a map_server map, connect their sides by free-space driving distances on "
+            "Extract the shelves of a map_server map (or read an edited shelf layer with --shelves), connect "
+            "their sides by free-space driving distances on "
             "the map inflated by the robot radius, and solve the directed rural postman problem exactly "
             "(DRPP -> ATSP -> STSP). Writes route.json, <stem>_waypoints.yaml beside it (a waypoint list for a "
             "nav2 / route-manager waypoint follower) and optionally a route image."
@@ -30,6 +32,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("map", help="map_server YAML file")
     p.add_argument("--out", required=True, help="route JSON to write")
+    p.add_argument(
+        "--shelves",
+        metavar="GEOJSON",
+        help="plan on this shelf layer (as written by `retailmap shelves`, possibly edited) instead of extracting one",
+    )
     p.add_argument("--image", help="route PNG to write")
     p.add_argument(
         "--solver",
@@ -59,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     )
     solver_params = params_from_config(SolverParams, args.config, "routing", {"time_limit_s": args.time_limit})
     grid = load_map(args.map)
+    layer = read_layer(args.shelves, grid, shelf_params) if args.shelves else None
+    if layer is not None:
+        n_fix = sum(s.kind == "fixture" for s in layer)
+        print(f"shelf layer {args.shelves}: {len(layer) - n_fix} shelves, {n_fix} fixtures (not filmed)")
     start = Pose2D(*args.start) if args.start else None
     result = plan_route(
         grid,
@@ -69,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
         solver=args.solver,
         start=start,
         rng=args.seed,
+        shelves=layer,
     )
     route = result.route
     json_path, yaml_path = write_route(route, args.out)

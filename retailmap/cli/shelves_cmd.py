@@ -22,8 +22,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="extract shelf polygons and the directed shelf sides from a store map",
         description=(
             "Find the shelves of a ROS map_server map (drawn plan or SLAM map), separate walls and perimeter "
-            "shelving, and make the directed sides the robot drives to film each free shelf face. Writes the "
-            "shelves and sides as GeoJSON in map metres and, optionally, an overlay image."
+            "shelving, classify every blob as shelf, wall_shelf or fixture (with the reason), and make the directed "
+            "sides the robot drives to film each free shelf face. Writes the shelf layer (polygons with kind and "
+            "reason, and the sides) as GeoJSON in map metres, for review and editing in QGIS or geojson.io and for "
+            "`retailmap plan --shelves`, and optionally an overlay image."
         ),
     )
     p.add_argument("map", help="map_server YAML file")
@@ -49,14 +51,19 @@ def run(args: argparse.Namespace) -> int:
     grid = load_map(args.map)
     ex = extract_shelves(grid, params)
     res = shelf_sides(ex.shelves, grid, params)
-    write_geojson(args.out, ex.shelves, res.sides, name=grid.name)
+    write_geojson(args.out, ex.layer, res.sides, name=grid.name)
     if args.image:
-        save_image(render_shelves(grid, ex.shelves, res.sides), args.image)
+        save_image(render_shelves(grid, ex.shelves, res.sides, fixtures=ex.fixtures), args.image)
     n_wall = sum(s.against_wall for s in ex.shelves)
     why = Counter(d.reason.split(":")[0] for d in ex.dropped)
     actions = Counter(i.action for i in res.issues)
+    fixtures = Counter(f.reason.split(":")[0] for f in ex.fixtures)
+    fixture_kinds = ", ".join(f"{n} {k}" for k, n in sorted(fixtures.items())) or "none"
+    walls = f"walls {ex.wall_thickness_m:.2f} m thick" if ex.wall_thickness_m > 0 else "no outer wall"
     print(
-        f"{grid.name}: {len(ex.shelves)} shelves ({n_wall} against walls), {len(res.sides)} sides; "
+        f"{grid.name}: {len(ex.shelves)} shelves ({n_wall} against walls; {walls}), "
+        f"{len(ex.fixtures)} fixtures not filmed ({fixture_kinds}), "
+        f"{len(res.sides)} sides; "
         f"dropped {len(ex.dropped)} blobs ({', '.join(f'{n} {k}' for k, n in sorted(why.items())) or 'none'}); "
         f"sides {', '.join(f'{n} {k}' for k, n in sorted(actions.items())) or 'all kept whole'}"
     )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +22,7 @@ from ..geometry import FloatArray, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves, shelf_sides
 from ..shelves.masks import inflated_free_mask
-from ..shelves.records import ShelfSide
+from ..shelves.records import Shelf, ShelfSide
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
 from .route import DroppedSide, Route, RouteSegment, discretise
@@ -122,6 +122,7 @@ def plan_route(
     start: Pose2D | None = None,
     rng: np.random.Generator | int | None = 0,
     progress: Progress = _quiet,
+    shelves: Sequence[Shelf] | None = None,
 ) -> PlanResult:
     """Plan the shortest closed route that drives along every reachable shelf side, camera facing it.
 
@@ -140,6 +141,9 @@ def plan_route(
         Seed for LKH.
     progress
         Called with a short message at each stage.
+    shelves
+        A shelf layer to plan on instead of extracting one from the map (e.g. an edited layer read by
+        :func:`retailmap.shelves.layer.read_layer`); its fixtures are not filmed unless ``route_fixtures``.
 
     Returns
     -------
@@ -162,8 +166,14 @@ def plan_route(
     t0 = time.perf_counter()
     sp = shelf_params or ShelfParams()
     pp = plan_params or PlanParams()
-    progress("extracting shelves")
-    extraction = extract_shelves(grid, sp)
+    if shelves is None:
+        progress("extracting shelves")
+        extraction = extract_shelves(grid, sp)
+    else:
+        routed = tuple(s for s in shelves if s.kind != "fixture" or sp.route_fixtures)
+        if not routed:
+            raise NoShelvesError(f"{grid.name}: the shelf layer has no shelves to film ({len(shelves)} fixtures)")
+        extraction = ShelfExtraction(routed, fixtures=tuple(s for s in shelves if s not in routed))
     sides_res = shelf_sides(extraction.shelves, grid, sp)
     dropped = [
         DroppedSide(i.shelf_id, i.edge, -1, f"{i.action}: {i.reason}")

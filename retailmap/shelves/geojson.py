@@ -3,9 +3,15 @@
 Coordinates are map-frame metres (not longitude/latitude; RFC 7946's CRS rule is waived, as for any local
 plan). Each feature has ``properties.kind``:
 
-- ``"shelf"``: a Polygon (one closed CCW ring) with ``id``, ``against_wall``, ``free_edges`` (one flag per edge);
+- ``"shelf"`` (free-standing), ``"wall_shelf"`` (against the wall) or ``"fixture"`` (not shelving, not filmed
+  by default): a Polygon (one closed CCW ring) with ``id``, ``reason`` (why it got its kind),
+  ``against_wall`` and ``free_edges`` (one flag per edge: filmed or not);
 - ``"side"``: a LineString ``[start, end]`` in driving order with ``id``, ``shelf_id``, ``edge``, ``face_start``,
   ``face_end`` and ``offset_m``.
+
+The file is the store's shelf layer: a person reviews it in any GeoJSON editor (QGIS, geojson.io), changes a
+``kind``, deletes, adds or merges polygons, and :func:`retailmap.shelves.layer.read_layer` reads it back for
+planning (sides are then made again from the polygons).
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ import numpy as np
 
 from ..errors import InputError
 from .records import Shelf, ShelfSide
+
+#: The kinds a shelf-layer polygon may have.
+POLYGON_KINDS = ("shelf", "wall_shelf", "fixture")
 
 
 def _pt(p: Any) -> list[float]:
@@ -35,8 +44,9 @@ def to_geojson(shelves: Iterable[Shelf], sides: Iterable[ShelfSide] = (), *, nam
                 "type": "Feature",
                 "geometry": {"type": "Polygon", "coordinates": [[*ring, ring[0]]]},
                 "properties": {
-                    "kind": "shelf",
+                    "kind": "wall_shelf" if s.kind == "shelf" and s.against_wall else s.kind,
                     "id": int(s.id),
+                    "reason": s.reason,
                     "against_wall": bool(s.against_wall),
                     "free_edges": [bool(f) for f in s.free_edges],
                 },
@@ -65,7 +75,9 @@ def to_geojson(shelves: Iterable[Shelf], sides: Iterable[ShelfSide] = (), *, nam
 
 
 def from_geojson(doc: dict[str, Any], *, where: str = "GeoJSON") -> tuple[tuple[Shelf, ...], tuple[ShelfSide, ...]]:
-    """Read shelves and sides back from a FeatureCollection made by :func:`to_geojson`.
+    """Read shelves (fixtures too) and sides back from a FeatureCollection made by :func:`to_geojson`.
+
+    No checks beyond the structure; an edited layer goes through :func:`retailmap.shelves.layer.read_layer`.
 
     Raises
     ------
@@ -80,12 +92,15 @@ def from_geojson(doc: dict[str, Any], *, where: str = "GeoJSON") -> tuple[tuple[
         for f in doc["features"]:
             props, geom = f["properties"], f["geometry"]
             kind = props.get("kind")
-            if kind == "shelf":
+            if kind in POLYGON_KINDS:
                 ring = np.asarray(geom["coordinates"][0], dtype=np.float64)
                 if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
                     ring = ring[:-1]
                 edges = tuple(bool(v) for v in props.get("free_edges", ()))
-                shelves.append(Shelf(int(props["id"]), ring, bool(props.get("against_wall", False)), edges))
+                wall = kind == "wall_shelf" or (kind == "shelf" and bool(props.get("against_wall", False)))
+                kind = "wall_shelf" if wall else kind
+                reason = str(props.get("reason", ""))
+                shelves.append(Shelf(int(props["id"]), ring, wall, edges, kind, reason))
             elif kind == "side":
                 (x0, y0), (x1, y1) = geom["coordinates"]
                 sides.append(

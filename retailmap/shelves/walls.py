@@ -23,23 +23,25 @@ def wall_thickness(wall: Mask, resolution: float, cap_m: float) -> float:
     Returns
     -------
     float
-        The median crest thickness of the wall, or ``cap_m`` when the map has no wall thinner than that.
+        The median crest thickness of the wall, ``cap_m`` when the map has no wall thinner than that, 0 when
+        it has no wall at all.
 
     Notes
     -----
     The exact Euclidean distance ``d`` from each wall cell to the nearest non-wall cell peaks on the wall's
-    crest line; a band ``k`` cells thick has ``d = (k + 1) / 2`` on its crest, so ``k = 2 d - 1`` cells. Crest
+    crest line; a band ``k`` cells thick has ``d = (k + 1) / 2`` on its crest if ``k`` is odd, ``k / 2`` if
+    even, so ``k ~ 2 d - 1/2`` cells (half a cell either way). Crest
     cells are the wall cells whose ``d`` is the maximum of their 3 x 3 neighbourhood (corner spurs of the
     medial axis are not: their ``d`` grows toward the crest). The median over crest cells thinner than
     ``cap_m`` weights each wall stretch by its length, so the thin wall dominates however much of it carries
     shelving, as long as some stretch is bare.
     """
     if not wall.any():
-        return cap_m
+        return 0.0
     padded = np.pad(wall.astype(np.uint8), 1, constant_values=0)
     dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
     crest = wall & (dist >= cv2.dilate(dist, np.ones((3, 3), np.uint8)) - 1e-6)
-    thick = (2.0 * dist[crest] - 1.0) * resolution
+    thick = (2.0 * dist[crest] - 0.5) * resolution
     thin = thick[thick <= cap_m]
     if len(thin) == 0:
         return cap_m

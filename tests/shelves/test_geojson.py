@@ -47,7 +47,7 @@ def test_round_trip_exact(data):
 
 
 def test_feature_layout(tmp_path):
-    """Shelves are closed Polygons with kind/id/against_wall; sides LineStrings; the file reads back."""
+    """Shelves are closed Polygons with kind/id/reason/against_wall/free_edges; the file reads back."""
     s = Shelf(0, np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), True, (True, False, True))
     path = write_geojson(tmp_path / "x.geojson", [s], name="m")
     doc = json.loads(path.read_text())
@@ -56,8 +56,15 @@ def test_feature_layout(tmp_path):
     assert (
         f["geometry"]["type"] == "Polygon" and f["geometry"]["coordinates"][0][0] == f["geometry"]["coordinates"][0][-1]
     )
-    assert f["properties"] == {"kind": "shelf", "id": 0, "against_wall": True, "free_edges": [True, False, True]}
-    assert read_geojson(path)[0][0].polygon.shape == (3, 2)
+    assert f["properties"] == {
+        "kind": "wall_shelf",
+        "id": 0,
+        "reason": "",
+        "against_wall": True,
+        "free_edges": [True, False, True],
+    }
+    back = read_geojson(path)[0][0]
+    assert back.polygon.shape == (3, 2) and back.kind == "wall_shelf" and back.against_wall
 
 
 def test_malformed_is_input_error(tmp_path):

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 from retailmap.cli import main
 from retailmap.maps import save_map
@@ -14,10 +15,12 @@ def test_shelves_command_writes_geojson_and_image(tmp_path, capsys):
     out, img = tmp_path / "s.geojson", tmp_path / "s.png"
     assert main(["shelves", str(y), "--out", str(out), "--image", str(img), "--offset", "0.5"]) == 0
     text = capsys.readouterr().out
-    assert "4 shelves (2 against walls)" in text
+    found = re.search(r"4 shelves \(2 against walls; walls (\d\.\d\d) m thick\), 0 fixtures", text)
+    assert found and abs(float(found.group(1)) - 0.2) <= 0.05  # the plan's walls, within a cell
     doc = json.loads(out.read_text())
     kinds = [f["properties"]["kind"] for f in doc["features"]]
-    assert kinds.count("shelf") == 4 and kinds.count("side") >= 12
+    assert kinds.count("shelf") == 2 and kinds.count("wall_shelf") == 2 and kinds.count("side") >= 12
+    assert all(f["properties"]["reason"] for f in doc["features"] if f["properties"]["kind"] != "side")
     assert all(f["properties"]["offset_m"] == 0.5 for f in doc["features"] if f["properties"]["kind"] == "side")
     assert img.stat().st_size > 0
 
