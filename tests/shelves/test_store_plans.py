@@ -1,0 +1,85 @@
+"""Shelf extraction on the seeded store-plan families with known answers (retailmap.sim.plans).
+
+Seeds 0-3 at 0.05 m were used while writing the rules; seeds 10+ and the turned / coarser variants were not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shapely.geometry import Point, Polygon
+from shapely.ops import unary_union
+
+from retailmap.shelves import ShelfParams, extract_shelves, shelf_sides
+from retailmap.sim.plan_score import iou, score_plan
+from retailmap.sim.plans import store_plan
+
+
+@pytest.mark.parametrize(
+    ("family", "seed", "rotation"),
+    [("walled", 0, 0.0), ("open", 0, 0.0), ("walled", 11, 4.0), ("open", 12, 4.0)],
+)
+def test_goal_on_plan_families(family, seed, rotation):
+    """>= 90 % of true shelving units found at IoU >= 0.5 and < 5 % of filmed length on non-shelving."""
+    plan = store_plan(family, seed, rotation_deg=rotation)
+    ex = extract_shelves(plan.grid)
+    sides = shelf_sides(ex.shelves, plan.grid).sides
+    score = score_plan(plan, ex.shelves, sides)
+    assert score.found_fraction >= 0.9, score.missed
+    assert score.wasted_fraction < 0.05, score.wasted
+    if family == "open":
+        assert score.fixtures >= 10 and score.fixtures_routed <= 1
+
+
+def test_plans_are_seeded():
+    """The same seed gives the same plan; another seed a different one."""
+    a, b, c = store_plan("open", 3), store_plan("open", 3), store_plan("open", 4)
+    assert np.array_equal(a.grid.data, b.grid.data)
+    assert [o.name for o in a.objects] == [o.name for o in b.objects]
+    assert a.grid.data.shape != c.grid.data.shape or not np.array_equal(a.grid.data, c.grid.data)
+
+
+def test_wall_thickness_estimated_and_wall_runs_filmed_on_their_free_side_only():
+    """Walls drawn 0.3-0.4 m thick are measured within a cell; every wall run (1 m thickening) is found as
+    wall_shelf, and no side of it is filmed from outside the store although the outside is free."""
+    plan = store_plan("walled", 0)  # even seed: free outside the walls
+    assert plan.grid.data[2, 2] == 0
+    ex = extract_shelves(plan.grid)
+    truth_t = min(min(w.bounds[2] - w.bounds[0], w.bounds[3] - w.bounds[1]) for w in plan.walls)
+    assert abs(ex.wall_thickness_m - truth_t) <= 1.5 * plan.grid.resolution
+    runs = [o for o in plan.objects if o.kind == "wall_shelf"]
+    wall_shelves = [s for s in ex.shelves if s.kind == "wall_shelf"]
+    for run in runs:
+        assert max(iou(run.polygon, Polygon(s.polygon)) for s in wall_shelves) >= 0.6, run.name
+    store = unary_union(plan.walls).envelope  # the walls' outer faces
+    for d in shelf_sides(ex.shelves, plan.grid).sides:
+        assert store.contains(Point(*d.start)) and store.contains(Point(*d.end))
+
+
+def test_joined_gondolas_split_into_their_units():
+    """T, L and comb joints, twins back to back and the gondola joined to the wall: each unit its own shelf."""
+    plan = store_plan("walled", 1)
+    ex = extract_shelves(plan.grid)
+    polys = [Polygon(s.polygon) for s in ex.shelves]
+    joined = [o for o in plan.objects if o.name.startswith(("comb", "T ", "L ", "twin", "gondola joined"))]
+    assert len(joined) >= 8
+    for unit in joined:
+        best = max(iou(unit.polygon, p) for p in polys)
+        assert best >= 0.75, f"{unit.name}: best IoU {best:.2f}"
+    joined_wall = next(s for s in ex.shelves if "joined to the wall" in s.reason)
+    assert joined_wall.kind == "shelf" and not joined_wall.against_wall
+
+
+def test_fixtures_classified_with_reasons():
+    """Checkouts, rails, desks, pallets, tables and columns of an open plan are fixtures, each with its rule."""
+    plan = store_plan("open", 1)
+    ex = extract_shelves(plan.grid)
+    reasons = {f.reason.split(":")[0] for f in ex.fixtures}
+    assert {"checkout", "thin", "short"} <= reasons
+    for obj in (o for o in plan.objects if o.kind == "fixture"):
+        c = obj.polygon.representative_point()
+        hit = [s for s in ex.layer if Polygon(s.polygon).buffer(0.05).contains(c)]
+        assert all(s.kind == "fixture" for s in hit), (obj.name, [s.reason for s in hit])
+    # the rule is a parameter set: short units become shelves when the store says so
+    loose = extract_shelves(plan.grid, ShelfParams(shelf_min_length_m=1.0, shelf_min_aspect=1.0))
+    assert len(loose.shelves) > len(ex.shelves)
