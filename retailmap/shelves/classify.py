@@ -5,7 +5,8 @@ The rules, in order (thresholds in :class:`~retailmap.shelves.params.ShelfParams
 1. a rack of joined dashes is a shelf (a warehouse rack seen by its legs) whatever its depth;
 2. a blob at most ``rail_max_depth_m`` deep is a fixture: a rail, a barrier;
 3. a blob filling less than ``fixture_min_fill`` of its rectangle is a fixture: a counter, a curved deli
-   counter, a desk with a return (joined gondolas were cut into rectangles before);
+   counter, a desk with a return (joined gondolas were cut into rectangles before) -- unless it is a SLAM
+   outline and ``small_outlines_are_shelves`` (see 5: a rack seen in part is ragged too);
 4. checkout counters: ``checkout_min_count`` or more parallel units, each at most ``checkout_max_length_m``
    long, side by side with gaps of at most ``checkout_max_gap_m`` (the lanes);
 5. a unit shorter than ``shelf_min_length_m`` or stubbier than ``shelf_min_aspect`` is a fixture (a desk, a
@@ -169,7 +170,7 @@ def classify(cands: Sequence[Candidate], p: ShelfParams) -> list[tuple[str, str]
             out.append((shelving, f"rack of joined dashes, {size}"))
         elif c.depth_m <= p.rail_max_depth_m:
             out.append(("fixture", f"thin: {size}, depth <= rail_max_depth_m {p.rail_max_depth_m} m (rail, barrier)"))
-        elif c.fill < p.fixture_min_fill:
+        elif c.fill < p.fixture_min_fill and not (c.outlined and p.small_outlines_are_shelves):
             out.append(
                 ("fixture", f"irregular: fills {c.fill:.0%} of its {size} rectangle < fixture_min_fill (counter)")
             )

@@ -85,8 +85,8 @@ class ShelfParams:
         pallet, a display table, a column), unless it stands in a run of units end to end that is (bookshelves
         in a row);
     small_outlines_are_shelves
-        ... except SLAM outlines (a blob seen only from outside, its inside unknown), kept as shelves: a laser
-        cannot tell a 1 m bookshelf from a pallet;
+        ... except SLAM outlines (a blob seen only from outside, its inside unknown), kept as shelves even when
+        short, stubby or ragged: a laser cannot tell a 1 m bookshelf from a pallet;
     run_gap_m, run_lateral_tol_m, run_depth_tol_m
         ... units are in one run if they point the same way (10 degrees), their facing ends are at most
         ``run_gap_m`` apart, their axes at most ``run_lateral_tol_m`` apart and their depths differ by at most
@@ -134,7 +134,7 @@ class ShelfParams:
     rect_min_fill: float = 0.85
     simplify_tol_m: float = 0.1
     rail_max_depth_m: float = 0.2
-    fixture_min_fill: float = 0.7
+    fixture_min_fill: float = 0.6
     shelf_min_length_m: float = 2.0
     shelf_min_aspect: float = 2.0
     small_outlines_are_shelves: bool = True

@@ -63,8 +63,10 @@ def score_plan(
     Notes
     -----
     A true unit is found when a shelf polygon overlaps it with IoU >= ``iou_min``. A side's filmed face counts
-    as shelving when the face, pushed 5 cm into its shelf, lies mostly (> 50 % of its length within 0.1 m) on a
-    true shelving unit; otherwise its length is wasted, charged to the truth object it lies on (or nothing).
+    as shelving when the face, pushed half a cell (at least 5 cm) into its shelf, lies mostly (> 50 % of its
+    length within ``max(0.1, 1.5 cells)`` m) on a true shelving unit; otherwise its length is wasted, charged
+    to the truth object it lies on (or nothing). Drawn edges fall between cell centres, so a rasterised edge
+    may sit a cell off the drawing.
     """
     polys = [Polygon(s.polygon).buffer(0) for s in shelves]
     missed, found = [], 0
@@ -74,7 +76,9 @@ def score_plan(
         else:
             missed.append(unit.name)
     centre = {s.id: Polygon(s.polygon).centroid for s in shelves}
-    shelving = [o.polygon.buffer(0.1) for o in plan.shelving]
+    res = plan.grid.resolution
+    push, tol = max(0.05, res / 2), max(0.1, 1.5 * res)
+    shelving = [o.polygon.buffer(tol) for o in plan.shelving]
     filmed = wasted = 0.0
     on: list[str] = []
     routed_fixtures: set[str] = set()
@@ -87,11 +91,11 @@ def score_plan(
             mid = face.interpolate(0.5, normalized=True)
             v = (c.x - mid.x, c.y - mid.y)
             n = max(1e-9, (v[0] ** 2 + v[1] ** 2) ** 0.5)
-            face = LineString([(p[0] + 0.05 * v[0] / n, p[1] + 0.05 * v[1] / n) for p in face.coords])
+            face = LineString([(p[0] + push * v[0] / n, p[1] + push * v[1] / n) for p in face.coords])
         if max((face.intersection(p).length for p in shelving), default=0.0) > 0.5 * length:
             continue
         wasted += length
-        hit = [o.name for o in plan.objects if o.kind == "fixture" and o.polygon.buffer(0.1).intersects(face)]
+        hit = [o.name for o in plan.objects if o.kind == "fixture" and o.polygon.buffer(tol).intersects(face)]
         on.extend(hit or ["nothing"])
         routed_fixtures.update(hit)
     n_fix = sum(o.kind == "fixture" for o in plan.objects)

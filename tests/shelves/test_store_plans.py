@@ -83,3 +83,24 @@ def test_fixtures_classified_with_reasons():
     # the rule is a parameter set: short units become shelves when the store says so
     loose = extract_shelves(plan.grid, ShelfParams(shelf_min_length_m=1.0, shelf_min_aspect=1.0))
     assert len(loose.shelves) > len(ex.shelves)
+
+
+def test_slam_thickened_wall_is_wall_shelving():
+    """SLAM style: walls are 2-cell lines; shelving against the top wall shows as the outline the laser saw,
+    0.7 m in front of the wall, unknown behind it. It is a wall_shelf filmed from the store side only."""
+    from retailmap.maps import UNKNOWN
+
+    from .plans import grid_of, paint, room
+
+    data = room(12.0, 8.0, 0.1)
+    paint(data, 3.0, 7.1, 9.0, 7.2)  # the shelf's front face seen by the laser, 0.7 m in front of the wall
+    paint(data, 3.0, 7.1, 3.1, 7.9)
+    paint(data, 8.9, 7.1, 9.0, 7.9)
+    paint(data, 3.1, 7.2, 8.9, 7.9, UNKNOWN)  # never seen: behind the face
+    grid = grid_of(data)
+    ex = extract_shelves(grid)
+    (shelf,) = [s for s in ex.shelves if s.kind == "wall_shelf"]
+    assert iou(Polygon(shelf.polygon), Polygon([(3, 7.1), (9, 7.1), (9, 8.0), (3, 8.0)])) >= 0.8
+    sides = [d for d in shelf_sides(ex.shelves, grid).sides if d.shelf_id == shelf.id]
+    assert not [d for d in sides if min(d.face_start[1], d.face_end[1]) > 7.8]  # the wall side is not filmed
+    assert any(abs(d.face_start[1] - 7.1) < 0.06 and d.face_length > 5.0 for d in sides)
