@@ -1,7 +1,14 @@
-"""Shelf extraction on the real maps: shelves, sides, bookstore ground truth, time; overlay images.
+"""Shelf extraction on the real maps and on seeded store plans with known answers; overlay images.
 
-Run from the repository root: ``python benchmarks/bench_shelves.py``. Prints a markdown table and writes the
-section ``## Shelf extraction on real maps`` of ``benchmarks/RESULTS.md`` and ``benchmarks/images/shelves_*.png``.
+Run from the repository root: ``python benchmarks/bench_shelves.py``. Prints markdown tables and writes the
+sections ``## Shelf extraction on real maps`` and ``## Shelves on store plans with known answers`` of
+``benchmarks/RESULTS.md``, and ``benchmarks/images/shelves_*.png`` / ``route_plan_*.png``.
+
+The plan families (:mod:`retailmap.sim.plans`): ``walled`` (walls, wall shelving drawn as a thickened wall,
+joined gondolas) and ``open`` (no walls, narrow aisles, fixtures that are not shelving). Seeds 0-3 at 0.05 m were
+looked at while the rules were written ("tuned"); seeds 10-19, and the same families turned by 4 degrees or at
+0.1 m, were not ("held out"). Goal: >= 90 % of shelving units found at IoU >= 0.5, < 5 % of filmed length on
+non-shelving, worst case per group.
 """
 
 from __future__ import annotations
@@ -23,11 +30,28 @@ from _results import machine, write_section  # noqa: E402
 
 from retailmap.maps import load_map  # noqa: E402
 from retailmap.render import render_shelves, save_image  # noqa: E402
+from retailmap.render.route import render_route  # noqa: E402
+from retailmap.routing.plan import plan_route  # noqa: E402
+from retailmap.routing.solvers.base import SolverParams  # noqa: E402
 from retailmap.shelves import extract_shelves, shelf_sides  # noqa: E402
+from retailmap.sim.plan_score import score_plan  # noqa: E402
+from retailmap.sim.plans import store_plan  # noqa: E402
 
 DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", ROOT.parent / "shared" / "data")) / "maps"
 SECTION = "Shelf extraction on real maps"
+PLAN_SECTION = "Shelves on store plans with known answers"
 REPEATS = 5
+#: (group, family, seeds, resolution m, rotation deg)
+PLAN_GROUPS = [
+    ("tuned", "walled", range(0, 4), 0.05, 0.0),
+    ("tuned", "open", range(0, 4), 0.05, 0.0),
+    ("held out", "walled", range(10, 20), 0.05, 0.0),
+    ("held out", "open", range(10, 20), 0.05, 0.0),
+    ("held out, turned 4 deg", "walled", range(10, 15), 0.05, 4.0),
+    ("held out, turned 4 deg", "open", range(10, 15), 0.05, 4.0),
+    ("held out, 0.1 m cells", "walled", range(10, 15), 0.1, 0.0),
+    ("held out, 0.1 m cells", "open", range(10, 15), 0.1, 0.0),
+]
 
 
 def _yaml_for(tmp: Path, folder: str, image: str) -> Path:
@@ -69,16 +93,22 @@ def main() -> None:
             res = shelf_sides(ex.shelves, grid)
             times.append(time.perf_counter() - t0)
         n_wall = sum(s.against_wall for s in ex.shelves)
+        wall_t = f"{ex.wall_thickness_m:.2f}" if ex.wall_thickness_m > 0 else "-"
         clipped = sum(i.action == "clipped" for i in res.issues)
         lost = sum(i.action != "clipped" for i in res.issues)
         big_drops = sum(d.area_m2 >= 0.1 for d in ex.dropped)
         rows.append(
             f"| {name} | {grid.frame.width} x {grid.frame.height} @ {grid.resolution} m | {len(ex.shelves)} "
-            f"| {n_wall} | {len(res.sides)} | {clipped} / {lost} | {len(ex.dropped)} ({big_drops} >= 0.1 m2) "
+            f"| {n_wall} | {len(ex.fixtures)} | {wall_t} | {len(res.sides)} | {clipped} / {lost} "
+            f"| {len(ex.dropped)} ({big_drops} >= 0.1 m2) "
             f"| {ex.dash_joins} | {statistics.median(times) * 1000:.0f} |"
         )
         img = render_shelves(
-            grid, ex.shelves, res.sides, title=f"{name}: {len(ex.shelves)} shelves, {len(res.sides)} sides"
+            grid,
+            ex.shelves,
+            res.sides,
+            fixtures=ex.fixtures,
+            title=f"{name}: {len(ex.shelves)} shelves, {len(ex.fixtures)} fixtures, {len(res.sides)} sides",
         )
         out = save_image(img, ROOT / "benchmarks/images" / f"shelves_{name}.png")
         print(f"{out.relative_to(ROOT)}: {out.stat().st_size // 1024} KB", file=sys.stderr)
@@ -86,13 +116,16 @@ def main() -> None:
             polys = [(s.id, Polygon(s.polygon)) for s in ex.shelves]
             for bname, (x, y) in sorted(_bookshelves().items()):
                 d, sid = min((p.distance(Point(x, y)), i) for i, p in polys)
-                book_rows.append(f"| {bname} | ({x:.2f}, {y:.2f}) | {sid} | {d:.2f} | {'yes' if d <= 0.3 else 'NO'} |")
+                kind = next(s.kind for s in ex.shelves if s.id == sid)
+                book_rows.append(
+                    f"| {bname} | ({x:.2f}, {y:.2f}) | {sid} ({kind}) | {d:.2f} | {'yes' if d <= 0.3 else 'NO'} |"
+                )
     lines = [
         machine() + f" Default `ShelfParams`; time = extraction + sides, median of {REPEATS}.",
         "",
-        "| map | size | shelves | against wall | sides | sides clipped / dropped+skipped | blobs dropped "
-        "| dash joins | ms |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| map | size | shelves | against wall | fixtures (not filmed) | wall m | sides "
+        "| sides clipped / dropped+skipped | blobs dropped | dash joins | ms |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
         "aws_bookstore ground truth (free-standing bookshelves; distance from the model origin to the nearest shelf "
@@ -102,13 +135,97 @@ def main() -> None:
         "|---|---|---|---|---|",
         *book_rows,
         "",
-        "Images: `benchmarks/images/shelves_<map>.png` (blue: shelf, orange: against wall, green arrows: sides).",
+        "Images: `benchmarks/images/shelves_<map>.png` (blue: shelf, orange: against wall, grey: fixture, not "
+        "filmed; green arrows: sides).",
         "",
     ]
     text = "\n".join(lines)
     print(text)
     write_section(SECTION, text)
     shutil.rmtree(tmp)
+    plans()
+
+
+def plans() -> None:
+    """Score every plan of every group; worst case per group; overlay and route images of two held-out plans."""
+    rows, worst = [], []
+    for group, family, seeds, res, rot in PLAN_GROUPS:
+        found_min, waste_max, fix_routed, n_fix, times = 1.0, 0.0, 0, 0, []
+        misses: list[str] = []
+        wasted_on: set[str] = set()
+        units = found = 0
+        filmed = wasted = 0.0
+        for seed in seeds:
+            plan = store_plan(family, seed, res, rot)
+            t0 = time.perf_counter()
+            ex = extract_shelves(plan.grid)
+            sides = shelf_sides(ex.shelves, plan.grid).sides
+            times.append(time.perf_counter() - t0)
+            sc = score_plan(plan, ex.shelves, sides)
+            rows.append(
+                f"| {group} | {plan.grid.name} @ {res} m | {sc.units} | {sc.found} ({100 * sc.found_fraction:.0f} %) "
+                f"| {sc.filmed_m:.0f} | {sc.wasted_m:.1f} ({100 * sc.wasted_fraction:.1f} %) "
+                f"| {sc.fixtures_routed} / {sc.fixtures} | {len(ex.fixtures)} | {times[-1] * 1000:.0f} |"
+            )
+            found_min, waste_max = min(found_min, sc.found_fraction), max(waste_max, sc.wasted_fraction)
+            units, found, filmed, wasted = (
+                units + sc.units,
+                found + sc.found,
+                filmed + sc.filmed_m,
+                wasted + sc.wasted_m,
+            )
+            fix_routed, n_fix = fix_routed + sc.fixtures_routed, n_fix + sc.fixtures
+            misses += [f"{plan.grid.name}: {m}" for m in sc.missed]
+            wasted_on |= set(sc.wasted)
+        ok = found_min >= 0.9 and waste_max < 0.05
+        worst.append(
+            f"| {group} | {family} | {len(seeds)} | {units} | {100 * found / units:.1f} % | {100 * found_min:.0f} % "
+            f"| {100 * wasted / max(filmed, 1e-9):.2f} % | {100 * waste_max:.1f} % | {fix_routed} / {n_fix} "
+            f"| {max(times) * 1000:.0f} | {'yes' if ok else 'NO'} |"
+        )
+        if misses or wasted_on:
+            worst.append(
+                f"| | missed: {'; '.join(misses[:6]) or 'none'}{' ...' if len(misses) > 6 else ''}; "
+                f"wasted on: {', '.join(sorted(wasted_on)) or 'nothing'} | | | | | | | | | |"
+            )
+    images = []
+    for family, seed in (("walled", 10), ("open", 10)):
+        plan = store_plan(family, seed)
+        ex = extract_shelves(plan.grid)
+        sides = shelf_sides(ex.shelves, plan.grid).sides
+        out = save_image(
+            render_shelves(plan.grid, ex.shelves, sides, fixtures=ex.fixtures),
+            ROOT / "benchmarks/images" / f"shelves_plan_{plan.grid.name}.png",
+        )
+        result = plan_route(plan.grid, solver="lkh", solver_params=SolverParams(time_limit_s=10.0))
+        route_png = save_image(
+            render_route(plan.grid, result.extraction.shelves, result.route),
+            ROOT / "benchmarks/images" / f"route_plan_{plan.grid.name}.png",
+        )
+        images += [f"`{out.relative_to(ROOT)}`", f"`{route_png.relative_to(ROOT)}`"]
+    lines = [
+        machine() + " Default `ShelfParams`; ms = extraction + sides of one plan (the worst column: the slowest).",
+        "",
+        "Worst case per group (found: true shelving units with a routed shelf at IoU >= 0.5; wasted: filmed face "
+        "length on anything that is not shelving; fixtures routed: true fixtures that get a filmed side):",
+        "",
+        "| group | family | plans | units | found (all) | found (worst plan) | wasted (all) | wasted (worst plan) "
+        "| fixtures routed | ms (worst) | goal met |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+        *worst,
+        "",
+        "Every plan:",
+        "",
+        "| group | plan | units | found | filmed m | wasted m | fixtures routed / true | fixtures found | ms |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+        "Images (a held-out plan of each family, shelves and route): " + ", ".join(images) + ".",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    write_section(PLAN_SECTION, text)
 
 
 if __name__ == "__main__":
