@@ -51,7 +51,7 @@ def wall_thickness(wall: Mask, resolution: float, cap_m: float) -> float:
 def store_floor(free: Mask, wall: Mask) -> Mask:
     """The free cells inside the store: free space within the convex hull of the outer wall.
 
-    A rasterised planimetry may be free (white) outside its walls too, and a door joins that to the inside;
+    A rasterized planimetry may be free (white) outside its walls too, and a door joins that to the inside;
     it is not floor the robot films from, and a shelf face looking onto it (the back of wall shelving) is not
     filmed. Without a wall (a plan of the sales floor only) every free cell is floor.
     """

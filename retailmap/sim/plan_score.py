@@ -65,7 +65,7 @@ def score_plan(
     A true unit is found when a shelf polygon overlaps it with IoU >= ``iou_min``. A side's filmed face counts
     as shelving when the face, pushed half a cell (at least 5 cm) into its shelf, lies mostly (> 50 % of its
     length within ``max(0.1, 1.5 cells)`` m) on a true shelving unit; otherwise its length is wasted, charged
-    to the truth object it lies on (or nothing). Drawn edges fall between cell centres, so a rasterised edge
+    to the truth object it lies on (or nothing). Drawn edges fall between cell centres, so a rasterized edge
     may sit a cell off the drawing.
     """
     polys = [Polygon(s.polygon).buffer(0) for s in shelves]

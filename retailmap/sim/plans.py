@@ -1,6 +1,6 @@
 """Seeded store plans with known answers: drawn planimetries with wall shelving, and open plans with fixtures.
 
-Two families of drawn store plans (filled polygons rasterised at ``resolution``), each with the truth of every
+Two families of drawn store plans (filled polygons rasterized at ``resolution``), each with the truth of every
 object on it:
 
 - ``walled``: a store inside walls ~0.35 m thick with a door; shelving along the walls drawn as a ~1 m
@@ -53,7 +53,7 @@ class PlanObject:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class StorePlan:
-    """A rasterised plan and its truth.
+    """A rasterized plan and its truth.
 
     Attributes
     ----------
@@ -127,7 +127,7 @@ def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) 
     resolution
         Cell size in metres.
     rotation_deg
-        The whole plan turned by this much (counter-clockwise) before rasterising.
+        The whole plan turned by this much (counter-clockwise) before rasterizing.
 
     Returns
     -------
@@ -229,7 +229,7 @@ def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) ->
     resolution
         Cell size in metres.
     rotation_deg
-        The whole plan turned by this much (counter-clockwise) before rasterising.
+        The whole plan turned by this much (counter-clockwise) before rasterizing.
 
     Returns
     -------
