@@ -104,3 +104,20 @@ def test_slam_thickened_wall_is_wall_shelving():
     sides = [d for d in shelf_sides(ex.shelves, grid).sides if d.shelf_id == shelf.id]
     assert not [d for d in sides if min(d.face_start[1], d.face_end[1]) > 7.8]  # the wall side is not filmed
     assert any(abs(d.face_start[1] - 7.1) < 0.06 and d.face_length > 5.0 for d in sides)
+
+
+def test_short_units_in_a_run_are_shelving_a_lone_one_is_a_fixture():
+    """Drawn plan: two 1.2 m units end to end 0.4 m apart are shelving (a run 2.8 m long); a lone 1.2 m unit
+    and a 1.4 m square table are fixtures, with the rule named in their reasons."""
+    from .plans import grid_of, paint, room
+
+    data = room(12.0, 8.0, 0.2)
+    paint(data, 2.0, 5.0, 3.2, 5.6)
+    paint(data, 3.6, 5.0, 4.8, 5.6)
+    paint(data, 8.0, 5.0, 9.2, 5.6)
+    paint(data, 6.0, 1.5, 7.4, 2.9)
+    ex = extract_shelves(grid_of(data))
+    assert sorted(round(float(s.centroid[0]), 1) for s in ex.shelves) == [2.6, 4.2]
+    assert all("run of units end to end" in s.reason for s in ex.shelves)
+    reasons = sorted(f.reason.split(":")[0] for f in ex.fixtures)
+    assert reasons == ["short", "short"]
