@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from _results import machine, write_section
 
-from retailmap.routing import read_atsp, read_drpp, solve_atsp, tour_to_arc_order
+from retailmap.routing import SolverParams, read_atsp, read_drpp, solve_atsp, tour_to_arc_order
 from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
 
 REPO = Path(__file__).resolve().parents[1]
@@ -47,9 +47,11 @@ def _table(path: Path, sep: str | None) -> list[list[str]]:
 
 
 def _solve_all(costs: np.ndarray, offset: int, repeats: int, time_limit: float) -> tuple:
-    runs = [solve_atsp(costs, solver="exact", time_limit_s=time_limit, rng=0) for _ in range(repeats)]
+    runs = [
+        solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=time_limit), rng=0) for _ in range(repeats)
+    ]
     exact = runs[-1]
-    lkh = solve_atsp(costs, solver="lkh", time_limit_s=time_limit, rng=0)
+    lkh = solve_atsp(costs, solver="lkh", params=SolverParams(time_limit_s=time_limit), rng=0)
     greedy = solve_atsp(costs, solver="greedy")
     bound = None if exact.lower_bound is None else exact.lower_bound + offset
     seconds = statistics.median(r.seconds for r in runs)

@@ -17,10 +17,16 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
         choices=[k.value for k in SolverKind],
         default=SolverKind.AUTO.value,
         help="exact = HiGHS LP/MIP with subtour cuts, proves optimality; lkh = LKH heuristic; greedy = nearest "
-        "unvisited (the paper's baseline); auto = exact if it finishes in half the time limit, else lkh "
-        "(default: %(default)s)",
+        "unvisited (the paper's baseline); auto = exact on the whole time limit, reported as lkh (best tour "
+        "and bound) when unproven (default: %(default)s)",
     )
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="time limit in seconds (default 60)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="S",
+        help="wall-time limit of the solve in seconds, transform and LKH setup included (default 60)",
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed of LKH (default: %(default)s)")
     p.add_argument("--config", default=None, metavar="TOML", help="TOML file whose [routing] table sets SolverParams")
 
@@ -43,6 +49,7 @@ def result_fields(result: SolveResult) -> dict[str, Any]:
         "optimal": result.optimal,
         "solver": result.solver.value,
         "seconds": round(result.seconds, 3),
+        "warnings": list(result.warnings),
     }
 
 
@@ -52,8 +59,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "atsp",
         help="solve a TSPLIB ATSP file (FULL_MATRIX) through the ATSP -> STSP path",
         description="Solve a TSPLIB asymmetric TSP file through the 3-node ATSP -> STSP transform and print one "
-        'JSON object {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour"}; the tour '
-        "lists 0-based vertices starting at vertex 0.",
+        'JSON object {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "warnings", "tour"}; '
+        "the tour lists 0-based vertices starting at vertex 0; warnings (also on stderr) say what degraded it.",
     )
     p.add_argument("file", help="TSPLIB .atsp file with EDGE_WEIGHT_FORMAT: FULL_MATRIX")
     add_solver_arguments(p)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from ..routing import read_drpp, solve_atsp, tour_to_arc_order
 from ..routing.drpp_walk import campos_to_atsp, expand_walk
@@ -20,7 +21,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         '{"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour", ...}: cost is the total '
         "closed-route cost including the required arcs, n the number of ATSP vertices (required arcs, plus "
         "the depot if given), tour the required arcs (0-based, file order of all arcs) in service order, "
-        "walk every arc driven.",
+        "walk every arc driven. A file whose header miscounts its arcs is read as its body lists them, with a "
+        "warning.",
     )
     p.add_argument("file", help="Campos-format DRPP instance")
     p.add_argument("--depot", type=int, default=None, metavar="V", help="start/end vertex (1-based as in the file)")
@@ -42,10 +44,13 @@ def run(args: argparse.Namespace) -> int:
         "n": int(transform.costs.shape[0]),
         "cost": walk.cost,
         **result_fields(result),
+        "warnings": [*instance.warnings, *result.warnings],
         "lower_bound": lower,
         "required_cost": transform.required_total,
         "tour": instance.required_arcs[order].tolist(),
         "walk": walk.arcs.tolist(),
     }
+    for line in instance.warnings:
+        print(f"warning: {line}", file=sys.stderr)
     print(json.dumps(out))
     return 0

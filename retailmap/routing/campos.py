@@ -30,6 +30,9 @@ __all__ = ["DrppInstance", "read_drpp"]
 log = logging.getLogger(__name__)
 
 _SPLIT = re.compile(r"[,\s]+")
+# Shortest paths run in float64 with an epsilon per arc (drpp_walk.graph_paths): exact while every path
+# cost stays below 2^52 / |V|^2, and a path costs at most the sum of all arc costs.
+_COST_SUM_LIMIT = 2**52
 _HEADER = ("vertex count", "required-vertex count", "arc count", "component count")
 
 
@@ -51,6 +54,8 @@ class DrppInstance:
         ``(A,) bool``, which arcs must be serviced.
     component_sizes
         Vertex counts of the weakly connected components of the required arcs, as the file states them.
+    warnings
+        What was read differently from the header (e.g. an arc count the body does not match).
     """
 
     name: str
@@ -60,6 +65,7 @@ class DrppInstance:
     costs: NDArray[np.int64]
     required: NDArray[np.bool_]
     component_sizes: tuple[int, ...]
+    warnings: tuple[str, ...] = ()
 
     @property
     def n_arcs(self) -> int:
@@ -93,8 +99,10 @@ def read_drpp(path: str | Path) -> DrppInstance:
     Raises
     ------
     InstanceFormatError
-        On a missing file, a non-integer field, a wrong number of arcs or component sizes, a vertex out of
-        range, a negative cost or a status other than 0/1.
+        On a missing file, a non-integer field, a body that is not whole arcs of 4 fields, component sizes
+        that do not add up, a vertex out of range, a negative cost, a status other than 0/1, or arc costs
+        whose sum reaches ``2^52 / |V|^2`` (beyond it shortest paths would not be exact). A header arc count
+        the body does not match is read as the body says, with a warning (``DrppInstance.warnings``).
     """
     p = Path(path)
     try:
@@ -117,15 +125,25 @@ def read_drpp(path: str | Path) -> DrppInstance:
         if value < 0:
             raise InstanceFormatError(f"{p}: {what} {value} < 0")
     rest = tokens[len(_HEADER) :]
-    if len(rest) != n_comp + 4 * n_arcs:
+    warnings: list[str] = []
+    body = len(rest) - n_comp
+    if body < 0 or body % 4:
         raise InstanceFormatError(
-            f"{p}: expected {n_comp} component sizes and {n_arcs} arcs of 4 fields "
-            f"({n_comp + 4 * n_arcs} numbers), found {len(rest)}"
+            f"{p}: expected {n_comp} component sizes and then arcs of 4 fields, found {len(rest)} numbers "
+            f"({body} after the component sizes, not a multiple of 4)"
         )
+    if body // 4 != n_arcs:
+        # Published files exist whose header miscounts their arcs: the body is what the file holds.
+        warnings.append(f"{p.name}: header says {n_arcs} arcs, the file lists {body // 4}; read as listed")
+        log.info("%s", warnings[-1])  # carried in DrppInstance.warnings; the CLI prints it
+        n_arcs = body // 4
     sizes = tuple(v for _, v in rest[:n_comp])
     if sum(sizes) != n_req_vertices:
         raise InstanceFormatError(f"{p}: component sizes sum to {sum(sizes)}, header says {n_req_vertices}")
-    arcs = np.asarray([v for _, v in rest[n_comp:]], dtype=np.int64).reshape(n_arcs, 4)
+    try:
+        arcs = np.asarray([v for _, v in rest[n_comp:]], dtype=np.int64).reshape(n_arcs, 4)
+    except OverflowError:
+        raise InstanceFormatError(f"{p}: a number does not fit a 64-bit integer") from None
     lines = np.asarray([ln for ln, _ in rest[n_comp:]], dtype=np.int64).reshape(n_arcs, 4)
     one_line_each = bool(np.all(lines == lines[:, :1])) and len(set(lines[:, 0].tolist())) == n_arcs
     if not one_line_each:
@@ -138,6 +156,12 @@ def read_drpp(path: str | Path) -> DrppInstance:
             raise InstanceFormatError(f"{where}: negative cost {cost}")
         if status not in (0, 1):
             raise InstanceFormatError(f"{where}: status {status} is not 0 or 1")
+    total = sum(int(c) for c in arcs[:, 2].tolist())
+    if total >= _COST_SUM_LIMIT // max(n_vertices, 1) ** 2:
+        raise InstanceFormatError(
+            f"{p}: arc costs sum to {total}; they must sum to less than 2^52 / |V|^2 = "
+            f"{_COST_SUM_LIMIT // max(n_vertices, 1) ** 2} for exact shortest paths and route costs"
+        )
     instance = DrppInstance(
         name=p.name,
         n_vertices=n_vertices,
@@ -146,6 +170,7 @@ def read_drpp(path: str | Path) -> DrppInstance:
         costs=np.ascontiguousarray(arcs[:, 2]),
         required=np.ascontiguousarray(arcs[:, 3]) == 1,
         component_sizes=sizes,
+        warnings=tuple(warnings),
     )
     for arr in (instance.tails, instance.heads, instance.costs, instance.required):
         arr.setflags(write=False)

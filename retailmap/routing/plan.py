@@ -33,6 +33,9 @@ log = logging.getLogger(__name__)
 
 Progress = Callable[[str], None]
 
+_TRACE_RESERVE_S = 1.0  # kept from the time limit for the greedy baseline and tracing the path after solving
+_MIN_SOLVE_S = 1.0  # the solver gets at least this long even when extraction used up the limit
+
 
 def _quiet(_: str) -> None:
     return None
@@ -130,7 +133,8 @@ def plan_route(
     grid
         The store map.
     shelf_params, path_params, solver_params, plan_params
-        Settings of each stage; defaults from the paper where it gives them.
+        Settings of each stage; defaults from the paper where it gives them. ``solver_params.time_limit_s``
+        bounds the whole plan: the solver gets what extraction and driving distances left of it.
     solver
         ``auto`` (exact within the time limit, else LKH), ``exact``, ``lkh`` or ``greedy``.
     start
@@ -202,7 +206,15 @@ def plan_route(
     required = _mm(np.array([s.length for s in sides]))
     transform = drpp_to_atsp(required, _mm(d[:-1, :-1]), from_depot=_mm(d[-1, :-1]), to_depot=_mm(d[:-1, -1]))
     progress(f"solving the {len(sides) + 1}-vertex ATSP")
-    result = solve_atsp(transform.costs, solver=solver, params=solver_params, rng=rng)
+    params = solver_params or SolverParams()
+    # The time limit is the whole plan's: what extraction and distances took is no longer the solver's.
+    left = params.time_limit_s - (time.perf_counter() - t0) - _TRACE_RESERVE_S
+    if left < _MIN_SOLVE_S:
+        log.warning(
+            "%.1f s of the %.1f s time limit used before solving", params.time_limit_s - left, params.time_limit_s
+        )
+    params = dataclasses.replace(params, time_limit_s=max(left, _MIN_SOLVE_S))
+    result = solve_atsp(transform.costs, solver=solver, params=params, rng=rng)
     greedy = solve_atsp(transform.costs, solver=SolverKind.GREEDY, params=solver_params)
     order = tour_to_arc_order(transform, result.tour)
 

@@ -19,6 +19,7 @@ __all__ = ["parse_solver", "solve_atsp"]
 
 log = logging.getLogger(__name__)
 
+_MIN_SOLVER_S = 0.05  # a solver always gets this long, even when the transform used up the limit
 _ENUMERATE_UP_TO = 3  # below the STSP solvers' minimum size: every tour is enumerated instead
 
 
@@ -44,7 +45,6 @@ def solve_atsp(
     *,
     solver: str | SolverKind = SolverKind.AUTO,
     params: SolverParams | None = None,
-    time_limit_s: float | None = None,
     rng: np.random.Generator | int | None = None,
     clock: Clock = time.monotonic,
 ) -> SolveResult:
@@ -57,9 +57,8 @@ def solve_atsp(
     solver
         ``auto``, ``exact``, ``lkh`` or ``greedy`` (see :mod:`retailmap.routing.solvers`).
     params
-        Solver settings; defaults to :class:`SolverParams` ().
-    time_limit_s
-        Overrides ``params.time_limit_s``.
+        Solver settings; defaults to :class:`SolverParams` (). ``params.time_limit_s`` bounds the whole call,
+        building the transform included (change it with :func:`dataclasses.replace`).
     rng
         Seed or generator for LKH; the same seed gives the same tour.
     clock
@@ -88,8 +87,6 @@ def solve_atsp(
     start = clock()
     kind = parse_solver(solver)
     p = params if params is not None else SolverParams()
-    if time_limit_s is not None:
-        p = dataclasses.replace(p, time_limit_s=time_limit_s)
     gen = np.random.default_rng(rng)
     s = check_costs(costs)
     n = s.shape[0]
@@ -99,7 +96,8 @@ def solve_atsp(
         c = tour_cost(s, best)
         return SolveResult(best, c, c, True, kind if kind is not SolverKind.AUTO else SolverKind.EXACT, clock() - start)
     problem = make_problem(s)
-    raw = SOLVERS[kind](problem, p, rng=gen, clock=clock)
+    left = p.time_limit_s - (clock() - start)  # the transform's time counts against the limit
+    raw = SOLVERS[kind](problem, dataclasses.replace(p, time_limit_s=max(left, _MIN_SOLVER_S)), rng=gen, clock=clock)
     tour = stsp_to_atsp_tour(raw.tour, n)
     tour = np.roll(tour, -int(np.flatnonzero(tour == 0)[0]))
     cost = tour_cost(s, tour)
@@ -110,4 +108,4 @@ def solve_atsp(
         raise TourError(f"{raw.solver.value}: lower bound {bound} above the cost {cost} of a tour")
     optimal = raw.optimal and bound == cost
     log.info("%s: n=%d cost=%d bound=%s optimal=%s", raw.solver.value, n, cost, bound, optimal)
-    return SolveResult(tour, cost, bound, optimal, raw.solver, clock() - start)
+    return SolveResult(tour, cost, bound, optimal, raw.solver, clock() - start, raw.warnings)

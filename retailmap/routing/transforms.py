@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import CostMatrixError, TourError
 
 __all__ = [
+    "COST_SUM_LIMIT",
     "StspEdges",
     "atsp_to_stsp",
     "atsp_tour_to_stsp",
@@ -34,6 +35,10 @@ __all__ = [
     "stsp_to_atsp_tour",
     "tour_cost",
 ]
+
+
+COST_SUM_LIMIT = 2**53
+"""Bound on ``sum_i max_j s_ij`` (every tour's cost, and ``M - 1``): exact in int64 sums and in float64."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -68,7 +73,9 @@ def check_costs(costs: ArrayLike) -> NDArray[np.int64]:
     Raises
     ------
     CostMatrixError
-        If it is not a non-empty square matrix of integers, or an off-diagonal cost is negative.
+        If it is not a non-empty square matrix of integers, an off-diagonal cost is negative, or the sum over
+        rows of each row's largest cost (a bound on every tour, and ``M - 1``) reaches ``2^53``: beyond that
+        int64 sums of the transform and the float64 LP would no longer be exact.
     """
     a = np.asarray(costs)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
@@ -76,11 +83,19 @@ def check_costs(costs: ArrayLike) -> NDArray[np.int64]:
     integral_floats = np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a))
     if not np.issubdtype(a.dtype, np.integer) and not integral_floats:
         raise CostMatrixError(f"cost matrix must hold integers (e.g. millimetres), got dtype {a.dtype}")
+    if integral_floats and a.size and float(np.abs(a).max()) >= 2.0**63:
+        raise CostMatrixError("cost matrix holds a value that does not fit a 64-bit integer")
     out = a.astype(np.int64, copy=True)
     np.fill_diagonal(out, 0)
     if out.min() < 0:
         i, j = np.unravel_index(int(np.argmin(out)), out.shape)
         raise CostMatrixError(f"negative cost {int(out[i, j])} at ({i}, {j})")
+    worst = sum(int(v) for v in out.max(axis=1).tolist())  # Python ints: no overflow while checking
+    if worst >= COST_SUM_LIMIT:
+        raise CostMatrixError(
+            f"costs too large: the rows' largest costs sum to {worst}, which must stay below 2^53 = "
+            f"{COST_SUM_LIMIT} so that tour costs and the forbidden-pair cost M are exact (scale the costs down)"
+        )
     return out
 
 

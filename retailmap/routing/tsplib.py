@@ -114,7 +114,10 @@ def read_atsp(path: str | Path) -> AtspInstance:
     except ValueError:
         bad = next(t for t in tokens if not _is_int(t))
         raise InstanceFormatError(f"{p}: {_SECTION}: {bad!r} is not an integer") from None
-    costs = np.asarray(values, dtype=np.int64).reshape(n, n)
+    try:
+        costs = np.asarray(values, dtype=np.int64).reshape(n, n)
+    except OverflowError:
+        raise InstanceFormatError(f"{p}: {_SECTION}: a number does not fit a 64-bit integer") from None
     np.fill_diagonal(costs, 0)
     costs.setflags(write=False)
     name = header.get("NAME", p.stem) or p.stem

@@ -16,7 +16,8 @@ def test_atsp_prints_one_json_object(capsys: pytest.CaptureFixture[str]) -> None
     """The atsp command prints exactly the documented keys with the proven optimum of the tiny file."""
     assert main(["atsp", str(DATA / "tiny4.atsp.txt"), "--solver", "exact"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour"}
+    assert set(out) == {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "warnings", "tour"}
+    assert out["warnings"] == []
     assert out["name"] == "tiny4" and out["n"] == 4 and out["cost"] == 10 and out["optimal"] is True
     assert out["tour"] == [0, 1, 2, 3]
 
@@ -35,3 +36,27 @@ def test_bad_files_exit_2_with_one_line(argv: list[str], capsys: pytest.CaptureF
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and Path(argv[1]).name in err
+
+
+def test_atsp_with_2_to_62_infinities_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """2^62 'infinity' entries would wrap int64 sums into a negative 'optimal' cost: refused, bound stated."""
+    path = tmp_path / "inf.atsp"
+    big = 2**62
+    path.write_text(f"NAME: inf\nDIMENSION: 3\nEDGE_WEIGHT_SECTION\n0 1 {big}\n{big} 0 1\n1 {big} 0\nEOF\n")
+    assert main(["atsp", str(path), "--solver", "exact"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    err = captured.err.strip()
+    assert "\n" not in err and "2^53" in err and str(3 * big) in err
+
+
+def test_drpp_header_miscount_is_read_and_warned(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A Campos file whose header says one arc fewer than it lists solves as listed, the JSON carrying a warning."""
+    path = tmp_path / "miscount.drpp"
+    path.write_bytes(b"3\r\n3\r\n2\r\n1\r\n3\r\n1,2,5,1\r\n2,3,4,1\r\n3,1,2,0\r\n")
+    assert main(["drpp", str(path), "--solver", "exact"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["cost"] == 11 and out["optimal"] is True
+    assert out["warnings"] == ["miscount.drpp: header says 2 arcs, the file lists 3; read as listed"]
+    assert "header says 2 arcs" in captured.err

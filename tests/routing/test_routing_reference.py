@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from conftest import shared_data_dir
 
-from retailmap.routing import read_atsp, read_drpp, solve_atsp, tour_to_arc_order
+from retailmap.routing import SolverParams, read_atsp, read_drpp, solve_atsp, tour_to_arc_order
 from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
 from retailmap.routing.transforms import tour_cost
 
@@ -37,7 +37,7 @@ def _marks(name: str, slow: set[str]) -> list[pytest.MarkDecorator]:
 def test_tsplib_optimum(shared_data: Path, name: str, optimum: int) -> None:
     """The exact solver, through ATSP -> STSP -> decode, reaches the TSPLIB optimum and proves it."""
     inst = read_atsp(shared_data / "tsplib" / f"{name}.atsp")
-    result = solve_atsp(inst.costs, solver="exact", time_limit_s=TIME_LIMIT_S, rng=0)
+    result = solve_atsp(inst.costs, solver="exact", params=SolverParams(time_limit_s=TIME_LIMIT_S), rng=0)
     assert result.cost == optimum == tour_cost(inst.costs, result.tour)
     assert result.optimal and result.lower_bound == optimum
 
@@ -47,7 +47,7 @@ def test_drpp_optimum(shared_data: Path, name: str, optimum: int) -> None:
     """DRPP -> ATSP -> STSP -> exact -> decode -> walk: verified closed walk at the OPTIMA.tsv route cost."""
     inst = read_drpp(shared_data / "drpp" / name)
     transform, paths = campos_to_atsp(inst)
-    result = solve_atsp(transform.costs, solver="exact", time_limit_s=TIME_LIMIT_S, rng=0)
+    result = solve_atsp(transform.costs, solver="exact", params=SolverParams(time_limit_s=TIME_LIMIT_S), rng=0)
     walk = expand_walk(inst, paths, tour_to_arc_order(transform, result.tour))
     assert walk.cost == transform.route_cost(result.cost) == optimum
     assert result.optimal

@@ -41,7 +41,7 @@ matrices = st.builds(
 def test_exact_equals_brute_force(costs: np.ndarray) -> None:
     """On n <= 7 the exact solver's tour costs the brute-force optimum and is proven optimal."""
     np.fill_diagonal(costs, 0)
-    result = solve_atsp(costs, solver="exact", time_limit_s=30)
+    result = solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=30))
     assert is_tour(result.tour, costs.shape[0])
     assert result.cost == brute_force(costs) == tour_cost(costs, result.tour)
     assert result.optimal and result.lower_bound == result.cost
@@ -94,7 +94,7 @@ def test_exact_out_of_time_still_returns_a_valid_tour(shared_data: Path) -> None
         t[0] += 100.0
         return t[0]
 
-    result = solve_atsp(costs, solver="exact", time_limit_s=1.0, rng=0, clock=clock)
+    result = solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=1.0), rng=0, clock=clock)
     assert is_tour(result.tour, 71)
     assert result.cost == tour_cost(costs, result.tour) >= 1950
     assert result.lower_bound is None or result.lower_bound <= 1950

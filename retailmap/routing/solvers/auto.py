@@ -1,4 +1,4 @@
-"""The default solver: exact when it can finish within the time limit, otherwise LKH with the exact bound."""
+"""The default solver: the exact solver on the whole budget; unproven, its best tour (LKH's included) and bound."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from . import exact, lkh
+from . import exact
 from .base import Clock, SolveResult, SolverKind, SolverParams, StspProblem
 
 __all__ = ["solve"]
@@ -24,28 +24,24 @@ def solve(
     clock: Clock = time.monotonic,
     incumbent: SolveResult | None = None,
 ) -> SolveResult:
-    """Run :mod:`exact` on ``params.auto_exact_share`` of the time limit, then LKH on the rest if unproven.
+    """Run :mod:`exact` on all of ``params.time_limit_s``; label the answer ``LKH`` when it is not proven.
 
     Returns
     -------
     SolveResult
-        ``solver`` is ``EXACT`` when the exact solver proved its tour, otherwise ``LKH``; the tour is the best
-        of both, ``lower_bound`` the exact solver's bound.
+        ``solver`` is ``EXACT`` when the tour is proven optimal, otherwise ``LKH``: the exact solver seeds
+        itself with an LKH tour and keeps the best tour it meets, so an unproven answer is at least as good
+        as LKH's, and ``lower_bound`` is the best bound the proof reached (never clamped to the cost).
+
+    Notes
+    -----
+    The proof gets the whole budget because LKH is already inside it (a quarter of the time left after the
+    LP at most); falling back to a second LKH run would only spend time the proof could use.
     """
-    start = clock()
-    exact_params = dataclasses.replace(params, time_limit_s=params.time_limit_s * params.auto_exact_share)
-    first = exact.solve(problem, exact_params, rng=rng, clock=clock, incumbent=incumbent)
-    if first.optimal:
-        return dataclasses.replace(first, seconds=clock() - start)
-    remaining = params.time_limit_s - (clock() - start)
-    log.info("auto: exact unproven (gap %.4f), LKH for the remaining %.1f s", first.gap or 0.0, remaining)
-    best = first
-    if remaining > 0:
-        second = lkh.solve(
-            problem, dataclasses.replace(params, time_limit_s=remaining), rng=rng, clock=clock, incumbent=first
-        )
-        if second.cost < best.cost:
-            best = second
-    bound = first.lower_bound
-    optimal = bound is not None and bound >= best.cost
-    return SolveResult(best.tour, best.cost, bound, optimal, SolverKind.LKH, clock() - start)
+    result = exact.solve(problem, params, rng=rng, clock=clock, incumbent=incumbent)
+    if result.optimal:
+        return result
+    log.info(
+        "auto: unproven within %.1f s (gap %.4f); returning the best tour found", params.time_limit_s, result.gap or 0.0
+    )
+    return dataclasses.replace(result, solver=SolverKind.LKH)

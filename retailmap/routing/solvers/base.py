@@ -41,8 +41,8 @@ class SolverParams:
     Attributes
     ----------
     time_limit_s
-        Wall-time budget of one solve in seconds; the exact solver returns its best tour and bound when it
-        runs out.
+        Wall-time budget of one solve in seconds, everything included (the transform, LKH's setup); the
+        exact solver returns its best tour and bound when it runs out.
     lkh_runs
         LKH ``RUNS`` (independent restarts; LKH-3 default 10, one is usually optimal on these sizes).
     lkh_max_trials
@@ -51,8 +51,6 @@ class SolverParams:
         Give the exact solver an LKH tour as its first upper bound (it then often only has to prove it).
     max_cut_rounds
         Most LP cut rounds before the exact solver switches to the MIP phase.
-    auto_exact_share
-        Share of ``time_limit_s`` the ``auto`` solver gives the exact solver before falling back to LKH.
     """
 
     time_limit_s: float = 60.0
@@ -60,14 +58,12 @@ class SolverParams:
     lkh_max_trials: int | None = None
     seed_exact_with_lkh: bool = True
     max_cut_rounds: int = 200
-    auto_exact_share: float = 0.5
 
     def __post_init__(self) -> None:
         check(self.time_limit_s > 0, f"time_limit_s {self.time_limit_s} must be > 0")
         check(self.lkh_runs >= 1, f"lkh_runs {self.lkh_runs} must be >= 1")
         check(self.lkh_max_trials is None or self.lkh_max_trials >= 1, "lkh_max_trials must be >= 1 or None")
         check(self.max_cut_rounds >= 0, f"max_cut_rounds {self.max_cut_rounds} must be >= 0")
-        check(0 < self.auto_exact_share <= 1, f"auto_exact_share {self.auto_exact_share} must be in (0, 1]")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -122,6 +118,8 @@ class SolveResult:
         Which solver produced it.
     seconds
         Wall time spent.
+    warnings
+        What degraded the result (e.g. LKH stopped at the time limit without a tour), one line each.
     """
 
     tour: NDArray[np.int64]
@@ -130,6 +128,7 @@ class SolveResult:
     optimal: bool
     solver: SolverKind
     seconds: float
+    warnings: tuple[str, ...] = ()
 
     @property
     def gap(self) -> float | None:

@@ -1,175 +1,140 @@
-"""The exact solver: branch-and-cut style LP/MIP on the sparse STSP with HiGHS, proving optimality.
+"""The exact solver: the ATSP as an assignment LP with subtour cuts and pricing, then a reduced MIP (HiGHS).
 
-Only the finite edges of the 3-node STSP are variables (``M`` pairs never enter the model).
+The solver works on the ATSP itself (one column per arc), not on the 3-node STSP: the assignment LP has
+``2n`` rows instead of ``3n`` and no degenerate chain edges, and reduced-cost fixing against the LKH tour
+leaves a MIP of a few arcs per vertex. Its tour is handed back encoded on the STSP like every solver's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Any
 
 import highspy
 import numpy as np
 from numpy.typing import NDArray
 
-from ..transforms import StspEdges, tour_cost
-from . import lkh
+from ...errors import SolverError
+from ..transforms import atsp_tour_to_stsp, stsp_to_atsp_tour, tour_cost
+from . import greedy, lkh
+from .arc_model import ArcModel
 from .base import Clock, SolveResult, SolverKind, SolverParams, StspProblem
-from .cuts import component_cuts, cycles_from_edges, min_cut, patch_cycles, tour_from_edges
-from .highs_model import add_subtour_cuts, degree_model, run
+from .cuts import component_cuts, min_cut
+from .highs_model import run
+from .successors import cycles_of, patch, successors_of
 
 __all__ = ["solve"]
 
 log = logging.getLogger(__name__)
 
-_INT_TOL = 1e-6  # LP value within this of 0/1 counts as integral
+_CORE_ARCS = 10  # cheapest out- and in-arcs per vertex in the first LP
+_INT_TOL = 1e-6
 _BOUND_TOL = 1e-6  # objective slack before rounding a bound up to the next integer
-# Integer costs: a tour better than the incumbent is at least 1 cheaper, so an absolute gap below 1 proves.
-_MIP_ABS_GAP = 1.0 - 1e-3
-_LKH_SHARE = 0.25
-_MAX_UNION_SUBTOURS = 6  # 31 cuts at most per round  # of the remaining time, at most, for the LKH seed
+_LKH_SHARE = 0.25  # of the time left after the LP, at most, for the LKH upper bound
+_MAX_UNION_SUBTOURS = 6
 
 
 @dataclass
-class _Model:
-    """The HiGHS model and what the cut loop knows so far (mutable working state, private)."""
+class _Best:
+    """Incumbent tour and proven bound (mutable working state, private)."""
 
-    edges: StspEdges
-    dense: NDArray[np.int64]
-    highs: highspy.Highs
-    best_tour: NDArray[np.int64] | None = None
-    best_cost: int | None = None
+    costs: NDArray[np.int64]
+    tour: NDArray[np.int64] | None = None
+    cost: int | None = None
     bound: int = 0
-    n_cuts: int = field(default=0)
 
-    def offer(self, tour: NDArray[np.int64], cost: int) -> None:
-        if self.best_cost is None or cost < self.best_cost:
-            self.best_tour, self.best_cost = tour, cost
+    def offer(self, tour: NDArray[np.int64]) -> None:
+        cost = tour_cost(self.costs, tour)
+        if self.cost is None or cost < self.cost:
+            self.tour, self.cost = tour, cost
             log.debug("exact: incumbent %d", cost)
 
-    def raise_bound(self, objective: float) -> None:
-        self.bound = max(self.bound, math.ceil(objective - _BOUND_TOL))
+    def raise_bound(self, value: float) -> None:
+        self.bound = max(self.bound, math.ceil(value - _BOUND_TOL))
 
     @property
     def proven(self) -> bool:
-        return self.best_cost is not None and self.bound >= self.best_cost
+        return self.cost is not None and self.bound >= self.cost
 
 
-def _as_tour(model: _Model, x: NDArray[np.float64]) -> NDArray[np.int64] | None:
-    e = model.edges
+def _core(costs: NDArray[np.int64], tour: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The first LP's arcs: each vertex's cheapest out- and in-arcs and the arcs of a known tour."""
+    n = costs.shape[0]
+    c = costs.astype(np.float64)
+    np.fill_diagonal(c, np.inf)
+    k = min(_CORE_ARCS, n - 1)
+    keep = np.zeros((n, n), dtype=bool)
+    rows = np.arange(n)[:, None]
+    keep[rows, np.argpartition(c, k - 1, axis=1)[:, :k]] = True
+    keep[np.argpartition(c, k - 1, axis=0)[:k, :], rows.T] = True
+    keep[tour, np.roll(tour, -1)] = True
+    np.fill_diagonal(keep, False)
+    tails, heads = np.nonzero(keep)
+    return tails.astype(np.int64), heads.astype(np.int64)
+
+
+def _separate(model: ArcModel, x: NDArray[np.float64]) -> list[NDArray[np.bool_]]:
+    """Violated subtour cuts of an LP solution: components of its support, else a global minimum cut < 1."""
+    masks = component_cuts(model.n, model.tails, model.heads, x)
+    if masks:
+        return masks
+    # x(delta+(S)) = x(delta-(S)) under the degree rows, so x(delta+(S)) < 1 iff the symmetric cut is < 2.
+    cut = min_cut(model.n, model.tails, model.heads, x)
+    return [] if cut is None else [cut]
+
+
+def _offer_cover(best: _Best, model: ArcModel, x: NDArray[np.float64]) -> list[NDArray[np.int64]] | None:
+    """If ``x`` is an integral cycle cover, offer it (patched into a tour) and return its cycles."""
+    if not bool(np.all((x < _INT_TOL) | (x > 1.0 - _INT_TOL))):
+        return None
     on = x > 0.5
-    return tour_from_edges(e.n_nodes, e.u[on], e.v[on])
+    succ = successors_of(model.n, model.tails[on], model.heads[on])
+    if succ is None:
+        return None
+    cycles = cycles_of(succ)
+    best.offer(cycles[0] if len(cycles) == 1 else patch(best.costs, cycles))
+    return cycles
 
 
-def _patch(model: _Model, x: NDArray[np.float64]) -> None:
-    """Offer the tour patched from an integral 2-matching with subtours."""
-    e = model.edges
-    on = x > 0.5
-    cycles = cycles_from_edges(e.n_nodes, e.u[on], e.v[on])
-    if cycles is None or len(cycles) < 2:
-        return
-    tour = patch_cycles(cycles, model.dense)
-    cost = tour_cost(model.dense, tour)
-    if cost < _forbidden(model):  # no forbidden M pair used
-        model.offer(tour, cost)
-
-
-def _forbidden(model: _Model) -> int:
-    return int(model.dense.max())
-
-
-def _lp_phase(model: _Model, params: SolverParams, deadline: float, clock: Clock) -> bool:
-    """Cut loop on the LP relaxation; True when it already proved a tour optimal."""
-    e = model.edges
+def _lp_phase(model: ArcModel, best: _Best, params: SolverParams, deadline: float, clock: Clock) -> float | None:
+    """Cut and price until no cut is violated and no arc prices out; return the LP value (a bound) or None."""
     for _ in range(params.max_cut_rounds):
         finished, x = run(model.highs, deadline - clock())
         if not finished or x is None:
-            return False
-        model.raise_bound(model.highs.getInfo().objective_function_value)
-        if model.proven:
-            return True
-        masks = component_cuts(e.n_nodes, e.u, e.v, x)
-        if masks and bool(np.all((x < _INT_TOL) | (x > 1.0 - _INT_TOL))):
-            _patch(model, x)
-            if model.proven:
-                return True
-        if not masks:
-            integral = bool(np.all((x < _INT_TOL) | (x > 1.0 - _INT_TOL)))
-            if integral:
-                tour = _as_tour(model, x)
-                if tour is not None:
-                    model.offer(tour, int(e.w[x > 0.5].sum()))
-                    return model.proven
-            cut = min_cut(e.n_nodes, e.u, e.v, x)
-            if cut is None:
-                log.debug("exact: no violated cut found in a fractional LP solution")
-                return False
-            masks = [cut]
-        model.n_cuts += add_subtour_cuts(model.highs, model.edges, masks)
+            return None
+        value = float(model.highs.getInfo().objective_function_value)
+        if best.cost is not None and math.ceil(value - _BOUND_TOL) >= best.cost:
+            best.raise_bound(value + _lagrangian_slack(model))
+        if best.proven:
+            return value
+        masks = _separate(model, x)
+        _offer_cover(best, model, x)
+        if masks:
+            model.add_cuts(masks)
+        elif model.price(max(model.n, 100)) == 0:
+            return value  # converged (and optimal, when x is a tour: then its cost equals the bound)
         if clock() >= deadline:
-            return False
-    return False
+            return None
+    return None
 
 
-def _mip_phase(model: _Model, deadline: float, clock: Clock) -> None:
-    """Integer solves, adding the subtours of each integer solution as cuts, until a tour is proven."""
-    h, e = model.highs, model.edges
-    # Presolve re-runs on every round and costs more than it saves on these small, dense-ish models.
-    h.setOptionValue("presolve", "off")
-    h.setOptionValue("mip_rel_gap", 0.0)
-    h.setOptionValue("mip_abs_gap", _MIP_ABS_GAP)
-    m = e.n_edges
-    h.changeColsIntegrality(m, np.arange(m, dtype=np.int32), np.full(m, highspy.HighsVarType.kInteger))
-    while clock() < deadline and not model.proven:
-        if model.best_tour is not None:
-            start = highspy.HighsSolution()
-            start.col_value = _edge_vector(model, model.best_tour)
-            start.value_valid = True
-            h.setSolution(start)
-        finished, x = run(model.highs, deadline - clock())
-        info = h.getInfo()
-        if not finished:
-            dual = info.mip_dual_bound
-            if math.isfinite(dual):
-                model.raise_bound(dual)
-            if x is not None and (tour := _as_tour(model, x)) is not None:
-                model.offer(tour, _tour_cost_edges(model, tour))
-            elif x is not None:
-                _patch(model, x)
-            return
-        if x is None:
-            return
-        tour = _as_tour(model, x)
-        if tour is not None:
-            model.offer(tour, _tour_cost_edges(model, tour))
-            model.raise_bound(info.objective_function_value)
-            return
-        # The integer optimum of the relaxation is a bound even when it has subtours.
-        model.raise_bound(info.objective_function_value)
-        _patch(model, x)
-        masks = _with_unions(component_cuts(e.n_nodes, e.u, e.v, x))
-        log.debug(
-            "exact: MIP round: value %.0f, %d subtours, %d nodes",
-            info.objective_function_value,
-            len(masks),
-            info.mip_node_count,
-        )
-        model.n_cuts += add_subtour_cuts(model.highs, model.edges, masks)
+def _lagrangian_slack(model: ArcModel) -> float:
+    """``sum_i min(0, min_j rc_ij)``: added to the LP value it bounds every tour even before pricing is done."""
+    rc = model.reduced_costs()
+    return float(np.minimum(rc.min(axis=1), 0.0).sum())
 
 
 def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
-    """Return the subtours and every union of them (up to complement), all valid cuts, when there are few.
-
-    An integer solution with ``k`` subtours is cut off by any one of them, but the next solve tends to merge
-    just some of them; cutting all ``2^(k-1) - 1`` unions at once removes those answers in one round.
-    """
+    """The subtours and, when there are few, every union of them (up to complement): all are valid cuts."""
     k = len(masks)
     if k < 3 or k > _MAX_UNION_SUBTOURS:
         return masks
     out = []
-    for bits in range(1, 2 ** (k - 1)):  # subsets without the last subtour: one per complement pair
+    for bits in range(1, 2 ** (k - 1)):
         union = np.zeros_like(masks[0])
         for i in range(k - 1):
             if bits >> i & 1:
@@ -178,21 +143,77 @@ def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
     return out
 
 
-def _edge_vector(model: _Model, tour: NDArray[np.int64]) -> NDArray[np.float64]:
-    e = model.edges
-    a, b = tour, np.roll(tour, -1)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    key = e.u * e.n_nodes + e.v
-    order = np.argsort(key)
-    pos = order[np.searchsorted(key, lo * e.n_nodes + hi, sorter=order)]
-    x = np.zeros(e.n_edges)
-    x[pos] = 1.0
-    return x
+class _Harvest:
+    """MIP solution callback: every integer solution HiGHS finds on its way is offered, its subtours kept as cuts."""
+
+    def __init__(self, mip: ArcModel, best: _Best) -> None:
+        self.mip, self.best = mip, best
+        self.masks: list[NDArray[np.bool_]] = []
+
+    def on_solution(self, event: Any) -> None:
+        x = np.asarray(event.data_out.mip_solution, dtype=np.float64)
+        cycles = _offer_cover(self.best, self.mip, x)
+        if cycles is not None and len(cycles) > 1:
+            self.masks.extend(np.isin(np.arange(self.mip.n), c) for c in cycles)
 
 
-def _tour_cost_edges(model: _Model, tour: NDArray[np.int64]) -> int:
-    """Cost of an STSP tour over the model's edges."""
-    return int(model.edges.w[_edge_vector(model, tour) > 0.5].sum())
+def _mip_phase(model: ArcModel, lp_value: float, best: _Best, deadline: float, clock: Clock) -> None:
+    """Fix arcs by reduced cost against the incumbent, then solve the MIP on the rest, cutting its subtours.
+
+    Notes
+    -----
+    With LP value ``z`` and reduced costs ``rc`` (all ``>= 0`` after pricing), every tour ``x`` costs at least
+    ``z + rc . x``; a tour cheaper than the incumbent ``U`` costs at most ``U - 1`` (integer costs), so it uses
+    no arc with ``rc > U - 1 - z``. The MIP over the remaining arcs, with the objective cut off at
+    ``U - 1/2``, is infeasible exactly when ``U`` is optimal; an integer answer with subtours is a bound and
+    gets its subtours (and their unions) as cuts.
+    """
+    if best.cost is None or best.tour is None:
+        return
+    rc = model.reduced_costs()
+    keep = rc <= best.cost - 1 - lp_value + 1e-6
+    tails, heads = np.nonzero(keep)
+    log.info("exact: reduced-cost fixing keeps %d of %d arcs", tails.shape[0], model.n * (model.n - 1))
+    mip = ArcModel.build(model.costs, tails.astype(np.int64), heads.astype(np.int64))
+    mip.add_cuts([c.mask for c in model.cuts])
+    h = mip.highs
+    k = mip.tails.shape[0]
+    h.changeColsBounds(k, np.arange(k, dtype=np.int32), np.zeros(k), np.ones(k))
+    h.changeColsIntegrality(k, np.arange(k, dtype=np.int32), np.full(k, highspy.HighsVarType.kInteger))
+    h.setOptionValue("mip_rel_gap", 0.0)
+    h.setOptionValue("presolve", "off")
+    h.setOptionValue("mip_abs_gap", 1.0 - 1e-3)
+    harvest = _Harvest(mip, best)
+    h.cbMipSolution += harvest.on_solution
+    while clock() < deadline and not best.proven:
+        h.setOptionValue("objective_bound", best.cost - 0.5)
+        harvest.masks = []
+        finished, x = run(h, deadline - clock())
+        status = h.getModelStatus()
+        if status == highspy.HighsModelStatus.kInfeasible:
+            best.raise_bound(best.cost)  # no tour below the incumbent among the arcs left: it is optimal
+            return
+        info = h.getInfo()
+        if not finished or x is None:
+            if math.isfinite(info.mip_dual_bound):
+                best.raise_bound(min(info.mip_dual_bound, best.cost))
+            if x is not None:
+                _offer_cover(best, mip, x)
+            return
+        best.raise_bound(min(info.objective_function_value, best.cost))
+        cycles = _offer_cover(best, mip, x)
+        if cycles is None:
+            raise SolverError("exact: the MIP returned no integral cycle cover")
+        if len(cycles) == 1:
+            return
+        masks = [np.isin(np.arange(mip.n), c) for c in cycles]
+        log.debug(
+            "exact: MIP round: value %.0f, %d subtours, %d more from other solutions",
+            info.objective_function_value,
+            len(cycles),
+            len(harvest.masks),
+        )
+        mip.add_cuts(_with_unions(masks) + harvest.masks)
 
 
 def solve(
@@ -203,46 +224,48 @@ def solve(
     clock: Clock = time.monotonic,
     incumbent: SolveResult | None = None,
 ) -> SolveResult:
-    """Solve the STSP of ``problem`` to proven optimality, or return the best tour and bound in time.
+    """Solve the ATSP of ``problem`` to proven optimality, or return the best tour and bound in time.
 
     Notes
     -----
-    Model: a variable ``x_e in {0, 1}`` per finite edge, ``x(delta(v)) = 2`` at every node, and
-    subtour-elimination constraints ``x(delta(S)) >= 2`` added as they are found. On the 3-node STSP the
-    degree LP is the ATSP assignment problem and the subtour constraints are the ATSP ones, so the LP
-    bound is the ATSP Held-Karp bound.
+    Model: ``x_ij >= 0`` per arc, ``x(delta+(i)) = x(delta-(i)) = 1``, and subtour-elimination cuts
+    ``x(delta+(S)) >= 1`` (or ``x(A(S)) <= |S| - 1``) added as they are found: the ATSP Held-Karp LP.
 
-    1. LP phase: solve the LP, add one cut per connected component of the support graph, or, when it is
-       connected, the Stoer-Wagner minimum cut if it is below 2 (:mod:`~retailmap.routing.solvers.cuts`);
-       repeat. A connected integral solution is an optimal tour.
-    2. Upper bound: the incumbent given, else an LKH tour (``params.seed_exact_with_lkh``).
-    3. MIP phase: solve with integrality; an integer optimum with subtours gets their cuts and is solved
-       again; a single cycle is optimal. Costs are integers, so a bound ``>= cost`` of a tour proves it.
+    1. A nearest-neighbour tour; the LP on each vertex's cheapest arcs plus that tour's.
+    2. LP loop: add one cut per connected component of the support, or the Stoer-Wagner minimum cut when it
+       is below 1 (:mod:`~retailmap.routing.solvers.cuts`); with no cut left, price every arc of the matrix
+       and add those of negative reduced cost. Converged, the LP value is a bound on every tour.
+    3. Upper bound: the incumbent given, else LKH (``params.seed_exact_with_lkh``), on at most a quarter of
+       the time left.
+    4. Reduced-cost fixing and the MIP on the arcs left (:func:`_mip_phase`).
 
-    Out of time the result holds the best tour found (the incumbent, LKH's or an integer solution) and the
-    best bound (LP value or HiGHS's MIP dual bound, rounded up).
+    Out of time the result holds the best tour found and the best proven bound (the LP value plus the
+    most negative reduced cost of each vertex, or HiGHS's MIP dual bound, rounded up), never clamped to
+    the cost.
     """
     start = clock()
     deadline = start + params.time_limit_s
-    model = _Model(edges=problem.edges, dense=problem.dense, highs=degree_model(problem.edges))
+    n = problem.n
+    best = _Best(problem.atsp)
+    first = greedy.nearest_neighbour_tour(problem.atsp)
+    best.offer(first)
     if incumbent is not None:
-        model.offer(incumbent.tour, incumbent.cost)
-    proven = _lp_phase(model, params, deadline, clock)
-    log.debug("exact: LP phase bound %d after %d cuts, proven=%s", model.bound, model.n_cuts, proven)
-    if not proven and model.best_tour is None and params.seed_exact_with_lkh:
-        budget = _LKH_SHARE * max(deadline - clock(), 0.0)
-        seed_params = SolverParams(time_limit_s=max(budget, 1e-3), lkh_runs=params.lkh_runs)
-        seeded = lkh.solve(problem, seed_params, rng=rng, clock=clock)
-        model.offer(seeded.tour, seeded.cost)
-    if not proven and not model.proven:
-        _mip_phase(model, deadline, clock)
-    if model.best_tour is None:
-        # No tour at all in time: fall back to LKH so the caller always gets a tour.
-        rest = SolverParams(time_limit_s=max(deadline - clock(), 1e-3), lkh_runs=params.lkh_runs)
-        fallback = lkh.solve(problem, rest, rng=rng, clock=clock)
-        model.offer(fallback.tour, fallback.cost)
-    assert model.best_tour is not None and model.best_cost is not None
-    cost = tour_cost(problem.dense, model.best_tour)
-    bound = min(model.bound, cost)
-    log.info("exact: cost %d, bound %d, %d cuts, %.2f s", cost, bound, model.n_cuts, clock() - start)
-    return SolveResult(model.best_tour, cost, bound, bound >= cost, SolverKind.EXACT, clock() - start)
+        best.offer(stsp_to_atsp_tour(incumbent.tour, n))
+    tails, heads = _core(problem.atsp, first)
+    model = ArcModel.build(problem.atsp, tails, heads)
+    lp_value = _lp_phase(model, best, params, deadline, clock)
+    if lp_value is not None:
+        best.raise_bound(lp_value)
+    log.debug("exact: LP bound %d with %d cuts, %d arcs", best.bound, len(model.cuts), model.tails.shape[0])
+    if not best.proven and incumbent is None and params.seed_exact_with_lkh and clock() < deadline:
+        budget = _LKH_SHARE * (deadline - clock())
+        seeded = lkh.solve(problem, dataclasses.replace(params, time_limit_s=max(budget, 1e-3)), rng=rng, clock=clock)
+        best.offer(stsp_to_atsp_tour(seeded.tour, n))
+    if lp_value is not None and not best.proven:
+        _mip_phase(model, lp_value, best, deadline, clock)
+    tour = first if best.tour is None else best.tour
+    cost = tour_cost(problem.atsp, tour)
+    log.info("exact: cost %d, bound %d, %d cuts, %.2f s", cost, best.bound, len(model.cuts), clock() - start)
+    return SolveResult(
+        atsp_tour_to_stsp(tour, n), cost, best.bound, best.bound >= cost, SolverKind.EXACT, clock() - start
+    )

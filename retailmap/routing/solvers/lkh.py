@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import logging
 import math
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -15,8 +17,9 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from ...errors import SolverError
-from ..transforms import atsp_to_stsp, tour_cost
+from ..transforms import atsp_to_stsp, atsp_tour_to_stsp, tour_cost
 from .base import Clock, SolveResult, SolverKind, SolverParams, StspProblem
+from .greedy import nearest_neighbour_tour
 
 __all__ = ["assignment_bound", "lkh_tour", "solve"]
 
@@ -46,6 +49,19 @@ def assignment_bound(costs: NDArray[np.int64]) -> int:
     return int(costs[rows, cols].sum())
 
 
+# The child process: LKH through elkai's extension module. elkai's public DistanceMatrix.solve_tsp takes
+# only RUNS, with no SEED (reproducible tours) and no TIME_LIMIT, so the module's solve_problem is called.
+_CHILD = (
+    "import sys\n"
+    "from elkai import _elkai\n"
+    "params, problem = sys.stdin.read().split('\\0')\n"
+    "print(' '.join(map(str, _elkai.solve_problem(params, problem))))\n"
+)
+# Share of the budget LKH's own TIME_LIMIT gets: its candidate-set ascent before the search is not covered
+# by TIME_LIMIT, so the process is also killed at the full budget.
+_SEARCH_SHARE = 0.5
+
+
 def lkh_tour(
     stsp: NDArray[np.int64], *, runs: int, seed: int, time_limit_s: float, max_trials: int | None = None
 ) -> NDArray[np.int64]:
@@ -56,21 +72,22 @@ def lkh_tour(
     stsp
         ``(m, m) int64`` symmetric non-negative costs, ``m >= 3``, entries small enough for LKH's C ints
         (see :func:`solve`, which scales them).
-    runs, seed, time_limit_s, max_trials
-        LKH's ``RUNS``, ``SEED``, ``TIME_LIMIT`` (seconds) and ``MAX_TRIALS``.
+    runs, seed, max_trials
+        LKH's ``RUNS``, ``SEED`` and ``MAX_TRIALS``.
+    time_limit_s
+        Hard wall-time limit of the whole call, setup included: LKH runs in a child process that is killed
+        when it is reached (LKH's own ``TIME_LIMIT``, half of it, covers only its search).
 
     Raises
     ------
     SolverError
-        If LKH returns something that is not a permutation of the nodes.
+        If LKH does not finish in time, fails, or returns something that is not a permutation of the nodes.
     """
-    from elkai import _elkai  # LKH itself; elkai's DistanceMatrix wrapper offers no SEED or TIME_LIMIT
-
     m = stsp.shape[0]
     top = int(stsp.max()) if m else 0
     precision = max(1, min(_LKH_DEFAULT_PRECISION, _LKH_COST_LIMIT // max(top, 1)))
     params = [f"RUNS = {runs}", f"SEED = {seed}", f"PRECISION = {precision}", "PROBLEM_FILE = :stdin:"]
-    params.append(f"TIME_LIMIT = {max(time_limit_s, 0.01):.3f}")
+    params.append(f"TIME_LIMIT = {max(_SEARCH_SHARE * time_limit_s, 0.01):.3f}")
     if max_trials is not None:
         params.append(f"MAX_TRIALS = {max_trials}")
     # elkai's LKH reads explicit weights only as FULL_MATRIX.
@@ -80,9 +97,23 @@ def lkh_tour(
         "EDGE_WEIGHT_SECTION\n" + "\n".join(rows) + "\nEOF\n"
     )
     try:
-        raw = _elkai.solve_problem("\n".join(params) + "\n", problem)
-    except (TypeError, ValueError, RuntimeError) as exc:
-        raise SolverError(f"LKH failed: {exc}") from None
+        done = subprocess.run(
+            [sys.executable, "-c", _CHILD],
+            input="\n".join(params) + "\n\0" + problem,
+            capture_output=True,
+            text=True,
+            timeout=max(time_limit_s, 0.01),
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        raise SolverError(f"LKH did not finish within {time_limit_s:.1f} s (setup included)") from None
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        raise SolverError(f"LKH failed (exit {done.returncode}): {last}")
+    try:
+        raw = [int(w) for w in done.stdout.split()]
+    except ValueError:
+        raise SolverError("LKH printed something that is not a tour") from None
     tour = np.asarray(raw, dtype=np.int64) - 1
     if tour.shape != (m,) or np.any(np.sort(tour) != np.arange(m)):
         raise SolverError(f"LKH returned {len(raw)} nodes, not a permutation of {m}")
@@ -111,16 +142,23 @@ def solve(
     dense = problem.dense if factor <= 1 else atsp_to_stsp(problem.atsp // factor)
     if factor > 1:
         log.info("LKH: costs divided by %d to fit LKH's integers", factor)
-    tour = lkh_tour(
-        dense,
-        runs=params.lkh_runs,
-        seed=seed,
-        time_limit_s=params.time_limit_s,
-        max_trials=params.lkh_max_trials,
-    )
+    warnings: tuple[str, ...] = ()
+    try:
+        tour = lkh_tour(
+            dense,
+            runs=params.lkh_runs,
+            seed=seed,
+            time_limit_s=params.time_limit_s - (clock() - start),
+            max_trials=params.lkh_max_trials,
+        )
+    except SolverError as exc:
+        # Out of time (or LKH broke): the incumbent, else the nearest-neighbour tour, and say so.
+        log.warning("%s; using %s", exc, "the incumbent" if incumbent is not None else "the nearest-neighbour tour")
+        warnings = (f"{exc}: tour is {'the incumbent' if incumbent is not None else 'nearest-neighbour'}",)
+        tour = atsp_tour_to_stsp(nearest_neighbour_tour(problem.atsp), problem.n)
     cost = tour_cost(problem.dense, tour)
     if incumbent is not None and incumbent.cost < cost:
         tour, cost = incumbent.tour, incumbent.cost
     bound = assignment_bound(problem.atsp)
     optimal = bound >= cost
-    return SolveResult(tour, cost, bound, optimal, SolverKind.LKH, clock() - start)
+    return SolveResult(tour, cost, bound, optimal, SolverKind.LKH, clock() - start, warnings)
