@@ -2,20 +2,79 @@
 
 Prints a markdown table and writes section "Store routes (paper Table I)" of benchmarks/RESULTS.md, plus route
 images under benchmarks/images/. Usage: ``python benchmarks/bench_routes.py [--repeats N]``.
+
+``--large`` instead plans the simulator's ``large`` preset and two bigger grids of its units (about 300 and 500
+shelf sides, :func:`instances.store_params`) with ``--time-limit 60`` and writes the section
+"Store routes at real-store scale": sides, route, bound, gap, whether proven, and the whole plan's wall time
+(extraction included) against the limit.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
+import instances
 from _results import REPO, SHARED, machine, write_section
 
 from retailmap.maps import load_map
 from retailmap.render import save_image
 from retailmap.render.route import render_route
 from retailmap.routing.plan import plan_route
+from retailmap.routing.solvers.base import SolverParams
+from retailmap.sim import preset
+from retailmap.sim.layout import layout_units, rasterise
+
+LARGE_LIMIT_S = 60.0
+OVERSHOOT_S = 2.0  # stated: tracing the path after the solve may end this much after the limit
+
+
+def large_main(write: bool) -> None:
+    """Plan the large preset and two bigger unit grids under a 60 s limit and report proofs and wall time."""
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    stores = {
+        "large preset": preset("large"),
+        "large units, 8 x 9 grid": instances.store_params(8, 9),
+        "large units, 10 x 12 grid": instances.store_params(10, 12),
+    }
+    rows, proven, inside = [], 0, 0
+    for name, params in stores.items():
+        grid = rasterise(params, layout_units(params), name=name)
+        t = time.perf_counter()
+        r = plan_route(grid, solver_params=SolverParams(time_limit_s=LARGE_LIMIT_S)).route
+        wall = time.perf_counter() - t
+        bound = r.lower_bound_m
+        gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
+        proven += r.optimal
+        inside += wall <= LARGE_LIMIT_S + OVERSHOOT_S
+        rows.append(
+            f"| {name} | {len(r.segments)} | {r.cost_m:.2f} | {'' if bound is None else f'{bound:.2f}'} | {gap} | "
+            f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | "
+            f"{'yes' if wall <= LARGE_LIMIT_S + OVERSHOOT_S else '**NO**'} |"
+        )
+        print(rows[-1], flush=True)
+    body = "\n".join(
+        [
+            machine() + f" Load average at the start: {load}.",
+            "",
+            f"Solver `auto`, `--time-limit {LARGE_LIMIT_S:.0f}` for the whole plan (extraction and distances "
+            "included). The bigger grids are the `large` preset's units in more rows and columns "
+            "(`benchmarks/instances.py`).",
+            "",
+            f"- Proven optimal: {proven}/{len(rows)}; plan finished within {LARGE_LIMIT_S:.0f} s + "
+            f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}.",
+            "",
+            "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | within limit |",
+            "|---|---:|---:|---:|---:|:---:|---|---:|:---:|",
+            *rows,
+        ]
+    )
+    print(body)
+    if write:
+        write_section("Store routes at real-store scale", body)
+
 
 MAPS = {
     "model_store (simulated)": REPO / "store_maps" / "model_store.yaml",
@@ -29,7 +88,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--large", action="store_true", help="the real-store-scale stores instead")
     args = ap.parse_args()
+    if args.large:
+        large_main(not args.no_write)
+        return
     rows = []
     for name, path in MAPS.items():
         grid = load_map(path)

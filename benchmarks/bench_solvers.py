@@ -5,6 +5,13 @@ prints a markdown table and writes the section ``## ATSP and DRPP solvers`` of b
 Targets: every TSPLIB instance proven optimal in under 30 s (rbg323 included), every P80 DRPP under 10 s.
 
     PYTHONPATH=. python benchmarks/bench_solvers.py [--repeats 3] [--time-limit 60] [--no-write]
+    PYTHONPATH=. python benchmarks/bench_solvers.py --scale [--no-write]
+
+``--scale`` instead solves bigger instances with the default solver ``auto`` under the issue's time limits and
+writes the section ``## ATSP and DRPP at scale``: rbg323 and stacker-crane ATSPs of the rbg family's structure
+(358-443 cities, generated: the real rbg358/403/443 are not in ../shared/data) within 30 s, and Campos-style
+DRPP instances of 160-240 vertices (generated, :mod:`instances`) within 60 s; wall time is the whole solve
+(transform, LKH and, for DRPP, reading and shortest paths), checked against the limit.
 """
 
 from __future__ import annotations
@@ -12,10 +19,12 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import instances
 import numpy as np
 from _results import machine, write_section
 
@@ -147,12 +156,96 @@ def report(rows: list[Row], repeats: int) -> str:
     return "\n".join(lines)
 
 
+SCALE_SECTION = "ATSP and DRPP at scale"
+OVERSHOOT_S = 1.0  # stated: a solve may end this much after its time limit (child process teardown, decode)
+
+
+@dataclass
+class ScaleRow:
+    kind: str
+    name: str
+    n: int
+    cost: int
+    bound: int | None
+    optimal: bool
+    wall: float
+    limit: float
+
+    def line(self) -> str:
+        gap = "" if self.bound is None or self.cost == 0 else f"{100.0 * (self.cost - self.bound) / self.cost:.3f}"
+        return (
+            f"| {self.kind} | {self.name} | {self.n} | {self.cost} | {self.bound} | {gap} | "
+            f"{'yes' if self.optimal else '**no**'} | {self.wall:.1f} | {self.limit:.0f} | "
+            f"{'yes' if self.within else '**NO**'} |"
+        )
+
+    @property
+    def within(self) -> bool:
+        return self.wall <= self.limit + OVERSHOOT_S
+
+
+def _scale_rows(tmp: Path) -> list[ScaleRow]:
+    rows = []
+    atsp = [("rbg323 (TSPLIB)", read_atsp(DATA / "tsplib" / "rbg323.atsp").costs)]
+    atsp += [(f"stacker-crane n={n} seed 0", instances.stacker_crane_atsp(n, 0)) for n in (358, 403, 443)]
+    for name, costs in atsp:
+        t = time.monotonic()
+        r = solve_atsp(costs, params=SolverParams(time_limit_s=30.0), rng=0)
+        rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, time.monotonic() - t, 30))
+        print(rows[-1].line(), flush=True)
+    for v in (160, 200, 240):
+        for seed in (0, 1):
+            path = instances.campos_drpp(tmp / f"C{v}-{seed}", v, v // 8, seed, parallel=seed == 1)
+            t = time.monotonic()
+            inst = read_drpp(path)
+            transform, paths = campos_to_atsp(inst)
+            left = 60.0 - (time.monotonic() - t)
+            r = solve_atsp(transform.costs, params=SolverParams(time_limit_s=left), rng=0)
+            walk = expand_walk(inst, paths, tour_to_arc_order(transform, r.tour))
+            bound = None if r.lower_bound is None else transform.route_cost(r.lower_bound)
+            name = f"Campos-style V={v} seed {seed}" + (" (parallel arcs)" if seed == 1 else "")
+            n = transform.costs.shape[0]
+            rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, time.monotonic() - t, 60))
+            print(rows[-1].line(), flush=True)
+    return rows
+
+
+def scale_report(rows: list[ScaleRow], load: str) -> str:
+    proven = sum(r.optimal for r in rows)
+    inside = sum(r.within for r in rows)
+    worst = max(rows, key=lambda r: r.wall / r.limit)
+    return "\n".join(
+        [
+            machine() + f" Load average at the start: {load}. Solver `auto` (exact on the whole budget).",
+            "Wall s = the whole solve: transform and LKH included; DRPP also reading the file and shortest paths.",
+            "",
+            f"- Proven optimal: {proven}/{len(rows)}; within the limit + {OVERSHOOT_S:.0f} s: {inside}/{len(rows)}; "
+            f"slowest relative to its limit: {worst.name}, {worst.wall:.1f} s of {worst.limit:.0f} s.",
+            "- Stacker-crane instances stand in for rbg358/403/443 (same family structure, not those instances).",
+            "",
+            "| kind | instance | n | cost | bound | gap % | proven | wall s | limit s | within |",
+            "|---|---|---:|---:|---:|---:|:---:|---:|---:|:---:|",
+            *(r.line() for r in rows),
+            "",
+        ]
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--scale", action="store_true", help="the generated at-scale instances instead")
     args = ap.parse_args()
+    if args.scale:
+        load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+        with tempfile.TemporaryDirectory() as tmp:
+            text = scale_report(_scale_rows(Path(tmp)), load)
+        print(text)
+        if not args.no_write:
+            write_section(SCALE_SECTION, text)
+        return
     print(HEADER)
     rows = run(args.repeats, args.time_limit)
     text = report(rows, args.repeats)
