@@ -111,10 +111,16 @@ def _lp_phase(model: ArcModel, best: _Best, params: SolverParams, deadline: floa
             best.raise_bound(value + _lagrangian_slack(model))
         if best.proven:
             return value
+        if clock() >= deadline:
+            best.raise_bound(value + _lagrangian_slack(model))  # valid without converged pricing
+            return None
         masks = _separate(model, x)
         _offer_cover(best, model, x)
         if masks:
             model.add_cuts(masks)
+        elif clock() >= deadline:
+            best.raise_bound(value + _lagrangian_slack(model))
+            return None
         elif model.price(max(model.n, 100)) == 0:
             return value  # converged (and optimal, when x is a tour: then its cost equals the bound)
         if clock() >= deadline:
@@ -261,7 +267,7 @@ def solve(
         budget = _LKH_SHARE * (deadline - clock())
         seeded = lkh.solve(problem, dataclasses.replace(params, time_limit_s=max(budget, 1e-3)), rng=rng, clock=clock)
         best.offer(stsp_to_atsp_tour(seeded.tour, n))
-    if lp_value is not None and not best.proven:
+    if lp_value is not None and not best.proven and clock() < deadline:
         _mip_phase(model, lp_value, best, deadline, clock)
     tour = first if best.tour is None else best.tour
     cost = tour_cost(problem.atsp, tour)

@@ -1,4 +1,7 @@
-"""The LKH solver: Helsgaun's Lin-Kernighan heuristic (LKH, through ``elkai``) on the 3-node STSP.
+"""The LKH solver: Helsgaun's Lin-Kernighan heuristic (LKH, through ``elkai``) on the ATSP.
+
+LKH is given the ATSP itself (its own 2-node transform is smaller and, on store instances, faster and better
+than the 3-node STSP); its tour is handed back encoded on the 3-node STSP like every solver's.
 
 Fast and usually optimal on a few hundred ATSP vertices, but it proves nothing: the bound it reports is the
 assignment-problem bound of the ATSP (:func:`assignment_bound`), cheap and valid, often a few percent low.
@@ -17,7 +20,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from ...errors import SolverError
-from ..transforms import atsp_to_stsp, atsp_tour_to_stsp, tour_cost
+from ..transforms import atsp_tour_to_stsp, tour_cost
 from .base import Clock, SolveResult, SolverKind, SolverParams, StspProblem
 from .greedy import nearest_neighbour_tour
 
@@ -63,15 +66,23 @@ _SEARCH_SHARE = 0.5
 
 
 def lkh_tour(
-    stsp: NDArray[np.int64], *, runs: int, seed: int, time_limit_s: float, max_trials: int | None = None
+    matrix: NDArray[np.int64],
+    *,
+    runs: int,
+    seed: int,
+    time_limit_s: float,
+    max_trials: int | None = None,
+    asymmetric: bool = False,
 ) -> NDArray[np.int64]:
-    """Run LKH on a symmetric integer matrix and return its tour, ``(m,) int64`` node indices.
+    """Run LKH on an integer cost matrix and return its tour, ``(m,) int64`` node indices.
 
     Parameters
     ----------
-    stsp
-        ``(m, m) int64`` symmetric non-negative costs, ``m >= 3``, entries small enough for LKH's C ints
-        (see :func:`solve`, which scales them).
+    matrix
+        ``(m, m) int64`` non-negative costs, ``m >= 3``, entries small enough for LKH's C ints (see
+        :func:`solve`, which scales them); symmetric unless ``asymmetric``.
+    asymmetric
+        Solve it as an ATSP (``TYPE : ATSP``: LKH's own 2-node transform, smaller than the 3-node one).
     runs, seed, max_trials
         LKH's ``RUNS``, ``SEED`` and ``MAX_TRIALS``.
     time_limit_s
@@ -83,17 +94,18 @@ def lkh_tour(
     SolverError
         If LKH does not finish in time, fails, or returns something that is not a permutation of the nodes.
     """
-    m = stsp.shape[0]
-    top = int(stsp.max()) if m else 0
+    m = matrix.shape[0]
+    top = int(matrix.max()) if m else 0
     precision = max(1, min(_LKH_DEFAULT_PRECISION, _LKH_COST_LIMIT // max(top, 1)))
     params = [f"RUNS = {runs}", f"SEED = {seed}", f"PRECISION = {precision}", "PROBLEM_FILE = :stdin:"]
     params.append(f"TIME_LIMIT = {max(_SEARCH_SHARE * time_limit_s, 0.01):.3f}")
     if max_trials is not None:
         params.append(f"MAX_TRIALS = {max_trials}")
     # elkai's LKH reads explicit weights only as FULL_MATRIX.
-    rows = (" ".join(map(str, row)) for row in stsp.tolist())
+    rows = (" ".join(map(str, row)) for row in matrix.tolist())
     problem = (
-        f"TYPE : TSP\nDIMENSION : {m}\nEDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : FULL_MATRIX\n"
+        f"TYPE : {'ATSP' if asymmetric else 'TSP'}\nDIMENSION : {m}\n"
+        "EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : FULL_MATRIX\n"
         "EDGE_WEIGHT_SECTION\n" + "\n".join(rows) + "\nEOF\n"
     )
     try:
@@ -132,30 +144,33 @@ def solve(
 
     Notes
     -----
-    The forbidden pairs cost ``M`` (:func:`~retailmap.routing.transforms.big_m`). When ``M`` is too large
-    for LKH's integers (costs in millimetres on a very large store) the ATSP costs are divided by a common
-    factor before the transform; the tour is still scored with the true costs.
+    When the tour-cost bound ``M`` (:func:`~retailmap.routing.transforms.big_m`) is too large for LKH's
+    integers (costs in millimetres on a very large store) the ATSP costs are divided by a common factor
+    first; the tour is still scored with the true costs. LKH runs in a child process killed at the time
+    limit; without its tour the result is the incumbent or the nearest-neighbour tour, with a warning.
     """
     start = clock()
     seed = int(rng.integers(1, _SEED_RANGE))
     factor = math.ceil(problem.big_m / _LKH_COST_LIMIT)
-    dense = problem.dense if factor <= 1 else atsp_to_stsp(problem.atsp // factor)
+    atsp = problem.atsp if factor <= 1 else problem.atsp // factor
     if factor > 1:
         log.info("LKH: costs divided by %d to fit LKH's integers", factor)
     warnings: tuple[str, ...] = ()
     try:
-        tour = lkh_tour(
-            dense,
+        order = lkh_tour(
+            atsp,
             runs=params.lkh_runs,
             seed=seed,
             time_limit_s=params.time_limit_s - (clock() - start),
             max_trials=params.lkh_max_trials,
+            asymmetric=True,
         )
     except SolverError as exc:
         # Out of time (or LKH broke): the incumbent, else the nearest-neighbour tour, and say so.
         log.warning("%s; using %s", exc, "the incumbent" if incumbent is not None else "the nearest-neighbour tour")
         warnings = (f"{exc}: tour is {'the incumbent' if incumbent is not None else 'nearest-neighbour'}",)
-        tour = atsp_tour_to_stsp(nearest_neighbour_tour(problem.atsp), problem.n)
+        order = nearest_neighbour_tour(problem.atsp)
+    tour = atsp_tour_to_stsp(order, problem.n)
     cost = tour_cost(problem.dense, tour)
     if incumbent is not None and incumbent.cost < cost:
         tour, cost = incumbent.tour, incumbent.cost
