@@ -35,7 +35,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--solver",
         choices=[k.value for k in SolverKind],
         default=SolverKind.AUTO.value,
-        help="auto (exact if it can finish in the time limit, else LKH), exact, lkh, greedy (default: auto)",
+        help="auto (exact on the whole time limit; unproven, its best tour and bound as lkh), exact, lkh, greedy "
+        "(default: auto)",
     )
     p.add_argument(
         "--start",
@@ -46,7 +47,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("--offset", type=float, help="distance from shelf face to driving line, metres (default 0.61)")
     p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (default right)")
-    p.add_argument("--time-limit", type=float, metavar="S", help="solver time limit in seconds (default 60)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        help="time limit of the whole plan in seconds, extraction and distances included; the solver gets the "
+        "rest (default 60)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the LKH heuristic (default 0)")
     p.add_argument("--config", metavar="TOML", help="TOML file with tables [shelves], [paths], [routing], [plan]")
     p.set_defaults(func=run)
