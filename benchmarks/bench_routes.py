@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import time
 
@@ -31,6 +32,12 @@ LARGE_LIMIT_S = 60.0
 OVERSHOOT_S = 2.0  # stated: tracing the path after the solve may end this much after the limit
 
 
+def _cpu() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def large_main(write: bool) -> None:
     """Plan the large preset and two bigger unit grids under a 60 s limit and report proofs and wall time."""
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
@@ -42,16 +49,16 @@ def large_main(write: bool) -> None:
     rows, proven, inside = [], 0, 0
     for name, params in stores.items():
         grid = rasterise(params, layout_units(params), name=name)
-        t = time.perf_counter()
+        t, cpu0 = time.perf_counter(), _cpu()
         r = plan_route(grid, solver_params=SolverParams(time_limit_s=LARGE_LIMIT_S)).route
-        wall = time.perf_counter() - t
+        wall, cpu = time.perf_counter() - t, _cpu() - cpu0
         bound = r.lower_bound_m
         gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
         proven += r.optimal
         inside += wall <= LARGE_LIMIT_S + OVERSHOOT_S
         rows.append(
             f"| {name} | {len(r.segments)} | {r.cost_m:.2f} | {'' if bound is None else f'{bound:.2f}'} | {gap} | "
-            f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | "
+            f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | {cpu:.1f} | "
             f"{'yes' if wall <= LARGE_LIMIT_S + OVERSHOOT_S else '**NO**'} |"
         )
         print(rows[-1], flush=True)
@@ -61,13 +68,14 @@ def large_main(write: bool) -> None:
             "",
             f"Solver `auto`, `--time-limit {LARGE_LIMIT_S:.0f}` for the whole plan (extraction and distances "
             "included). The bigger grids are the `large` preset's units in more rows and columns "
-            "(`benchmarks/instances.py`).",
+            "(`benchmarks/instances.py`). CPU s = this process and its LKH children: what the plan costs on an "
+            "idle machine, where wall time on a loaded one is longer and leaves the solver less of the limit.",
             "",
             f"- Proven optimal: {proven}/{len(rows)}; plan finished within {LARGE_LIMIT_S:.0f} s + "
             f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}.",
             "",
-            "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | within limit |",
-            "|---|---:|---:|---:|---:|:---:|---|---:|:---:|",
+            "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | CPU s | within limit |",
+            "|---|---:|---:|---:|---:|:---:|---|---:|---:|:---:|",
             *rows,
         ]
     )
