@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel, project_points
 from retailmap.geometry import Pose2D
 from retailmap.mapping.placement import place_detections, probs_vector
 from retailmap.mapping.projection import ProjectionParams, view_of_frame
 from retailmap.recognition import Detection
 from retailmap.shelves.records import ShelfSide
-from retailmap.upload.camera import CameraModel, project_points
 
 SIDE = ShelfSide(
     3, 1, 0, np.array([0.0, 0.61]), np.array([4.0, 0.61]), np.array([0.0, 0.0]), np.array([4.0, 0.0]), 0.61
@@ -30,7 +30,7 @@ def test_detection_lands_where_its_product_is():
     assert placed.side_id == 3 and placed.frame == 7 and placed.level == 1
     assert placed.along_m == pytest.approx(2.1, abs=1e-6)
     np.testing.assert_allclose(placed.position, [2.1, 0.0], atol=1e-6)
-    np.testing.assert_allclose(placed.probs, [0.6 / 0.9, 0.3 / 0.9])  # unknown id dropped, renormalised
+    np.testing.assert_allclose(placed.probs, [0.6 / 0.9, 0.3 / 0.9])  # unknown id dropped, renormalized
 
 
 def test_probs_vector_of_unknown_products_is_zero():
