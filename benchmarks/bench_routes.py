@@ -26,7 +26,7 @@ from retailmap.render.route import render_route
 from retailmap.routing.plan import plan_route
 from retailmap.routing.solvers.base import SolverParams
 from retailmap.sim import preset
-from retailmap.sim.layout import layout_units, rasterise
+from retailmap.sim.layout import layout_units, rasterize
 
 LARGE_LIMIT_S = 60.0
 OVERSHOOT_S = 2.0  # stated: tracing the path after the solve may end this much after the limit
@@ -48,7 +48,7 @@ def large_main(write: bool) -> None:
     }
     rows, proven, inside = [], 0, 0
     for name, params in stores.items():
-        grid = rasterise(params, layout_units(params), name=name)
+        grid = rasterize(params, layout_units(params), name=name)
         t, cpu0 = time.perf_counter(), _cpu()
         r = plan_route(grid, solver_params=SolverParams(time_limit_s=LARGE_LIMIT_S)).route
         wall, cpu = time.perf_counter() - t, _cpu() - cpu0
