@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from _results import machine, write_section
 
+from retailmap.camera import CameraModel
 from retailmap.geometry import wrap_angle
 from retailmap.routing.plan import plan_route, retrace_route
 from retailmap.shelves.masks import rasterize_polygons
@@ -32,7 +33,6 @@ from retailmap.sim.controller import ControllerParams, follow_path
 from retailmap.sim.drive_truth import WAYPOINT_PASS_M, true_coverage, waypoint_pass_rate
 from retailmap.sim.localization import estimate_poses, pose_noise
 from retailmap.sim.sensing import costmap_sensor
-from retailmap.upload.camera import CameraModel
 from retailmap.upload.records import PoseTrack
 
 FPS = 4.0
@@ -212,7 +212,7 @@ def main() -> None:
             "drive with the reactive controller on its local costmap; coverage from the true trajectory at "
             f"{FPS:.0f} frames/s (a stretch is seen when both shelf levels' mid-heights are in the image, within "
             "2.5 m and 60 deg of the face normal, line of sight clear of walls, shelves and the box); pose error "
-            "of the `typical` and `harsh` localisation settings against the truth. 'Completed' means the end was "
+            "of the `typical` and `harsh` localization settings against the truth. 'Completed' means the end was "
             "reached with no stop point given up. The 90th percentile is taken toward the bad end (10th for "
             f"rates). {cpu:.0f} s CPU in all, {wall:.0f} s wall with {args.workers} worker(s) on a shared machine.",
             "",

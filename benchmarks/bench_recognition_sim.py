@@ -1,4 +1,4 @@
-"""Recognition on rendered simulator frames with ground truth, voting recogniser and sparse baseline side by side.
+"""Recognition on rendered simulator frames with ground truth, voting recognizer and sparse baseline side by side.
 
 The model store (seeds 0 and 1) is generated; the robot stands 0.61 m in front of every face that holds
 products, every 0.3 m along it, driving along the face with the side camera looking at it. Frames are rendered
@@ -25,13 +25,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _results import machine, write_section
 
+from retailmap.camera import CameraModel
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
 from retailmap.recognition.baseline import build_baseline, recognize_baseline
 from retailmap.recognition.scoring import Score, score_frame
 from retailmap.sim import FrameRenderer, generate_store, preset, write_store
 from retailmap.sim.frame_truth import face_poses, product_boxes
-from retailmap.upload.camera import CameraModel
 
 OFFSET_M = 0.61
 

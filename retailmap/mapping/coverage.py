@@ -19,12 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel, project_points
 from ..config import check
 from ..geometry import FloatArray, GridFrame, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves.masks import rasterize_polygons
 from ..shelves.records import ShelfSide
-from ..upload.camera import CameraModel, project_points
 from .projection import face_normal
 
 BoolArray = npt.NDArray[np.bool_]

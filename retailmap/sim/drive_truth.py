@@ -14,8 +14,8 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial import cKDTree
 
+from ..camera import CameraModel
 from ..mapping.coverage import CoverageParams, CoverageSide, OcclusionGrid, SideCoverage, side_coverage
-from ..upload.camera import CameraModel
 from .controller import Trajectory
 from .records import Store
 

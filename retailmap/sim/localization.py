@@ -9,7 +9,7 @@ is published at ``rate_hz`` like ``/amcl_pose``.
 Two settings (:func:`pose_noise`): ``typical`` (a few centimetres, well under a degree: AMCL on a good map, the
 default) and ``harsh`` (what real AMCL gives in long, self-similar aisles: 0.1-0.3 m of error that drifts
 *along* the aisle, where the laser sees two parallel faces and little to pin the position along them, 2-5
-degrees of heading error, and occasional jumps when the filter re-localises, modelled as the drift state
+degrees of heading error, and occasional jumps when the filter re-localizes, modelled as the drift state
 re-drawn at Poisson times).
 """
 
@@ -49,7 +49,7 @@ class LocalizationParams:
     drift_along_sigma
         Extra drift along the direction of travel (m, same correlation time): the aisle's blind direction.
     jump_rate_hz
-        Rate of re-localisation jumps (1/s): at each, the drift is re-drawn from its stationary distribution.
+        Rate of re-localization jumps (1/s): at each, the drift is re-drawn from its stationary distribution.
     """
 
     rate_hz: float = 10.0
@@ -116,7 +116,7 @@ def _ou(
 
     Notes
     -----
-    Exact discretisation: ``e_{k+1} = a e_k + sqrt(1 - a^2) sigma w_k`` with ``a = exp(-dt / tau)``,
+    Exact discretization: ``e_{k+1} = a e_k + sqrt(1 - a^2) sigma w_k`` with ``a = exp(-dt / tau)``,
     ``w_k ~ N(0, 1)``, so ``Var(e_k) = sigma^2`` for every ``k`` (a jump keeps that variance too).
     """
     a = math.exp(-dt / tau)
@@ -137,7 +137,7 @@ def estimate_poses(
     params: LocalizationParams | None = None,
     rng: np.random.Generator | int | None = None,
 ) -> PoseTrack:
-    """Simulate the localisation estimate of a true trajectory.
+    """Simulate the localization estimate of a true trajectory.
 
     Parameters
     ----------

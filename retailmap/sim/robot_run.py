@@ -1,4 +1,4 @@
-"""The robot run: drive a planned route with the reactive controller, then localise and scan along it.
+"""The robot run: drive a planned route with the reactive controller, then localize and scan along it.
 
 The controller steers on a local costmap (:mod:`.costmap`: the map's obstacles and the box, within 3 m), as a
 navigation stack does; the recorded scans are ray-cast.
@@ -26,7 +26,7 @@ from .sensing import costmap_sensor
 
 @dataclass(frozen=True, slots=True)
 class RobotRunParams:
-    """Settings of a simulated run: controller, laser and localisation error model."""
+    """Settings of a simulated run: controller, laser and localization error model."""
 
     controller: ControllerParams = field(default_factory=ControllerParams)
     laser: LaserParams = field(default_factory=LaserParams)
@@ -55,7 +55,7 @@ def drive_route(
     *,
     t0: float = 0.0,
 ) -> RobotRun:
-    """Drive ``waypoints`` on ``grid`` around ``extra_obstacles``; localise and scan along the way.
+    """Drive ``waypoints`` on ``grid`` around ``extra_obstacles``; localize and scan along the way.
 
     Parameters
     ----------
@@ -66,9 +66,9 @@ def drive_route(
     extra_obstacles
         Obstacles not in the map (the movable box), shapely polygons or ``(K, 2)`` corners.
     params
-        Controller, laser and localisation settings.
+        Controller, laser and localization settings.
     rng
-        One seed for the whole run (localisation noise, laser noise); the same seed gives the same run.
+        One seed for the whole run (localization noise, laser noise); the same seed gives the same run.
     t0
         Time of the first pose (s).
 

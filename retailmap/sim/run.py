@@ -17,14 +17,15 @@ from typing import Any
 
 import numpy as np
 
+from ..camera import CameraModel
 from ..config import check
+from ..documents.truth import read_truth, write_truth
 from ..errors import RetailmapError
 from ..mapping.coverage import CoverageParams
 from ..routing.plan import PlanResult, plan_route, retrace_route
 from ..routing.route import write_route
 from ..shelves.masks import rasterize_polygons
 from ..upload.bundle import write_bundle
-from ..upload.camera import CameraModel
 from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
 from .drive_truth import coverage_document, drive_document, true_coverage
@@ -33,7 +34,6 @@ from .records import Store
 from .render import render_run
 from .render_params import RenderParams
 from .robot_run import RobotRunParams, drive_route
-from .truth import read_truth, write_truth
 
 log = logging.getLogger(__name__)
 
@@ -53,9 +53,9 @@ class RunParams:
     write_bag
         Also write the rosbag2 MCAP form of the upload.
     robot
-        Controller, laser and localisation settings.
+        Controller, laser and localization settings.
     pose_noise
-        Name of the localisation setting in ``robot`` (``typical``, ``harsh`` or ``custom``), for the truth.
+        Name of the localization setting in ``robot`` (``typical``, ``harsh`` or ``custom``), for the truth.
     coverage
         What counts as the camera seeing a stretch of a side (the shelf heights come from the store).
     render, photometric
@@ -138,7 +138,7 @@ def simulate_run(
     Parameters
     ----------
     store
-        The generated store (its static map is what the planner and localisation know).
+        The generated store (its static map is what the planner and localization know).
     truth_path
         The store's ``truth.json``; its ``run`` section is filled in.
     out_dir
@@ -146,7 +146,7 @@ def simulate_run(
     params, camera
         Run settings and the robot's camera (default :class:`CameraModel`).
     rng
-        Seed of everything random in the run (driving noise, localisation, laser, image noise).
+        Seed of everything random in the run (driving noise, localization, laser, image noise).
     plan
         The route to drive, if already planned on ``store.grid``; planned here otherwise.
     progress

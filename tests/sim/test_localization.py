@@ -1,4 +1,4 @@
-"""AMCL-like localisation: seeded, bounded, slowly varying error."""
+"""AMCL-like localization: seeded, bounded, slowly varying error."""
 
 from __future__ import annotations
 
@@ -76,7 +76,7 @@ def test_harsh_noise_is_as_bad_as_real_amcl() -> None:
         across.append(u[:, 0] * e[:, 1] - u[:, 1] * e[:, 0])
     assert float(np.std(np.concatenate(along))) > 1.8 * float(np.std(np.concatenate(across)))
     e = errs[0][0]
-    # re-localisation jumps: steps between consecutive estimates far beyond the drift's and jitter's
+    # re-localization jumps: steps between consecutive estimates far beyond the drift's and jitter's
     step = np.hypot(*np.diff(e, axis=0).T)
     typical_step = np.hypot(*np.diff(_errors(LocalizationParams(), 0)[0], axis=0).T)
     assert int(np.sum(step > 0.1)) >= 3 and float(typical_step.max()) < 0.05
