@@ -159,3 +159,22 @@ def test_retrace_goes_around_a_new_obstacle():
     t = np.linspace(0, 1, 50)[:, None]
     dense = np.vstack([p * (1 - t) + q * t for p, q in zip(new.path[:-1], new.path[1:], strict=True)])
     assert np.hypot(*(dense - c).T).min() > 0.2 + 0.25 - 0.06  # box half-size + robot radius, a cell of slack
+
+
+def test_retrace_films_from_beside_a_box_on_a_side_end():
+    """A box right on a side's end: the re-trace keeps every side, moves that end to the nearest free cell (not
+    onto the box) and still goes around it, instead of falling back to the static paths through the box."""
+    from retailmap.routing.plan import COVERED_SNAP_M, retrace_route
+    from retailmap.shelves.masks import rasterize_polygons
+
+    grid = load_map(MODEL)
+    res = plan_route(grid)
+    seg = max(res.route.segments, key=lambda s: np.hypot(*(s.end - s.start)))
+    c = np.asarray(seg.end, dtype=np.float64)
+    box = c + np.array([[-0.15, -0.15], [0.15, -0.15], [0.15, 0.15], [-0.15, 0.15]])
+    new = retrace_route(res, grid, rasterize_polygons([box], grid.frame))
+    assert new is not res.route and [s.side_id for s in new.segments] == [s.side_id for s in res.route.segments]
+    t = np.linspace(0, 1, 50)[:, None]
+    dense = np.vstack([p * (1 - t) + q * t for p, q in zip(new.path[:-1], new.path[1:], strict=True)])
+    clearance = np.hypot(*(dense - c).T).min()
+    assert 0.15 + 0.25 - 0.06 < clearance < COVERED_SNAP_M + 0.05  # around the box, yet filming up to it
