@@ -180,13 +180,13 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--presets", nargs="+", default=["model", "large"], choices=["model", "large"])
     ap.add_argument("--cache", type=Path, help="folder of per-seed results: reused when present, written when new")
+    ap.add_argument("--cached-only", action="store_true", help="summarize the seeds in --cache, drive none")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     jobs = [("model", s) for s in [*range(args.model_seeds), 947]] + [("large", s) for s in range(args.large_seeds)]
     jobs = [j for j in jobs if j[0] in args.presets]
-    t0 = time.perf_counter()
     cached: dict[tuple[str, int], Drive | None] = {j: _load(args.cache, j) for j in jobs} if args.cache else {}
-    todo = [j for j in jobs if cached.get(j) is None]
+    todo = [] if args.cached_only else [j for j in jobs if cached.get(j) is None]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         for j, new in zip(todo, pool.map(drive_seed, todo), strict=True):
             cached[j] = new
@@ -195,7 +195,7 @@ def main() -> None:
                 (args.cache / f"{j[0]}_{j[1]}.json").write_text(json.dumps(dataclasses.asdict(new)), encoding="utf-8")
             _print(new)
     drives = [d for d in (cached[j] for j in jobs) if d is not None]
-    wall = time.perf_counter() - t0
+    missing = [j for j in jobs if cached.get(j) is None]
     groups = {name: [d for d in drives if d.preset == name] for name in ("model", "large")}
     groups = {k: v for k, v in groups.items() if v}
     rows = ["| preset | metric | median | 90th percentile (bad end) | worst (seed) |", "|---|---|---|---|---|"]
@@ -214,7 +214,17 @@ def main() -> None:
             "2.5 m and 60 deg of the face normal, line of sight clear of walls, shelves and the box); pose error "
             "of the `typical` and `harsh` localization settings against the truth. 'Completed' means the end was "
             "reached with no stop point given up. The 90th percentile is taken toward the bad end (10th for "
-            f"rates). {cpu:.0f} s CPU in all, {wall:.0f} s wall with {args.workers} worker(s) on a shared machine.",
+            f"rates). {cpu:.0f} s CPU in all on a shared, loaded machine.",
+            *(
+                [
+                    "",
+                    f"Not run (out of time on the shared machine): {len(missing)} of {len(jobs)} seeds, "
+                    + ", ".join(f"{n} {s}" for n, s in missing)
+                    + ".",
+                ]
+                if missing
+                else []
+            ),
             "",
             *rows,
             "",
