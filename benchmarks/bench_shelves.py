@@ -6,9 +6,10 @@ sections ``## Shelf extraction on real maps`` and ``## Shelves on store plans wi
 
 The plan families (:mod:`retailmap.sim.plans`): ``walled`` (walls, wall shelving drawn as a thickened wall,
 joined gondolas) and ``open`` (no walls, narrow aisles, fixtures that are not shelving). Seeds 0-3 at 0.05 m were
-looked at while the rules were written ("tuned"); seeds 10-19, and the same families turned by 4 degrees or at
-0.1 m, were not ("held out"). Goal: >= 90 % of shelving units found at IoU >= 0.5, < 5 % of filmed length on
-non-shelving, worst case per group.
+looked at while the rules were written ("tuned"); seeds 10-19, and the same families turned by 4 degrees, at
+0.1 m or drawn as a SLAM map shows them (only the faces toward free floor occupied), were not ("held out").
+Goal: >= 90 % of shelving units found at IoU >= 0.5, < 5 % of filmed length on non-shelving, worst case per
+group.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from retailmap.render import render_shelves, save_image  # noqa: E402
 from retailmap.render.route import render_route  # noqa: E402
 from retailmap.routing.plan import plan_route  # noqa: E402
 from retailmap.routing.solvers.base import SolverParams  # noqa: E402
-from retailmap.shelves import extract_shelves, shelf_sides  # noqa: E402
+from retailmap.shelves import ShelfParams, extract_shelves, shelf_sides  # noqa: E402
 from retailmap.sim.plan_score import score_plan  # noqa: E402
 from retailmap.sim.plans import store_plan  # noqa: E402
 
@@ -41,16 +42,27 @@ DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", ROOT.parent / "shared" / "da
 SECTION = "Shelf extraction on real maps"
 PLAN_SECTION = "Shelves on store plans with known answers"
 REPEATS = 5
-#: (group, family, seeds, resolution m, rotation deg)
+#: (group, family, seeds, resolution m, rotation deg, SLAM-style outlines, ShelfParams)
 PLAN_GROUPS = [
-    ("tuned", "walled", range(0, 4), 0.05, 0.0),
-    ("tuned", "open", range(0, 4), 0.05, 0.0),
-    ("held out", "walled", range(10, 20), 0.05, 0.0),
-    ("held out", "open", range(10, 20), 0.05, 0.0),
-    ("held out, turned 4 deg", "walled", range(10, 15), 0.05, 4.0),
-    ("held out, turned 4 deg", "open", range(10, 15), 0.05, 4.0),
-    ("held out, 0.1 m cells", "walled", range(10, 15), 0.1, 0.0),
-    ("held out, 0.1 m cells", "open", range(10, 15), 0.1, 0.0),
+    ("tuned", "walled", range(0, 4), 0.05, 0.0, False, ShelfParams()),
+    ("tuned", "open", range(0, 4), 0.05, 0.0, False, ShelfParams()),
+    ("held out", "walled", range(10, 20), 0.05, 0.0, False, ShelfParams()),
+    ("held out", "open", range(10, 20), 0.05, 0.0, False, ShelfParams()),
+    ("held out, turned 4 deg", "walled", range(10, 15), 0.05, 4.0, False, ShelfParams()),
+    ("held out, turned 4 deg", "open", range(10, 15), 0.05, 4.0, False, ShelfParams()),
+    ("held out, 0.1 m cells", "walled", range(10, 15), 0.1, 0.0, False, ShelfParams()),
+    ("held out, 0.1 m cells", "open", range(10, 15), 0.1, 0.0, False, ShelfParams()),
+    ("held out, SLAM-style (faces only)", "walled", range(10, 15), 0.05, 0.0, True, ShelfParams()),
+    ("held out, SLAM-style (faces only)", "open", range(10, 15), 0.05, 0.0, True, ShelfParams()),
+    (
+        "held out, SLAM-style, small_outlines_are_shelves = false",
+        "open",
+        range(10, 15),
+        0.05,
+        0.0,
+        True,
+        ShelfParams(small_outlines_are_shelves=False),
+    ),
 ]
 
 
@@ -149,17 +161,17 @@ def main() -> None:
 def plans() -> None:
     """Score every plan of every group; worst case per group; overlay and route images of two held-out plans."""
     rows, worst = [], []
-    for group, family, seeds, res, rot in PLAN_GROUPS:
+    for group, family, seeds, res, rot, outline, params in PLAN_GROUPS:
         found_min, waste_max, fix_routed, n_fix, times = 1.0, 0.0, 0, 0, []
         misses: list[str] = []
         wasted_on: set[str] = set()
         units = found = 0
         filmed = wasted = 0.0
         for seed in seeds:
-            plan = store_plan(family, seed, res, rot)
+            plan = store_plan(family, seed, res, rot, outline)
             t0 = time.perf_counter()
-            ex = extract_shelves(plan.grid)
-            sides = shelf_sides(ex.shelves, plan.grid).sides
+            ex = extract_shelves(plan.grid, params)
+            sides = shelf_sides(ex.shelves, plan.grid, params).sides
             times.append(time.perf_counter() - t0)
             sc = score_plan(plan, ex.shelves, sides)
             rows.append(

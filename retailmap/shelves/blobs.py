@@ -85,6 +85,12 @@ def _shelf_sized(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
     return (max(w, h) + 1.0) * res >= p.min_length_m
 
 
+def _depth_m(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], res: float) -> float:
+    """Shorter side of a blob's minimum-area rectangle in metres."""
+    (_, _), (w, h), _ = cv2.minAreaRect(np.stack([xs, ys], axis=1).astype(np.float32))
+    return (min(w, h) + 1.0) * res
+
+
 def split_necks(
     xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float
 ) -> list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
@@ -163,7 +169,10 @@ def segment(
     ]
     for xs, ys in _labelled_blobs(seeded, n_seeded):
         if len(xs):
-            out.append((xs, ys, bool(near_wall[ys, xs].sum() >= min_contact)))
+            against = bool(near_wall[ys, xs].sum() >= min_contact)
+            # SLAM insides are ragged: cut only what would be too deep for one shelf (joined racks, a T)
+            parts = split_joints(xs, ys, p, res) if _depth_m(xs, ys, res) > p.max_depth_m else [(xs, ys)]
+            out += [(a, b, against) for a, b in parts]
     loose = filled & ~is_wall[labels] & ~use_seeds[labels]
     for xs, ys in _blobs(loose):
         out += [(a, b, False) for px, py in split_necks(xs, ys, p, res) for a, b in split_joints(px, py, p, res)]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import shapely
 from shapely.affinity import rotate, translate
@@ -85,8 +86,15 @@ def _u(rng: np.random.Generator, a: float, b: float, step: float = 0.05) -> floa
 
 
 def _raster(
-    size: tuple[float, float], polys: list[Polygon], outside: int, inside: Polygon | None, res: float, name: str
+    size: tuple[float, float],
+    polys: list[Polygon],
+    outside: int,
+    inside: Polygon | None,
+    res: float,
+    name: str,
+    outline: bool = False,
 ) -> OccupancyGrid:
+    """Paint the plan; ``outline``: as a SLAM map shows it, every solid an occupied outline around unknown."""
     w, h = size
     frame = GridFrame(res, Pose2D(0.0, 0.0, 0.0), round(h / res), round(w / res))
     data = np.full((frame.height, frame.width), outside, dtype=np.int8)
@@ -96,7 +104,13 @@ def _raster(
     for p in polys:
         for g in getattr(p, "geoms", [p]):
             rings.append(np.asarray(g.exterior.coords)[:-1])
-    data[rasterize_polygons(rings, frame)] = OCCUPIED
+    solid = rasterize_polygons(rings, frame)
+    data[solid] = OCCUPIED
+    if outline:
+        inner = cv2.erode(
+            solid.astype(np.uint8), np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0
+        )
+        data[inner > 0] = UNKNOWN
     return OccupancyGrid(data, frame, name=name)
 
 
@@ -117,7 +131,7 @@ def _turned(
     return (x1 - x0 + 2.0, y1 - y0 + 2.0), turned, rest
 
 
-def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
+def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0, outline: bool = False) -> StorePlan:
     """A store inside walls with wall shelving, free-standing and joined gondolas (see the module docstring).
 
     Parameters
@@ -128,6 +142,9 @@ def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) 
         Cell size in metres.
     rotation_deg
         The whole plan turned by this much (counter-clockwise) before rasterizing.
+    outline
+        Draw it as a SLAM map shows it: of every solid only the cells facing free floor are occupied, the rest
+        unknown (and unknown outside the walls).
 
     Returns
     -------
@@ -204,12 +221,12 @@ def walled_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) 
         up = min(_u(rng, 3.0, 4.5), spine_y - tooth_len - aisle - bar_y - gd - 0.05)
         if up >= 2.0 and arm > 5.0:
             objects.append(PlanObject("L short arm", "shelf", box(cx1 - gd, bar_y + gd, cx1, bar_y + gd + up)))
-    outside = FREE if seed % 2 == 0 else UNKNOWN
+    outside = FREE if seed % 2 == 0 and not outline else UNKNOWN
     size = (width + 2 * m, height + 2 * m)
     size, objects, rest = _turned(size, objects, [*walls, box(x0, y0, x1, y1)], rotation_deg)
     walls, inside = rest[:-1], rest[-1]
-    name = f"walled_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "")
-    grid = _raster(size, [*walls, *(o.polygon for o in objects)], outside, inside, resolution, name)
+    name = f"walled_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "") + ("_slam" if outline else "")
+    grid = _raster(size, [*walls, *(o.polygon for o in objects)], outside, inside, resolution, name, outline)
     return StorePlan(grid, tuple(objects), tuple(walls), "walled", seed)
 
 
@@ -219,7 +236,7 @@ def _rail(points: list[tuple[float, float]], width: float) -> Polygon:
     return Polygon(line.buffer(width / 2, cap_style="flat", join_style="mitre").exterior)
 
 
-def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
+def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0, outline: bool = False) -> StorePlan:
     """A store plan without walls: gondola blocks in narrow aisles, and fixtures (see the module docstring).
 
     Parameters
@@ -230,6 +247,9 @@ def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) ->
         Cell size in metres.
     rotation_deg
         The whole plan turned by this much (counter-clockwise) before rasterizing.
+    outline
+        Draw it as a SLAM map shows it: of every solid only the cells facing free floor are occupied, the rest
+        unknown (and unknown outside the walls).
 
     Returns
     -------
@@ -320,15 +340,17 @@ def open_plan(seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) ->
             place("deli rail", rail, gap=1.0)
             break
     size, objects, _ = _turned((width, height), objects, [], rotation_deg)
-    name = f"open_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "")
-    grid = _raster(size, [o.polygon for o in objects], FREE, None, resolution, name)
+    name = f"open_{seed}" + (f"_rot{rotation_deg:g}" if rotation_deg else "") + ("_slam" if outline else "")
+    grid = _raster(size, [o.polygon for o in objects], FREE, None, resolution, name, outline)
     return StorePlan(grid, tuple(objects), (), "open", seed)
 
 
-def store_plan(family: str, seed: int, resolution: float = 0.05, rotation_deg: float = 0.0) -> StorePlan:
-    """The plan of ``family`` (``"walled"`` or ``"open"``) for ``seed``."""
+def store_plan(
+    family: str, seed: int, resolution: float = 0.05, rotation_deg: float = 0.0, outline: bool = False
+) -> StorePlan:
+    """The plan of ``family`` (``"walled"`` or ``"open"``) for ``seed`` (see :func:`walled_plan`)."""
     if family == "walled":
-        return walled_plan(seed, resolution, rotation_deg)
+        return walled_plan(seed, resolution, rotation_deg, outline)
     if family == "open":
-        return open_plan(seed, resolution, rotation_deg)
+        return open_plan(seed, resolution, rotation_deg, outline)
     raise ValueError(f"unknown plan family {family!r} (known: {', '.join(FAMILIES)})")

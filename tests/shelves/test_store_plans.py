@@ -121,3 +121,16 @@ def test_short_units_in_a_run_are_shelving_a_lone_one_is_a_fixture():
     assert all("run of units end to end" in s.reason for s in ex.shelves)
     reasons = sorted(f.reason.split(":")[0] for f in ex.fixtures)
     assert reasons == ["short", "short"]
+
+
+def test_slam_style_open_plan_needs_small_outlines_off():
+    """An open plan drawn as a SLAM map shows it (faces only): all shelving found either way; small fixture
+    outlines are filmed by default (the bookstore rule) and not with small_outlines_are_shelves = false."""
+    plan = store_plan("open", 13, outline=True)
+    scores = []
+    for p in (ShelfParams(), ShelfParams(small_outlines_are_shelves=False)):
+        ex = extract_shelves(plan.grid, p)
+        scores.append(score_plan(plan, ex.shelves, shelf_sides(ex.shelves, plan.grid, p).sides))
+    assert all(s.found_fraction >= 0.9 for s in scores)
+    assert scores[0].fixtures_routed > scores[1].fixtures_routed
+    assert scores[1].wasted_fraction < 0.05
