@@ -133,7 +133,9 @@ def main() -> None:
                     f"| {bname} | ({x:.2f}, {y:.2f}) | {sid} ({kind}) | {d:.2f} | {'yes' if d <= 0.3 else 'NO'} |"
                 )
     lines = [
-        machine() + f" Default `ShelfParams`; time = extraction + sides, median of {REPEATS}.",
+        machine()
+        + f" Load average {os.getloadavg()[0]:.1f}. Default `ShelfParams`; time = extraction + sides, median of"
+        + f" {REPEATS}.",
         "",
         "| map | size | shelves | against wall | fixtures (not filmed) | wall m | sides "
         "| sides clipped / dropped+skipped | blobs dropped | dash joins | ms |",
@@ -216,7 +218,9 @@ def plans() -> None:
         )
         images += [f"`{out.relative_to(ROOT)}`", f"`{route_png.relative_to(ROOT)}`"]
     lines = [
-        machine() + " Default `ShelfParams`; ms = extraction + sides of one plan (the worst column: the slowest).",
+        machine()
+        + f" Load average {os.getloadavg()[0]:.1f} at the end (timings are pessimistic on a loaded machine)."
+        + " Default `ShelfParams`; ms = extraction + sides of one plan (the worst column: the slowest).",
         "",
         "Worst case per group (found: true shelving units with a routed shelf at IoU >= 0.5; wasted: filmed face "
         "length on anything that is not shelving; fixtures routed: true fixtures that get a filmed side):",
