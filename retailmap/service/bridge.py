@@ -1,0 +1,112 @@
+"""The service's view of the store database: stores it serves, and the store memory it records runs into.
+
+The service registers each store it serves with the map and catalog its runs are processed against
+(``service_stores``; ``retailmap store add``). Processed runs go into the store memory
+(:mod:`retailmap.memory`), which also answers the change report and the product finder.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..maps import OccupancyGrid, load_map
+from ..render.canvas import Canvas
+from . import jobs
+
+
+def prepare(db_path: Path) -> None:
+    """Create or migrate the database (raises the memory's one-line :class:`DatabaseError` when it cannot)."""
+    from ..memory import db as memdb
+
+    memdb.open_db(db_path).close()
+
+
+def connect(db_path: Path) -> sqlite3.Connection:
+    """A connection to an existing, migrated database (WAL, busy timeout: safe across threads and processes)."""
+    from ..memory import db as memdb
+
+    return memdb.open_db(db_path)
+
+
+def add_store(conn: sqlite3.Connection, name: str, map_yaml: Path, catalog: Path) -> None:
+    """Register (or re-point) a store the service processes runs for."""
+    from ..catalog import load_catalog
+
+    load_map(map_yaml)  # refuse a broken map or catalog now, not at the first upload
+    load_catalog(catalog, verify_images=True)
+    with conn:
+        conn.execute(
+            "INSERT INTO service_stores (name, map_path, catalog_path, created_at) VALUES (?, ?, ?, ?) "
+            "ON CONFLICT (name) DO UPDATE SET map_path = excluded.map_path, catalog_path = excluded.catalog_path",
+            (name, str(map_yaml.resolve()), str(catalog.resolve()), jobs.now()),
+        )
+
+
+def stores(conn: sqlite3.Connection) -> list[dict[str, Any]]:
+    """Every registered store: ``{"name", "map", "catalog"}``."""
+    rows = conn.execute("SELECT name, map_path, catalog_path FROM service_stores ORDER BY name").fetchall()
+    return [{"name": str(n), "map": str(m), "catalog": str(c)} for n, m, c in rows]
+
+
+def store_exists(conn: sqlite3.Connection, store: str) -> bool:
+    """Whether ``store`` is registered."""
+    return conn.execute("SELECT 1 FROM service_stores WHERE name = ?", (store,)).fetchone() is not None
+
+
+def store_inputs(conn: sqlite3.Connection, store: str) -> tuple[Path, Path]:
+    """``(map_yaml, catalog_folder)`` of a registered store."""
+    row = conn.execute("SELECT map_path, catalog_path FROM service_stores WHERE name = ?", (store,)).fetchone()
+    if row is None:
+        raise InputError(f"store {store!r} is not registered (retailmap store add)")
+    return Path(row[0]), Path(row[1])
+
+
+@lru_cache(maxsize=32)
+def _grid(map_yaml: str, mtime: float) -> OccupancyGrid:
+    return load_map(map_yaml)
+
+
+def store_map(conn: sqlite3.Connection, store: str) -> OccupancyGrid:
+    """The store's occupancy grid (cached while the file is unchanged)."""
+    map_yaml, _ = store_inputs(conn, store)
+    return _grid(str(map_yaml), map_yaml.stat().st_mtime)
+
+
+def map_png(conn: sqlite3.Connection, store: str, scale: int) -> bytes:
+    """The store's map as PNG bytes at ``scale`` pixels per cell."""
+    import cv2
+
+    image = Canvas(store_map(conn, store), scale).image
+    ok, buf = cv2.imencode(".png", image)
+    if not ok:
+        raise InputError(f"could not draw the map of store {store!r}")
+    return np.asarray(buf).tobytes()
+
+
+def record_run(conn: sqlite3.Connection, store: str, run_dir: Path) -> str:
+    """Add a processed RUN_DIR to the store's memory; returns the memory's run id (idempotent)."""
+    from ..memory import history
+
+    return str(history.add_run(conn, run_dir, store))
+
+
+def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:
+    """The change report of the store's latest run (the ``changes.json`` document)."""
+    from ..memory import changes as memchanges
+
+    doc: dict[str, Any] = memchanges.change_report(conn, store)
+    return doc
+
+
+def find(conn: sqlite3.Connection, store: str, query: str) -> list[dict[str, Any]]:
+    """Product finder hits, best first."""
+    from ..memory import find as memfind
+
+    hits: list[dict[str, Any]] = memfind.find_product(conn, store, query)
+    return hits

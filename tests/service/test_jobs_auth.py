@@ -1,0 +1,100 @@
+import sqlite3
+import threading
+
+import pytest
+
+from retailmap.errors import ConfigError
+from retailmap.service import jobs
+from retailmap.service.auth import Principal, Role, new_token, token_digest
+from retailmap.service.settings import ServiceParams, is_loopback
+
+
+@pytest.fixture
+def conn(tmp_path):
+    c = sqlite3.connect(tmp_path / "db.sqlite", check_same_thread=False)
+    c.executescript(jobs.SCHEMA)
+    yield c
+    c.close()
+
+
+def _queue(conn, n):
+    return [jobs.enqueue(conn, jobs.new_job_id(), "s1", f"jobs/{i}", "run.mcap", "0" * 64, 10) for i in range(n)]
+
+
+def test_job_life_queued_running_done(conn):
+    """A job goes queued -> running -> done once; a second finish changes nothing."""
+    (job,) = _queue(conn, 1)
+    assert job.status is jobs.JobStatus.QUEUED
+    claimed = jobs.claim_next(conn)
+    assert claimed is not None and claimed.id == job.id and claimed.status is jobs.JobStatus.RUNNING
+    assert claimed.attempts == 1
+    assert jobs.claim_next(conn) is None
+    assert jobs.finish(conn, job.id, "7") and not jobs.finish(conn, job.id, "8")
+    assert jobs.get(conn, job.id).history_run == "7"
+
+
+def test_recover_requeues_jobs_cut_off_by_a_crash(conn):
+    """Running jobs go back to queued at start; done and failed ones stay."""
+    a, b, c = _queue(conn, 3)
+    for _ in range(3):
+        jobs.claim_next(conn)
+    jobs.finish(conn, a.id, None)
+    jobs.fail(conn, b.id, "bad\nupload")
+    assert jobs.recover(conn) == 1
+    assert jobs.get(conn, c.id).status is jobs.JobStatus.QUEUED
+    assert jobs.get(conn, b.id).error == "bad upload"
+    assert jobs.counts(conn) == {"queued": 1, "running": 0, "done": 1, "failed": 1}
+
+
+def test_two_dispatchers_never_claim_the_same_job(tmp_path):
+    """Concurrent claimers on separate connections: every job claimed exactly once."""
+    path = tmp_path / "db.sqlite"
+    c = sqlite3.connect(path)
+    c.execute("PRAGMA journal_mode=WAL")
+    c.executescript(jobs.SCHEMA)
+    _queue(c, 40)
+    claimed: list[str] = []
+    lock = threading.Lock()
+
+    def worker():
+        mine = sqlite3.connect(path, timeout=30)
+        while (job := jobs.claim_next(mine)) is not None:
+            with lock:
+                claimed.append(job.id)
+        mine.close()
+
+    threads = [threading.Thread(target=worker) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(claimed) == 40 and len(set(claimed)) == 40
+
+
+def test_tokens_are_random_and_stored_as_digests():
+    """Two tokens differ; the digest is SHA-256 hex and does not contain the token."""
+    a, b = new_token(), new_token()
+    assert a != b and a.startswith("rm_") and len(a) > 40
+    d = token_digest(a)
+    assert len(d) == 64 and a not in d
+
+
+def test_roles():
+    """Robots upload only to their store, viewers only read theirs, admins do everything."""
+    robot, viewer, admin = Principal(1, "s1", Role.ROBOT), Principal(2, "s1", Role.VIEWER), Principal(3, None, Role.ADMIN)
+    assert robot.may_upload("s1") and not robot.may_upload("s2") and robot.may_read("s1")
+    assert not viewer.may_upload("s1") and viewer.may_read("s1") and not viewer.may_read("s2")
+    assert admin.may_upload("s2") and admin.may_read("s2")
+
+
+@pytest.mark.parametrize("host,ok", [("127.0.0.1", True), ("localhost", True), ("::1", True), ("127.3.4.5", True),
+                                     ("0.0.0.0", False), ("10.0.0.1", False), ("example.org", False)])
+def test_loopback_by_default(host, ok):
+    """A non-loopback host needs allow_remote."""
+    assert is_loopback(host) is ok
+    if ok:
+        ServiceParams(host=host)
+    else:
+        with pytest.raises(ConfigError, match="allow-remote"):
+            ServiceParams(host=host)
+        ServiceParams(host=host, allow_remote=True)
