@@ -24,6 +24,7 @@ from . import (
     plan_cmd,
     process_cmd,
     recognize_cmd,
+    serve_cmd,
     shelves_cmd,
     simulate_cmd,
     upload_cmd,
@@ -42,6 +43,7 @@ _MODULES = (
     atsp_cmd,
     drpp_cmd,
     upload_cmd,
+    serve_cmd,
 )
 
 

@@ -87,7 +87,7 @@ def run_token_create(args: argparse.Namespace) -> int:
     bridge.prepare(args.db)
     conn = bridge.connect(args.db)
     try:
-        token = tokens.create(conn, args.store if role is not Role.ADMIN else args.store, role, args.label)
+        token = tokens.create(conn, args.store, role, args.label)
     finally:
         conn.close()
     print(token)

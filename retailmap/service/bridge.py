@@ -28,10 +28,18 @@ def prepare(db_path: Path) -> None:
 
 
 def connect(db_path: Path) -> sqlite3.Connection:
-    """A connection to an existing, migrated database (WAL, busy timeout: safe across threads and processes)."""
+    """A connection to a database :func:`prepare` has checked and migrated (cheap: one per request).
+
+    Autocommit mode like :func:`retailmap.memory.db.open_db`; WAL is a property of the file, set when it was
+    prepared; the busy timeout makes concurrent writers wait instead of failing.
+    """
     from ..memory import db as memdb
 
-    return memdb.open_db(db_path)
+    conn = sqlite3.connect(db_path, timeout=memdb.BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False)
+    conn.row_factory = sqlite3.Row
+    conn.execute(f"PRAGMA busy_timeout = {int(memdb.BUSY_TIMEOUT_S * 1000)}")
+    conn.execute("PRAGMA foreign_keys = ON")
+    return conn
 
 
 def add_store(conn: sqlite3.Connection, name: str, map_yaml: Path, catalog: Path) -> None:
@@ -91,9 +99,13 @@ def map_png(conn: sqlite3.Connection, store: str, scale: int) -> bytes:
 
 def record_run(conn: sqlite3.Connection, store: str, run_dir: Path) -> str:
     """Add a processed RUN_DIR to the store's memory; returns the memory's run id (idempotent)."""
-    from ..memory import history
+    from ..catalog import load_catalog
+    from ..memory.history import add_run
+    from ..memory.run_docs import read_run
 
-    return str(history.add_run(conn, run_dir, store))
+    map_yaml, catalog_dir = store_inputs(conn, store)
+    result = add_run(conn, read_run(run_dir), store, load_map(map_yaml), load_catalog(catalog_dir, verify_images=False))
+    return str(result.run_id)
 
 
 def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:

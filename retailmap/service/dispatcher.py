@@ -108,8 +108,9 @@ class Dispatcher:
             jobs.fail(conn, job.id, str(exc))
             return
         folder = self._data / job.folder
-        spec = JobSpec(job.id, folder / job.upload, "mcap" if job.upload.endswith(".mcap") else "tar", map_yaml,
-                       catalog, folder)
+        spec = JobSpec(
+            job.id, folder / job.upload, "mcap" if job.upload.endswith(".mcap") else "tar", map_yaml, catalog, folder
+        )
         fut = self._executor.submit(process_job, spec)
         self._inflight.add(job.id)
         fut.add_done_callback(lambda f, jid=job.id: self._finished(jid, f))

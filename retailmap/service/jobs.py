@@ -172,39 +172,3 @@ def counts(conn: sqlite3.Connection) -> dict[str, int]:
     for status, n in conn.execute("SELECT status, COUNT(*) FROM jobs GROUP BY status"):
         out[str(status)] = int(n)
     return out
-
-
-#: The service's tables, for the store database's migrations.
-SCHEMA = """
-CREATE TABLE service_stores (
-    name TEXT PRIMARY KEY,
-    map_path TEXT NOT NULL,
-    catalog_path TEXT NOT NULL,
-    created_at TEXT NOT NULL
-);
-CREATE TABLE jobs (
-    id TEXT PRIMARY KEY,
-    store TEXT NOT NULL,
-    status TEXT NOT NULL CHECK (status IN ('queued', 'running', 'done', 'failed')),
-    folder TEXT NOT NULL,
-    upload TEXT NOT NULL,
-    upload_sha256 TEXT NOT NULL,
-    upload_bytes INTEGER NOT NULL,
-    attempts INTEGER NOT NULL DEFAULT 0,
-    error TEXT,
-    created_at TEXT NOT NULL,
-    started_at TEXT,
-    finished_at TEXT,
-    history_run TEXT
-);
-CREATE INDEX jobs_status ON jobs (status, created_at);
-CREATE TABLE tokens (
-    id INTEGER PRIMARY KEY,
-    digest TEXT NOT NULL UNIQUE,
-    store TEXT,
-    role TEXT NOT NULL CHECK (role IN ('robot', 'viewer', 'admin')),
-    label TEXT,
-    created_at TEXT NOT NULL,
-    revoked_at TEXT
-);
-"""

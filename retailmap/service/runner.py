@@ -11,6 +11,7 @@ to the database, so remote workers never hold database locks.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import json
 import logging
@@ -115,9 +116,7 @@ def process_job(spec: JobSpec) -> JobOutcome:
         return JobOutcome(spec.job_id, None, f"internal error ({type(exc).__name__}); see the service log")
     frames = res.report.get("frames", {})
     warnings = tuple(str(w) for w in res.report.get("warnings", []))
-    return JobOutcome(
-        spec.job_id, res.out, None, int(frames.get("used", 0)), int(frames.get("total", 0)), warnings
-    )
+    return JobOutcome(spec.job_id, res.out, None, int(frames.get("used", 0)), int(frames.get("total", 0)), warnings)
 
 
 class JobFuture(Protocol):
@@ -143,10 +142,8 @@ class Executor(Protocol):
 def _die_with_parent() -> None:
     """Pool-worker initializer: on Linux, ask the kernel to kill this worker when the service dies."""
     if sys.platform.startswith("linux"):
-        try:
+        with contextlib.suppress(OSError):
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
-        except OSError:
-            pass
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the service's to handle
 
 

@@ -49,8 +49,9 @@ def serve(
     import uvicorn
 
     if not is_loopback(params.host):
-        log.warning("listening on %s: reachable from other machines; keep tokens secret and use TLS in front",
-                    params.host)
+        log.warning(
+            "listening on %s: reachable from other machines; keep tokens secret and use TLS in front", params.host
+        )
     state = build_state(db_path, data_dir, params, dask_scheduler)
     app = create_app(state)
     if on_ready is not None:

@@ -32,5 +32,7 @@ def lookup(conn: sqlite3.Connection, token: str) -> Principal | None:
 def revoke(conn: sqlite3.Connection, token_id: int) -> bool:
     """Revoke a token by id; returns whether one was revoked."""
     with conn:
-        cur = conn.execute("UPDATE tokens SET revoked_at = ? WHERE id = ? AND revoked_at IS NULL", (jobs.now(), token_id))
+        cur = conn.execute(
+            "UPDATE tokens SET revoked_at = ? WHERE id = ? AND revoked_at IS NULL", (jobs.now(), token_id)
+        )
     return cur.rowcount == 1

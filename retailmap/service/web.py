@@ -122,7 +122,11 @@ def store_page(store: str, request: Request, st: State, conn: Conn) -> Response:
             grid = bridge.store_map(conn, store)
             coverage = (report or {}).get("coverage", {}) if isinstance(report, dict) else {}
             svg = department_map_svg(
-                grid, deps, colours, f"/stores/{store}/map.png", scale=MAP_SCALE,
+                grid,
+                deps,
+                colours,
+                f"/stores/{store}/map.png",
+                scale=MAP_SCALE,
                 not_filmed=coverage.get("not_filmed", []) if isinstance(coverage, dict) else [],
             )
             totals = [
@@ -131,8 +135,13 @@ def store_page(store: str, request: Request, st: State, conn: Conn) -> Response:
             ]
             names = {p.id: p.name for p in catalog.products}
             objects = [
-                {"side": o["side_id"], "along": o["along_m"], "label": o["label"],
-                 "name": names.get(o["label"], o["label"]), "confidence": o.get("confidence")}
+                {
+                    "side": o["side_id"],
+                    "along": o["along_m"],
+                    "label": o["label"],
+                    "name": names.get(o["label"], o["label"]),
+                    "confidence": o.get("confidence"),
+                }
                 for o in vm.get("objects", [])
             ]
     try:
@@ -141,9 +150,17 @@ def store_page(store: str, request: Request, st: State, conn: Conn) -> Response:
         changes = {"error": str(exc)}
     runs = [job_document(j, st) for j in jobs.list_jobs(conn, store, limit=10)]
     return _page(
-        "store.html", store=store, svg=svg, totals=totals, objects_json=json.dumps(objects),
-        changes=changes, runs=runs, latest=latest, warnings=(report or {}).get("warnings", []) if report else [],
-        grid_scale=MAP_SCALE, map_yaml=map_yaml.name,
+        "store.html",
+        store=store,
+        svg=svg,
+        totals=totals,
+        objects_json=json.dumps(objects),
+        changes=changes,
+        runs=runs,
+        latest=latest,
+        warnings=(report or {}).get("warnings", []) if report else [],
+        grid_scale=MAP_SCALE,
+        map_yaml=map_yaml.name,
     )
 
 

@@ -1,18 +1,18 @@
-import sqlite3
 import threading
 
 import pytest
 
 from retailmap.errors import ConfigError
-from retailmap.service import jobs
+from retailmap.memory.db import open_db
+from retailmap.service import bridge, jobs
 from retailmap.service.auth import Principal, Role, new_token, token_digest
 from retailmap.service.settings import ServiceParams, is_loopback
 
 
 @pytest.fixture
 def conn(tmp_path):
-    c = sqlite3.connect(tmp_path / "db.sqlite", check_same_thread=False)
-    c.executescript(jobs.SCHEMA)
+    c = open_db(tmp_path / "db.sqlite")
+    c.execute("INSERT INTO service_stores VALUES ('s1', 'm.yaml', 'cat', '2026-01-01')")
     yield c
     c.close()
 
@@ -49,15 +49,14 @@ def test_recover_requeues_jobs_cut_off_by_a_crash(conn):
 def test_two_dispatchers_never_claim_the_same_job(tmp_path):
     """Concurrent claimers on separate connections: every job claimed exactly once."""
     path = tmp_path / "db.sqlite"
-    c = sqlite3.connect(path)
-    c.execute("PRAGMA journal_mode=WAL")
-    c.executescript(jobs.SCHEMA)
+    c = open_db(path)
+    c.execute("INSERT INTO service_stores VALUES ('s1', 'm.yaml', 'cat', '2026-01-01')")
     _queue(c, 40)
     claimed: list[str] = []
     lock = threading.Lock()
 
     def worker():
-        mine = sqlite3.connect(path, timeout=30)
+        mine = bridge.connect(path)
         while (job := jobs.claim_next(mine)) is not None:
             with lock:
                 claimed.append(job.id)
@@ -81,14 +80,28 @@ def test_tokens_are_random_and_stored_as_digests():
 
 def test_roles():
     """Robots upload only to their store, viewers only read theirs, admins do everything."""
-    robot, viewer, admin = Principal(1, "s1", Role.ROBOT), Principal(2, "s1", Role.VIEWER), Principal(3, None, Role.ADMIN)
+    robot, viewer, admin = (
+        Principal(1, "s1", Role.ROBOT),
+        Principal(2, "s1", Role.VIEWER),
+        Principal(3, None, Role.ADMIN),
+    )
     assert robot.may_upload("s1") and not robot.may_upload("s2") and robot.may_read("s1")
     assert not viewer.may_upload("s1") and viewer.may_read("s1") and not viewer.may_read("s2")
     assert admin.may_upload("s2") and admin.may_read("s2")
 
 
-@pytest.mark.parametrize("host,ok", [("127.0.0.1", True), ("localhost", True), ("::1", True), ("127.3.4.5", True),
-                                     ("0.0.0.0", False), ("10.0.0.1", False), ("example.org", False)])
+@pytest.mark.parametrize(
+    "host,ok",
+    [
+        ("127.0.0.1", True),
+        ("localhost", True),
+        ("::1", True),
+        ("127.3.4.5", True),
+        ("0.0.0.0", False),
+        ("10.0.0.1", False),
+        ("example.org", False),
+    ],
+)
 def test_loopback_by_default(host, ok):
     """A non-loopback host needs allow_remote."""
     assert is_loopback(host) is ok

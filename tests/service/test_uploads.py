@@ -82,8 +82,12 @@ def _tar(members: list[tarfile.TarInfo], payloads: dict[str, bytes]) -> bytes:
 def test_bundle_tar_unpacks_to_its_bundle_folder(tmp_path):
     """A tar of a bundle folder unpacks and the folder holding poses.csv is returned."""
     archive = tmp_path / "b.tar"
-    archive.write_bytes(_tar([tarfile.TarInfo("run1/poses.csv"), tarfile.TarInfo("run1/frames.csv")],
-                             {"run1/poses.csv": b"t,x,y,yaw\n", "run1/frames.csv": b"t\n"}))
+    archive.write_bytes(
+        _tar(
+            [tarfile.TarInfo("run1/poses.csv"), tarfile.TarInfo("run1/frames.csv")],
+            {"run1/poses.csv": b"t,x,y,yaw\n", "run1/frames.csv": b"t\n"},
+        )
+    )
     got = safe_extract(archive, tmp_path / "out", 10_000)
     assert got == tmp_path / "out" / "run1" and (got / "poses.csv").read_bytes() == b"t,x,y,yaw\n"
 
@@ -92,8 +96,9 @@ def test_bundle_tar_unpacks_to_its_bundle_folder(tmp_path):
 def test_tar_member_leaving_the_folder_is_refused(tmp_path, name):
     """Members with absolute paths or .. are refused and nothing is written anywhere."""
     archive = tmp_path / "b.tar"
-    archive.write_bytes(_tar([tarfile.TarInfo(name), tarfile.TarInfo("run/poses.csv")],
-                             {name: b"x", "run/poses.csv": b"p"}))
+    archive.write_bytes(
+        _tar([tarfile.TarInfo(name), tarfile.TarInfo("run/poses.csv")], {name: b"x", "run/poses.csv": b"p"})
+    )
     with pytest.raises(UploadError, match="not a plain file"):
         safe_extract(archive, tmp_path / "out" / "inner", 10_000)
     assert not (tmp_path / "evil.txt").exists() and not (tmp_path / "out" / "inner").exists()
