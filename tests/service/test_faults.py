@@ -2,18 +2,24 @@
 
 from __future__ import annotations
 
-import json
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from .svc import Server, ServiceWorld, cli, upload, wait_done
+from retailmap.memory.db import open_db
+
+from .svc import Server, ServiceWorld, upload, wait_done
 
 
-def _history(world: ServiceWorld) -> list[dict[str, object]]:
-    out = cli("history", "list", "--db", str(world.db), "--store", "model", "--json", "-").stdout
-    return list(json.loads(out))
+def _history(world: ServiceWorld) -> list[int]:
+    """Ids of the runs the store memory holds for the model store."""
+    conn = open_db(world.db)
+    try:
+        rows = conn.execute("SELECT r.id FROM runs r JOIN stores s ON s.id = r.store_id WHERE s.name = 'model'")
+        return [int(r[0]) for r in rows]
+    finally:
+        conn.close()
 
 
 def test_kill_9_mid_job_and_restart_completes_the_job(service_world: ServiceWorld, short_bodies):
