@@ -25,7 +25,7 @@ import hmac
 import secrets
 from dataclasses import dataclass
 
-#: Prefix of every token, so a leaked one is easy to recognise in logs and secret scanners.
+#: Prefix of every token, so a leaked one is easy to recognize in logs and secret scanners.
 TOKEN_PREFIX = "rm_"
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..maps import OccupancyGrid
 
-#: Colour of a side stretch with no department (filmed, nothing recognised) and of one never filmed.
+#: Colour of a side stretch with no department (filmed, nothing recognized) and of one never filmed.
 NO_DEPARTMENT = "#9e9e9e"
 NOT_FILMED = "#ffffff"
 

@@ -23,7 +23,7 @@ const retailmap = {
             li.textContent = `${o.name} at ${o.along.toFixed(2)} m`;
             return li;
           }));
-          if (!here.length) list.replaceChildren(Object.assign(document.createElement("li"), {textContent: "no product recognised here"}));
+          if (!here.length) list.replaceChildren(Object.assign(document.createElement("li"), {textContent: "no product recognized here"}));
           hover.textContent = describe(el);
         });
       });
