@@ -87,7 +87,7 @@ def read_progress(path: Path) -> tuple[int, int]:
 
 def process_job(spec: JobSpec) -> JobOutcome:
     """Process one uploaded run into ``spec.run_dir``; never raises for a bad upload (the outcome says why)."""
-    from ..process import ProcessParams, StageParams, process_run  # heavy imports stay in the worker
+    from ..processing.job import ProcessParams, StageParams, process_run  # heavy imports stay in the worker
 
     last = [0.0]
 
