@@ -17,7 +17,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, HTTPException, Request
 from fastapi.responses import FileResponse, JSONResponse
 
-from ..errors import UploadError
+from ..errors import InputError, UploadError
 from . import bridge, jobs, tokens
 from .auth import Principal
 from .runner import read_progress
@@ -25,6 +25,8 @@ from .state import FILE_NAME, RUN_ID, STORE_NAME, ServiceState
 from .uploads import ChecksumMismatch, UploadTooLarge, check_checksum_header, receive
 
 COOKIE = "retailmap_token"
+#: The store map image is drawn at this many pixels per cell (the page's SVG uses the same).
+MAP_SCALE = 4
 
 router = APIRouter(prefix="/api")
 
@@ -190,18 +192,24 @@ def store_changes(store: str, conn: Conn, who: Who) -> JSONResponse:
     checked_store(store, conn)
     if not who.may_read(store):
         raise HTTPException(403, "this token may not read that store")
-    return JSONResponse(bridge.changes(conn, store))
+    try:
+        return JSONResponse(bridge.changes(conn, store))
+    except InputError as exc:  # e.g. fewer than two runs recorded: nothing to compare yet
+        raise HTTPException(409, str(exc)) from None
 
 
 @router.get("/stores/{store}/find")
-def store_find(store: str, q: str, conn: Conn, who: Who) -> list[dict[str, Any]]:
-    """Where product ``q`` (fuzzy: name, brand or id) was last seen in the store."""
+def store_find(store: str, q: str, conn: Conn, who: Who) -> dict[str, Any]:
+    """Where product ``q`` (fuzzy: name, brand or id) was last seen in the store, and the drive to it."""
     checked_store(store, conn)
     if not who.may_read(store):
         raise HTTPException(403, "this token may not read that store")
     if not 0 < len(q) <= 200:
         raise HTTPException(422, "q must be 1-200 characters")
-    return bridge.find(conn, store, q)
+    try:
+        return bridge.find(conn, store, q, MAP_SCALE)
+    except InputError as exc:  # e.g. no run recorded yet
+        raise HTTPException(409, str(exc)) from None
 
 
 def run_dir_of(st: ServiceState, job: jobs.Job) -> Path:

@@ -110,15 +110,49 @@ def record_run(conn: sqlite3.Connection, store: str, run_dir: Path) -> str:
 
 def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:
     """The change report of the store's latest run (the ``changes.json`` document)."""
-    from ..memory import changes as memchanges
+    from ..memory.change_files import changes_document
+    from ..memory.changes import store_changes
+    from ..memory.history import store_id
 
-    doc: dict[str, Any] = memchanges.change_report(conn, store)
-    return doc
+    report = store_changes(conn, store)
+    sid = store_id(conn, store)
+    departments = {
+        str(r[0]): str(r[1])
+        for r in conn.execute("SELECT department_id, name FROM departments WHERE store_id = ?", (sid,))
+    }
+    products = {
+        str(r[0]): str(r[1]) for r in conn.execute("SELECT product_id, name FROM products WHERE store_id = ?", (sid,))
+    }
+    return dict(changes_document(report, departments, products))
 
 
-def find(conn: sqlite3.Connection, store: str, query: str) -> list[dict[str, Any]]:
-    """Product finder hits, best first."""
-    from ..memory import find as memfind
+def find(conn: sqlite3.Connection, store: str, query: str, scale: int) -> dict[str, Any]:
+    """Where a product was last seen: matches, confirmed places (surest first) and the drive from the dock.
 
-    hits: list[dict[str, Any]] = memfind.find_product(conn, store, query)
-    return hits
+    Each place carries ``pixel``, its position on the store's map image drawn at ``scale`` pixels per cell
+    (``/stores/{store}/map.png``), so the page can mark it.
+    """
+    from ..memory.find import find_product
+
+    res = find_product(conn, store, query)
+    names = {m.product_id: m.name for m in res.matches}
+    places = []
+    for p in res.places:
+        pixel = res.grid.frame.world_to_pixel(np.asarray([p.position], dtype=np.float64), scale)[0]
+        places.append({
+            "product_id": p.product_id, "name": names.get(p.product_id, p.product_id), "side_id": p.side_id,
+            "level": p.level, "start_m": round(p.start_m, 3), "end_m": round(p.end_m, 3),
+            "position": [round(float(v), 3) for v in p.position], "pixel": [round(float(v), 1) for v in pixel],
+            "confidence": p.confidence, "max_confidence": p.max_confidence, "probability": round(p.probability, 3),
+            "last_seen_run": p.last_seen_run, "last_seen_at": p.last_seen_at,
+            "summary": f"{names.get(p.product_id, p.product_id)}: side {p.side_id}, level {p.level}, "
+            f"{p.start_m:.2f}-{p.end_m:.2f} m (seen {p.last_seen_at}, confidence {p.confidence}/{p.max_confidence})",
+        })  # fmt: skip
+    return {
+        "query": res.query,
+        "matches": [{"product_id": m.product_id, "name": m.name, "brand": m.brand, "score": round(m.score, 3)}
+                    for m in res.matches],
+        "places": places,
+        "dock": [round(float(v), 3) for v in res.dock],
+        "drive_m": res.drive_m,
+    }  # fmt: skip

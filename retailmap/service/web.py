@@ -20,14 +20,12 @@ from jinja2 import Environment, FileSystemLoader, select_autoescape
 from ..catalog import load_catalog
 from ..errors import RetailmapError
 from . import bridge, jobs, tokens
-from .api import COOKIE, Conn, State, checked_store, job_document, principal_of, readable_job
+from .api import COOKIE, MAP_SCALE, Conn, State, checked_store, job_document, principal_of, readable_job
 from .auth import Principal
 from .svg import department_map_svg
 
 _HERE = Path(__file__).parent
 _ENV = Environment(loader=FileSystemLoader(_HERE / "templates"), autoescape=select_autoescape(["html"]))
-#: Map background drawn at this many pixels per cell.
-MAP_SCALE = 4
 
 router = APIRouter()
 

@@ -36,7 +36,7 @@ const retailmap = {
         const out = document.getElementById("found");
         if (!q) return;
         const resp = await fetch(`/api/stores/${encodeURIComponent(form.dataset.store)}/find?q=${encodeURIComponent(q)}`);
-        const hits = resp.ok ? await resp.json() : [];
+        const hits = resp.ok ? (await resp.json()).places : [];
         map && map.querySelectorAll(".found-mark").forEach((m) => m.remove());
         out.replaceChildren(...hits.slice(0, 10).map((h) => {
           const li = document.createElement("li");
