@@ -16,7 +16,7 @@ from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map
 from ..render import save_image
-from ..sim.truth import read_truth
+from ..documents.truth import read_truth
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -20,7 +20,8 @@ from ..planogram import PlanogramRow, write_planogram
 from .params import StoreParams, preset
 from .records import Store
 from .store import generate_store
-from .truth import dumps_truth, read_truth, truth_document, write_truth
+from ..documents.truth import dumps_truth, read_truth, write_truth
+from .truth import truth_document
 from .write import CATALOG_NAME, MAP_NAME, TRUTH_NAME, StorePaths
 
 PLANOGRAM_NAME = "planogram.csv"
