@@ -26,7 +26,9 @@ from _results import machine, write_section
 from tests.service.svc import Server, ServiceWorld, cli, clip_upload, tar_bytes, upload, wait_done
 
 N_RUNS = 8
-FRAMES = 8
+FRAMES = 6
+#: First frames of the short runs: stretches of the seed-0 run (2 frames/s) that film shelves.
+STARTS = (35, 56, 64, 84, 90, 96, 102, 110)
 
 
 def _world(root: Path) -> tuple[ServiceWorld, list[bytes]]:
@@ -38,8 +40,8 @@ def _world(root: Path) -> tuple[ServiceWorld, list[bytes]]:
     paths = write_store(store, root)
     run = simulate_run(store, paths.truth, root, params=RunParams(fps=2.0), rng=0)
     bodies = [
-        tar_bytes(clip_upload(run.bundle, root / f"short{i:02d}", 20 + 10 * i, 20 + 10 * i + FRAMES))
-        for i in range(N_RUNS)
+        tar_bytes(clip_upload(run.bundle, root / f"short{i:02d}", first, first + FRAMES))
+        for i, first in enumerate(STARTS[:N_RUNS])
     ]
     db = root / "store.db"
     cli(

@@ -22,8 +22,8 @@ from retailmap.upload.bundle import write_bundle
 from retailmap.upload.records import Frame
 from retailmap.upload.rosbag_writer import write_bag
 
-#: The frames of the 2 frames/s model-store run that the short runs keep: a stretch along the shelves.
-CLIP = (24, 30)
+#: Frames of the 2 frames/s model-store run (seed 0) that the short runs keep: 36-47 and 82-119 film shelves.
+CLIP = (36, 42)
 
 
 def clip_upload(bundle: Path, out: Path, first: int, stop: int, *, bag: bool = False) -> Path:
