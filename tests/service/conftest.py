@@ -64,7 +64,7 @@ def service_world(model_run: dict[str, Path], tmp_path_factory: pytest.TempPathF
 def short_bodies(model_run: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> list[bytes]:
     """Twenty bundle tars of different 4-frame stretches of the run (distinct results, cheap to process)."""
     root = tmp_path_factory.mktemp("short_runs")
-    first = CLIP[0]
+    first = 84  # frames 82-119 of the seed-0 run film shelves too (see CLIP)
     return [
         tar_bytes(clip_upload(model_run["bundle"], root / f"run{i:02d}", first + i, first + i + 4)) for i in range(20)
     ]
