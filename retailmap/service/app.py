@@ -9,7 +9,7 @@ is logged with its traceback on the server side only.
 from __future__ import annotations
 
 import logging
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
@@ -25,8 +25,11 @@ from .web import static_files
 log = logging.getLogger(__name__)
 
 
-def create_app(state: ServiceState) -> FastAPI:
-    """The service's ASGI application over ``state`` (its dispatcher, if any, is started by the lifespan)."""
+def create_app(state: ServiceState, on_ready: Callable[[], None] | None = None) -> FastAPI:
+    """The service's ASGI application over ``state`` (its dispatcher, if any, is started by the lifespan).
+
+    ``on_ready`` is called once the jobs are recovered and the dispatcher runs.
+    """
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -39,6 +42,8 @@ def create_app(state: ServiceState) -> FastAPI:
             log.warning("%d job(s) cut off by the last shutdown are queued again", n)
         if state.dispatcher is not None:
             state.dispatcher.start()
+        if on_ready is not None:
+            on_ready()
         yield
         if state.dispatcher is not None:
             state.dispatcher.stop()

@@ -8,6 +8,7 @@ job (after :func:`~retailmap.service.jobs.recover`) without recording the run tw
 
 from __future__ import annotations
 
+import functools
 import logging
 import queue
 import sqlite3
@@ -113,7 +114,7 @@ class Dispatcher:
         )
         fut = self._executor.submit(process_job, spec)
         self._inflight.add(job.id)
-        fut.add_done_callback(lambda f, jid=job.id: self._finished(jid, f))
+        fut.add_done_callback(functools.partial(self._finished, job.id))
         log.info("job %s of store %s started (attempt %d)", job.id, job.store, job.attempts)
 
     def _finished(self, job_id: str, fut: Any) -> None:

@@ -170,7 +170,7 @@ class DaskExecutor:
     def __init__(self, address: str) -> None:
         from distributed import Client
 
-        self._client = Client(address, timeout=30)
+        self._client: Any = Client(address, timeout=30)  # type: ignore[no-untyped-call]
 
     def submit(self, fn: Callable[[JobSpec], JobOutcome], spec: JobSpec) -> JobFuture:
         """Run ``fn(spec)`` on a worker (``pure=False``: a re-submitted job really runs again)."""

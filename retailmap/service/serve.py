@@ -53,7 +53,6 @@ def serve(
             "listening on %s: reachable from other machines; keep tokens secret and use TLS in front", params.host
         )
     state = build_state(db_path, data_dir, params, dask_scheduler)
-    app = create_app(state)
-    if on_ready is not None:
-        on_ready(f"http://{params.host}:{params.port}/")
+    url = f"http://{params.host}:{params.port}/"
+    app = create_app(state, None if on_ready is None else lambda: on_ready(url))
     uvicorn.run(app, host=params.host, port=params.port, log_level="warning", access_log=False)

@@ -1,4 +1,4 @@
-"""The store page's department map as SVG: one stroke per department span, hoverable and clickable.
+"""The store page's department map as SVG: one band per department span, hoverable and clickable.
 
 The map itself is a background PNG (the occupancy grid at ``scale`` pixels per cell, drawn by
 :class:`retailmap.render.canvas.Canvas`); spans are drawn on top in the same pixel coordinates, converted from
@@ -20,10 +20,6 @@ from ..maps import OccupancyGrid
 #: Colour of a side stretch with no department (filmed, nothing recognized) and of one never filmed.
 NO_DEPARTMENT = "#9e9e9e"
 NOT_FILMED = "#ffffff"
-
-
-def _fmt(v: float) -> str:
-    return f"{v:.1f}"
 
 
 def department_map_svg(
@@ -63,49 +59,42 @@ def department_map_svg(
         f'<image href="{escape(background_href)}" x="0" y="0" width="{w}" height="{h}"/>',
     ]
 
-    def px(point: Sequence[float]) -> tuple[float, float]:
-        xy = grid.frame.world_to_pixel(np.asarray([point], dtype=np.float64), scale)[0]
-        return float(xy[0]), float(xy[1])
+    half_m = 0.5 * stroke / scale * grid.resolution  # the band's half width in metres
 
-    for side in departments.get("sides", []):
-        a = np.asarray(side["face_start"], dtype=np.float64)
-        b = np.asarray(side["face_end"], dtype=np.float64)
-        length = float(np.linalg.norm(b - a)) or 1e-9
-        u = (b - a) / length
-
-        def seg(s0: float, s1: float, a: Any = a, u: Any = u) -> tuple[tuple[float, float], tuple[float, float]]:
-            return px(a + u * s0), px(a + u * s1)
-
-        (x0, y0), (x1, y1) = seg(0.0, length)
-        parts.append(
-            f'<line class="side" x1="{_fmt(x0)}" y1="{_fmt(y0)}" x2="{_fmt(x1)}" y2="{_fmt(y1)}" '
-            f'stroke="{NO_DEPARTMENT}" stroke-width="{_fmt(stroke / 2)}"/>'
-        )
-        for span in side.get("departments", []):
-            dep = str(span["department_id"])
-            name = str(span.get("department_name", dep))
-            (x0, y0), (x1, y1) = seg(float(span["start_m"]), float(span["end_m"]))
-            metres = float(span["length_m"])
-            parts.append(
-                f'<line class="span" x1="{_fmt(x0)}" y1="{_fmt(y0)}" x2="{_fmt(x1)}" y2="{_fmt(y1)}" '
-                f'stroke="{escape(colours.get(dep, NO_DEPARTMENT))}" stroke-width="{_fmt(stroke)}" '
-                f'data-department="{escape(dep)}" data-name="{escape(name)}" data-metres="{metres:.2f}" '
-                f'data-side="{int(side["side_id"])}" data-start="{float(span["start_m"]):.2f}" '
-                f'data-end="{float(span["end_m"]):.2f}" tabindex="0">'
-                f"<title>{escape(name)}: {metres:.2f} m (side {int(side['side_id'])})</title></line>"
-            )
-    for gap in not_filmed:
-        side = next((s for s in departments.get("sides", []) if s["side_id"] == gap["side_id"]), None)
-        if side is None:
-            continue
+    def band(side: Mapping[str, Any], s0: float, s1: float, width: float = 1.0) -> str:
+        """``points`` of the quad covering ``s0..s1`` metres along the side's face, centred on the face line."""
         a = np.asarray(side["face_start"], dtype=np.float64)
         b = np.asarray(side["face_end"], dtype=np.float64)
         u = (b - a) / (float(np.linalg.norm(b - a)) or 1e-9)
-        (x0, y0), (x1, y1) = px(a + u * float(gap["start_m"])), px(a + u * float(gap["end_m"]))
+        n = np.array([-u[1], u[0]]) * half_m * width
+        p, q = a + u * s0, a + u * s1
+        xy = grid.frame.world_to_pixel(np.array([p - n, q - n, q + n, p + n]), scale)
+        return " ".join(f"{x:.1f},{y:.1f}" for x, y in xy)
+
+    sides = {int(s["side_id"]): s for s in departments.get("sides", [])}
+    for side in sides.values():
+        length = float(np.linalg.norm(np.subtract(side["face_end"], side["face_start"])))
+        parts.append(f'<polygon class="side" points="{band(side, 0.0, length, 0.5)}" fill="{NO_DEPARTMENT}"/>')
+        for span in side.get("departments", []):
+            dep = str(span["department_id"])
+            name = str(span.get("department_name", dep))
+            metres = float(span["length_m"])
+            parts.append(
+                f'<polygon class="span" points="{band(side, float(span["start_m"]), float(span["end_m"]))}" '
+                f'fill="{escape(colours.get(dep, NO_DEPARTMENT))}" stroke="#000" stroke-opacity="0.35" '
+                f'data-department="{escape(dep)}" data-name="{escape(name)}" data-metres="{metres:.2f}" '
+                f'data-side="{int(side["side_id"])}" data-start="{float(span["start_m"]):.2f}" '
+                f'data-end="{float(span["end_m"]):.2f}" tabindex="0">'
+                f"<title>{escape(name)}: {metres:.2f} m (side {int(side['side_id'])})</title></polygon>"
+            )
+    for gap in not_filmed:
+        gap_side = sides.get(int(gap["side_id"]))
+        if gap_side is None:
+            continue
         parts.append(
-            f'<line class="not-filmed" x1="{_fmt(x0)}" y1="{_fmt(y0)}" x2="{_fmt(x1)}" y2="{_fmt(y1)}" '
-            f'stroke="{NOT_FILMED}" stroke-dasharray="4 3" stroke-width="{_fmt(stroke)}">'
-            f"<title>not filmed (side {int(side['side_id'])})</title></line>"
+            f'<polygon class="not-filmed" points="{band(gap_side, float(gap["start_m"]), float(gap["end_m"]))}" '
+            f'fill="{NOT_FILMED}" stroke="#555" stroke-dasharray="4 3">'
+            f"<title>not filmed (side {int(gap_side['side_id'])})</title></polygon>"
         )
     parts.append("</svg>")
     return "\n".join(parts)

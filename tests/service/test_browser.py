@@ -53,8 +53,8 @@ def test_upload_watch_and_explore_the_store(browser, server: Server, service_wor
 
     page.goto(server.url + "/")
     page.click("text=model")
-    page.wait_for_selector("#deptmap svg line.span")
-    span = page.locator("#deptmap svg line.span").first
+    page.wait_for_selector("#deptmap svg polygon.span")
+    span = page.locator("#deptmap svg polygon.span").first
     dept = span.get_attribute("data-name")
     span.hover()
     assert dept in page.inner_text("#hover") and " m (side " in page.inner_text("#hover")

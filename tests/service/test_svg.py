@@ -40,11 +40,12 @@ def test_spans_land_where_the_grid_frame_puts_them():
     grid = _grid()
     svg = department_map_svg(grid, _doc(), {"soda": "#17becf"}, "/m.png", scale=4)
     root = ET.fromstring(svg)
-    (span,) = root.findall("s:line[@class='span']", NS)
+    (span,) = root.findall("s:polygon[@class='span']", NS)
+    quad = np.array([[float(v) for v in p.split(",")] for p in span.get("points").split()])
     want = grid.frame.world_to_pixel(np.array([[0.5, 0.0], [1.5, 0.0]]), 4)
-    got = np.array([[float(span.get("x1")), float(span.get("y1"))], [float(span.get("x2")), float(span.get("y2"))]])
-    np.testing.assert_allclose(got, want, atol=0.06)
-    assert span.get("stroke") == "#17becf" and span.get("data-metres") == "1.00" and span.get("data-side") == "3"
+    # the band is centred on the face line: its two ends' midpoints are the span's ends
+    np.testing.assert_allclose([(quad[0] + quad[3]) / 2, (quad[1] + quad[2]) / 2], want, atol=0.06)
+    assert span.get("fill") == "#17becf" and span.get("data-metres") == "1.00" and span.get("data-side") == "3"
     assert root.get("viewBox") == "0 0 240 160"
 
 
@@ -54,5 +55,5 @@ def test_names_are_escaped_and_unfilmed_stretches_drawn():
         _grid(0.3), _doc(), {}, "/m.png", not_filmed=[{"side_id": 3, "start_m": 1.5, "end_m": 2.0}]
     )
     root = ET.fromstring(svg)  # parses: nothing unescaped
-    assert root.find("s:line[@class='span']", NS).get("data-name") == "Soda <&>"
-    assert len(root.findall("s:line[@class='not-filmed']", NS)) == 1
+    assert root.find("s:polygon[@class='span']", NS).get("data-name") == "Soda <&>"
+    assert len(root.findall("s:polygon[@class='not-filmed']", NS)) == 1

@@ -6,7 +6,7 @@ const retailmap = {
     const hover = document.getElementById("hover");
     const list = document.getElementById("productlist");
     if (map) {
-      const spans = map.querySelectorAll("line.span");
+      const spans = map.querySelectorAll("polygon.span");
       const describe = (el) => `${el.dataset.name}: ${Number(el.dataset.metres).toFixed(2)} m ` +
         `(side ${el.dataset.side}, ${el.dataset.start}-${el.dataset.end} m)`;
       spans.forEach((el) => {
