@@ -80,6 +80,7 @@ class Server:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc: subprocess.Popen[bytes] | None = None
+        self._clients: list[httpx.Client] = []
 
     def start(self) -> Server:
         cmd = [
@@ -111,13 +112,18 @@ class Server:
         raise RuntimeError("server did not start within 60 s")
 
     def kill(self, sig: int = signal.SIGKILL) -> None:
+        for c in self._clients:
+            c.close()
+        self._clients.clear()
         if self.proc is not None and self.proc.poll() is None:
             os.killpg(self.proc.pid, sig)
             self.proc.wait(timeout=30)
 
     def client(self, token: str | None) -> httpx.Client:
         headers = {"Authorization": f"Bearer {token}"} if token else {}
-        return httpx.Client(base_url=self.url, headers=headers, timeout=60)
+        client = httpx.Client(base_url=self.url, headers=headers, timeout=60)
+        self._clients.append(client)  # closed by kill()
+        return client
 
 
 def upload(client: httpx.Client, store: str, body: bytes, sha: str | None = None) -> httpx.Response:
