@@ -40,6 +40,7 @@ from . import (
     plan_cmd,
     process_cmd,
     recognize_cmd,
+    serve_cmd,
     shelves_cmd,
     simulate_cmd,
     upload_cmd,
@@ -62,6 +63,7 @@ _MODULES = (
     atsp_cmd,
     drpp_cmd,
     upload_cmd,
+    serve_cmd,
 )
 
 
