@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _results import machine, write_section
 
-from tests.service.svc import Server, ServiceWorld, cli, clip_upload, tar_bytes, upload, wait_done
+from tests.service.svc import Server, ServiceWorld, clip_upload, register_world, tar_bytes, upload, wait_done
 
 N_RUNS = 8
 FRAMES = 6
@@ -43,23 +43,7 @@ def _world(root: Path) -> tuple[ServiceWorld, list[bytes]]:
         tar_bytes(clip_upload(run.bundle, root / f"short{i:02d}", first, first + FRAMES))
         for i, first in enumerate(STARTS[:N_RUNS])
     ]
-    db = root / "store.db"
-    cli(
-        "store",
-        "add",
-        "--db",
-        str(db),
-        "--store",
-        "model",
-        "--map",
-        str(paths.map_yaml),
-        "--catalog",
-        str(paths.catalog),
-    )
-    token = cli("token", "create", "--db", str(db), "--store", "model", "--role", "robot").stdout.strip()
-    return ServiceWorld(
-        db, root / "data", paths.map_yaml, paths.catalog, paths.truth, bodies[0], b"", {"robot": token}
-    ), bodies
+    return register_world(root, paths.map_yaml, paths.catalog, paths.truth, run.bundle), bodies
 
 
 def _measure(world: ServiceWorld, bodies: list[bytes], label: str, *extra: str, workers: int) -> dict[str, object]:

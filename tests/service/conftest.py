@@ -7,57 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from .svc import CLIP, Server, ServiceWorld, cli, clip_upload, tar_bytes
+from .svc import Server, ServiceWorld, clip_upload, register_world, tar_bytes
 
 
 @pytest.fixture(scope="session")
 def service_world(model_run: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> ServiceWorld:
     root = tmp_path_factory.mktemp("service")
-    short = clip_upload(model_run["bundle"], root / "short_run", *CLIP)
-    mcap = clip_upload(model_run["bundle"], root / "short_bag", *CLIP, bag=True)
-    db, data = root / "store.db", root / "data"
-    cli(
-        "store",
-        "add",
-        "--db",
-        str(db),
-        "--store",
-        "model",
-        "--map",
-        str(model_run["map"]),
-        "--catalog",
-        str(model_run["catalog"]),
-    )
-    cli(
-        "store",
-        "add",
-        "--db",
-        str(db),
-        "--store",
-        "other",
-        "--map",
-        str(model_run["map"]),
-        "--catalog",
-        str(model_run["catalog"]),
-    )
-    tokens = {}
-    for key, args in {
-        "robot": ("--store", "model", "--role", "robot"),
-        "viewer": ("--store", "model", "--role", "viewer"),
-        "other_robot": ("--store", "other", "--role", "robot"),
-        "admin": ("--role", "admin"),
-    }.items():
-        tokens[key] = cli("token", "create", "--db", str(db), *args).stdout.strip()
-    return ServiceWorld(
-        db,
-        data,
-        model_run["map"],
-        model_run["catalog"],
-        model_run["truth"],
-        tar_bytes(short),
-        mcap.read_bytes(),
-        tokens,
-    )
+    return register_world(root, model_run["map"], model_run["catalog"], model_run["truth"], model_run["bundle"])
 
 
 @pytest.fixture(scope="session")

@@ -66,6 +66,26 @@ def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
     )
 
 
+#: The tokens a world holds: key -> ``token create`` arguments.
+TOKENS = {
+    "robot": ("--store", "model", "--role", "robot"),
+    "viewer": ("--store", "model", "--role", "viewer"),
+    "other_robot": ("--store", "other", "--role", "robot"),
+    "admin": ("--role", "admin"),
+}
+
+
+def register_world(root: Path, map_yaml: Path, catalog: Path, truth: Path, bundle: Path) -> ServiceWorld:
+    """Stores ``model`` and ``other`` (same map and catalog) with a token of each kind, and a short run's bodies."""
+    short = clip_upload(bundle, root / "short_run", *CLIP)
+    mcap = clip_upload(bundle, root / "short_bag", *CLIP, bag=True)
+    db = root / "store.db"
+    for store in ("model", "other"):
+        cli("store", "add", "--db", str(db), "--store", store, "--map", str(map_yaml), "--catalog", str(catalog))
+    tokens = {key: cli("token", "create", "--db", str(db), *args).stdout.strip() for key, args in TOKENS.items()}
+    return ServiceWorld(db, root / "data", map_yaml, catalog, truth, tar_bytes(short), mcap.read_bytes(), tokens)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
