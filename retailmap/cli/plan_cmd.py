@@ -7,6 +7,7 @@ import argparse
 from ..config import params_from_config
 from ..geometry import Pose2D
 from ..maps import load_map
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.route import render_route
 from ..routing.costs import PathParams
@@ -15,6 +16,7 @@ from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
 from ..shelves.layer import read_layer
 from ..shelves.params import ShelfParams
+from .args import finite_float, non_negative_int, positive_float
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -42,25 +44,37 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--solver",
         choices=[k.value for k in SolverKind],
         default=SolverKind.AUTO.value,
-        help="auto (exact if it can finish in the time limit, else LKH), exact, lkh, greedy (default: auto)",
+        help="auto (exact on the whole time limit; unproven, its best tour and bound as lkh), exact, lkh, greedy "
+        "(default: auto)",
     )
     p.add_argument(
         "--start",
         nargs=3,
-        type=float,
+        type=finite_float,
         metavar=("X", "Y", "YAW"),
         help="start / dock pose in map metres and radians (default: drivable cell nearest the map origin)",
     )
-    p.add_argument("--offset", type=float, help="distance from shelf face to driving line, metres (default 0.61)")
+    p.add_argument(
+        "--offset", type=positive_float, help="distance from shelf face to driving line, metres (default 0.61)"
+    )
     p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (default right)")
-    p.add_argument("--time-limit", type=float, metavar="S", help="solver time limit in seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the LKH heuristic (default 0)")
+    p.add_argument(
+        "--time-limit",
+        type=positive_float,
+        metavar="S",
+        help="time limit of the whole plan in seconds, extraction and distances included; the solver gets the "
+        "rest (default 60)",
+    )
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the LKH heuristic (default 0)")
     p.add_argument("--config", metavar="TOML", help="TOML file with tables [shelves], [paths], [routing], [plan]")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary and any dropped sides."""
+    check_output_file(args.out)
+    if args.image:
+        check_output_file(args.image, option="--image")
     shelf_params = params_from_config(
         ShelfParams, args.config, "shelves", {"offset_m": args.offset, "camera_side": args.camera_side}
     )
