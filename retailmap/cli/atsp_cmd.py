@@ -8,6 +8,7 @@ from typing import Any
 
 from ..config import load_toml, params_from_table
 from ..routing import SolveResult, SolverKind, SolverParams, read_atsp, solve_atsp
+from . import budget
 
 
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
@@ -70,7 +71,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Solve one ATSP file and print the result."""
     instance = read_atsp(args.file)
-    result = solve_atsp(instance.costs, solver=args.solver, params=solver_params(args), rng=args.seed)
+    params = budget.within(solver_params(args))  # the limit counts from the command's start
+    result = solve_atsp(instance.costs, solver=args.solver, params=params, rng=args.seed)
     out = {"name": instance.name, "n": instance.n, "cost": result.cost, **result_fields(result)}
     out["tour"] = result.tour.tolist()
     print(json.dumps(out))

@@ -8,6 +8,7 @@ import sys
 
 from ..routing import read_drpp, solve_atsp, tour_to_arc_order
 from ..routing.drpp_walk import campos_to_atsp, expand_walk
+from . import budget
 from .atsp_cmd import add_solver_arguments, result_fields, solver_params
 
 
@@ -35,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
     instance = read_drpp(args.file)
     depot = None if args.depot is None else args.depot - 1
     transform, paths = campos_to_atsp(instance, depot=depot)
-    result = solve_atsp(transform.costs, solver=args.solver, params=solver_params(args), rng=args.seed)
+    params = budget.within(solver_params(args))  # reading and shortest paths count against the limit
+    result = solve_atsp(transform.costs, solver=args.solver, params=params, rng=args.seed)
     order = tour_to_arc_order(transform, result.tour)
     walk = expand_walk(instance, paths, order, depot=depot)
     lower = None if result.lower_bound is None else transform.route_cost(result.lower_bound)

@@ -14,6 +14,7 @@ from ..routing.plan import PlanParams, plan_route
 from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
 from ..shelves.params import ShelfParams
+from . import budget
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -71,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         grid,
         shelf_params=shelf_params,
         path_params=params_from_config(PathParams, args.config, "paths"),
-        solver_params=solver_params,
+        solver_params=budget.within(solver_params),  # plan_route subtracts extraction; this, the loading
         plan_params=params_from_config(PlanParams, args.config, "plan"),
         solver=args.solver,
         start=start,
