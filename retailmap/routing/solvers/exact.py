@@ -101,8 +101,13 @@ def _offer_cover(best: _Best, model: ArcModel, x: NDArray[np.float64]) -> list[N
 
 
 def _lp_phase(model: ArcModel, best: _Best, params: SolverParams, deadline: float, clock: Clock) -> float | None:
-    """Cut and price until no cut is violated and no arc prices out; return the LP value (a bound) or None."""
-    for _ in range(params.max_cut_rounds):
+    """Cut and price until no cut is violated and no arc prices out; return the LP value (a bound) or None.
+
+    At most ``params.max_cut_rounds`` rounds add cuts; pricing goes on until it converges (or time runs out),
+    so the value returned is always a bound for the whole matrix.
+    """
+    cut_rounds = 0
+    while True:
         finished, x = run(model.highs, deadline - clock())
         if not finished or x is None:
             return None
@@ -114,18 +119,16 @@ def _lp_phase(model: ArcModel, best: _Best, params: SolverParams, deadline: floa
         if clock() >= deadline:
             best.raise_bound(value + _lagrangian_slack(model))  # valid without converged pricing
             return None
-        masks = _separate(model, x)
+        masks = _separate(model, x) if cut_rounds < params.max_cut_rounds else []
         _offer_cover(best, model, x)
         if masks:
             model.add_cuts(masks)
+            cut_rounds += 1
         elif clock() >= deadline:
             best.raise_bound(value + _lagrangian_slack(model))
             return None
         elif model.price(max(model.n, 100)) == 0:
             return value  # converged (and optimal, when x is a tour: then its cost equals the bound)
-        if clock() >= deadline:
-            return None
-    return None
 
 
 def _lagrangian_slack(model: ArcModel) -> float:
