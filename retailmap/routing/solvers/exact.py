@@ -110,6 +110,7 @@ def _lp_phase(model: ArcModel, best: _Best, params: SolverParams, deadline: floa
     while True:
         finished, x = run(model.highs, deadline - clock())
         if not finished or x is None:
+            log.debug("exact: LP stopped with status %s", model.highs.getModelStatus())
             return None
         value = float(model.highs.getInfo().objective_function_value)
         if best.cost is not None and math.ceil(value - _BOUND_TOL) >= best.cost:
