@@ -49,8 +49,12 @@ def _flush_c_stdout() -> None:
 
 
 def run(h: highspy.Highs, seconds: float) -> tuple[bool, NDArray[np.float64] | None]:
-    """Solve the current model within ``seconds``; return (finished to optimality, column values or None)."""
-    h.setOptionValue("time_limit", max(seconds, 1e-3))
+    """Solve the current model within ``seconds``; return (finished to optimality, column values or None).
+
+    HiGHS compares ``time_limit`` with the instance's run time summed over all its solves, so the limit is
+    set to that sum plus ``seconds`` (otherwise the hundredth re-solve of a cut loop stops at once).
+    """
+    h.setOptionValue("time_limit", h.getRunTime() + max(seconds, 1e-3))
     h.run()
     status = h.getModelStatus()
     finished = status == highspy.HighsModelStatus.kOptimal
