@@ -36,6 +36,14 @@ class UploadError(InputError):
     """An uploaded run (bundle folder or bag) is missing data or is inconsistent."""
 
 
+class NothingUsableError(RetailmapError):
+    """A job ran but produced nothing usable (no frame placed on a shelf, no product found); nothing written."""
+
+
+class WorkerError(RetailmapError):
+    """A worker process died (killed, or out of memory) before returning its result."""
+
+
 class NoShelvesError(RetailmapError):
     """No shelf could be extracted from a map."""
 
@@ -62,3 +70,15 @@ class TruthError(InputError):
 
 class CostMatrixError(InputError):
     """A cost matrix is not square, not integer, or has negative off-diagonal costs."""
+
+
+class DatabaseError(InputError):
+    """A store database file cannot be used: corrupt, not a database, or of a newer schema than this retailmap."""
+
+
+class StoreMismatchError(InputError):
+    """A run does not belong to the store it is added to (another map or shelf layer)."""
+
+
+class PlanogramError(InputError):
+    """A planogram file (``planogram.csv``) is missing or malformed."""
