@@ -28,6 +28,7 @@ from .. import __version__
 from ..errors import InputError, RetailmapError
 from . import (
     atsp_cmd,
+    budget,
     catalog_cmd,
     changes_cmd,
     compliance_cmd,
@@ -104,6 +105,7 @@ def _one_line(exc: BaseException) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    budget.begin()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -1,4 +1,4 @@
-"""The command's own clock: a ``--time-limit`` counts from the start of the process, imports and reading included."""
+"""The command's own clock: a ``--time-limit`` counts from the start of the command, imports and reading included."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from ..routing.solvers.base import SolverParams
 
-__all__ = ["STARTED", "within"]
+__all__ = ["STARTED", "begin", "within"]
 
 _MIN_LEFT_S = 0.05  # a solve always gets this long, even when loading used up the limit
 
@@ -27,8 +27,24 @@ def _process_age_s() -> float:
         return 0.0
 
 
-STARTED = time.monotonic() - _process_age_s()
-"""``time.monotonic()`` at the process start (at this module's import where the OS does not tell)."""
+_IMPORTED = time.monotonic()
+_PROCESS_START = _IMPORTED - _process_age_s()
+_RIGHT_AFTER_IMPORT_S = 1.0  # main() called this soon after the import: the console-script case
+
+STARTED = _PROCESS_START
+"""``time.monotonic()`` where the running command's time limit counts from (see :func:`begin`)."""
+
+
+def begin() -> None:
+    """Start the command's clock; :func:`retailmap.cli.main` calls it first.
+
+    Run as a program (``retailmap ...``, ``python -m retailmap``), ``main`` follows the import at once and
+    the clock counts from the process start, interpreter and imports included. Called later in a
+    long-running process (tests, a notebook), it counts from the call.
+    """
+    global STARTED
+    now = time.monotonic()
+    STARTED = _PROCESS_START if now - _IMPORTED < _RIGHT_AFTER_IMPORT_S else now
 
 
 def within(params: SolverParams) -> SolverParams:

@@ -62,15 +62,15 @@ def test_drpp_header_miscount_is_read_and_warned(tmp_path: Path, capsys: pytest.
     assert "header says 2 arcs" in captured.err
 
 
-def test_time_limit_counts_from_the_process_start() -> None:
-    """The CLI's budget subtracts the time since the process started (imports included) from --time-limit."""
+def test_time_limit_counts_from_the_command_start() -> None:
+    """The CLI's budget subtracts the time the command has run from --time-limit (from main() in a long process)."""
     import time
 
     from retailmap.cli import budget
     from retailmap.routing import SolverParams
 
-    age = time.monotonic() - budget.STARTED
-    assert age > 0.0
+    budget.begin()  # long after the import (pytest collected it): counts from now
+    time.sleep(0.2)
     left = budget.within(SolverParams(time_limit_s=10_000.0)).time_limit_s
-    assert 10_000.0 - age - 1.0 < left < 10_000.0 - age + 1e-6
+    assert 10_000.0 - 5.0 < left <= 10_000.0 - 0.2
     assert budget.within(SolverParams(time_limit_s=1e-3)).time_limit_s == 0.05
