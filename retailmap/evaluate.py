@@ -31,14 +31,21 @@ class EvalParams:
     object_match_m
         Largest distance between a virtual object and a true product's centre for them to be matched, added to
         the product's half width.
+    end_tolerance_m
+        A run span may run this far beyond a truth face's end without the excess being charged as off-face
+        (the run's faces come from the map, the truth's from the store's geometry).
     """
 
     side_match_m: float = 0.35
     sample_step_m: float = 0.01
     object_match_m: float = 0.10
+    end_tolerance_m: float = 0.10
 
     def __post_init__(self) -> None:
-        check(self.side_match_m > 0 and self.sample_step_m > 0 and self.object_match_m >= 0, "bad EvalParams")
+        check(
+            self.side_match_m > 0 and self.sample_step_m > 0 and self.object_match_m >= 0 and self.end_tolerance_m >= 0,
+            "bad EvalParams",
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +99,7 @@ def evaluate_run(
     truth: Mapping[str, Any],
     params: EvalParams | None = None,
 ) -> dict[str, Any]:
-    """Compute the SPEC.md section 8 metrics.
+    """Compute the SPEC.md section 8 metrics, charging everything the run reports.
 
     Parameters
     ----------
@@ -109,13 +116,21 @@ def evaluate_run(
     Returns
     -------
     dict
-        ``department_length_error_pct`` (mean over departments of ``|measured - true| / true``),
-        ``department_length_error_cm`` (mean absolute difference), ``per_department`` (true and measured metres,
-        errors), ``shelf_labelling_error_pct`` (department id -> % of its true shelf length labelled otherwise),
-        ``classification_accuracy_pct``, ``recognised_objects_ratio``, ``localisation_error_m``.
+        ``department_length_error_pct`` (mean over departments, see Notes), ``department_length_error_cm``
+        (mean of the same errors in cm), ``per_department`` (true, placed, misplaced, off-face and measured
+        metres, errors), ``invented_departments`` (reported, not in the truth), ``misplaced_length_m`` and
+        ``off_face_length_m`` (totals), ``shelf_labelling_error_pct`` (department id -> % of its true shelf
+        length labelled otherwise), and the object metrics of :func:`object_metrics`.
 
     Notes
     -----
+    A run span is mapped onto the truth face it lies on. Its length is *placed* where the truth has its
+    department somewhere on that face, *misplaced* where the face has no such department, and *off-face* when
+    the run side matches no truth face or the span runs beyond the face's ends by more than
+    ``end_tolerance_m``. A department's length error is ``|placed - true| + misplaced + off_face``, so
+    length reported in the wrong place never makes up for length missing in the right one; its percentage is
+    of the true length, and a department the truth does not have at all counts as 100 %.
+
     Labelling error samples each true face every ``sample_step_m``; a sample counts as right when the run's
     department at the same map point (via the matched run side) equals the true one. Unfilmed or unmatched
     stretches count as wrong, so skipping shelves is never rewarded.
@@ -123,29 +138,39 @@ def evaluate_run(
     params = params or EvalParams()
     truth_faces = [_face(s) for s in truth["sides"]]
     by_id = {f.id: f for f in truth_faces}
-    # run spans re-expressed in truth-side coordinates
+    # run spans re-expressed in truth-side coordinates; what lies on no truth face is off-face
     mapped: dict[int, list[tuple[float, float, str]]] = {}
+    off_face: dict[str, float] = {}
     for side in departments.get("sides", []):
         rf = _face(side)
         tf = _match_face(rf, truth_faces, params.side_match_m)
-        if tf is None:
-            continue
         for span in side.get("departments", []):
+            dep = str(span["department_id"])
+            length = abs(float(span["end_m"]) - float(span["start_m"]))
+            if tf is None:
+                off_face[dep] = off_face.get(dep, 0.0) + length
+                continue
             p0 = rf.a + rf.unit * float(span["start_m"])
             p1 = rf.a + rf.unit * float(span["end_m"])
             s0, s1 = sorted((tf.along(p0), tf.along(p1)))
-            s0, s1 = max(s0, 0.0), min(s1, tf.length)
-            if s1 > s0:
-                mapped.setdefault(tf.id, []).append((s0, s1, str(span["department_id"])))
+            c0, c1 = max(s0, 0.0), min(s1, tf.length)
+            beyond = max(0.0, -s0 - params.end_tolerance_m) + max(0.0, s1 - tf.length - params.end_tolerance_m)
+            if beyond > 0:
+                off_face[dep] = off_face.get(dep, 0.0) + beyond
+            if c1 > c0:
+                mapped.setdefault(tf.id, []).append((c0, c1, dep))
 
     true_len: dict[str, float] = {}
     wrong_len: dict[str, float] = {}
-    measured: dict[str, float] = {}
+    placed: dict[str, float] = {}
+    misplaced: dict[str, float] = {}
     for side in truth["sides"]:
         tf = by_id[int(side["id"])]
         spans = mapped.get(tf.id, [])
+        here = {str(d["department_id"]) for d in side["departments"]}
         for s0, s1, dep in spans:
-            measured[dep] = measured.get(dep, 0.0) + (s1 - s0)
+            bucket = placed if dep in here else misplaced
+            bucket[dep] = bucket.get(dep, 0.0) + (s1 - s0)
         n = max(1, math.ceil(tf.length / params.sample_step_m))
         s = (np.arange(n) + 0.5) * (tf.length / n)
         pred = np.full(n, "", dtype=object)
@@ -158,41 +183,93 @@ def evaluate_run(
             wrong_len[dep] = wrong_len.get(dep, 0.0) + float((pred[m] != dep).sum()) * (tf.length / n)
 
     per_dep: dict[str, dict[str, Any]] = {}
-    for dep in sorted(true_len):
-        t, got = true_len[dep], measured.get(dep, 0.0)
+    invented: list[str] = []
+    for dep in sorted(set(true_len) | set(placed) | set(misplaced) | set(off_face)):
+        t = true_len.get(dep, 0.0)
+        ok, bad, off = placed.get(dep, 0.0), misplaced.get(dep, 0.0), off_face.get(dep, 0.0)
+        err_m = abs(ok - t) + bad + off
+        if t <= 0:
+            invented.append(dep)
         per_dep[dep] = {
             "true_m": round(t, 4),
-            "measured_m": round(got, 4),
-            "length_error_pct": round(100.0 * abs(got - t) / t, 3) if t > 0 else None,
-            "length_error_cm": round(100.0 * abs(got - t), 2),
+            "measured_m": round(ok + bad + off, 4),
+            "placed_m": round(ok, 4),
+            "misplaced_m": round(bad, 4),
+            "off_face_m": round(off, 4),
+            "length_error_pct": round(100.0 * err_m / t, 3) if t > 0 else 100.0,
+            "length_error_cm": round(100.0 * err_m, 2),
             "labelling_error_pct": round(100.0 * wrong_len[dep] / t, 3) if t > 0 else None,
         }
-    errs = [v["length_error_pct"] for v in per_dep.values() if v["length_error_pct"] is not None]
+    errs = [v["length_error_pct"] for v in per_dep.values()]
     cms = [v["length_error_cm"] for v in per_dep.values()]
     result: dict[str, Any] = {
         "department_length_error_pct": round(float(np.mean(errs)), 3) if errs else None,
         "department_length_error_cm": round(float(np.mean(cms)), 2) if cms else None,
-        "shelf_labelling_error_pct": {k: v["labelling_error_pct"] for k, v in per_dep.items()},
+        "shelf_labelling_error_pct": {k: v["labelling_error_pct"] for k, v in per_dep.items() if k in true_len},
+        "invented_departments": invented,
+        "misplaced_length_m": round(sum(misplaced.values()), 4),
+        "off_face_length_m": round(sum(off_face.values()), 4),
         "per_department": per_dep,
     }
-    result.update(_object_metrics(objects, truth, params))
+    result.update(object_metrics(objects, truth, params))
     return result
 
 
-def _object_metrics(
-    objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams
+def object_metrics(
+    objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams | None = None
 ) -> dict[str, Any]:
-    """Classification accuracy, recognised-objects ratio (seed 002) and localisation error of the objects."""
+    """Classification accuracy over every reported object, object precision and recall, localisation error.
+
+    Parameters
+    ----------
+    objects
+        The run's virtual objects: each ``{"label", "position": [x, y], "level"}``.
+    truth
+        The parsed truth file (its ``products``).
+    params
+        Tolerances.
+
+    Returns
+    -------
+    dict
+        ``classification_accuracy_pct`` (objects matched to a true product *and* labelled with it, over all
+        reported objects), ``object_precision_pct`` (objects matched to a product, over all objects),
+        ``object_recall_pct`` (products with a matched object, over all products), ``recognised_objects_ratio``
+        (products whose matched object carries their label, seed 002), ``localisation_error_m`` (mean distance
+        of matched objects to their product), and the counts ``objects_total``, ``objects_matched``,
+        ``objects_unmatched`` (near no true product), ``objects_duplicate`` (a second object on a product
+        already matched), ``products_total``.
+
+    Notes
+    -----
+    An object matches the nearest true product on its level whose centre lies within the product's half
+    width plus ``object_match_m``. Each product keeps only its nearest object; every other object on it is a
+    duplicate. Unmatched and duplicate objects count as classification errors, so reporting more objects
+    never raises the accuracy.
+    """
+    params = params or EvalParams()
     products = list(truth.get("products", []))
+    n_obj = len(objects)
+    empty = {
+        "classification_accuracy_pct": None,
+        "object_precision_pct": None,
+        "object_recall_pct": None,
+        "recognised_objects_ratio": None,
+        "localisation_error_m": None,
+        "objects_total": n_obj,
+        "objects_matched": 0,
+        "objects_unmatched": n_obj,
+        "objects_duplicate": 0,
+        "products_total": len(products),
+    }
     if not products:
-        return {"classification_accuracy_pct": None, "recognised_objects_ratio": None, "localisation_error_m": None}
+        return empty
     centres = np.array([p["position"] for p in products], dtype=float)
     half = np.array([0.5 * (float(p["end_m"]) - float(p["start_m"])) for p in products])
     levels = np.array([int(p.get("level", -1)) for p in products])
-    correct = matched = 0
-    errors: list[float] = []
-    recognised = np.zeros(len(products), dtype=bool)
-    for o in objects:
+    nearest: dict[int, tuple[int, float]] = {}  # product -> (object, distance) of its nearest object
+    matched_any = 0
+    for oi, o in enumerate(objects):
         pos = np.asarray(o["position"], dtype=float)
         d = np.hypot(*(centres - pos).T)
         lvl = int(o.get("level", -1))
@@ -201,17 +278,21 @@ def _object_metrics(
             ok &= (levels == lvl) | (levels < 0)
         if not ok.any():
             continue
+        matched_any += 1
         k = int(np.argmin(np.where(ok, d, np.inf)))
-        matched += 1
-        errors.append(float(d[k]))
-        if str(o["label"]) == str(products[k]["product_id"]):
-            correct += 1
-            recognised[k] = True
+        if k not in nearest or d[k] < nearest[k][1]:
+            nearest[k] = (oi, float(d[k]))
+    correct = sum(str(objects[oi]["label"]) == str(products[k]["product_id"]) for k, (oi, _) in nearest.items())
+    matched = len(nearest)
     return {
-        "classification_accuracy_pct": round(100.0 * correct / matched, 3) if matched else None,
-        "recognised_objects_ratio": round(float(recognised.mean()), 4),
-        "localisation_error_m": round(float(np.mean(errors)), 4) if errors else None,
+        "classification_accuracy_pct": round(100.0 * correct / n_obj, 3) if n_obj else None,
+        "object_precision_pct": round(100.0 * matched / n_obj, 3) if n_obj else None,
+        "object_recall_pct": round(100.0 * matched / len(products), 3),
+        "recognised_objects_ratio": round(correct / len(products), 4),
+        "localisation_error_m": round(float(np.mean([d for _, d in nearest.values()])), 4) if nearest else None,
+        "objects_total": n_obj,
         "objects_matched": matched,
-        "objects_total": len(objects),
+        "objects_unmatched": n_obj - matched_any,
+        "objects_duplicate": matched_any - matched,
         "products_total": len(products),
     }

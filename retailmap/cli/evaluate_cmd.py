@@ -45,16 +45,26 @@ def run(args: argparse.Namespace) -> int:
     truth = read_truth(args.truth)
     m = evaluate_run(deps, objs, truth)
     names = {k: v["name"] for k, v in deps.get("totals", {}).items()}
-    print("| department | true m | measured m | length error % | length error cm | labelling error % |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| department | true m | measured m | misplaced m | off-face m | length error % | length error cm "
+        "| labelling error % |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for dep, row in m["per_department"].items():
-        print(
-            f"| {names.get(dep, dep)} | {row['true_m']:.2f} | {row['measured_m']:.2f} | {row['length_error_pct']} "
-            f"| {row['length_error_cm']} | {row['labelling_error_pct']} |"
-        )
+        extra = " (not in the truth)" if dep in m["invented_departments"] else ""
+        cells = [f"{names.get(dep, dep)}{extra}", f"{row['true_m']:.2f}", f"{row['measured_m']:.2f}"]
+        cells += [f"{row['misplaced_m']:.2f}", f"{row['off_face_m']:.2f}", str(row["length_error_pct"])]
+        cells += [str(row["length_error_cm"]), str(row["labelling_error_pct"])]
+        print("| " + " | ".join(cells) + " |")
     print(f"mean department length error: {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm)")
     print(
-        f"classification accuracy: {m['classification_accuracy_pct']} %  "
+        f"length in the wrong place: {m['misplaced_length_m']} m on faces without that department, "
+        f"{m['off_face_length_m']} m off every true face"
+    )
+    print(
+        f"classification accuracy: {m['classification_accuracy_pct']} % of {m['objects_total']} objects  "
+        f"object precision: {m['object_precision_pct']} %  recall: {m['object_recall_pct']} % "
+        f"({m['objects_unmatched']} near no product, {m['objects_duplicate']} duplicates)  "
         f"recognised objects ratio: {m['recognised_objects_ratio']}  "
         f"localisation error: {m['localisation_error_m']} m"
     )

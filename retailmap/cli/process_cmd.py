@@ -109,7 +109,8 @@ def print_summary(report: dict[str, object], out: Path) -> None:
     if isinstance(m, dict):
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
-            f"classification accuracy {m['classification_accuracy_pct']} %, "
+            f"classification accuracy {m['classification_accuracy_pct']} % of {m['objects_total']} objects "
+            f"(precision {m['object_precision_pct']} %, recall {m['object_recall_pct']} %), "
             f"recognised objects {m['recognised_objects_ratio']}"
         )
     warnings = report.get("warnings")
