@@ -7,6 +7,7 @@ Both draw the store map with its shelves and, along every filmed shelf face, a b
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import TypeAlias
 
 import cv2
 import numpy as np
@@ -22,6 +23,11 @@ from .canvas import Canvas, Image, choose_scale
 
 SHELF_FILL = (200, 200, 200)
 UNLABELLED = (150, 150, 150)
+#: Stretches no usable frame saw: dark, hatched, with their own legend entry (never a department, never blank).
+NOT_FILMED = (60, 60, 60)
+
+#: ``side id -> ((start_m, end_m), ...)`` stretches along each face not filmed.
+Stretches: TypeAlias = Mapping[int, Sequence[tuple[float, float]]]
 
 
 def _band(side: ShelfSide, s0: float, s1: float, near_m: float, far_m: float) -> FloatArray:
@@ -30,6 +36,31 @@ def _band(side: ShelfSide, s0: float, s1: float, near_m: float, far_m: float) ->
     n = face_normal(side)
     a, b = side.face_start + u * s0, side.face_start + u * s1
     return np.array([a + n * near_m, b + n * near_m, b + n * far_m, a + n * far_m])
+
+
+def _not_filmed(canvas: Canvas, sides: Sequence[ShelfSide], stretches: Stretches, near: float, far: float) -> float:
+    """Draw the unfilmed stretches hatched; return their total length (m)."""
+    by_id = {s.id: s for s in sides}
+    total = 0.0
+    for side_id, parts in stretches.items():
+        side = by_id.get(side_id)
+        if side is None:
+            continue
+        for s0, s1 in parts:
+            s0, s1 = max(s0, 0.0), min(s1, side.face_length)
+            if s1 <= s0:
+                continue
+            total += s1 - s0
+            quad = _band(side, s0, s1, near, far)
+            canvas.polygon(quad, (255, 255, 255), fill_alpha=1.0, thickness=0)
+            step = 0.15
+            for k in range(int((s1 - s0) / step) + 1):
+                a = min(s0 + k * step, s1)
+                b = min(a + step, s1)
+                line = _band(side, a, b, near, far)
+                cv2.line(canvas.image, tuple(canvas.px(line[0:1])[0]), tuple(canvas.px(line[2:3])[0]), NOT_FILMED, 1)
+            cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, NOT_FILMED, 1, cv2.LINE_AA)
+    return total
 
 
 def _base(grid: OccupancyGrid, shelves: Sequence[Shelf], scale: int | None) -> Canvas:
@@ -46,12 +77,14 @@ def render_department_map(
     spans: Sequence[DepartmentSpan],
     catalog: Catalog,
     *,
+    not_filmed: Stretches | None = None,
     title: str | None = None,
     scale: int | None = None,
 ) -> Image:
     """Draw every shelf side coloured by department, with a legend of department names and total lengths.
 
-    Filmed sides without a department (no products recognised) are drawn grey.
+    Filmed sides without a department (no products recognised) are drawn grey; ``not_filmed`` stretches (no
+    usable frame saw them) are drawn hatched with their own legend entry.
 
     Returns
     -------
@@ -73,10 +106,14 @@ def render_department_map(
         quad = _band(spanned, max(sp.start_m, 0.0), min(sp.end_m, spanned.face_length), 0.02, band)
         canvas.polygon(quad, colours.get(sp.department_id, UNLABELLED), fill_alpha=1.0, thickness=0)
         cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (255, 255, 255), 1, cv2.LINE_AA)
+    gaps = _not_filmed(canvas, sides, not_filmed, 0.02, band) if not_filmed else 0.0
     totals = department_totals(spans)
     entries = [(f"{d.name}: {totals.get(d.id, 0.0):.2f} m", d.bgr) for d in catalog.departments if d.id in totals]
-    if len(labelled) < len(sides):
+    unseen = {k for k, v in (not_filmed or {}).items() if v}
+    if any(s.id not in labelled and s.id not in unseen for s in sides):
         entries.append(("filmed, no department found", UNLABELLED))
+    if gaps > 0:
+        entries.append((f"not filmed: {gaps:.2f} m", NOT_FILMED))
     if entries:
         canvas.legend(entries[:40], corner="outside")
     canvas.title(title or f"{grid.name}: departments along {len(labelled)} shelf sides")
@@ -91,6 +128,7 @@ def render_virtual_map(
     catalog: Catalog,
     object_department: Mapping[int, str],
     *,
+    not_filmed: Stretches | None = None,
     title: str | None = None,
     scale: int | None = None,
 ) -> Image:
@@ -98,8 +136,10 @@ def render_virtual_map(
 
     Bottom-level objects sit nearest the face, upper levels further out; colour is the object's department
     (``object_department``: object id -> department id) and strength its confidence (faded when unsure).
+    ``not_filmed`` stretches are drawn hatched with their own legend entry.
     """
     canvas = _base(grid, shelves, scale)
+    gaps = _not_filmed(canvas, sides, not_filmed, 0.02, 0.3) if not_filmed else 0.0
     colours = {d.id: np.array(d.bgr, dtype=np.float64) for d in catalog.departments}
     by_id = {s.id: s for s in sides}
     depth = 0.12
@@ -117,6 +157,8 @@ def render_virtual_map(
         cv2.polylines(canvas.image, [canvas.px(quad).reshape(-1, 1, 2)], True, (90, 90, 90), 1, cv2.LINE_AA)
     used = set(object_department.values())
     entries = [(d.name, d.bgr) for d in catalog.departments if d.id in used]
+    if gaps > 0:
+        entries.append((f"not filmed: {gaps:.2f} m", NOT_FILMED))
     entries.append(("pale = unsure", (235, 235, 235)))
     entries.append(("inner row = bottom shelf", (255, 255, 255)))
     canvas.legend(entries[:40], corner="outside")
