@@ -7,9 +7,9 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..documents.truth import read_truth
 from ..errors import InputError
-from ..evaluate import evaluate_run
-from ..sim.truth import read_truth
+from ..processing.evaluate import evaluate_run
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description=(
             "Compare RUN_DIR's departments and virtual objects with a truth file: per department the true and "
             "measured shelf length and its error (paper Table II) and the share of its shelf labelled otherwise "
-            "(Table III); classification accuracy, recognised-objects ratio and object localisation error."
+            "(Table III); classification accuracy, recognized-objects ratio and object localization error."
         ),
     )
     p.add_argument("run_dir", type=Path, help="a folder written by `retailmap process`")
@@ -65,8 +65,8 @@ def run(args: argparse.Namespace) -> int:
         f"classification accuracy: {m['classification_accuracy_pct']} % of {m['objects_total']} objects  "
         f"object precision: {m['object_precision_pct']} %  recall: {m['object_recall_pct']} % "
         f"({m['objects_unmatched']} near no product, {m['objects_duplicate']} duplicates)  "
-        f"recognised objects ratio: {m['recognised_objects_ratio']}  "
-        f"localisation error: {m['localisation_error_m']} m"
+        f"recognized objects ratio: {m['recognized_objects_ratio']}  "
+        f"localization error: {m['localization_error_m']} m"
     )
     if args.json:
         args.json.write_text(json.dumps(m, indent=1) + "\n", encoding="utf-8")

@@ -1,6 +1,6 @@
 """Coarse correlative search: the pose near a guess where most scan returns land on a wall.
 
-Used when ICP from the recorded pose fails (a large heading error or a re-localisation jump puts the start
+Used when ICP from the recorded pose fails (a large heading error or a re-localization jump puts the start
 outside ICP's basin): every pose of a grid of headings and positions around the guess is scored by how many
 returns fall within a tolerance of a wall (a distance-field look-up per return), and the best one starts ICP.
 """

@@ -3,7 +3,7 @@
 One function serves both halves of the project: the simulator measures coverage from the *true* trajectory
 (into ``truth.json``), processing measures it from the *recorded* poses of the frames it could use. A face is
 sampled along its length every ``step_m``; a sample counts as seen by a frame when, for every height in
-``heights_m``, the point projects inside the image (:func:`retailmap.upload.camera.project_points`, distortion
+``heights_m``, the point projects inside the image (:func:`retailmap.camera.project_points`, distortion
 included), lies within ``max_view_m`` of the camera, is looked at from the aisle side of the face at most
 ``max_incidence_rad`` off its normal, and the line of sight from the camera to it crosses no occupied cell of
 an optional occlusion grid (walls, other shelves, the movable box). A side's filmed fraction is the share of
@@ -19,12 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..camera import CameraModel, project_points
 from ..config import check
 from ..geometry import FloatArray, GridFrame, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves.masks import rasterize_polygons
 from ..shelves.records import ShelfSide
-from ..upload.camera import CameraModel, project_points
 from .projection import face_normal
 
 BoolArray = npt.NDArray[np.bool_]

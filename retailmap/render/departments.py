@@ -83,7 +83,7 @@ def render_department_map(
 ) -> Image:
     """Draw every shelf side coloured by department, with a legend of department names and total lengths.
 
-    Filmed sides without a department (no products recognised) are drawn grey; ``not_filmed`` stretches (no
+    Filmed sides without a department (no products recognized) are drawn grey; ``not_filmed`` stretches (no
     usable frame saw them) are drawn hatched with their own legend entry.
 
     Returns

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from retailmap.camera import CameraModel
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.mapping.coverage import (
     CoverageParams,
@@ -11,7 +12,6 @@ from retailmap.mapping.coverage import (
     side_coverage,
 )
 from retailmap.shelves.records import ShelfSide
-from retailmap.upload.camera import CameraModel
 
 CAM = CameraModel()  # 60 deg horizontal field of view, looking to the robot's right
 HALF = math.tan(math.radians(30.0))  # half the seen width per metre of distance

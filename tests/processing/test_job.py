@@ -7,7 +7,7 @@ import shutil
 import pytest
 
 from retailmap.cli import main
-from retailmap.process import ProcessParams, StageParams, process_run
+from retailmap.processing.job import ProcessParams, StageParams, process_run
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,7 @@ def test_run_dir_files(processed):
     fr = rep["frames"]
     assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
     assert 0 < fr["rescaled"] < fr["used"]  # the robot swerves round the box and turns at end-stands
-    assert rep["seconds"] > 0
+    assert rep["seconds"] > 0 and rep["version"] == 2
 
 
 def test_model_store_accuracy(processed):
@@ -52,8 +52,8 @@ def test_model_store_accuracy(processed):
     assert m["department_length_error_pct"] < 12.25  # paper Table II
     assert max(m["shelf_labelling_error_pct"].values()) < 35.0  # paper Table III's worst department
     assert m["classification_accuracy_pct"] > 86.84  # paper
-    assert m["recognised_objects_ratio"] > 0.8
-    assert m["localisation_error_m"] < 0.1
+    assert m["recognized_objects_ratio"] > 0.8
+    assert m["localization_error_m"] < 0.1
 
 
 def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
@@ -68,8 +68,8 @@ def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
         "department_length_error_cm",
         "shelf_labelling_error_pct",
         "classification_accuracy_pct",
-        "recognised_objects_ratio",
-        "localisation_error_m",
+        "recognized_objects_ratio",
+        "localization_error_m",
     ):
         assert m[key] == res.report["metrics"][key], key
 
@@ -130,7 +130,7 @@ def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
 )
 def test_frames_brought_to_library_scale(ratio, factor):
     """Near the shelf offset a frame is used as it is; off it, resized by depth / offset; too far off, skipped."""
-    from retailmap.process import _scale_factor
+    from retailmap.processing.job import _scale_factor
 
     assert _scale_factor(ratio, ProcessParams()) == factor
     with pytest.raises(ValueError, match="max_rescale"):

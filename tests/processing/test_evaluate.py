@@ -1,6 +1,6 @@
 import pytest
 
-from retailmap.evaluate import evaluate_run
+from retailmap.processing.evaluate import evaluate_run
 
 TRUTH = {
     "sides": [
@@ -56,8 +56,8 @@ def test_perfect_run_scores_zero_error():
     m = evaluate_run(run, objs, TRUTH)
     assert m["department_length_error_pct"] == pytest.approx(0.0, abs=1e-9)
     assert m["shelf_labelling_error_pct"] == {"a": 0.0, "b": 0.0}
-    assert m["classification_accuracy_pct"] == 100.0 and m["recognised_objects_ratio"] == 1.0
-    assert m["localisation_error_m"] == pytest.approx(0.015, abs=1e-3)
+    assert m["classification_accuracy_pct"] == 100.0 and m["recognized_objects_ratio"] == 1.0
+    assert m["localization_error_m"] == pytest.approx(0.015, abs=1e-3)
 
 
 def test_shifted_boundary_and_missing_side_are_counted():
@@ -82,7 +82,7 @@ def test_shifted_boundary_and_missing_side_are_counted():
     assert per["b"]["measured_m"] == pytest.approx(1.5)
     assert m["shelf_labelling_error_pct"]["b"] == pytest.approx(25.0, abs=0.5)
     assert m["shelf_labelling_error_pct"]["a"] == pytest.approx(100 * 4 / 6, abs=0.5)
-    assert m["classification_accuracy_pct"] == 50.0 and m["recognised_objects_ratio"] == 0.5
+    assert m["classification_accuracy_pct"] == 50.0 and m["recognized_objects_ratio"] == 0.5
 
 
 PERFECT_SIDES = [
@@ -116,16 +116,16 @@ def test_spurious_and_duplicate_objects_lower_accuracy_and_precision():
     assert m["objects_total"] == 4 and m["objects_matched"] == 2
     assert m["objects_unmatched"] == 1 and m["objects_duplicate"] == 1
     assert m["classification_accuracy_pct"] == 50.0 and m["object_precision_pct"] == 50.0
-    assert m["object_recall_pct"] == 100.0 and m["recognised_objects_ratio"] == 1.0
-    # the nearer of the two p2 objects is the match: its distance, not the duplicate's, is the localisation error
-    assert m["localisation_error_m"] == pytest.approx((0.02 + 0.01) / 2, abs=1e-3)
+    assert m["object_recall_pct"] == 100.0 and m["recognized_objects_ratio"] == 1.0
+    # the nearer of the two p2 objects is the match: its distance, not the duplicate's, is the localization error
+    assert m["localization_error_m"] == pytest.approx((0.02 + 0.01) / 2, abs=1e-3)
 
 
 def test_missing_objects_lower_recall_not_precision():
     """One of two products found: recall 50 %, precision and accuracy 100 % of what was reported."""
     m = evaluate_run({"sides": PERFECT_SIDES}, PERFECT_OBJECTS[:1], TRUTH)
     assert m["object_recall_pct"] == 50.0 and m["object_precision_pct"] == 100.0
-    assert m["classification_accuracy_pct"] == 100.0 and m["recognised_objects_ratio"] == 0.5
+    assert m["classification_accuracy_pct"] == 100.0 and m["recognized_objects_ratio"] == 0.5
 
 
 def test_invented_department_and_off_face_span_are_charged():

@@ -1,8 +1,9 @@
 """Metrics of a processed run against a ground-truth file (SPEC.md section 8; paper Tables II, III).
 
-The truth file is the simulator's ``truth.json`` (schema in :mod:`retailmap.sim.truth`); a surveyed store can
-write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched by geometry (a
-run's side is the truth side whose face line it lies on), so the run may have extracted its shelves itself.
+The truth file is a ``truth.json`` (schema in :mod:`retailmap.documents.truth`), as the simulator writes it; a
+surveyed store can write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched
+by geometry (a run's side is the truth side whose face line it lies on), so the run may have extracted its
+shelves itself.
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .config import check
-from .geometry import FloatArray
+from ..config import check
+from ..geometry import FloatArray
 
 
 @dataclass(frozen=True, slots=True)
@@ -218,7 +219,7 @@ def evaluate_run(
 def object_metrics(
     objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams | None = None
 ) -> dict[str, Any]:
-    """Classification accuracy over every reported object, object precision and recall, localisation error.
+    """Classification accuracy over every reported object, object precision and recall, localization error.
 
     Parameters
     ----------
@@ -234,8 +235,8 @@ def object_metrics(
     dict
         ``classification_accuracy_pct`` (objects matched to a true product *and* labelled with it, over all
         reported objects), ``object_precision_pct`` (objects matched to a product, over all objects),
-        ``object_recall_pct`` (products with a matched object, over all products), ``recognised_objects_ratio``
-        (products whose matched object carries their label, seed 002), ``localisation_error_m`` (mean distance
+        ``object_recall_pct`` (products with a matched object, over all products), ``recognized_objects_ratio``
+        (products whose matched object carries their label, seed 002), ``localization_error_m`` (mean distance
         of matched objects to their product), and the counts ``objects_total``, ``objects_matched``,
         ``objects_unmatched`` (near no true product), ``objects_duplicate`` (a second object on a product
         already matched), ``products_total``.
@@ -254,8 +255,8 @@ def object_metrics(
         "classification_accuracy_pct": None,
         "object_precision_pct": None,
         "object_recall_pct": None,
-        "recognised_objects_ratio": None,
-        "localisation_error_m": None,
+        "recognized_objects_ratio": None,
+        "localization_error_m": None,
         "objects_total": n_obj,
         "objects_matched": 0,
         "objects_unmatched": n_obj,
@@ -288,8 +289,8 @@ def object_metrics(
         "classification_accuracy_pct": round(100.0 * correct / n_obj, 3) if n_obj else None,
         "object_precision_pct": round(100.0 * matched / n_obj, 3) if n_obj else None,
         "object_recall_pct": round(100.0 * matched / len(products), 3),
-        "recognised_objects_ratio": round(correct / len(products), 4),
-        "localisation_error_m": round(float(np.mean([d for _, d in nearest.values()])), 4) if nearest else None,
+        "recognized_objects_ratio": round(correct / len(products), 4),
+        "localization_error_m": round(float(np.mean([d for _, d in nearest.values()])), 4) if nearest else None,
         "objects_total": n_obj,
         "objects_matched": matched,
         "objects_unmatched": n_obj - matched_any,
