@@ -54,23 +54,26 @@ def _track(path: Path) -> PoseTrack:
 
 
 def one(seed: int, noise: str, root: Path) -> dict[str, Any]:
-    """Simulate, process and evaluate one seed; return its figures."""
+    """Simulate, process and evaluate one seed (steps whose output is already in ``root`` are kept)."""
     s = root / f"s{seed}_{noise}"
     t = time.perf_counter()
-    sim = ["simulate", "--out", str(s), "--preset", "model", "--seed", str(seed), "--no-bag"]
-    _cli(*sim, *(["--pose-noise", noise] if noise != "typical" else []))
+    if not (s / "upload" / "poses.csv").is_file():
+        sim = ["simulate", "--out", str(s), "--preset", "model", "--seed", str(seed), "--no-bag"]
+        _cli(*sim, *(["--pose-noise", noise] if noise != "typical" else []))
     sim_s = time.perf_counter() - t
     t = time.perf_counter()
-    _cli(
-        "process",
-        str(s / "upload"),
-        "--map",
-        str(s / "map.yaml"),
-        "--catalog",
-        str(s / "planogram_db"),
-        "--out",
-        str(s / "run"),
-    )
+    if not (s / "run" / "report.json").is_file():
+        catalog = s / "planogram_db"
+        _cli(
+            "process",
+            str(s / "upload"),
+            "--map",
+            str(s / "map.yaml"),
+            "--catalog",
+            str(catalog),
+            "--out",
+            str(s / "run"),
+        )
     proc_s = time.perf_counter() - t
     _cli("evaluate", str(s / "run"), "--truth", str(s / "truth.json"), "--json", str(s / "metrics.json"))
     m = json.loads((s / "metrics.json").read_text(encoding="utf-8"))
@@ -223,6 +226,7 @@ def main() -> None:
     ap.add_argument("--noise", nargs="+", default=["typical", "harsh"], choices=["typical", "harsh"])
     ap.add_argument("--log", type=Path, help="append each result as a JSON line")
     ap.add_argument("--resume", action="store_true", help="skip (seed, noise) pairs already in --log")
+    ap.add_argument("--work", type=Path, help="keep every run in this folder (reused when present)")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     results: list[dict[str, Any]] = []
@@ -230,25 +234,26 @@ def main() -> None:
         results = [json.loads(line) for line in args.log.read_text(encoding="utf-8").splitlines() if line.strip()]
     done = {(r["seed"], r["noise"]) for r in results}
     loads = []
-    for seed in args.seeds:
-        for noise in args.noise:
-            if (seed, noise) in done:
+    # two seeds at a time under every setting, so a cut-short sweep still has both settings for the first seeds
+    order = [(s, n) for i in range(0, len(args.seeds), 2) for n in args.noise for s in args.seeds[i : i + 2]]
+    for seed, noise in order:
+        if (seed, noise) in done:
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                r = one(seed, noise, args.work or Path(tmp))
+            except RuntimeError as exc:
+                print(f"seed {seed} {noise}: FAILED {exc}", flush=True)
                 continue
-            with tempfile.TemporaryDirectory() as tmp:
-                try:
-                    r = one(seed, noise, Path(tmp))
-                except RuntimeError as exc:
-                    print(f"seed {seed} {noise}: FAILED {exc}", flush=True)
-                    continue
-            results.append(r)
-            loads.append(_load())
-            print(json.dumps(r), flush=True)
-            if args.log:
-                with args.log.open("a", encoding="utf-8") as fh:
-                    fh.write(json.dumps(r) + "\n")
-            body = render(results, args.noise, loads[-1])
-            if not args.no_write:
-                write_section(TITLE, body)
+        results.append(r)
+        loads.append(_load())
+        print(json.dumps(r), flush=True)
+        if args.log:
+            with args.log.open("a", encoding="utf-8") as fh:
+                fh.write(json.dumps(r) + "\n")
+        body = render(results, args.noise, loads[-1])
+        if not args.no_write:
+            write_section(TITLE, body)
     print(render(results, args.noise, loads[-1] if loads else _load()))
 
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
 
 from ..config import params_from_config
+from ..localization import ScanMatchParams
+from ..mapping.coverage import CoverageParams
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
@@ -63,6 +66,8 @@ def stage_params(config: Path | None, workers: int | None, section_width: float 
         projection=params_from_config(ProjectionParams, config, "projection"),
         virtual_map=params_from_config(VirtualMapParams, config, "virtual_map"),
         segmentation=params_from_config(SegmentationParams, config, "segmentation", {"section_width_m": section_width}),
+        scan_match=params_from_config(ScanMatchParams, config, "scan_match"),
+        coverage=params_from_config(CoverageParams, config, "coverage"),
     )
 
 
@@ -105,6 +110,16 @@ def print_summary(report: dict[str, object], out: Path) -> None:
         f"objects: {report['objects']}; sides with departments: {report['sides_with_departments']} "
         f"of {report['sides_total']}"
     )
+    cov = report.get("coverage")
+    if isinstance(cov, dict):
+        print(f"sides filmed (>= 90 % of their length): {cov['sides_filmed']} of {cov['sides_total']}")
+    loc = report.get("localization")
+    if isinstance(loc, dict) and loc.get("scan_matching"):
+        rejected = sum(loc["scans_rejected"].values())
+        print(
+            f"poses: {loc['poses_corrected']} of {loc['poses_total']} corrected by scan matching "
+            f"({loc['scans_matched']} scans matched, {rejected} rejected; median shift {loc['median_shift_m']} m)"
+        )
     m = report.get("metrics")
     if isinstance(m, dict):
         print(
@@ -115,6 +130,6 @@ def print_summary(report: dict[str, object], out: Path) -> None:
         )
     warnings = report.get("warnings")
     for w in warnings if isinstance(warnings, list) else []:
-        print(f"warning: {w}")
-    for name in ("department_map.png", "virtual_map.png", "departments.csv", "report.json"):
+        print(f"warning: {w}", file=sys.stderr)
+    for name in ("department_map.png", "virtual_map.png", "departments.csv", "poses.csv", "report.json"):
         print(f"wrote {out / name}")

@@ -1,13 +1,16 @@
 """Process an uploaded run into a department map (SPEC.md sections 5-8): the product's main job.
 
-upload (bundle folder or bag) -> per frame: pose at its time, laser range along the camera bearing, the side
+upload (bundle folder or bag) -> recorded poses corrected by registering each laser scan to the map
+(:mod:`retailmap.localization`) -> per frame: pose at its time, laser range along the camera bearing, the side
 in view -> recognition (parallel) -> detections projected onto the side -> virtual map -> department
-segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.processing.run_files`) -> metrics if
-truth is given.
+segmentation per side -> coverage of every side by the usable frames, unfilmed stretches cut out of the
+departments and warned about -> ``RUN_DIR`` files and images (:mod:`retailmap.processing.run_files`) ->
+metrics if truth is given.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -24,7 +27,10 @@ from ..catalog import Catalog, load_catalog
 from ..config import check
 from ..errors import CatalogError
 from ..geometry import Pose2D, transform_points
+from ..localization import ScanMatchParams, correct_track
+from ..mapping.coverage import CoverageParams, CoverageSide, OcclusionGrid, side_coverage
 from ..mapping.departments import SegmentationParams, segment_sides
+from ..mapping.filmed import coverage_entry, coverage_warnings, cut_spans, unfilmed_stretches
 from ..mapping.placement import place_detections
 from ..mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
 from ..mapping.records import DepartmentSpan, SoftObject
@@ -41,7 +47,14 @@ from ..upload.any_upload import read_upload
 from ..upload.ingest import IngestParams, iter_frames
 from .evaluate import evaluate_run
 from .frames import recognize_frames
-from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
+from .run_files import (
+    StagedDir,
+    departments_dict,
+    virtual_map_dict,
+    write_departments_csv,
+    write_json,
+    write_poses_csv,
+)
 
 log = logging.getLogger(__name__)
 
@@ -75,18 +88,23 @@ class ProcessParams:
     max_rescale
         Frames that would need a larger factor (or smaller than its inverse) are skipped as ``off_scale``: too
         far for the products to be resolved, or too near to be seen whole.
+    not_filmed_min_m
+        Unfilmed stretches of a side at least this long are cut out of its departments and shown as "not
+        filmed"; shorter gaps between views are bridged by the segmentation.
     """
 
     edge_margin_frac: float = 0.08
     workers: int = 2
     rescale_tolerance: float = 0.1
     max_rescale: float = 2.0
+    not_filmed_min_m: float = 0.3
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
         check(self.workers >= 1, "workers must be >= 1")
         check(self.rescale_tolerance >= 0, "rescale_tolerance must be >= 0")
         check(self.max_rescale >= 1, "max_rescale must be >= 1")
+        check(self.not_filmed_min_m >= 0, "not_filmed_min_m must be >= 0")
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,6 +118,8 @@ class StageParams:
     projection: ProjectionParams = field(default_factory=ProjectionParams)
     virtual_map: VirtualMapParams = field(default_factory=VirtualMapParams)
     segmentation: SegmentationParams = field(default_factory=SegmentationParams)
+    scan_match: ScanMatchParams = field(default_factory=ScanMatchParams)
+    coverage: CoverageParams = field(default_factory=CoverageParams)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -163,6 +183,11 @@ def process_run(
     catalog = load_catalog(catalog_path)
     truth = _load_truth(truth_path, catalog)
     upload = read_upload(upload_path)
+    localization: dict[str, Any] = {"scan_matching": False}
+    if p.scan_match.enabled:
+        fix = correct_track(upload.poses, upload.scans, grid, p.scan_match)
+        upload = dataclasses.replace(upload, poses=fix.poses)
+        localization = fix.summary()
     extraction = extract_shelves(grid, p.shelves)
     sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
     camera = upload.camera
@@ -198,6 +223,8 @@ def process_run(
             yield index, image
 
     placed: list[PlacedDetection] = []
+    used_poses: list[tuple[float, float, float]] = []
+    used_sides: list[int | None] = []
     used = rescaled = 0
     t_frames = time.perf_counter()
     for res in recognize_frames(
@@ -210,6 +237,8 @@ def process_run(
     ):
         pose, view, window = views.pop(res.index)
         used += 1
+        used_poses.append((pose.x, pose.y, pose.yaw))
+        used_sides.append(view.side.id)
         rescaled += window.factor != 1.0
         dets = window.unscale(res.detections, p.process.edge_margin_frac)
         placed.extend(place_detections(dets, camera, pose, view, res.index, index, p.projection))
@@ -218,6 +247,17 @@ def process_run(
 
     objects = build_virtual_map(placed, catalog, p.virtual_map)
     spans, final = segment_sides(objects, sides, catalog, p.segmentation)
+    # coverage from the upload itself: what the usable frames saw of the side each was assigned to
+    coverage = side_coverage(
+        camera,
+        np.asarray(used_poses, dtype=np.float64).reshape(-1, 3),
+        [CoverageSide.from_shelf_side(s) for s in sides],
+        p.coverage,
+        occlusion=OcclusionGrid.from_grid(grid),
+        frame_sides=used_sides,
+    )
+    unfilmed = {c.side_id: unfilmed_stretches(c, p.process.not_filmed_min_m) for c in coverage}
+    spans = cut_spans(spans, unfilmed)
     final = renumber(final)
     dept_of = _object_departments(final, spans)
 
@@ -238,8 +278,10 @@ def process_run(
         "timings_s": {"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
         "frames_per_second": round(used / frame_seconds, 3) if frame_seconds > 0 else None,
         "workers": p.process.workers,
+        "localization": localization,
+        "coverage": coverage_entry(coverage, p.coverage.filmed_fraction),
     }
-    warnings = []
+    warnings = coverage_warnings(coverage, p.coverage.filmed_fraction)
     if used and not placed:
         warnings.append(
             f"no product of catalog {catalog.root} was recognized in {used} usable frames: "
@@ -251,16 +293,27 @@ def process_run(
         log.warning(w)
     report["warnings"] = warnings
     vm_doc = virtual_map_dict(final, catalog)
-    dep_doc = departments_dict(spans, sides, catalog)
+    dep_doc = departments_dict(
+        spans,
+        sides,
+        catalog,
+        filmed_fraction={c.side_id: c.filmed_fraction for c in coverage},
+        not_filmed=unfilmed,
+    )
     if truth is not None:
         report["metrics"] = evaluate_run(dep_doc, vm_doc["objects"], truth)
     with StagedDir(out) as stage:
         write_json(stage / "virtual_map.json", vm_doc)
         write_json(stage / "departments.json", dep_doc)
         write_departments_csv(stage / "departments.csv", dep_doc)
-        save_image(render_department_map(grid, extraction.shelves, sides, spans, catalog), stage / "department_map.png")
+        write_poses_csv(stage / "poses.csv", upload.poses)
         save_image(
-            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of), stage / "virtual_map.png"
+            render_department_map(grid, extraction.shelves, sides, spans, catalog, not_filmed=unfilmed),
+            stage / "department_map.png",
+        )
+        save_image(
+            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of, not_filmed=unfilmed),
+            stage / "virtual_map.png",
         )
         report["seconds"] = round(time.perf_counter() - t_start, 3)
         write_json(stage / "report.json", report)

@@ -5,11 +5,17 @@
     "level", "position": [x, y], "label", "confidence", "probs": {product_id: p} (top 5), "observations"}]}``
 ``departments.json``
     ``{"sides": [{"side_id", "shelf_id", "face_start", "face_end", "length_m", "departments": [{"department_id",
-    "department_name", "start_m", "end_m", "length_m"}]}], "totals": {department_id: {"name", "length_m"}}}``
+    "department_name", "start_m", "end_m", "length_m"}], "filmed_fraction", "not_filmed": [{"start_m", "end_m",
+    "length_m"}]}], "totals": {department_id: {"name", "length_m"}}, "not_filmed_m"}``
 ``departments.csv``
-    one row per span: ``side_id, shelf_id, department_id, department_name, start_m, end_m, length_m``
+    one row per span: ``side_id, shelf_id, department_id, department_name, start_m, end_m, length_m``, and one
+    per unfilmed stretch (``not_filmed``, ``not filmed``)
+``poses.csv``
+    ``timestamp,x,y,yaw``: the poses the run was processed with (recorded, corrected by scan matching)
 ``report.json``
-    inputs, ``frames`` ``{"total", "used", "skipped": {reason: count}}``, ``seconds``, timings, metrics.
+    inputs, ``frames`` ``{"total", "used", "skipped": {reason: count}}``, ``localization``, ``coverage``
+    ``{"sides_total", "sides_filmed", "per_side": [{"side_id", "filmed_fraction"}]}``, ``warnings``,
+    ``seconds``, timings, metrics.
 
 A run is assembled in a staging folder beside ``RUN_DIR`` and moved into place at the end
 (:class:`StagedDir`), so an interrupted or failed run never leaves half-written files in ``RUN_DIR``.
@@ -32,6 +38,7 @@ from ..catalog import Catalog
 from ..mapping.departments import department_totals
 from ..mapping.records import DepartmentSpan, SoftObject
 from ..shelves.records import ShelfSide
+from ..upload.records import PoseTrack
 
 
 def _r(x: float, nd: int = 4) -> float:
@@ -62,8 +69,23 @@ def virtual_map_dict(objects: Sequence[SoftObject], catalog: Catalog, top_k: int
     return {"products": ids, "objects": out}
 
 
-def departments_dict(spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide], catalog: Catalog) -> dict[str, Any]:
-    """The ``departments.json`` document: spans per side (sides without objects listed empty) and totals."""
+#: ``department_id`` / ``department_name`` of the unfilmed-stretch rows of ``departments.csv``.
+NOT_FILMED_ID, NOT_FILMED_NAME = "not_filmed", "not filmed"
+
+
+def departments_dict(
+    spans: Sequence[DepartmentSpan],
+    sides: Sequence[ShelfSide],
+    catalog: Catalog,
+    *,
+    filmed_fraction: Mapping[int, float] | None = None,
+    not_filmed: Mapping[int, Sequence[tuple[float, float]]] | None = None,
+) -> dict[str, Any]:
+    """The ``departments.json`` document: spans per side (sides without objects listed empty) and totals.
+
+    With coverage measured, each side also carries its ``filmed_fraction`` and its ``not_filmed`` stretches
+    (``[{"start_m", "end_m", "length_m"}]``), and ``not_filmed_m`` totals them.
+    """
     names = {d.id: d.name for d in catalog.departments}
     by_side: dict[int, list[DepartmentSpan]] = {}
     for s in spans:
@@ -89,31 +111,42 @@ def departments_dict(spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide]
                 ],
             }
         )
+        if filmed_fraction is not None:
+            doc_sides[-1]["filmed_fraction"] = _r(filmed_fraction.get(side.id, 0.0))
+        if not_filmed is not None:
+            doc_sides[-1]["not_filmed"] = [
+                {"start_m": _r(a), "end_m": _r(b), "length_m": _r(b - a)} for a, b in not_filmed.get(side.id, ())
+            ]
     totals = department_totals(spans)
-    return {
+    doc: dict[str, Any] = {
         "sides": doc_sides,
         "totals": {d.id: {"name": d.name, "length_m": _r(totals.get(d.id, 0.0))} for d in catalog.departments},
     }
+    if not_filmed is not None:
+        doc["not_filmed_m"] = _r(sum(b - a for parts in not_filmed.values() for a, b in parts))
+    return doc
 
 
 def write_departments_csv(path: Path, doc: Mapping[str, Any]) -> None:
-    """Write the spans of a ``departments.json`` document as ``departments.csv``."""
+    """Write the spans of a ``departments.json`` document as ``departments.csv``.
+
+    Unfilmed stretches are rows of their own, ``department_id`` ``not_filmed`` and name ``not filmed``, in order
+    along the side with the department spans.
+    """
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["side_id", "shelf_id", "department_id", "department_name", "start_m", "end_m", "length_m"])
         for side in doc["sides"]:
-            for s in side["departments"]:
-                w.writerow(
-                    [
-                        side["side_id"],
-                        side["shelf_id"],
-                        s["department_id"],
-                        s["department_name"],
-                        s["start_m"],
-                        s["end_m"],
-                        s["length_m"],
-                    ]
-                )
+            rows = [(s["department_id"], s["department_name"], s) for s in side["departments"]]
+            rows += [(NOT_FILMED_ID, NOT_FILMED_NAME, s) for s in side.get("not_filmed", [])]
+            for dep, name, s in sorted(rows, key=lambda r: float(r[2]["start_m"])):
+                w.writerow([side["side_id"], side["shelf_id"], dep, name, s["start_m"], s["end_m"], s["length_m"]])
+
+
+def write_poses_csv(path: Path, track: PoseTrack) -> None:
+    """Write the poses a run was processed with as ``poses.csv`` (``timestamp,x,y,yaw``, as in a bundle)."""
+    rows = np.column_stack([track.stamps, track.poses]) if len(track) else np.zeros((0, 4))
+    np.savetxt(path, rows, fmt=["%.9f", "%.6f", "%.6f", "%.9f"], delimiter=",", header="timestamp,x,y,yaw", comments="")
 
 
 def write_json(path: Path, doc: Any) -> None:

@@ -34,12 +34,24 @@ def test_run_dir_files(processed):
         "report.json",
         "department_map.png",
         "virtual_map.png",
+        "poses.csv",
     ):
         assert (out / name).stat().st_size > 100, name
     dep = json.loads((out / "departments.json").read_text())
     rows = list(csv.DictReader((out / "departments.csv").read_text().splitlines()))
-    assert len(rows) == sum(len(s["departments"]) for s in dep["sides"]) > 10
+    spans = sum(len(s["departments"]) for s in dep["sides"])
+    gaps = sum(len(s["not_filmed"]) for s in dep["sides"])
+    assert len(rows) == spans + gaps and spans > 10
+    assert sum(r["department_id"] == "not_filmed" for r in rows) == gaps
     rep = json.loads((out / "report.json").read_text())
+    cov = rep["coverage"]
+    assert cov["sides_total"] == len(dep["sides"]) == len(cov["per_side"])
+    assert cov["sides_filmed"] == sum(p["filmed_fraction"] >= 0.9 for p in cov["per_side"])
+    assert len([w for w in rep["warnings"] if w.startswith("side ")]) == cov["sides_total"] - cov["sides_filmed"]
+    loc = rep["localization"]
+    assert loc["scan_matching"] and loc["scans_matched"] > 0.9 * (
+        loc["scans_matched"] + sum(loc["scans_rejected"].values())
+    )
     fr = rep["frames"]
     assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
     assert 0 < fr["rescaled"] < fr["used"]  # the robot swerves round the box and turns at end-stands
@@ -135,3 +147,29 @@ def test_frames_brought_to_library_scale(ratio, factor):
     assert _scale_factor(ratio, ProcessParams()) == factor
     with pytest.raises(ValueError, match="max_rescale"):
         ProcessParams(max_rescale=0.5)
+
+
+def test_truncated_upload_warns_and_marks_sides_not_filmed(model_run, tmp_path, capsys):
+    """An upload cut after a third of its poses: the sides driven later warn (stderr, report) and are 'not filmed'."""
+    cut = tmp_path / "cut"
+    shutil.copytree(model_run["bundle"], cut)
+    lines = (cut / "poses.csv").read_text().splitlines()
+    (cut / "poses.csv").write_text("\n".join(lines[: 1 + (len(lines) - 1) // 3]) + "\n")
+    out = tmp_path / "run"
+    args = ["process", str(cut), "--map", str(model_run["map"]), "--catalog", str(model_run["catalog"])]
+    assert main([*args, "--out", str(out), "--workers", "2"]) == 0
+    err = capsys.readouterr().err
+    rep = json.loads((out / "report.json").read_text())
+    cov = rep["coverage"]
+    unfilmed = [p["side_id"] for p in cov["per_side"] if p["filmed_fraction"] < 0.9]
+    assert cov["sides_filmed"] <= cov["sides_total"] - 4 and len(unfilmed) >= 4
+    for side_id in unfilmed:
+        assert f"side {side_id} filmed" in err
+        assert any(w.startswith(f"side {side_id} filmed") for w in rep["warnings"])
+    dep = json.loads((out / "departments.json").read_text())
+    never = [s for s in dep["sides"] if s["filmed_fraction"] == 0.0]
+    assert never and all(not s["departments"] for s in never)
+    assert all(sum(g["length_m"] for g in s["not_filmed"]) == pytest.approx(s["length_m"], abs=1e-3) for s in never)
+    rows = list(csv.DictReader((out / "departments.csv").read_text().splitlines()))
+    assert {int(r["side_id"]) for r in rows if r["department_name"] == "not filmed"} >= {s["side_id"] for s in never}
+    assert dep["not_filmed_m"] > sum(s["length_m"] for s in never) - 1e-3
