@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import subprocess
 import sys
 import tempfile
@@ -170,7 +171,7 @@ def findings(results: list[dict[str, Any]], noises: list[str]) -> list[str]:
     return out
 
 
-def render(results: list[dict[str, Any]], noises: list[str], load: str) -> str:
+def render(results: list[dict[str, Any]], noises: list[str], load: str, note: str = "") -> str:
     head = "| pose noise | seeds | " + " | ".join(h for h, _, _ in COLUMNS.values()) + " |"
     lines = [
         machine() + f" Load average while running: {load}.",
@@ -209,15 +210,14 @@ def render(results: list[dict[str, Any]], noises: list[str], load: str) -> str:
             f"{r['misplaced_m']:.2f} / {r['off_face_m']:.2f} | {r['pose_before_m']:.3f} -> {r['pose_after_m']:.3f} | "
             f"{r['completed']} | {r['sim_s']:.0f} | {r['proc_s']:.0f} |"
         )
+    if note:
+        lines += ["", note]
     lines += ["", "Findings (generated from the table):", "", *findings(results, noises)]
     return "\n".join(lines)
 
 
 def _load() -> str:
-    try:
-        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    except OSError:
-        return "unknown"
+    return " ".join(f"{v:.1f}" for v in os.getloadavg())
 
 
 def main() -> None:
@@ -227,11 +227,22 @@ def main() -> None:
     ap.add_argument("--log", type=Path, help="append each result as a JSON line")
     ap.add_argument("--resume", action="store_true", help="skip (seed, noise) pairs already in --log")
     ap.add_argument("--work", type=Path, help="keep every run in this folder (reused when present)")
+    ap.add_argument("--report-only", action="store_true", help="only render --log (several logs: comma-separated)")
+    ap.add_argument("--note", default="", help="a line on how the runs were made, printed under the table")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     results: list[dict[str, Any]] = []
-    if args.resume and args.log and args.log.is_file():
-        results = [json.loads(line) for line in args.log.read_text(encoding="utf-8").splitlines() if line.strip()]
+    if (args.resume or args.report_only) and args.log:
+        for log in str(args.log).split(","):
+            if Path(log).is_file():
+                lines = Path(log).read_text(encoding="utf-8").splitlines()
+                results += [json.loads(line) for line in lines if line.strip()]
+    if args.report_only:
+        body = render(results, args.noise, _load(), args.note)
+        print(body)
+        if not args.no_write:
+            write_section(TITLE, body)
+        return
     done = {(r["seed"], r["noise"]) for r in results}
     loads = []
     # two seeds at a time under every setting, so a cut-short sweep still has both settings for the first seeds
@@ -251,10 +262,10 @@ def main() -> None:
         if args.log:
             with args.log.open("a", encoding="utf-8") as fh:
                 fh.write(json.dumps(r) + "\n")
-        body = render(results, args.noise, loads[-1])
+        body = render(results, args.noise, loads[-1], args.note)
         if not args.no_write:
             write_section(TITLE, body)
-    print(render(results, args.noise, loads[-1] if loads else _load()))
+    print(render(results, args.noise, loads[-1] if loads else _load(), args.note))
 
 
 if __name__ == "__main__":
