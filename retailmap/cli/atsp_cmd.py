@@ -6,8 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from ..config import load_toml, params_from_table
+from ..config import params_from_config
 from ..routing import SolveResult, SolverKind, SolverParams, read_atsp, solve_atsp
+from .args import non_negative_int, positive_float
 
 
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
@@ -17,23 +18,23 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
         choices=[k.value for k in SolverKind],
         default=SolverKind.AUTO.value,
         help="exact = HiGHS LP/MIP with subtour cuts, proves optimality; lkh = LKH heuristic; greedy = nearest "
-        "unvisited (the paper's baseline); auto = exact if it finishes in half the time limit, else lkh "
-        "(default: %(default)s)",
+        "unvisited (the paper's baseline); auto = exact on the whole time limit, reported as lkh (best tour "
+        "and bound) when unproven (default: %(default)s)",
     )
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="time limit in seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="random seed of LKH (default: %(default)s)")
+    p.add_argument(
+        "--time-limit",
+        type=positive_float,
+        default=None,
+        metavar="S",
+        help="wall-time limit of the solve in seconds, transform and LKH setup included (default 60)",
+    )
+    p.add_argument("--seed", type=non_negative_int, default=0, help="random seed of LKH (default: %(default)s)")
     p.add_argument("--config", default=None, metavar="TOML", help="TOML file whose [routing] table sets SolverParams")
 
 
 def solver_params(args: argparse.Namespace) -> SolverParams:
     """SolverParams from ``--config`` (table ``[routing]``) and ``--time-limit``."""
-    table = load_toml(args.config).get("routing") if args.config else None
-    params = params_from_table(SolverParams, table, where=f"{args.config} [routing]")
-    if args.time_limit is not None:
-        params = params_from_table(
-            SolverParams, {**(table or {}), "time_limit_s": args.time_limit}, where="--time-limit"
-        )
-    return params
+    return params_from_config(SolverParams, args.config, "routing", {"time_limit_s": args.time_limit})
 
 
 def result_fields(result: SolveResult) -> dict[str, Any]:
@@ -43,6 +44,7 @@ def result_fields(result: SolveResult) -> dict[str, Any]:
         "optimal": result.optimal,
         "solver": result.solver.value,
         "seconds": round(result.seconds, 3),
+        "warnings": list(result.warnings),
     }
 
 
@@ -52,8 +54,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "atsp",
         help="solve a TSPLIB ATSP file (FULL_MATRIX) through the ATSP -> STSP path",
         description="Solve a TSPLIB asymmetric TSP file through the 3-node ATSP -> STSP transform and print one "
-        'JSON object {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "tour"}; the tour '
-        "lists 0-based vertices starting at vertex 0.",
+        'JSON object {"name", "n", "cost", "lower_bound", "optimal", "solver", "seconds", "warnings", "tour"}; '
+        "the tour lists 0-based vertices starting at vertex 0; warnings (also on stderr) say what degraded it.",
     )
     p.add_argument("file", help="TSPLIB .atsp file with EDGE_WEIGHT_FORMAT: FULL_MATRIX")
     add_solver_arguments(p)

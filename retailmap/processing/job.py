@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from ..catalog import Catalog, load_catalog
 from ..config import check
-from ..errors import CatalogError
+from ..errors import CatalogError, NothingUsableError
 from ..geometry import Pose2D, transform_points
 from ..localization import ScanMatchParams, correct_track
 from ..mapping.coverage import CoverageParams, CoverageSide, OcclusionGrid, side_coverage
@@ -289,6 +289,13 @@ def process_run(
         )
     if not used:
         warnings.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
+    if not used or not final:
+        # an empty result must not replace an earlier RUN_DIR: that would lose the last good map
+        skipped_text = ", ".join(f"{n} {k}" for k, n in sorted(skipped.items())) or "none"
+        why = warnings[-1] if warnings else "no product could be placed on a shelf side"
+        raise NothingUsableError(
+            f"{upload_path}: nothing usable: {why} (of {total} frames skipped: {skipped_text}); {out} not written"
+        )
     for w in warnings:
         log.warning(w)
     report["warnings"] = warnings

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +22,7 @@ from ..geometry import FloatArray, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves, shelf_sides
 from ..shelves.masks import inflated_free_mask
-from ..shelves.records import ShelfSide
+from ..shelves.records import Shelf, ShelfSide
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
 from .route import DroppedSide, Route, RouteSegment, discretize
@@ -32,6 +32,9 @@ from .solvers.base import SolverKind, SolverParams
 log = logging.getLogger(__name__)
 
 Progress = Callable[[str], None]
+
+_TRACE_RESERVE_S = 1.0  # kept from the time limit for the greedy baseline and tracing the path after solving
+_MIN_SOLVE_S = 1.0  # the solver gets at least this long even when extraction used up the limit
 
 
 def _quiet(_: str) -> None:
@@ -57,8 +60,14 @@ class PlanParams:
     snap_m: float = 0.3
 
     def __post_init__(self) -> None:
-        check(self.waypoint_spacing_m > 0, "waypoint_spacing_m must be positive")
-        check(self.connection_spacing_m > 0, "connection_spacing_m must be positive")
+        check(
+            0.01 <= self.waypoint_spacing_m <= 100,
+            f"waypoint_spacing_m must be in [0.01, 100], got {self.waypoint_spacing_m}",
+        )
+        check(
+            0.01 <= self.connection_spacing_m <= 100,
+            f"connection_spacing_m must be in [0.01, 100], got {self.connection_spacing_m}",
+        )
         check(self.snap_m >= 0, "snap_m must be >= 0")
 
 
@@ -122,6 +131,7 @@ def plan_route(
     start: Pose2D | None = None,
     rng: np.random.Generator | int | None = 0,
     progress: Progress = _quiet,
+    shelves: Sequence[Shelf] | None = None,
 ) -> PlanResult:
     """Plan the shortest closed route that drives along every reachable shelf side, camera facing it.
 
@@ -130,7 +140,8 @@ def plan_route(
     grid
         The store map.
     shelf_params, path_params, solver_params, plan_params
-        Settings of each stage; defaults from the paper where it gives them.
+        Settings of each stage; defaults from the paper where it gives them. ``solver_params.time_limit_s``
+        bounds the whole plan: the solver gets what extraction and driving distances left of it.
     solver
         ``auto`` (exact within the time limit, else LKH), ``exact``, ``lkh`` or ``greedy``.
     start
@@ -140,6 +151,9 @@ def plan_route(
         Seed for LKH.
     progress
         Called with a short message at each stage.
+    shelves
+        A shelf layer to plan on instead of extracting one from the map (e.g. an edited layer read by
+        :func:`retailmap.shelves.layer.read_layer`); its fixtures are not filmed unless ``route_fixtures``.
 
     Returns
     -------
@@ -162,8 +176,14 @@ def plan_route(
     t0 = time.perf_counter()
     sp = shelf_params or ShelfParams()
     pp = plan_params or PlanParams()
-    progress("extracting shelves")
-    extraction = extract_shelves(grid, sp)
+    if shelves is None:
+        progress("extracting shelves")
+        extraction = extract_shelves(grid, sp)
+    else:
+        routed = tuple(s for s in shelves if s.kind != "fixture" or sp.route_fixtures)
+        if not routed:
+            raise NoShelvesError(f"{grid.name}: the shelf layer has no shelves to film ({len(shelves)} fixtures)")
+        extraction = ShelfExtraction(routed, fixtures=tuple(s for s in shelves if s not in routed))
     sides_res = shelf_sides(extraction.shelves, grid, sp)
     dropped = [
         DroppedSide(i.shelf_id, i.edge, -1, f"{i.action}: {i.reason}")
@@ -202,7 +222,15 @@ def plan_route(
     required = _mm(np.array([s.length for s in sides]))
     transform = drpp_to_atsp(required, _mm(d[:-1, :-1]), from_depot=_mm(d[-1, :-1]), to_depot=_mm(d[:-1, -1]))
     progress(f"solving the {len(sides) + 1}-vertex ATSP")
-    result = solve_atsp(transform.costs, solver=solver, params=solver_params, rng=rng)
+    params = solver_params or SolverParams()
+    # The time limit is the whole plan's: what extraction and distances took is no longer the solver's.
+    left = params.time_limit_s - (time.perf_counter() - t0) - _TRACE_RESERVE_S
+    if left < _MIN_SOLVE_S:
+        log.warning(
+            "%.1f s of the %.1f s time limit used before solving", params.time_limit_s - left, params.time_limit_s
+        )
+    params = dataclasses.replace(params, time_limit_s=max(left, _MIN_SOLVE_S))
+    result = solve_atsp(transform.costs, solver=solver, params=params, rng=rng)
     greedy = solve_atsp(transform.costs, solver=SolverKind.GREEDY, params=solver_params)
     order = tour_to_arc_order(transform, result.tour)
 
