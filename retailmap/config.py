@@ -48,6 +48,8 @@ KNOWN_TABLES = frozenset(
         "segmentation",
         "store",
         "localization",
+        "scan_match",
+        "coverage",
     }
 )
 

@@ -3,7 +3,7 @@
 One function serves both halves of the project: the simulator measures coverage from the *true* trajectory
 (into ``truth.json``), processing measures it from the *recorded* poses of the frames it could use. A face is
 sampled along its length every ``step_m``; a sample counts as seen by a frame when, for every height in
-``heights_m``, the point projects inside the image (:func:`retailmap.upload.camera.project_points`, distortion
+``heights_m``, the point projects inside the image (:func:`retailmap.camera.project_points`, distortion
 included), lies within ``max_view_m`` of the camera, is looked at from the aisle side of the face at most
 ``max_incidence_rad`` off its normal, and the line of sight from the camera to it crosses no occupied cell of
 an optional occlusion grid (walls, other shelves, the movable box). A side's filmed fraction is the share of
