@@ -17,22 +17,30 @@ class Detection:
     Attributes
     ----------
     x, y, w, h
-        Pixel box (left, top, width, height) in the frame, from the product's size at the frame scale.
+        Pixel box (left, top, width, height) in the frame: the product's size at the frame scale, or the
+        verified template's outline through its homography; clipped to the image.
     label
-        Most probable product id (``probs[0][0]``).
+        Most probable product id (``probs[0][0]``); ``None`` for an ``unknown`` detection.
     score
         Heat-map maximum P(S) of the label (summed vote weight; compare to ``RecognitionParams.threshold``).
     probs
-        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalised to sum to 1.
+        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalised to sum to 1: *which*
+        product it is, given that it is one.
+    confidence
+        How sure it is that a catalog product is there, in [0, 1] (:mod:`.confidence`); separate from ``probs``.
+    unknown
+        Many votes reach the region but no catalog product explains it: a product that is not in the catalog.
     """
 
     x: float
     y: float
     w: float
     h: float
-    label: str
+    label: str | None
     score: float
     probs: tuple[tuple[str, float], ...]
+    confidence: float = 1.0
+    unknown: bool = False
 
     @property
     def centre(self) -> tuple[float, float]:
