@@ -19,9 +19,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from .catalog import load_catalog
+from .recognition.cache import load_library
 from .recognition.detect import recognize
-from .recognition.library import TemplateLibrary, build_library
+from .recognition.library import TemplateLibrary
 from .recognition.params import RecognitionParams
 from .recognition.records import Detection
 
@@ -39,10 +39,11 @@ class FrameResult:
 _WORKER: dict[str, Any] = {}
 
 
-def _init_worker(catalog_root: str, params: RecognitionParams, ppm: float | None) -> None:
-    # each worker loads the library from the cache the parent built, so nothing large is pickled per frame
+def _init_worker(library_file: str | None, library: TemplateLibrary | None, params: RecognitionParams) -> None:
+    # each worker reads the library file the parent built (or gets the library itself when it is not cached):
+    # the library, not the recipe to rebuild it, so worker and parent cannot disagree on its settings
     cv2.setNumThreads(1)
-    _WORKER["library"] = build_library(load_catalog(catalog_root), params, pixels_per_metre=ppm)
+    _WORKER["library"] = load_library(Path(library_file)) if library_file else library
     _WORKER["params"] = params
 
 
@@ -66,7 +67,8 @@ def recognise_frames(
     frames
         A stream of frames; it is consumed lazily.
     catalog_root, library, params, pixels_per_metre
-        The catalog and its library (already built and cached, so workers load it instead of rebuilding).
+        The catalog and its library; workers read the library's cache file (or receive the library when it
+        has none), and recognise with ``params`` (checked against the library's own settings).
     workers
         Worker processes; 1 runs in this process.
     """
@@ -80,7 +82,11 @@ def recognise_frames(
         max_workers=workers,
         mp_context=multiprocessing.get_context("spawn"),
         initializer=_init_worker,
-        initargs=(str(catalog_root), params, pixels_per_metre),
+        initargs=(
+            str(library.cache_file) if library.cache_file is not None else None,
+            None if library.cache_file is not None else library,
+            params,
+        ),
     ) as pool:
         pending: deque[Future[FrameResult]] = deque()
         for index, image in frames:

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from ..catalog import load_catalog
+from ..catalog import add_product, load_catalog
 from ..config import load_toml, params_from_table
 from ..recognition import RecognitionParams, build_library
 from ..recognition.params import UNKNOWN_SCALE
@@ -43,15 +43,26 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``catalog`` subcommand."""
     p = sub.add_parser(
         "catalog",
-        help="work with a planogram catalog (build its template library cache)",
+        help="work with a planogram catalog (build its template library cache, add products)",
         description="Catalog tools. `catalog build CATALOG` loads and validates the catalog folder, builds the "
-        "dense-SIFT template library (or finds it up to date in the cache) and prints a JSON summary.",
+        "dense-SIFT template library (or finds it up to date in the cache) and prints a JSON summary. "
+        "`catalog add CATALOG --id ID --name NAME IMAGE...` adds a product (e.g. from the crops `recognize` "
+        "saves for unknown products) or more images of an existing one.",
     )
     csub = p.add_subparsers(dest="catalog_command", metavar="ACTION", required=True)
     b = csub.add_parser("build", help="build or refresh the template library cache and print a summary")
     b.add_argument("catalog", help="catalog folder (products.csv + templates/, or only templates/<id>/)")
     add_library_options(b)
     b.set_defaults(func=run_build)
+    a = csub.add_parser("add", help="add a product (or more template images of one) to the catalog")
+    a.add_argument("catalog", help="catalog folder")
+    a.add_argument("images", nargs="+", metavar="IMAGE", help="template images (png/jpg) of the product's front")
+    a.add_argument("--id", dest="product_id", required=True, help="product id (a plain name)")
+    a.add_argument("--name", default="", help="display name (default: the id)")
+    a.add_argument("--brand", default="")
+    a.add_argument("--size-m", nargs=2, type=float, metavar=("W", "H"), help="front face size in metres")
+    a.add_argument("--department", action="append", default=[], help="department id (repeat; default: the first one)")
+    a.set_defaults(func=run_add)
 
 
 def run_build(args: argparse.Namespace) -> int:
@@ -71,4 +82,30 @@ def run_build(args: argparse.Namespace) -> int:
         )
     summary = {"catalog": str(args.catalog), "departments": len(catalog.departments), **lib.summary()}
     print(json.dumps(summary, indent=2))
+    return 0
+
+
+def run_add(args: argparse.Namespace) -> int:
+    """Add the product and print the catalog's product count; the library is rebuilt on next use."""
+    cat = add_product(
+        args.catalog,
+        args.product_id,
+        args.images,
+        name=args.name,
+        brand=args.brand,
+        size_m=tuple(args.size_m) if args.size_m else None,
+        departments=tuple(args.department),
+    )
+    product = cat.product(args.product_id)
+    print(
+        json.dumps(
+            {
+                "catalog": str(args.catalog),
+                "product": product.id,
+                "templates": len(product.templates),
+                "products": len(cat.products),
+            },
+            indent=2,
+        )
+    )
     return 0

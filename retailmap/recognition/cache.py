@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
+from enum import Enum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -15,7 +18,7 @@ from .params import RecognitionParams
 from .records import SparseFeatures, TemplateLibrary
 
 CACHE_DIRNAME = ".retailmap_cache"
-_FORMAT = 1
+_FORMAT = 3  # 3: sparse features at one working height, template sizes and colour grids; settings stored
 
 
 def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
@@ -75,15 +78,33 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
         sparse_descriptors=lib.sparse.descriptors,
         sparse_template=lib.sparse.template,
         sparse_template_class=lib.sparse.template_class,
+        sparse_template_size=lib.sparse.template_size,
+        sparse_template_colour=lib.sparse.template_colour,
+        params=np.array(json.dumps(params_to_dict(lib.params)) if lib.params is not None else ""),
     )
     tmp.replace(path)
 
 
-def load_library(path: Path, key: str) -> TemplateLibrary:
-    """Read a library written by :func:`save_library`; ``ValueError`` if its key is not ``key``."""
+def params_to_dict(params: RecognitionParams) -> dict[str, Any]:
+    """Plain JSON values of every field (enums as strings, tuples as lists)."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(params):
+        v = getattr(params, f.name)
+        out[f.name] = v.value if isinstance(v, Enum) else list(v) if isinstance(v, tuple) else v
+    return out
+
+
+def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
+    """Read a library written by :func:`save_library`; ``ValueError`` if ``key`` is given and differs.
+
+    Without ``key`` the file's own is trusted (a worker given the path of a library its parent built).
+    """
     with np.load(path, allow_pickle=False) as z:
+        key = str(z["key"]) if key is None else key
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
+        stored = str(z["params"]) if "params" in z else ""
+        params = RecognitionParams(**json.loads(stored)) if stored else None
         ppm = float(z["pixels_per_metre"])
         sparse = SparseFeatures.empty()
         if "sparse_points" in z:  # written by versions with verification
@@ -92,6 +113,8 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
                 z["sparse_descriptors"].astype(np.float32),
                 z["sparse_template"].astype(np.int32),
                 z["sparse_template_class"].astype(np.int32),
+                z["sparse_template_size"].astype(np.float32).reshape(-1, 2),
+                z["sparse_template_colour"].astype(np.float32),
             )
         return TemplateLibrary(
             product_ids=tuple(str(s) for s in z["product_ids"]),
@@ -105,4 +128,6 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
             pixels_per_metre=None if np.isnan(ppm) else ppm,
             key=key,
             sparse=sparse,
+            cache_file=path,
+            params=params,
         )

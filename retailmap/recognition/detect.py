@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from typing import NamedTuple
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ConfigError
+from .confidence import assess
 from .dense_sift import describe
 from .nbnn import match
 from .params import RecognitionParams
 from .records import Detection, TemplateLibrary, Timings
-from .verify import verify
+from .verify import verify_checked
 from .voting import HeatMaps, detections, heat_maps
 
 log = logging.getLogger(__name__)
@@ -40,37 +44,95 @@ def recognize_frame(
     library
         Template library (:func:`~retailmap.recognition.library.build_library`).
     params
-        Recognition parameters; must be the ones the library was built with for the library fields.
+        Recognition parameters; default: the ones the library was built with (``library.params``). Others may
+        change only the per-frame fields (``ConfigError`` if a field that shaped the library differs).
 
     Returns
     -------
     Recognition
-        Detections strongest first, :class:`Timings` (seconds) and the heat maps.
+        Detections strongest first, :class:`Timings` (seconds) and the heat maps of the first pyramid level.
+
+    Notes
+    -----
+    Each level f of ``params.pyramid`` recognises the image resized by f (dense SIFT, matching, voting); the
+    detections of all levels, mapped back to image pixels, are merged strongest first (a detection centred
+    within ``overlap`` x the box of a stronger one is dropped). Verification then runs once on the full image,
+    and :func:`~.confidence.assess` sets each detection's confidence, marks unknown products, clips the boxes
+    and drops detections below ``min_confidence``.
     """
-    params = params or RecognitionParams()
-    t0 = time.perf_counter()
-    pos, desc = describe(
-        image, params.frame_step_px, params.patch_px, params.min_contrast, params.colour_weight, root=params.root_sift
-    )
-    t1 = time.perf_counter()
-    matches = match(desc, library, params)
-    t2 = time.perf_counter()
-    maps = heat_maps(pos, matches, library, image.shape, params)
-    found = detections(maps, library, params)
+    params = settings(library, params)
+    sift = search = voting = 0.0
+    found: list[Detection] = []
+    first_maps: HeatMaps | None = None
+    n_desc = n_match = 0
+    for f in params.pyramid:
+        t0 = time.perf_counter()
+        img = image if f == 1.0 else _resized(image, f)
+        pos, desc = describe(
+            img, params.frame_step_px, params.patch_px, params.min_contrast, params.colour_weight, root=params.root_sift
+        )
+        t1 = time.perf_counter()
+        matches = match(desc, library, params)
+        t2 = time.perf_counter()
+        maps = heat_maps(pos, matches, library, img.shape, params)
+        level = detections(maps, library, params)
+        if f != 1.0:
+            level = [dataclasses.replace(d, x=d.x / f, y=d.y / f, w=d.w / f, h=d.h / f) for d in level]
+        found.extend(level)
+        first_maps = first_maps or maps
+        sift, search, voting = sift + t1 - t0, search + t2 - t1, voting + time.perf_counter() - t2
+        n_desc, n_match = n_desc + len(desc), n_match + len(matches.weight)
+    if len(params.pyramid) > 1:
+        found = merge(found, params.overlap, params.max_detections)
     t3 = time.perf_counter()
-    found = verify(image, found, library, params)
-    timings = Timings(t1 - t0, t2 - t1, t3 - t2, time.perf_counter() - t3)
+    checked = verify_checked(image, found, library, params)
+    found = assess(checked, image.shape, params)
+    timings = Timings(sift, search, voting, time.perf_counter() - t3)
     log.debug(
         "%d descriptors, %d matches, %d detections; sift %.3fs search %.3fs voting %.3fs verify %.3fs",
-        len(desc),
-        len(matches.weight),
+        n_desc,
+        n_match,
         len(found),
         timings.sift,
         timings.search,
         timings.voting,
         timings.verify,
     )
-    return Recognition(found, timings, maps)
+    assert first_maps is not None
+    return Recognition(found, timings, first_maps)
+
+
+def settings(library: TemplateLibrary, params: RecognitionParams | None) -> RecognitionParams:
+    """The parameters to recognise with: ``params`` checked against the library's, or the library's own."""
+    own = library.params
+    if params is None:
+        return own or RecognitionParams()
+    if own is not None and params.library_key() != own.library_key():
+        diff = sorted(k for k, v in params.library_key().items() if own.library_key().get(k) != v)
+        raise ConfigError(f"recognition settings differ from the library's in {', '.join(diff)}; rebuild it")
+    return params
+
+
+def _resized(image: NDArray[np.uint8], f: float) -> NDArray[np.uint8]:
+    h, w = image.shape[:2]
+    size = (max(1, round(w * f)), max(1, round(h * f)))
+    return np.asarray(cv2.resize(image, size, interpolation=cv2.INTER_AREA if f < 1 else cv2.INTER_LINEAR), np.uint8)
+
+
+def merge(found: list[Detection], overlap: float, limit: int) -> list[Detection]:
+    """Strongest first, drop a detection centred within ``overlap`` x the larger box of a kept one (per axis)."""
+    kept: list[Detection] = []
+    for d in sorted(found, key=lambda d: -d.score):
+        cx, cy = d.centre
+        if any(
+            abs(cx - k.centre[0]) < overlap * max(d.w, k.w) and abs(cy - k.centre[1]) < overlap * max(d.h, k.h)
+            for k in kept
+        ):
+            continue
+        kept.append(d)
+        if len(kept) >= limit:
+            break
+    return kept
 
 
 def recognize(

@@ -110,7 +110,7 @@ def build_library(
         try:
             lib = load_library(path, key)
             log.info("template library loaded from %s", path)
-            return dataclasses.replace(lib, cache_file=path)
+            return dataclasses.replace(lib, cache_file=path, params=params)
         except (OSError, ValueError, KeyError) as exc:
             log.warning("%s: unusable cache (%s), rebuilding", path, exc)
     lib = _build(catalog, params, pixels_per_metre, key, progress)
@@ -134,7 +134,7 @@ def _build(
     rng = np.random.default_rng(params.seed)
     n_c, n_s = len(catalog.products), len(params.scales)
     parts: list[tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int16], int]] = []
-    crops: list[tuple[int, NDArray[np.uint8]]] = []
+    crops: list[tuple[int, NDArray[np.uint8], NDArray[np.bool_]]] = []
     boxes = np.zeros((n_c, n_s, 2), np.float32)
     counts = np.zeros((n_c, n_s), np.int32)
     for c, product in enumerate(catalog.products):
@@ -143,7 +143,7 @@ def _build(
             desc, off, sc = [], [], []
             image = _read_image(t)
             if params.verify_top > 0:
-                crops.append((c, crop_to_product(image, params.white_level)[0]))
+                crops.append((c, *crop_to_product(image, params.white_level)))
             for view in template_views(image, ppm, (product.width_m, product.height_m), params):
                 desc.append(view.descriptors)
                 off.append(view.offsets)
@@ -170,7 +170,8 @@ def _build(
         scales=params.scales,
         pixels_per_metre=ppm,
         key=key,
-        sparse=sparse_features(crops),
+        sparse=sparse_features(crops, params.template_height_px),
+        params=params,
     )
     log.info("template library: %d products, %d descriptors", lib.n_classes, len(labels))
     return lib

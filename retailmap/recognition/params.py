@@ -114,6 +114,21 @@ class RecognitionParams:
     verify_ratio, verify_ransac_px, verify_margin
         Lowe's ratio test, RANSAC reprojection threshold (pixels) and box enlargement (fraction of the box per
         side) of the verification.
+    scale_invariant
+        Photos of unknown scale: vote stamps widen with the view's scale and heat is vote weight per product
+        descriptor (:func:`.voting.heat_maps`), so one ``threshold`` serves products 50-600 px high.
+    pyramid
+        Factors the image is resized by before recognition (1.0: as is); detections of every level are merged.
+        0.5 brings products larger than the library's largest view into its range at a quarter of the cost.
+    min_confidence
+        Detections whose :attr:`~.records.Detection.confidence` is below this are dropped (:mod:`.confidence`).
+    open_set
+        Report regions that many votes reach but no catalog product explains as ``unknown`` detections
+        (:mod:`.confidence`); off: every detection keeps its best catalog label.
+    unknown_inliers, unknown_keypoints
+        A verified label with fewer homography inliers than ``unknown_inliers`` in a box holding at least
+        ``unknown_keypoints`` sparse keypoints is unexplained (``unknown`` with ``open_set``);
+        ``unknown_inliers`` is also the scale n_0 of the geometric evidence in the confidence.
     """
 
     grid_step_px: int = 5
@@ -151,6 +166,12 @@ class RecognitionParams:
     verify_ratio: float = 0.8
     verify_ransac_px: float = 5.0
     verify_margin: float = 0.25
+    scale_invariant: bool = False
+    pyramid: tuple[float, ...] = (1.0,)
+    min_confidence: float = 0.0
+    open_set: bool = False
+    unknown_inliers: float = 8.0
+    unknown_keypoints: int = 12
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -158,6 +179,7 @@ class RecognitionParams:
         object.__setattr__(self, "scales", tuple(float(s) for s in self.scales))
         object.__setattr__(self, "rotations_deg", tuple(float(r) for r in self.rotations_deg))
         object.__setattr__(self, "aspects", tuple(float(a) for a in self.aspects))
+        object.__setattr__(self, "pyramid", tuple(float(f) for f in self.pyramid))
         check(self.grid_step_px >= 1, f"grid_step_px must be >= 1, got {self.grid_step_px}")
         check(self.frame_step_px >= 1, f"frame_step_px must be >= 1, got {self.frame_step_px}")
         check(self.patch_px >= 4, f"patch_px must be >= 4, got {self.patch_px}")
@@ -189,6 +211,13 @@ class RecognitionParams:
         check(0 < self.verify_ratio < 1, f"verify_ratio must be in (0, 1), got {self.verify_ratio}")
         check(self.verify_ransac_px > 0, f"verify_ransac_px must be > 0, got {self.verify_ransac_px}")
         check(self.verify_margin >= 0, f"verify_margin must be >= 0, got {self.verify_margin}")
+        check(
+            len(self.pyramid) > 0 and all(0 < f <= 4 for f in self.pyramid),
+            f"pyramid must be in (0, 4], got {self.pyramid}",
+        )
+        check(0 <= self.min_confidence <= 1, f"min_confidence must be in [0, 1], got {self.min_confidence}")
+        check(self.unknown_inliers > 0, f"unknown_inliers must be > 0, got {self.unknown_inliers}")
+        check(self.unknown_keypoints >= 0, f"unknown_keypoints must be >= 0, got {self.unknown_keypoints}")
 
     def library_key(self) -> dict[str, Any]:
         """Return the fields that shape the template library (the cache key), as plain values."""
@@ -215,14 +244,17 @@ class RecognitionParams:
 
 
 UNKNOWN_SCALE = {
-    "frame_step_px": 5,
-    "scales": (1.2, 1.7, 2.4),
+    "frame_step_px": 6,
+    "scales": (0.35, 0.5, 0.7, 1.0, 1.4),
     "rotations_deg": (-15.0, 0.0, 15.0),
-    "descriptors_per_class": 3000,
-    "threshold": 15.0,
+    "descriptors_per_class": 4000,
+    "threshold": 0.2,
     "verify_top": 3,
     "verify_extra": 1,
     "verify_power": 2.0,
+    "scale_invariant": True,
+    "pyramid": (1.0, 0.5),
+    "open_set": True,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``): three template scales a factor
 ~1.4 apart around ``template_height_px`` and +-15 degree rotations, with K_w raised to cover the nine views; a

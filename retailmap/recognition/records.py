@@ -9,6 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .params import RecognitionParams
+
 
 @dataclass(frozen=True, slots=True)
 class Detection:
@@ -77,18 +79,30 @@ class SparseFeatures:
         ``(M,)`` int32 template of each keypoint.
     template_class
         ``(T,)`` int32 class of each template.
+    template_size
+        ``(T, 2)`` float32 ``(w, h)`` of each template at the working height the points refer to.
+    template_colour
+        ``(T, R, C, 3)`` float32 per cell of an R x C grid over each template: mean chromaticity
+        ``(r, g) / (r + g + b)`` of its product pixels and the share of product pixels (:mod:`.appearance`).
     """
 
     points: NDArray[np.float32]
     descriptors: NDArray[np.float32]
     template: NDArray[np.int32]
     template_class: NDArray[np.int32]
+    template_size: NDArray[np.float32]
+    template_colour: NDArray[np.float32]
 
     @classmethod
     def empty(cls) -> SparseFeatures:
         """No templates (verification off)."""
         return cls(
-            np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32), np.zeros(0, np.int32), np.zeros(0, np.int32)
+            np.zeros((0, 2), np.float32),
+            np.zeros((0, 128), np.float32),
+            np.zeros(0, np.int32),
+            np.zeros(0, np.int32),
+            np.zeros((0, 2), np.float32),
+            np.zeros((0, 1, 1, 3), np.float32),
         )
 
 
@@ -137,6 +151,8 @@ class TemplateLibrary:
     """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
     indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
     """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
+    params: RecognitionParams | None = field(default=None, compare=False, repr=False)
+    """The recognition settings the library was built with (and recognises with by default)."""
 
     @property
     def n_classes(self) -> int:

@@ -82,12 +82,40 @@ def _price_strip(img: NDArray[np.uint8], y0: int, height: int, rng: np.random.Ge
         if ly1 > ly0:
             img[ly0:ly1, x:lx1] = 245
             fs = max(0.25, height / 60.0)
-            cv2.putText(img, f"{rng.integers(5, 99)}.{rng.integers(0, 99):02d}", (x + 2, ly0 + (ly1 - ly0) * 2 // 3),
-                        cv2.FONT_HERSHEY_SIMPLEX, fs, (20, 20, 20), max(1, round(fs * 1.5)), cv2.LINE_AA)
+            cv2.putText(
+                img,
+                f"{rng.integers(5, 99)}.{rng.integers(0, 99):02d}",
+                (x + 2, ly0 + (ly1 - ly0) * 2 // 3),
+                cv2.FONT_HERSHEY_SIMPLEX,
+                fs,
+                (20, 20, 20),
+                max(1, round(fs * 1.5)),
+                cv2.LINE_AA,
+            )
             for bx in range(x + lab_w * 2 // 3, lx1 - 2, 3):
                 if rng.random() < 0.6:
                     img[ly0 + 2 : ly1 - 2, bx : bx + 1] = 10
         x += lab_w + int(rng.integers(lab_w, 4 * lab_w))
+
+
+def _dress(crop: NDArray[np.uint8], size: tuple[int, int], rng: np.random.Generator) -> NDArray[np.uint8]:
+    """Return one facing: the crop resized to ``size``, tilted, with print colour, gamma and a highlight varied.
+
+    The tilt is up to 3 degrees and the highlight a soft specular stripe: a real package never matches its
+    catalog image exactly.
+    """
+    w, h = size
+    face = cv2.resize(crop, (w, h), interpolation=cv2.INTER_AREA if h < crop.shape[0] else cv2.INTER_CUBIC)
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), float(rng.uniform(-3, 3)), 1.0)
+    face = cv2.warpAffine(face, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    f = face.astype(np.float32) / 255.0
+    f = f ** rng.uniform(0.8, 1.25) * rng.uniform(0.9, 1.1, 3).astype(np.float32)
+    xs = np.arange(w, dtype=np.float32)[None, :]
+    ys = np.arange(h, dtype=np.float32)[:, None]
+    cx, slope = rng.uniform(0, w), rng.uniform(-0.5, 0.5)
+    stripe = np.exp(-(((xs - cx - slope * ys) / max(2.0, 0.08 * w)) ** 2)) * rng.uniform(0.0, 0.35)
+    f = f + stripe[:, :, None]
+    return np.asarray(np.clip(f * 255.0, 0, 255), np.uint8)
 
 
 def _paste(canvas: NDArray[np.uint8], face: NDArray[np.uint8], x: int, y: int) -> None:
@@ -187,9 +215,8 @@ def shelf_scene(
             crop = crops[pid]
             for _ in range(int(rng.integers(1, 4))):  # facings
                 ph = prod_h * rng.uniform(0.9, 1.0)
-                pw = ph * crop.shape[1] / crop.shape[0]
-                face = cv2.resize(crop, (max(1, round(pw)), max(1, round(ph))),
-                                  interpolation=cv2.INTER_AREA if ph < crop.shape[0] else cv2.INTER_CUBIC)
+                pw = ph * crop.shape[1] / crop.shape[0] * rng.uniform(0.8, 1.0)  # turned a little
+                face = _dress(crop, (max(1, round(pw)), max(1, round(ph))), rng)
                 fx, fy = round(x), round(base - face.shape[0])
                 _paste(img, np.asarray(face, np.uint8), fx, fy)
                 inside = fx >= 0 and fy >= 0 and fx + face.shape[1] <= w and fy + face.shape[0] <= h
@@ -203,3 +230,38 @@ def shelf_scene(
     out, hom = _photo_effects(img, rng)
     warped = tuple(_warp_box(b, hom, size) for b in boxes)
     return Scene(out, warped, kind, seed)
+
+
+@dataclass(frozen=True, slots=True)
+class ProductSplit:
+    """Which products a shelf-scene evaluation uses where.
+
+    Attributes
+    ----------
+    catalog
+        Products in the catalog (tuning and held-out ones).
+    tuning_catalog, tuning_others
+        Products of the tuning scenes: in the catalog / not in it.
+    held_catalog, held_others
+        Products of the held-out scenes (never used for tuning): in the catalog / not in it.
+    """
+
+    catalog: tuple[str, ...]
+    tuning_catalog: tuple[str, ...]
+    tuning_others: tuple[str, ...]
+    held_catalog: tuple[str, ...]
+    held_others: tuple[str, ...]
+
+
+def split_products(ids: Sequence[str]) -> ProductSplit:
+    """Split product ids (sorted first) into tuning and held-out halves, a quarter of each outside the catalog.
+
+    Alternate products go to the tuning and the held-out half, so brand families are spread over both; in each
+    half every 4th product is left out of the catalog.
+    """
+    names = sorted(ids)
+    tuning, held = names[0::2], names[1::2]
+    t_out, h_out = tuple(tuning[3::4]), tuple(held[3::4])
+    t_in = tuple(p for p in tuning if p not in t_out)
+    h_in = tuple(p for p in held if p not in h_out)
+    return ProductSplit(tuple(sorted(t_in + h_in)), t_in, t_out, h_in, h_out)

@@ -9,10 +9,13 @@ match most, are re-weighted by their inlier counts.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from .appearance import chroma_integral, colour_grid, colour_residual
 from .dense_sift import to_gray
 from .nn import ExactIndex, NNIndex
 from .params import RecognitionParams
@@ -27,12 +30,25 @@ def _sift() -> cv2.SIFT:
     return _SIFT[0]
 
 
-def sparse_features(crops: list[tuple[int, NDArray[np.uint8]]]) -> SparseFeatures:
-    """Detect and describe SIFT keypoints on each ``(class, template crop)``."""
-    pts, desc, tmpl, cls = [], [], [], []
-    for t, (c, crop) in enumerate(crops):
-        kps, d = _sift().detectAndCompute(to_gray(crop), None)
+def sparse_features(
+    crops: list[tuple[int, NDArray[np.uint8], NDArray[np.bool_]]], height_px: float
+) -> SparseFeatures:
+    """Detect and describe SIFT keypoints on each ``(class, template crop, mask)`` resized to ``height_px`` high.
+
+    One working height for every template: a 2,000 px photo and a 200 px web image of a product give about
+    the same keypoints, so neither collects more homography inliers for being sharper.
+    """
+    pts, desc, tmpl, cls, size, colour = [], [], [], [], [], []
+    for t, (c, crop, mask) in enumerate(crops):
+        f = height_px / crop.shape[0]
+        interp = cv2.INTER_AREA if f < 1 else cv2.INTER_LINEAR
+        dsize = (max(1, round(crop.shape[1] * f)), max(1, round(height_px)))
+        work = np.asarray(cv2.resize(crop, dsize, interpolation=interp), np.uint8)
+        wmask = cv2.resize(mask.astype(np.uint8), dsize, interpolation=cv2.INTER_NEAREST) > 0
+        kps, d = _sift().detectAndCompute(to_gray(work), None)
         cls.append(c)
+        size.append((work.shape[1], work.shape[0]))
+        colour.append(colour_grid(work, wmask))
         if d is None:
             continue
         pts.append(np.array([k.pt for k in kps], np.float32).reshape(-1, 2))
@@ -40,7 +56,91 @@ def sparse_features(crops: list[tuple[int, NDArray[np.uint8]]]) -> SparseFeature
         tmpl.append(np.full(len(d), t, np.int32))
     if not pts:
         return SparseFeatures.empty()
-    return SparseFeatures(np.concatenate(pts), np.concatenate(desc), np.concatenate(tmpl), np.array(cls, np.int32))
+    return SparseFeatures(
+        np.concatenate(pts),
+        np.concatenate(desc),
+        np.concatenate(tmpl),
+        np.array(cls, np.int32),
+        np.array(size, np.float32).reshape(-1, 2),
+        np.array(colour, np.float32),
+    )
+
+
+class Fit(NamedTuple):
+    """Best homography of one class's templates to a box: inliers, matches tried, the fitted outline, coverage."""
+
+    inliers: int
+    matches: int
+    box: tuple[float, float, float, float] | None
+    coverage: float = 0.0
+    """Share of the template's keypoint-holding cells (:data:`COVERAGE_GRID`) that hold an inlier."""
+    hom: NDArray[np.float64] | None = None
+    """Template-to-image homography (with ``box``)."""
+
+
+COVERAGE_GRID = (6, 4)
+"""Rows x columns of the template grid of :attr:`Fit.coverage`."""
+
+
+def coverage(template_pts: NDArray[np.float32], inlier: NDArray[np.bool_], size: tuple[float, float]) -> float:
+    """Share of grid cells with template keypoints that hold an inlier (how much of the product is explained).
+
+    A product outside the catalog that shares a brand's logo with a catalog product matches that logo well
+    but leaves the rest of the template (flavour picture, text) unexplained.
+    """
+    if len(template_pts) == 0:
+        return 0.0
+    rows, cols = COVERAGE_GRID
+    r = np.clip((template_pts[:, 1] / max(size[1], 1e-9) * rows).astype(int), 0, rows - 1)
+    c = np.clip((template_pts[:, 0] / max(size[0], 1e-9) * cols).astype(int), 0, cols - 1)
+    cell = r * cols + c
+    held = np.unique(cell)
+    hit = np.unique(cell[inlier])
+    return float(len(hit) / len(held)) if len(held) else 0.0
+
+
+def fit(
+    template_pts: NDArray[np.float32],
+    template_desc: NDArray[np.float32],
+    size: tuple[float, float],
+    pts: NDArray[np.float32],
+    desc: NDArray[np.float32],
+    params: RecognitionParams,
+) -> Fit:
+    """RANSAC homography among ratio-test matches of a template's features to ``desc`` (points ``pts``).
+
+    ``box`` is the bounding box of the template outline ``(0, 0)-size`` through the homography, when at least
+    8 matches agree and the outline is a plausible view (convex, no side shrunk or stretched by more than 3x).
+    """
+    if len(template_desc) < 4 or len(desc) < 2:
+        return Fit(0, 0, None)
+    pairs = cv2.BFMatcher(cv2.NORM_L2).knnMatch(template_desc, desc, k=2)
+    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < params.verify_ratio * p[1].distance]
+    if len(good) < 4:
+        return Fit(0, len(good), None)
+    src = template_pts[[m.queryIdx for m in good]]
+    dst = pts[[m.trainIdx for m in good]]
+    hom, mask = cv2.findHomography(src, dst, cv2.RANSAC, params.verify_ransac_px)
+    if hom is None:
+        return Fit(0, len(good), None)
+    n = int(mask.sum())
+    inl = np.zeros(len(template_pts), bool)
+    inl[np.array([m.queryIdx for m in good])[mask.ravel() > 0]] = True
+    box = _outline(hom, size) if n >= 8 else None
+    return Fit(n, len(good), box, coverage(template_pts, inl, size), hom if box is not None else None)
+
+
+def _outline(hom: NDArray[np.float64], size: tuple[float, float]) -> tuple[float, float, float, float] | None:
+    w, h = size
+    q = cv2.perspectiveTransform(np.array([[[0, 0], [w, 0], [w, h], [0, h]]], np.float32), hom)[0]
+    if not cv2.isContourConvex(q.astype(np.float32)):
+        return None
+    sides = np.linalg.norm(q - np.roll(q, -1, axis=0), axis=1) / np.array([w, h, w, h])
+    if sides.min() <= 0 or sides.max() / sides.min() > 3:
+        return None
+    x0, y0 = q.min(axis=0)
+    x1, y1 = q.max(axis=0)
+    return float(x0), float(y0), float(x1 - x0), float(y1 - y0)
 
 
 def inliers(
@@ -51,16 +151,7 @@ def inliers(
     params: RecognitionParams,
 ) -> int:
     """Return the RANSAC homography inliers among ratio-test matches of a template's features to ``desc``."""
-    if len(template_desc) < 4 or len(desc) < 2:
-        return 0
-    pairs = cv2.BFMatcher(cv2.NORM_L2).knnMatch(template_desc, desc, k=2)
-    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < params.verify_ratio * p[1].distance]
-    if len(good) < 4:
-        return 0
-    src = template_pts[[m.queryIdx for m in good]]
-    dst = pts[[m.trainIdx for m in good]]
-    hom, mask = cv2.findHomography(src, dst, cv2.RANSAC, params.verify_ransac_px)
-    return 0 if hom is None else int(mask.sum())
+    return fit(template_pts, template_desc, (1.0, 1.0), pts, desc, params).inliers
 
 
 def sparse_index(library: TemplateLibrary) -> NNIndex:
@@ -71,8 +162,10 @@ def sparse_index(library: TemplateLibrary) -> NNIndex:
     return index
 
 
-def match_counts(desc: NDArray[np.float32], library: TemplateLibrary, params: RecognitionParams) -> NDArray[np.int64]:
-    """Count, per class, the box keypoints whose nearest template keypoint passes a class-aware ratio test.
+def nearest_classes(
+    desc: NDArray[np.float32], library: TemplateLibrary, params: RecognitionParams
+) -> NDArray[np.int64]:
+    """Class each keypoint votes for by the class-aware ratio test of :func:`match_counts` (-1: none).
 
     Notes
     -----
@@ -81,71 +174,119 @@ def match_counts(desc: NDArray[np.float32], library: TemplateLibrary, params: Re
     no other class is among the neighbours). Comparing with another class, not simply the 2nd neighbour, keeps
     the votes of features that repeat within one product's templates.
     """
-    counts = np.zeros(library.n_classes, np.int64)
     sp = library.sparse
     if len(desc) == 0 or len(sp.descriptors) == 0:
-        return counts
+        return np.full(len(desc), -1, np.int64)
     dist, idx = sparse_index(library).query(desc, params.verify_neighbours)
-    cls = sp.template_class[sp.template[idx]]
+    cls = sp.template_class[sp.template[idx]].astype(np.int64)
     other = cls != cls[:, :1]
     has_other = other.any(axis=1)
     d_other = np.where(has_other, dist[np.arange(len(desc)), other.argmax(axis=1)], np.inf)
     good = dist[:, 0] < params.verify_ratio**2 * d_other  # squared distances
-    np.add.at(counts, cls[good, 0], 1)
-    return counts
+    return np.where(good, cls[:, 0], -1)
+
+
+def match_counts(desc: NDArray[np.float32], library: TemplateLibrary, params: RecognitionParams) -> NDArray[np.int64]:
+    """Count, per class, the keypoints whose nearest template keypoint passes the class-aware ratio test."""
+    votes = nearest_classes(desc, library, params)
+    return np.bincount(votes[votes >= 0], minlength=library.n_classes).astype(np.int64)
+
+
+class Checked(NamedTuple):
+    """A verified detection with the geometric evidence for its label."""
+
+    detection: Detection
+    inliers: int
+    """Homography inliers of the label's best template (0: none or not verified)."""
+    keypoints: int
+    """Sparse keypoints in the enlarged box."""
+    coverage: float = 0.0
+    """:attr:`Fit.coverage` of the label's best template."""
+    colour: float = float("inf")
+    """:func:`~.appearance.colour_residual` of the label's best template (``inf``: no plausible homography)."""
 
 
 def verify(
     image: NDArray[np.uint8], found: list[Detection], library: TemplateLibrary, params: RecognitionParams
 ) -> list[Detection]:
-    """Re-weight each detection's candidate classes by homography inliers.
+    """Re-weight each detection's candidate classes by homography inliers (see :func:`verify_checked`)."""
+    return [c.detection for c in verify_checked(image, found, library, params)]
+
+
+def verify_checked(
+    image: NDArray[np.uint8], found: list[Detection], library: TemplateLibrary, params: RecognitionParams
+) -> list[Checked]:
+    """Re-weight each detection's candidate classes by homography inliers; fit its box to the label's outline.
 
     Notes
     -----
-    For a detection with probabilities p_S, SIFT keypoints are found in its box enlarged by ``verify_margin``
-    on each side. The candidates are its top ``verify_top`` classes plus the ``verify_extra`` other classes with
-    the most :func:`match_counts`; a candidate outside the detection's kept probabilities gets the smallest kept
-    one (its vote share was at most that). Candidate S gets n_S = the most RANSAC inliers of any of its
-    templates and p'_S proportional to p_S (1 + n_S)^a with a = ``verify_power`` (other classes keep p_S),
-    renormalised: the inliers act as an independent likelihood factor, so a class without geometric support keeps
-    its vote-based rank relative to the others and a well-supported one can overtake.
+    SIFT keypoints are found once on the whole image; a detection uses those in its box enlarged by
+    ``verify_margin`` on each side. The candidates are its top ``verify_top`` classes plus the ``verify_extra``
+    other classes with the most :func:`match_counts` among those keypoints; a candidate outside the detection's
+    kept probabilities gets the smallest kept one (its vote share was at most that). Candidate S gets n_S = the
+    most RANSAC inliers of any of its templates and p'_S proportional to p_S (1 + n_S)^a with
+    a = ``verify_power`` (other classes keep p_S), renormalised: the inliers act as an independent likelihood
+    factor, so a class without geometric support keeps its vote-based rank relative to the others and a
+    well-supported one can overtake. Templates are described at one working height (``template_height_px``),
+    so a high-resolution template has no more keypoints, hence no more inliers, than a small one of the same
+    product. When the winning template's homography is plausible the box becomes its outline.
     """
     sp = library.sparse
     if params.verify_top < 1 or not found or len(sp.template_class) == 0:
-        return found
+        return [Checked(d, 0, 0) for d in found]
     product_ids = library.product_ids
     index = {pid: c for c, pid in enumerate(product_ids)}
     gray = to_gray(image)
+    kps, all_desc = _sift().detectAndCompute(gray, None)
+    if all_desc is None or not kps:
+        return [Checked(d, 0, 0) for d in found]
+    all_pts = np.array([k.pt for k in kps], np.float32).reshape(-1, 2)
+    all_desc = np.asarray(all_desc, np.float32)
+    votes = nearest_classes(all_desc, library, params) if params.verify_extra else None
+    sizes = sp.template_size
+    chroma: NDArray[np.float64] | None = None
     out = []
     for d in found:
         mx, my = params.verify_margin * d.w, params.verify_margin * d.h
-        x0, y0 = max(0, int(d.x - mx)), max(0, int(d.y - my))
-        x1, y1 = min(gray.shape[1], int(np.ceil(d.x + d.w + mx))), min(gray.shape[0], int(np.ceil(d.y + d.h + my)))
-        if x1 - x0 < 8 or y1 - y0 < 8:
-            out.append(d)
+        x0, y0, x1, y1 = d.x - mx, d.y - my, d.x + d.w + mx, d.y + d.h + my
+        sel = np.flatnonzero(
+            (all_pts[:, 0] >= x0) & (all_pts[:, 0] < x1) & (all_pts[:, 1] >= y0) & (all_pts[:, 1] < y1)
+        )
+        if len(sel) < 2:
+            out.append(Checked(d, 0, len(sel)))
             continue
-        kps, desc = _sift().detectAndCompute(gray[y0:y1, x0:x1], None)
-        if desc is None:
-            out.append(d)
-            continue
-        pts = np.array([k.pt for k in kps], np.float32).reshape(-1, 2)
-        fdesc = np.asarray(desc, np.float32)
+        pts, fdesc = all_pts[sel], all_desc[sel]
         probs = dict(d.probs)
         candidates = [pid for pid, _ in d.probs[: params.verify_top]]
-        if params.verify_extra:
-            counts = match_counts(fdesc, library, params)
+        if votes is not None:
+            v = votes[sel]
+            counts = np.bincount(v[v >= 0], minlength=library.n_classes)
             extra = [product_ids[c] for c in np.argsort(-counts, kind="stable") if counts[c] > 0]
             candidates += [pid for pid in extra if pid not in candidates][: params.verify_extra]
         floor = min(probs.values())
+        fits: dict[str, tuple[Fit, int]] = {}
         for pid in candidates:
-            best = 0
+            best, best_t = Fit(0, 0, None), -1
             for t in np.flatnonzero(sp.template_class == index[pid]):
                 rows = sp.template == t
-                best = max(best, inliers(sp.points[rows], sp.descriptors[rows], pts, fdesc, params))
-            probs[pid] = probs.get(pid, floor) * (1.0 + best) ** params.verify_power
+                size = (float(sizes[t, 0]), float(sizes[t, 1]))
+                f = fit(sp.points[rows], sp.descriptors[rows], size, pts, fdesc, params)
+                if f.inliers > best.inliers:
+                    best, best_t = f, int(t)
+            fits[pid] = (best, best_t)
+            probs[pid] = probs.get(pid, floor) * (1.0 + best.inliers) ** params.verify_power
         total = sum(probs.values())
         ranked = sorted(((k, v / total) for k, v in probs.items()), key=lambda kv: -kv[1])[: max(params.top_k, 1)]
         norm = sum(v for _, v in ranked)
         top = tuple((k, v / norm) for k, v in ranked)
-        out.append(Detection(d.x, d.y, d.w, d.h, top[0][0], d.score, top))
+        label_fit, t = fits.get(top[0][0], (Fit(0, 0, None), -1))
+        x, y, w, h = label_fit.box if label_fit.box is not None else (d.x, d.y, d.w, d.h)
+        residual = float("inf")
+        if label_fit.hom is not None and t >= 0:
+            if chroma is None:
+                chroma = chroma_integral(image)
+            size = (float(sizes[t, 0]), float(sizes[t, 1]))
+            residual = colour_residual(chroma, sp.template_colour[t], size, label_fit.hom)
+        new = Detection(x, y, w, h, top[0][0], d.score, top, d.confidence, d.unknown)
+        out.append(Checked(new, label_fit.inliers, len(sel), label_fit.coverage, residual))
     return out

@@ -71,12 +71,15 @@ def heat_maps(
     -----
     A match of frame descriptor i (position p_i) to library descriptor j (offset v_j, class S) votes at
     p_i + v_j with weight w_ij into H_S: H_S(x) = sum w_ij exp(-||x - p_i - v_j||^2 / (2 sigma^2)).
-    Each stamp peaks at its weight (the discretised kernel overshoots by < 1e-4 for sigma >= 1 cell), so
-    max_x H_S(x) <= W_S = sum_ij w_ij over the votes of S inside the frame, summed over scales too. A class
-    with W_S < threshold can never make a detection; it could only add a small probability to another class's
-    detection. Classes with W_S < ``vote_floor`` x ``threshold`` are therefore dropped before any map is made:
-    with ``vote_floor`` < 1 the detections' peaks, labels and scores are those without pruning (the sub-cell
-    refinement could only move if a dropped class were the strongest next to a peak), and at 1,000 products
+    With ``scale_invariant`` (photos of unknown scale) sigma is ``sigma_px`` times the view's scale and each map is
+    divided by the number of frame descriptors its product box holds, (w h) / frame_step^2: heat is then coherent
+    vote weight per descriptor of the product, comparable between a 60 px and a 600 px product, and ``threshold`` is
+    in those units. Each stamp peaks at its weight (the discretised kernel overshoots by < 1e-4 for sigma >= 1
+    cell), so max_x H_S(x) <= W_S = sum_ij w_ij over the votes of S inside the frame, summed over scales too. A
+    class with W_S < threshold can never make a detection; it could only add a small probability to another class's
+    detection. Classes with W_S < ``vote_floor`` x ``threshold`` are therefore dropped before any map is made: with
+    ``vote_floor`` < 1 the detections' peaks, labels and scores are those without pruning (the sub-cell refinement
+    could only move if a dropped class were the strongest next to a peak), and at 1,000 products
     most voted classes fall below the floor.
     """
     cell = params.heat_cell_px
@@ -97,12 +100,29 @@ def heat_maps(
     flat = (slot * hc + row[inside]) * wc + col[inside]
     impulses = np.bincount(flat, weights=weight, minlength=n_maps * hc * wc).astype(np.float32)
     per_map = impulses.reshape(n_maps, hc, wc)
-    s = params.sigma_px / cell
+    sig = _sigmas(library, params) / cell
     for k in np.flatnonzero(np.bincount(slot, minlength=n_maps)):
+        s = float(sig[k % n_s])
         cv2.GaussianBlur(per_map[k], (0, 0), s, dst=per_map[k], borderType=cv2.BORDER_CONSTANT)  # in place
-    per_map *= np.float32(2.0 * np.pi * s * s)  # a unit impulse blurred by a unit-mass Gaussian peaks at 1/(2 pi s^2)
+        per_map[k] *= np.float32(2.0 * np.pi * s * s)  # a unit impulse blurred by a unit-mass Gaussian peaks there
     heat = per_map.reshape(len(classes), n_s, hc, wc)
+    if params.scale_invariant:
+        heat /= _descriptor_counts(library, params)[classes][:, :, None, None]
     return HeatMaps(classes, heat, cell)
+
+
+def _sigmas(library: TemplateLibrary, params: RecognitionParams) -> NDArray[np.float64]:
+    """Vote stamp sigma per library scale: ``sigma_px``, times the view's scale when ``scale_invariant``."""
+    s = np.asarray(library.scales, np.float64)
+    if not params.scale_invariant:
+        return np.full(len(s), params.sigma_px)
+    return np.maximum(params.sigma_px * s, float(params.heat_cell_px))
+
+
+def _descriptor_counts(library: TemplateLibrary, params: RecognitionParams) -> NDArray[np.float32]:
+    """``(C, S)`` frame descriptors a product box holds at each scale: (w h) / frame_step^2, at least 1."""
+    wh = library.boxes_px[:, :, 0] * library.boxes_px[:, :, 1]
+    return np.asarray(np.maximum(wh / params.frame_step_px**2, 1.0), np.float32)
 
 
 def _kept_classes(

@@ -81,3 +81,25 @@ def test_cache_folder_created_and_unwritable_cache_tolerated(tmp_path, caplog):
     kept = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=blocker / "cache")
     assert kept.cache_file is None and kept.key == lib.key and "cannot cache" in caplog.text
     np.testing.assert_array_equal(kept.descriptors, lib.descriptors)
+
+
+def test_library_carries_its_settings(synth_catalog, tmp_path):
+    """The library keeps the settings it was built with (also through the cache and by path alone);
+    recognise uses them by default, refuses library settings that differ and accepts per-frame changes."""
+    import pytest
+
+    from retailmap.errors import ConfigError
+    from retailmap.recognition import recognize
+    from retailmap.recognition.cache import load_library
+
+    from .synth import canvas, face_at_scale, paste
+
+    lib = build_library(synth_catalog, PARAMS, pixels_per_metre=PPM, cache_dir=tmp_path)
+    assert lib.params == PARAMS and lib.cache_file is not None
+    again = load_library(lib.cache_file)
+    assert again.params == PARAMS and again.key == lib.key
+    img = paste(canvas(), face_at_scale(2), (150, 110))
+    assert [d.label for d in recognize(img, again)] == [d.label for d in recognize(img, lib, PARAMS)] == ["p2"]
+    assert recognize(img, lib, dataclasses.replace(PARAMS, threshold=1e9)) == []
+    with pytest.raises(ConfigError, match="grid_step_px"):
+        recognize(img, lib, dataclasses.replace(PARAMS, grid_step_px=7))

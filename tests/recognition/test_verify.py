@@ -34,7 +34,11 @@ def test_verification_promotes_the_class_the_geometry_supports(synth_catalog):
     (out,) = verify(img, [det], lib, VERIFY)
     assert out.label == "p3" and out.probs[0][0] == "p3"
     assert abs(sum(p for _, p in out.probs) - 1.0) < 1e-9
-    assert (out.x, out.y, out.w, out.h) == (det.x, det.y, det.w, det.h)
+    assert np.allclose((out.x, out.y, out.w, out.h), (det.x, det.y, det.w, det.h), atol=4.0)  # the true outline
+    loose = dataclasses.replace(det, x=det.x + 25, y=det.y - 20, w=0.8 * det.w, h=0.8 * det.h)
+    (fitted,) = verify(img, [loose], lib, VERIFY)  # a box off by 20-50 px is fitted to the product's outline
+    assert fitted.label == "p3"
+    assert np.allclose((fitted.x, fitted.y, fitted.w, fitted.h), (det.x, det.y, det.w, det.h), atol=4.0)
     img1, det1 = _scene(1)
     (kept,) = verify(img1, [det1], lib, VERIFY)
     assert kept.label == "p1" and kept.probs[0][1] > 0.5
