@@ -135,4 +135,4 @@ def rank_baseline(
 ) -> list[str]:
     """Rank products for whole-image classification by inlier count (every product with a homography)."""
     relaxed = dataclasses.replace(params or BaselineParams(), min_inliers=4)
-    return [d.label for d in recognize_baseline(image, templates, relaxed)]
+    return [d.label for d in recognize_baseline(image, templates, relaxed) if d.label is not None]

@@ -18,7 +18,7 @@ from .params import RecognitionParams
 from .records import SparseFeatures, TemplateLibrary
 
 CACHE_DIRNAME = ".retailmap_cache"
-_FORMAT = 3  # 3: sparse features at one working height, template sizes and colour grids; settings stored
+_FORMAT = 4  # 3: sparse features at one working height, template sizes and colour grids; settings stored
 
 
 def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
@@ -94,6 +94,17 @@ def params_to_dict(params: RecognitionParams) -> dict[str, Any]:
     return out
 
 
+def _params_from_json(text: str) -> RecognitionParams | None:
+    """The stored settings; fields this version does not know are ignored, unusable settings give ``None``."""
+    if not text:
+        return None
+    names = {f.name for f in dataclasses.fields(RecognitionParams)}
+    try:
+        return RecognitionParams(**{k: v for k, v in json.loads(text).items() if k in names})
+    except (TypeError, ValueError):
+        return None
+
+
 def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
     """Read a library written by :func:`save_library`; ``ValueError`` if ``key`` is given and differs.
 
@@ -104,7 +115,7 @@ def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
         stored = str(z["params"]) if "params" in z else ""
-        params = RecognitionParams(**json.loads(stored)) if stored else None
+        params = _params_from_json(stored)
         ppm = float(z["pixels_per_metre"])
         sparse = SparseFeatures.empty()
         if "sparse_points" in z:  # written by versions with verification

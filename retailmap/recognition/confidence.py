@@ -3,8 +3,8 @@
 ``probs`` says *which* product a detection is, given that it is one; they always sum to 1, so a ghost box on a
 price strip can look as sure as a real product. :func:`assess` adds the separate ``confidence`` from the
 evidence: the coherent vote density of the label (``score``) and, when verification ran, the homography
-inliers of its best template. A region with enough votes that no catalog template fits geometrically is an
-``unknown`` product (``open_set``); detections below ``min_confidence`` are dropped.
+inliers of its best template. A region whose votes and geometry point to a catalog product whose colours it
+does not have is an ``unknown`` product (``open_set``); detections below ``min_confidence`` are dropped.
 """
 
 from __future__ import annotations
@@ -36,12 +36,15 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
     Notes
     -----
     Without verification the confidence is the vote evidence v = 1 - exp(-P / (2 epsilon)) of the peak P
-    against the threshold epsilon. With it, c = v g + (1 - g) v / 2 ... written c = v (1 + g) / 2 with the
-    geometric evidence g = 1 - exp(-n / n_0) of the label's n inliers (n_0 = ``unknown_inliers``): a label a
-    template's geometry confirms keeps its vote evidence, an unconfirmed one keeps half. With ``open_set``, a
-    detection whose label has fewer than ``unknown_inliers`` inliers although the box holds at least
-    ``unknown_keypoints`` sparse keypoints (a textured object that no template fits) is ``unknown``: label
-    ``None``, its confidence that of a product being there (v), probs kept as the nearest catalog products.
+    against the threshold epsilon. With it, c = v (1 + g) / 2 with the geometric evidence
+    g = 1 - exp(-n / n_0) of the label's n homography inliers (n_0 = ``unknown_inliers``): a label a template's
+    geometry confirms keeps its vote evidence, an unconfirmed one half of it. With ``open_set`` a detection is
+    ``unknown`` when its label's template fits the box geometrically (a plausible homography) but not in
+    colour: the colour residual (:func:`~.appearance.colour_residual`, worst fifth of the template's cells
+    after white balance) exceeds ``unknown_colour``. That is a variant of a catalog product's brand (same
+    layout and logo, another flavour) that the catalog does not hold; products of other brands rarely gather
+    coherent votes at all. An unknown keeps ``probs`` (the nearest catalog products) and gets label ``None``
+    and confidence v (that a product is there).
     """
     h, w = shape[:2]
     verified = params.verify_top > 0
@@ -51,12 +54,7 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
         v = vote_evidence(d.score, params)
         g = geometric_evidence(c.inliers, params) if verified else 1.0
         conf = v * (1.0 + g) / 2.0
-        unknown = (
-            params.open_set
-            and verified
-            and c.inliers < params.unknown_inliers
-            and c.keypoints >= params.unknown_keypoints
-        )
+        unknown = params.open_set and verified and np.isfinite(c.colour) and c.colour > params.unknown_colour
         x0, y0 = max(0.0, d.x), max(0.0, d.y)
         x1, y1 = min(float(w), d.x + d.w), min(float(h), d.y + d.h)
         if x1 <= x0 or y1 <= y0:

@@ -125,10 +125,11 @@ class RecognitionParams:
     open_set
         Report regions that many votes reach but no catalog product explains as ``unknown`` detections
         (:mod:`.confidence`); off: every detection keeps its best catalog label.
-    unknown_inliers, unknown_keypoints
-        A verified label with fewer homography inliers than ``unknown_inliers`` in a box holding at least
-        ``unknown_keypoints`` sparse keypoints is unexplained (``unknown`` with ``open_set``);
-        ``unknown_inliers`` is also the scale n_0 of the geometric evidence in the confidence.
+    unknown_inliers
+        Scale n_0 of the geometric evidence 1 - exp(-inliers / n_0) in the confidence.
+    unknown_colour
+        With ``open_set``: a verified label whose template's colours differ from the box by more than this
+        (chromaticity distance, worst fifth of the cells; :mod:`.appearance`) makes the detection ``unknown``.
     """
 
     grid_step_px: int = 5
@@ -171,7 +172,7 @@ class RecognitionParams:
     min_confidence: float = 0.0
     open_set: bool = False
     unknown_inliers: float = 8.0
-    unknown_keypoints: int = 12
+    unknown_colour: float = 0.1
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -217,7 +218,7 @@ class RecognitionParams:
         )
         check(0 <= self.min_confidence <= 1, f"min_confidence must be in [0, 1], got {self.min_confidence}")
         check(self.unknown_inliers > 0, f"unknown_inliers must be > 0, got {self.unknown_inliers}")
-        check(self.unknown_keypoints >= 0, f"unknown_keypoints must be >= 0, got {self.unknown_keypoints}")
+        check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
 
     def library_key(self) -> dict[str, Any]:
         """Return the fields that shape the template library (the cache key), as plain values."""
@@ -256,12 +257,15 @@ UNKNOWN_SCALE = {
     "pyramid": (1.0, 0.5),
     "open_set": True,
 }
-"""Overrides for photos of unknown scale and pose (``pixels_per_metre=None``): three template scales a factor
-~1.4 apart around ``template_height_px`` and +-15 degree rotations, with K_w raised to cover the nine views; a
-lower threshold (products seen at an unknown, often oblique pose collect fewer coherent votes) and sparse
-verification of the top 3 classes of each detection plus the class with most sparse matches in its box, inliers
-weighted (1 + n)^2. The photo figures were measured with the paper's 5 px frame mesh, so the preset keeps it (photos
-vary in scale and position, so the mesh aliasing of robot frames matters less; 6 px measured 87 % vs 86 % on the
-tuning quarter only). Chosen on the grocery ``templates_extra_train`` photos and a
-tuning quarter of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off:
-their labels are already ~99.9 % right (rendered frames) and it would cost a sparse SIFT pass per detection."""
+"""Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
+``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: five template heights
+a factor ~1.4 apart (70-280 px for ``template_height_px`` 200) on the image and on the image halved (products up
+to ~560 px), +-15 degree rotations, K_w raised to cover the 15 views; scale-invariant heat (vote weight per
+product descriptor, stamps widening with the view) so that one threshold (0.2) serves every size; sparse
+verification of the top 3 classes of each detection plus the class with most sparse matches in its box,
+inliers weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose
+colours no catalog template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors
+to 0.7x. Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
+seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
+of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are
+already ~99.9 % right (rendered frames) and it would cost a sparse SIFT pass per detection."""

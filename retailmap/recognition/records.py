@@ -82,8 +82,8 @@ class SparseFeatures:
     template_size
         ``(T, 2)`` float32 ``(w, h)`` of each template at the working height the points refer to.
     template_colour
-        ``(T, R, C, 3)`` float32 per cell of an R x C grid over each template: mean chromaticity
-        ``(r, g) / (r + g + b)`` of its product pixels and the share of product pixels (:mod:`.appearance`).
+        ``(T, R, C, 4)`` float32 per cell of an R x C grid over each template: mean BGR
+        of its product pixels and the share of product pixels (:mod:`.appearance`).
     """
 
     points: NDArray[np.float32]
@@ -102,7 +102,7 @@ class SparseFeatures:
             np.zeros(0, np.int32),
             np.zeros(0, np.int32),
             np.zeros((0, 2), np.float32),
-            np.zeros((0, 1, 1, 3), np.float32),
+            np.zeros((0, 1, 1, 4), np.float32),
         )
 
 

@@ -63,8 +63,8 @@ def _shelf_background(rng: np.random.Generator, size: tuple[int, int]) -> NDArra
     img = np.empty((h, w, 3), np.float32)
     img[:] = base
     img += rng.normal(0, 6, (h, w, 1)).astype(np.float32)  # grain of the back panel
-    img = cv2.GaussianBlur(img, (0, 0), 1.5)
-    return np.asarray(np.clip(img, 0, 255), np.uint8)
+    smooth = cv2.GaussianBlur(img, (0, 0), 1.5)
+    return np.asarray(np.clip(smooth, 0, 255), np.uint8)
 
 
 def _price_strip(img: NDArray[np.uint8], y0: int, height: int, rng: np.random.Generator) -> None:
@@ -129,9 +129,9 @@ def _paste(canvas: NDArray[np.uint8], face: NDArray[np.uint8], x: int, y: int) -
 def _photo_effects(img: NDArray[np.uint8], rng: np.random.Generator) -> tuple[NDArray[np.uint8], NDArray[np.float64]]:
     """Perspective, lighting, blur, noise and JPEG; returns the image and the 3 x 3 homography applied."""
     h, w = img.shape[:2]
-    src = np.float32([[0, 0], [w, 0], [w, h], [0, h]])
+    src = np.array([[0, 0], [w, 0], [w, h], [0, h]], np.float32)
     jitter = rng.uniform(-0.03, 0.03, (4, 2)) * np.array([w, h])
-    hom = cv2.getPerspectiveTransform(src, (src + jitter).astype(np.float32))
+    hom = np.asarray(cv2.getPerspectiveTransform(src, (src + jitter).astype(np.float32)), np.float64)
     out = cv2.warpPerspective(img, hom, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     f = out.astype(np.float32)
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
@@ -140,18 +140,18 @@ def _photo_effects(img: NDArray[np.uint8], rng: np.random.Generator) -> tuple[ND
     vign = 1 - rng.uniform(0.0, 0.3) * (((xx / w - 0.5) ** 2 + (yy / h - 0.5) ** 2) * 2)
     f *= (gain * vign)[:, :, None]
     f *= rng.uniform(0.92, 1.08, 3).astype(np.float32)  # white balance
-    sigma = rng.uniform(0.4, 1.3)
-    f = cv2.GaussianBlur(f, (0, 0), sigma)
-    f += rng.normal(0, rng.uniform(2, 6), f.shape).astype(np.float32)
-    out = np.asarray(np.clip(f, 0, 255), np.uint8)
-    ok, enc = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(60, 92))])
+    sigma = float(rng.uniform(0.4, 1.3))
+    blurred = np.asarray(cv2.GaussianBlur(f, (0, 0), sigma), np.float32)
+    blurred += rng.normal(0, rng.uniform(2, 6), blurred.shape).astype(np.float32)
+    photo: NDArray[np.uint8] = np.asarray(np.clip(blurred, 0, 255), np.uint8)
+    ok, enc = cv2.imencode(".jpg", photo, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(60, 92))])
     if ok:
-        out = np.asarray(cv2.imdecode(enc, cv2.IMREAD_COLOR), np.uint8)
-    return out, hom
+        photo = np.asarray(cv2.imdecode(enc, cv2.IMREAD_COLOR), np.uint8)
+    return photo, hom
 
 
 def _warp_box(b: SceneBox, hom: NDArray[np.float64], size: tuple[int, int]) -> SceneBox:
-    pts = np.float32([[b.x, b.y], [b.x + b.w, b.y], [b.x + b.w, b.y + b.h], [b.x, b.y + b.h]])[None]
+    pts = np.array([[[b.x, b.y], [b.x + b.w, b.y], [b.x + b.w, b.y + b.h], [b.x, b.y + b.h]]], np.float32)
     q = cv2.perspectiveTransform(pts, hom)[0]
     x0, y0 = q.min(axis=0)
     x1, y1 = q.max(axis=0)

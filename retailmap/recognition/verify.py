@@ -120,9 +120,10 @@ def fit(
         return Fit(0, len(good), None)
     src = template_pts[[m.queryIdx for m in good]]
     dst = pts[[m.trainIdx for m in good]]
-    hom, mask = cv2.findHomography(src, dst, cv2.RANSAC, params.verify_ransac_px)
-    if hom is None:
+    found, mask = cv2.findHomography(src, dst, cv2.RANSAC, params.verify_ransac_px)
+    if found is None:
         return Fit(0, len(good), None)
+    hom = np.asarray(found, np.float64)
     n = int(mask.sum())
     inl = np.zeros(len(template_pts), bool)
     inl[np.array([m.queryIdx for m in good])[mask.ravel() > 0]] = True
@@ -237,11 +238,11 @@ def verify_checked(
     product_ids = library.product_ids
     index = {pid: c for c, pid in enumerate(product_ids)}
     gray = to_gray(image)
-    kps, all_desc = _sift().detectAndCompute(gray, None)
-    if all_desc is None or not kps:
+    kps, raw_desc = _sift().detectAndCompute(gray, None)
+    if raw_desc is None or not kps:
         return [Checked(d, 0, 0) for d in found]
     all_pts = np.array([k.pt for k in kps], np.float32).reshape(-1, 2)
-    all_desc = np.asarray(all_desc, np.float32)
+    all_desc = np.asarray(raw_desc, np.float32)
     votes = nearest_classes(all_desc, library, params) if params.verify_extra else None
     sizes = sp.template_size
     chroma: NDArray[np.float64] | None = None
@@ -267,6 +268,7 @@ def verify_checked(
         fits: dict[str, tuple[Fit, int]] = {}
         for pid in candidates:
             best, best_t = Fit(0, 0, None), -1
+            f: Fit
             for t in np.flatnonzero(sp.template_class == index[pid]):
                 rows = sp.template == t
                 size = (float(sizes[t, 0]), float(sizes[t, 1]))
@@ -279,14 +281,14 @@ def verify_checked(
         ranked = sorted(((k, v / total) for k, v in probs.items()), key=lambda kv: -kv[1])[: max(params.top_k, 1)]
         norm = sum(v for _, v in ranked)
         top = tuple((k, v / norm) for k, v in ranked)
-        label_fit, t = fits.get(top[0][0], (Fit(0, 0, None), -1))
+        label_fit, tl = fits.get(top[0][0], (Fit(0, 0, None), -1))
         x, y, w, h = label_fit.box if label_fit.box is not None else (d.x, d.y, d.w, d.h)
         residual = float("inf")
-        if label_fit.hom is not None and t >= 0:
+        if label_fit.hom is not None and tl >= 0:
             if chroma is None:
                 chroma = chroma_integral(image)
-            size = (float(sizes[t, 0]), float(sizes[t, 1]))
-            residual = colour_residual(chroma, sp.template_colour[t], size, label_fit.hom)
+            size = (float(sizes[tl, 0]), float(sizes[tl, 1]))
+            residual = colour_residual(chroma, sp.template_colour[tl], size, label_fit.hom)
         new = Detection(x, y, w, h, top[0][0], d.score, top, d.confidence, d.unknown)
         out.append(Checked(new, label_fit.inliers, len(sel), label_fit.coverage, residual))
     return out

@@ -1,0 +1,176 @@
+"""Recognition on shelf photos of unknown scale: products 60-470 px, facings, products outside the catalog.
+
+Seeded shelf scenes (``retailmap.recognition.scenes``) composite the Grocery Store iconic images on shelves
+with photo effects. Products are split in halves (``split_products``): the tuning half's scenes (seeds 0-99)
+were the only ones looked at while choosing settings; this script reports the held-out half's scenes (seeds
+1000+, other products) with the shipped defaults for photos (``UNKNOWN_SCALE``), the previous photo preset and
+the sparse SIFT + RANSAC baseline side by side, then times a 30-product catalog.
+
+    python benchmarks/bench_recognition_shelves.py [--scenes N] [--no-write] [--no-old]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import cv2
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from _results import SHARED, machine, write_section
+
+from retailmap.catalog import load_catalog
+from retailmap.recognition import RecognitionParams, build_library, recognize_frame
+from retailmap.recognition.baseline import build_baseline, recognize_baseline
+from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.scene_score import BANDS_PX, OpenSetScore
+from retailmap.recognition.scenes import shelf_scene, split_products
+from retailmap.render.detections import draw_detections
+
+GROCERY = SHARED / "products" / "grocery_store"
+IMAGES = Path(__file__).resolve().parent / "images"
+SIZES = {"wide": (480, 640), "medium": (480, 640), "close": (600, 800)}
+# The photo preset before issue 10 (single image scale, template heights 240-480 px, absolute threshold).
+OLD = {
+    "frame_step_px": 5,
+    "scales": (1.2, 1.7, 2.4),
+    "rotations_deg": (-15.0, 0.0, 15.0),
+    "descriptors_per_class": 3000,
+    "threshold": 15.0,
+    "verify_top": 3,
+    "verify_extra": 1,
+    "verify_power": 2.0,
+}
+
+
+def scenes(faces, split, n):
+    out = []
+    for kind in SIZES:
+        for s in range(n):
+            out.append(shelf_scene(faces, split.held_catalog, split.held_others, kind, 1000 + s, size=SIZES[kind]))
+    return out
+
+
+def run(name, fn, items):
+    per = {k: OpenSetScore() for k in SIZES}
+    total = OpenSetScore()
+    secs = []
+    for sc in items:
+        t = time.perf_counter()
+        found = fn(sc.image)
+        secs.append(time.perf_counter() - t)
+        per[sc.kind].add(found, sc.boxes)
+        total.add(found, sc.boxes)
+    print(f"{name}: P {total.precision:.3f} R {total.recall:.3f} median {statistics.median(secs):.2f} s", flush=True)
+    return {"name": name, "per": per, "total": total, "secs": secs}
+
+
+def pct(x):
+    return f"{100 * x:.1f} %"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--scenes", type=int, default=5, help="held-out scenes per kind")
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--no-old", action="store_true", help="skip the previous photo preset")
+    args = ap.parse_args()
+    full = load_catalog(GROCERY)
+    faces = {p.id: cv2.imread(str(p.templates[0])) for p in full.products}
+    split = split_products(faces)
+    cat = dataclasses.replace(full, products=tuple(p for p in full.products if p.id in split.catalog))
+    items = scenes(faces, split, args.scenes)
+    warm = shelf_scene(faces, split.held_catalog, split.held_others, "medium", 999)
+    runs = []
+    configs = [("defaults (UNKNOWN_SCALE)", RecognitionParams(**UNKNOWN_SCALE))]
+    if not args.no_old:
+        configs.append(("previous photo preset", RecognitionParams(**OLD)))
+    names = {p.id: p.name.replace("-", " ") for p in cat.products}
+    for name, params in configs:
+        lib = build_library(cat, params)
+        recognize_frame(warm.image, lib)  # index load / build outside the timing
+        if name.startswith("defaults"):
+            for kind in ("wide", "close"):  # one annotated held-out example per kind, to look at
+                sc = next(x for x in items if x.kind == kind)
+                img = draw_detections(sc.image, recognize_frame(sc.image, lib).detections, names=names)
+                cv2.imwrite(str(IMAGES / f"shelf_scene_{kind}.png"), img)
+
+        def fn(img, lib=lib):
+            return recognize_frame(img, lib).detections
+
+        runs.append(run(name, fn, items))
+    base = build_baseline(cat)
+    runs.append(run("sparse SIFT + RANSAC baseline", lambda img: recognize_baseline(img, base), items))
+
+    # Time with a 30-product catalog (all but one product) on the wide and medium 640 x 480 scenes.
+    cat30 = dataclasses.replace(full, products=full.products[:30])
+    lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
+    recognize_frame(warm.image, lib30)
+    t30, stages = [], []
+    for sc in items:
+        if sc.kind == "close":
+            continue
+        t = time.perf_counter()
+        r = recognize_frame(sc.image, lib30)
+        t30.append(time.perf_counter() - t)
+        stages.append(r.timings)
+    load = os.getloadavg()
+
+    lines = [
+        machine(),
+        "",
+        f"Held-out shelf scenes: {len(items)} photos ({args.scenes} per kind, seeds 1000+), products "
+        f"{', '.join(split.held_catalog)} in the catalog and {', '.join(split.held_others)} outside it; the "
+        f"catalog has {len(cat.products)} products (the tuning half's too). Wide: 640 x 480, 3 shelves of "
+        "60-110 px products (~40 boxes); medium: 640 x 480, 120-240 px; close: 800 x 600, 390-470 px. Every "
+        "facing is tilted, turned, recoloured and lit differently from its template; the photo gets perspective, "
+        "uneven light, blur, noise and JPEG. A detection is right when its centre is on a fully visible catalog "
+        "product of its label; labelled detections on products outside the catalog are wrong.",
+        "",
+        "| settings | scenes | precision | recall | label accuracy | outside catalog labelled | catalog called "
+        "unknown | s / photo (median, max) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in runs:
+        for kind, sc in [*r["per"].items(), ("all", r["total"])]:
+            loc = sum(b.located for b in sc.bands)
+            acc = sum(b.labelled_right for b in sc.bands) / loc if loc else 1.0
+            sec = r["secs"] if kind == "all" else [s for s, it in zip(r["secs"], items, strict=True) if it.kind == kind]
+            lines.append(
+                f"| {r['name']} | {kind} | {sc.precision:.3f} | {sc.recall:.3f} | {pct(acc)} | "
+                f"{sc.others_labelled} / {sc.others} ({pct(sc.others_labelled_rate)}) | "
+                f"{pct(sc.called_unknown_rate)} | {statistics.median(sec):.2f}, {max(sec):.2f} |"
+            )
+    lines += ["", "Per product height band, all held-out scenes (found / products, label accuracy of located):", ""]
+    lines.append("| settings | " + " | ".join(f"{int(lo)}-{int(hi)} px" for lo, hi in BANDS_PX) + " |")
+    lines.append("|---|" + "---|" * len(BANDS_PX))
+    for r in runs:
+        cells = []
+        for b in r["total"].bands:
+            acc = b.labelled_right / b.located if b.located else 1.0
+            cells.append(f"{b.found} / {b.products} ({pct(b.found / b.products if b.products else 1)}), acc {pct(acc)}")
+        lines.append(f"| {r['name']} | " + " | ".join(cells) + " |")
+    med = statistics.median(t30)
+    st = {k: statistics.median(getattr(s, k) for s in stages) for k in ("sift", "search", "voting", "verify")}
+    lines += [
+        "",
+        f"Time with a 30-product catalog, {len(t30)} photos of 640 x 480 (wide + medium), defaults: median "
+        f"{med:.2f} s, max {max(t30):.2f} s (dense SIFT {st['sift']:.2f}, search {st['search']:.2f}, voting "
+        f"{st['voting']:.2f}, verification {st['verify']:.2f} s); load average during the run "
+        f"{load[0]:.1f} / {load[1]:.1f} on {os.cpu_count()} CPUs (shared machine: figures are pessimistic).",
+    ]
+    lines += ["", "Annotated held-out examples: `benchmarks/images/shelf_scene_wide.png`, `shelf_scene_close.png`."]
+    body = "\n".join(lines)
+    print(body)
+    if not args.no_write:
+        write_section("Recognition on shelf scenes (unknown scale, open set)", body)
+
+
+if __name__ == "__main__":
+    main()

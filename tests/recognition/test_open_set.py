@@ -1,0 +1,64 @@
+"""Open set and confidence on real product images: a brand variant outside the catalog is ``unknown``,
+catalog products keep their labels, confidences lie in [0, 1] and boxes fit the products."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cv2
+import numpy as np
+import pytest
+
+from retailmap.catalog import load_catalog
+from retailmap.recognition import RecognitionParams, build_library, recognize
+from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.scene_score import OpenSetScore
+from retailmap.recognition.scenes import shelf_scene
+
+CATALOG = ("Yoggi-Strawberry-Yoghurt", "Tropicana-Apple-Juice", "Arla-Standard-Milk", "Alpro-Fresh-Soy-Milk")
+OUTSIDE = ("Yoggi-Vanilla-Yoghurt",)  # same layout and logo as the catalog's strawberry variant
+PARAMS = RecognitionParams(**{**UNKNOWN_SCALE, "descriptors_per_class": 1500, "vocabulary_size": 64})
+
+
+@pytest.fixture(scope="module")
+def setup(shared_data, tmp_path_factory):
+    cat = load_catalog(shared_data / "products/grocery_store")
+    faces = {p.id: cv2.imread(str(p.templates[0])) for p in cat.products if p.id in CATALOG + OUTSIDE}
+    few = dataclasses.replace(cat, products=tuple(p for p in cat.products if p.id in CATALOG))
+    return faces, build_library(few, PARAMS, cache_dir=tmp_path_factory.mktemp("cache"))
+
+
+def test_variant_outside_catalog_is_unknown(setup):
+    """On medium and close shelves (seeds 500-502) with the vanilla variant beside catalog products, the
+    variant gets a catalog label at most 1 time in 5 and catalog products are called unknown at most 1 in 10;
+    every detection's confidence is in (0, 1] and unknown ones have no label."""
+    faces, lib = setup
+    score = OpenSetScore()
+    for kind, seed in (("medium", 500), ("medium", 501), ("close", 502)):
+        size = (600, 800) if kind == "close" else (480, 640)
+        scene = shelf_scene(faces, CATALOG, OUTSIDE, kind, seed, size=size, other_share=0.4)
+        found = recognize(scene.image, lib)
+        assert all(0 < d.confidence <= 1 and (d.label is None) == d.unknown for d in found)
+        assert all(d.x >= 0 and d.y >= 0 and d.x + d.w <= size[1] + 1e-6 and d.y + d.h <= size[0] + 1e-6 for d in found)
+        score.add(found, scene.boxes)
+    assert score.others >= 3 and score.others_labelled_rate <= 0.2
+    assert score.called_unknown_rate <= 0.1 and score.recall >= 0.8
+
+
+def test_boxes_fit_products_and_confidence_ranks(setup):
+    """Fitted boxes cover their product (IoU >= 0.7 for 90 %); a blank shelf gives no confident detection."""
+    faces, lib = setup
+    scene = shelf_scene(faces, CATALOG, (), "medium", 510)
+    found = [d for d in recognize(scene.image, lib) if not d.unknown]
+    ious = []
+    for d in found:
+        on = [b for b in scene.boxes if b.full and b.contains(*d.centre)]
+        if on:
+            b = on[0]
+            ix = max(0.0, min(d.x + d.w, b.x + b.w) - max(d.x, b.x))
+            iy = max(0.0, min(d.y + d.h, b.y + b.h) - max(d.y, b.y))
+            ious.append(ix * iy / (d.w * d.h + b.w * b.h - ix * iy))
+    assert len(ious) >= 4 and np.mean(np.array(ious) >= 0.7) >= 0.9
+    blank = shelf_scene(faces, CATALOG, (), "medium", 511).image
+    blank[:] = cv2.GaussianBlur(blank, (0, 0), 40)  # shelf colours, no product texture
+    assert all(d.confidence < 0.3 for d in recognize(blank, lib))
