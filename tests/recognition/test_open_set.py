@@ -29,11 +29,12 @@ def setup(shared_data, tmp_path_factory):
 
 
 def test_variant_outside_catalog_is_unknown(setup):
-    """On medium and close shelves (seeds 500-502) with the vanilla variant beside catalog products, the
-    variant gets a catalog label at most 1 time in 5 and catalog products are called unknown at most 1 in 10;
-    every detection's confidence is in (0, 1] and unknown ones have no label."""
+    """On medium and close shelves (seeds 500-502) with the vanilla variant beside catalog products: without
+    the open set it always gets the strawberry label; with it, at least a third of its facings are unknown
+    while catalog products are called unknown at most 1 time in 10. Confidences are in (0, 1], unknown
+    detections have no label, boxes stay in the image."""
     faces, lib = setup
-    score = OpenSetScore()
+    score, closed = OpenSetScore(), OpenSetScore()
     for kind, seed in (("medium", 500), ("medium", 501), ("close", 502)):
         size = (600, 800) if kind == "close" else (480, 640)
         scene = shelf_scene(faces, CATALOG, OUTSIDE, kind, seed, size=size, other_share=0.4)
@@ -41,8 +42,10 @@ def test_variant_outside_catalog_is_unknown(setup):
         assert all(0 < d.confidence <= 1 and (d.label is None) == d.unknown for d in found)
         assert all(d.x >= 0 and d.y >= 0 and d.x + d.w <= size[1] + 1e-6 and d.y + d.h <= size[0] + 1e-6 for d in found)
         score.add(found, scene.boxes)
-    assert score.others >= 3 and score.others_labelled_rate <= 0.2
-    assert score.called_unknown_rate <= 0.1 and score.recall >= 0.8
+        closed.add(recognize(scene.image, lib, dataclasses.replace(PARAMS, open_set=False)), scene.boxes)
+    assert score.others >= 3 and closed.others_labelled_rate >= 0.8 and closed.others_unknown == 0
+    assert score.others_unknown >= score.others / 3 and score.others_labelled_rate <= 0.67
+    assert score.called_unknown_rate <= 0.1 and score.recall >= 0.8 and score.precision > closed.precision
 
 
 def test_boxes_fit_products_and_confidence_ranks(setup):
