@@ -7,9 +7,12 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..documents.schema import DEPARTMENTS, VIRTUAL_MAP, check_doc
+from ..documents.truth import read_truth
 from ..errors import InputError
-from ..evaluate import evaluate_run
-from ..sim.truth import read_truth
+from ..inputs import load_json
+from ..out_paths import check_output_file
+from ..processing.evaluate import evaluate_run
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -20,7 +23,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description=(
             "Compare RUN_DIR's departments and virtual objects with a truth file: per department the true and "
             "measured shelf length and its error (paper Table II) and the share of its shelf labelled otherwise "
-            "(Table III); classification accuracy, recognised-objects ratio and object localisation error."
+            "(Table III); classification accuracy, recognized-objects ratio and object localization error."
         ),
     )
     p.add_argument("run_dir", type=Path, help="a folder written by `retailmap process`")
@@ -29,19 +32,22 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
-def _load(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (is this a RUN_DIR written by `retailmap process`?)") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON ({exc})") from None
+def _load(path: Path, schema: Any) -> Any:
+    if not path.exists():
+        raise InputError(f"{path}: not found (is this a RUN_DIR written by `retailmap process`?)")
+    doc = load_json(path)
+    check_doc(doc, schema, path)
+    return doc
 
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate, print the tables, optionally write JSON."""
-    deps = _load(args.run_dir / "departments.json")
-    objs = _load(args.run_dir / "virtual_map.json")["objects"]
+    if args.json:
+        check_output_file(args.json, option="--json")
+    if not args.run_dir.is_dir():
+        raise InputError(f"{args.run_dir}: RUN_DIR not found (or not a folder)")
+    deps = _load(args.run_dir / "departments.json", DEPARTMENTS)
+    objs = _load(args.run_dir / "virtual_map.json", VIRTUAL_MAP)["objects"]
     truth = read_truth(args.truth)
     m = evaluate_run(deps, objs, truth)
     names = {k: v["name"] for k, v in deps.get("totals", {}).items()}
@@ -55,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"mean department length error: {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm)")
     print(
         f"classification accuracy: {m['classification_accuracy_pct']} %  "
-        f"recognised objects ratio: {m['recognised_objects_ratio']}  "
-        f"localisation error: {m['localisation_error_m']} m"
+        f"recognized objects ratio: {m['recognized_objects_ratio']}  "
+        f"localization error: {m['localization_error_m']} m"
     )
     if args.json:
         args.json.write_text(json.dumps(m, indent=1) + "\n", encoding="utf-8")

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import logging
 import os
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
@@ -12,10 +15,15 @@ from ..config import params_from_config
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
-from ..process import ProcessParams, StageParams, process_run
+from ..out_paths import check_output_dir
+from ..processing.job import ProcessParams, StageParams, process_run
 from ..recognition.params import RecognitionParams
 from ..shelves.params import ShelfParams
 from ..upload.ingest import IngestParams
+from .args import positive_float, positive_int
+from .catalog_cmd import add_cache_option, use_cache_option
+
+log = logging.getLogger(__name__)
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -24,7 +32,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "process",
         help="process an uploaded run into a department map (images, tables, report)",
         description=(
-            "Read an uploaded run (bundle folder or rosbag2/ROS1 bag), recognise the products in every frame "
+            "Read an uploaded run (bundle folder or rosbag2/ROS1 bag), recognize the products in every frame "
             "against the catalog, place them on the shelf sides of the map, build the virtual map, segment each "
             "side into departments, and write RUN_DIR: department_map.png, virtual_map.png, departments.json/"
             ".csv, virtual_map.json, report.json. RUN_DIR is replaced only when processing succeeds."
@@ -35,10 +43,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--catalog", required=True, type=Path, help="planogram catalog folder")
     p.add_argument("--out", required=True, type=Path, help="RUN_DIR to write")
     p.add_argument("--truth", type=Path, help="ground truth (truth.json) to evaluate against")
-    p.add_argument("--workers", type=int, help=f"recognition worker processes (default: {min(2, os.cpu_count() or 1)})")
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        help=f"recognition worker processes (default: {min(2, cpu_count())}; at most the machine's cores)",
+    )
     p.add_argument(
         "--section-width",
-        type=float,
+        type=positive_float,
         metavar="M",
         help="the store's standard shelf section width in metres (e.g. 1.22 for 4 ft gondolas): department "
         "boundaries snap to its multiples along each side; default off (or [segmentation] section_width_m)",
@@ -48,15 +60,32 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         type=Path,
         help="TOML with tables [process] [ingest] [shelves] [recognition] [projection] [virtual_map] [segmentation]",
     )
+    add_cache_option(p)
     p.set_defaults(func=run)
+
+
+def cpu_count() -> int:
+    """The cores this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_workers(params: ProcessParams) -> ProcessParams:
+    """``params`` with ``workers`` capped at the machine's cores (saying so on standard error)."""
+    cores = cpu_count()
+    if params.workers <= cores:
+        return params
+    print(f"retailmap: {params.workers} workers capped at this machine's {cores} cores", file=sys.stderr)
+    return dataclasses.replace(params, workers=cores)
 
 
 def stage_params(config: Path | None, workers: int | None, section_width: float | None = None) -> StageParams:
     """All stage parameters from ``--config``, with ``--workers`` and ``--section-width`` applied."""
+    default_workers = ProcessParams(workers=min(2, cpu_count()))
     return StageParams(
-        process=params_from_config(
-            ProcessParams, config, "process", {"workers": workers or (None if config else min(2, os.cpu_count() or 1))}
-        ),
+        process=params_from_config(ProcessParams, config, "process", {"workers": workers}, base=default_workers),
         ingest=params_from_config(IngestParams, config, "ingest"),
         shelves=params_from_config(ShelfParams, config, "shelves"),
         recognition=params_from_config(RecognitionParams, config, "recognition"),
@@ -68,6 +97,10 @@ def stage_params(config: Path | None, workers: int | None, section_width: float 
 
 def run(args: argparse.Namespace) -> int:
     """Process with a progress bar, then print the summary and the metrics if truth was given."""
+    use_cache_option(args)
+    check_output_dir(args.out, (args.upload, args.map, args.catalog, args.truth, args.config), marker="report.json")
+    params = stage_params(args.config, args.workers, args.section_width)
+    params = dataclasses.replace(params, process=cap_workers(params.process))
     bars: list[tqdm] = []  # opened at the first frame, so input errors before it stay one line
 
     def tick(done: int, total: int) -> None:
@@ -81,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
             args.map,
             args.catalog,
             args.out,
-            params=stage_params(args.config, args.workers, args.section_width),
+            params=params,
             truth_path=args.truth,
             progress=tick,
         )
@@ -110,7 +143,7 @@ def print_summary(report: dict[str, object], out: Path) -> None:
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
             f"classification accuracy {m['classification_accuracy_pct']} %, "
-            f"recognised objects {m['recognised_objects_ratio']}"
+            f"recognized objects {m['recognized_objects_ratio']}"
         )
     warnings = report.get("warnings")
     for w in warnings if isinstance(warnings, list) else []:

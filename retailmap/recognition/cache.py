@@ -7,6 +7,7 @@ import hashlib
 import json
 import os
 from enum import Enum
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -17,8 +18,9 @@ from ..errors import CatalogError
 from .params import RecognitionParams
 from .records import SparseFeatures, TemplateLibrary
 
-CACHE_DIRNAME = ".retailmap_cache"
-_FORMAT = 4  # 3: sparse features at one working height, template sizes and colour grids; settings stored
+#: Environment variable naming the cache folder (set by the CLI's ``--cache DIR``).
+CACHE_ENV = "RETAILMAP_CACHE_DIR"
+_FORMAT = 4  # 4: sparse features at one working height, template sizes and colour grids; settings stored
 
 
 def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
@@ -36,19 +38,23 @@ def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: f
     return h.hexdigest()
 
 
+def user_cache_dir() -> Path:
+    """The folder libraries are cached in by default.
+
+    ``$RETAILMAP_CACHE_DIR`` if set (the CLI's ``--cache DIR`` sets it, so worker processes find the same
+    folder), else ``$XDG_CACHE_HOME/retailmap``, else ``~/.cache/retailmap``. Never the catalog folder: a catalog
+    is the user's input and may be shared or read-only.
+    """
+    explicit = os.environ.get(CACHE_ENV)
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "retailmap"
+
+
 def cache_dir_for(catalog: Catalog) -> Path:
-    """Return ``<catalog>/.retailmap_cache`` if writable, else the user cache dir."""
-    local = catalog.root / CACHE_DIRNAME
-    try:
-        local.mkdir(exist_ok=True)
-        probe = local / ".write_test"
-        probe.write_bytes(b"")
-        probe.unlink()
-        return local
-    except OSError:
-        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "retailmap"
-        base.mkdir(parents=True, exist_ok=True)
-        return base
+    """Return the cache folder for ``catalog`` (:func:`user_cache_dir`; one folder for every catalog)."""
+    return user_cache_dir()
 
 
 def cache_path(catalog: Catalog, key: str, cache_dir: Path | None) -> Path:
@@ -106,10 +112,22 @@ def _params_from_json(text: str) -> RecognitionParams | None:
 
 
 def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
-    """Read a library written by :func:`save_library`; ``ValueError`` if ``key`` is given and differs.
+    """Read a library written by :func:`save_library`.
 
-    Without ``key`` the file's own is trusted (a worker given the path of a library its parent built).
+    Without ``key`` the file's own is trusted (a worker given the path of the library its parent built).
+
+    Raises
+    ------
+    ValueError
+        If its key is not ``key``, or the file is damaged (truncated, not an ``.npz``, an array missing).
     """
+    try:
+        return _load_library(path, key)
+    except (EOFError, KeyError, zipfile.BadZipFile, TypeError) as exc:
+        raise ValueError(f"damaged ({' '.join(str(exc).split()) or type(exc).__name__})") from None
+
+
+def _load_library(path: Path, key: str | None) -> TemplateLibrary:
     with np.load(path, allow_pickle=False) as z:
         key = str(z["key"]) if key is None else key
         if str(z["key"]) != key:

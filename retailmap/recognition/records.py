@@ -26,7 +26,7 @@ class Detection:
     score
         Heat-map maximum P(S) of the label (summed vote weight; compare to ``RecognitionParams.threshold``).
     probs
-        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalised to sum to 1: *which*
+        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalized to sum to 1: *which*
         product it is, given that it is one.
     confidence
         How sure it is that a catalog product is there, in [0, 1] (:mod:`.confidence`); separate from ``probs``.

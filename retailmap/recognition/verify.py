@@ -226,7 +226,7 @@ def verify_checked(
     other classes with the most :func:`match_counts` among those keypoints; a candidate outside the detection's
     kept probabilities gets the smallest kept one (its vote share was at most that). Candidate S gets n_S = the
     most RANSAC inliers of any of its templates and p'_S proportional to p_S (1 + n_S)^a with
-    a = ``verify_power`` (other classes keep p_S), renormalised: the inliers act as an independent likelihood
+    a = ``verify_power`` (other classes keep p_S), renormalized: the inliers act as an independent likelihood
     factor, so a class without geometric support keeps its vote-based rank relative to the others and a
     well-supported one can overtake. Templates are described at one working height (``template_height_px``),
     so a high-resolution template has no more keypoints, hence no more inliers, than a small one of the same

@@ -74,7 +74,7 @@ def heat_maps(
     With ``scale_invariant`` (photos of unknown scale) sigma is ``sigma_px`` times the view's scale and each map is
     divided by the number of frame descriptors its product box holds, (w h) / frame_step^2: heat is then coherent
     vote weight per descriptor of the product, comparable between a 60 px and a 600 px product, and ``threshold`` is
-    in those units. Each stamp peaks at its weight (the discretised kernel overshoots by < 1e-4 for sigma >= 1
+    in those units. Each stamp peaks at its weight (the discretized kernel overshoots by < 1e-4 for sigma >= 1
     cell), so max_x H_S(x) <= W_S = sum_ij w_ij over the votes of S inside the frame, summed over scales too. A
     class with W_S < threshold can never make a detection; it could only add a small probability to another class's
     detection. Classes with W_S < ``vote_floor`` x ``threshold`` are therefore dropped before any map is made: with
@@ -148,7 +148,7 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
     within ``overlap`` x the box of an accepted detection (on both axes) is the same object and is dropped;
     so overlapping evidence for different classes ends as ONE object. Its probabilities are
     p_S proportional to max of H_S within one sigma of the maximum, over every class, keeping the top-k and
-    renormalising them to sum to 1.
+    renormalizing them to sum to 1.
     """
     if len(maps.classes) == 0:
         return []
