@@ -80,11 +80,15 @@ def recognize_frames(
         return
     # workers ignore Ctrl-C, die with this process and are killed at once if anything here raises (an
     # interruption included), so stopping never waits for the frames in flight (retailmap.workers)
-    with worker_pool(workers, _init_worker, (
+    with worker_pool(
+        workers,
+        _init_worker,
+        (
             str(library.cache_file) if library.cache_file is not None else None,
             None if library.cache_file is not None else library,
             params,
-        )) as pool:
+        ),
+    ) as pool:
         pending: deque[Future[FrameResult]] = deque()
         for index, image in frames:
             pending.append(pool.submit(_work, index, image))

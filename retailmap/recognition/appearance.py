@@ -103,9 +103,7 @@ def chroma_integral(image: NDArray[np.uint8]) -> NDArray[np.float64]:
 
 
 def _bgr(image: NDArray[np.uint8]) -> NDArray[np.float32]:
-    return np.asarray(
-        np.repeat(image[:, :, None], 3, axis=2) if image.ndim == 2 else image[:, :, :3], np.float32
-    )
+    return np.asarray(np.repeat(image[:, :, None], 3, axis=2) if image.ndim == 2 else image[:, :, :3], np.float32)
 
 
 def _chroma(bgr: NDArray[np.float64]) -> NDArray[np.float64]:

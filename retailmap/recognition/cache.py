@@ -6,8 +6,8 @@ import dataclasses
 import hashlib
 import json
 import os
-from enum import Enum
 import zipfile
+from enum import Enum
 from pathlib import Path
 from typing import Any
 

@@ -30,9 +30,7 @@ def _sift() -> cv2.SIFT:
     return _SIFT[0]
 
 
-def sparse_features(
-    crops: list[tuple[int, NDArray[np.uint8], NDArray[np.bool_]]], height_px: float
-) -> SparseFeatures:
+def sparse_features(crops: list[tuple[int, NDArray[np.uint8], NDArray[np.bool_]]], height_px: float) -> SparseFeatures:
     """Detect and describe SIFT keypoints on each ``(class, template crop, mask)`` resized to ``height_px`` high.
 
     One working height for every template: a 2,000 px photo and a 200 px web image of a product give about
