@@ -80,6 +80,7 @@ def main() -> None:
     ap.add_argument("--scenes", type=int, default=5, help="held-out scenes per kind")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--no-old", action="store_true", help="skip the previous photo preset")
+    ap.add_argument("--no-30", action="store_true", help="time the evaluation catalog instead of a 30-product one")
     args = ap.parse_args()
     full = load_catalog(GROCERY)
     faces = {p.id: cv2.imread(str(p.templates[0])) for p in full.products}
@@ -109,7 +110,7 @@ def main() -> None:
     runs.append(run("sparse SIFT + RANSAC baseline", lambda img: recognize_baseline(img, base), items))
 
     # Time with a 30-product catalog (all but one product) on the wide and medium 640 x 480 scenes.
-    cat30 = dataclasses.replace(full, products=full.products[:30])
+    cat30 = cat if args.no_30 else dataclasses.replace(full, products=full.products[:30])
     lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
     recognize_frame(warm.image, lib30)
     t30, stages = [], []
@@ -160,7 +161,8 @@ def main() -> None:
     st = {k: statistics.median(getattr(s, k) for s in stages) for k in ("sift", "search", "voting", "verify")}
     lines += [
         "",
-        f"Time with a 30-product catalog, {len(t30)} photos of 640 x 480 (wide + medium), defaults: median "
+        f"Time with a {len(cat30.products)}-product catalog, {len(t30)} photos of 640 x 480 (wide + medium), "
+        "defaults: median "
         f"{med:.2f} s, max {max(t30):.2f} s (dense SIFT {st['sift']:.2f}, search {st['search']:.2f}, voting "
         f"{st['voting']:.2f}, verification {st['verify']:.2f} s); load average during the run "
         f"{load[0]:.1f} / {load[1]:.1f} on {os.cpu_count()} CPUs (shared machine: figures are pessimistic).",
