@@ -102,25 +102,33 @@ def main() -> None:
                 img = draw_detections(sc.image, recognize_frame(sc.image, lib).detections, names=names)
                 cv2.imwrite(str(IMAGES / f"shelf_scene_{kind}.png"), img)
 
-        def fn(img, lib=lib):
-            return recognize_frame(img, lib).detections
+        timings = []
 
-        runs.append(run(name, fn, items))
+        def fn(img, lib=lib, timings=timings):
+            r = recognize_frame(img, lib)
+            timings.append(r.timings)
+            return r.detections
+
+        runs.append({**run(name, fn, items), "timings": timings})
     base = build_baseline(cat)
     runs.append(run("sparse SIFT + RANSAC baseline", lambda img: recognize_baseline(img, base), items))
 
     # Time with a 30-product catalog (all but one product) on the wide and medium 640 x 480 scenes.
     cat30 = cat if args.no_30 else dataclasses.replace(full, products=full.products[:30])
-    lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
-    recognize_frame(warm.image, lib30)
     t30, stages = [], []
-    for sc in items:
-        if sc.kind == "close":
-            continue
-        t = time.perf_counter()
-        r = recognize_frame(sc.image, lib30)
-        t30.append(time.perf_counter() - t)
-        stages.append(r.timings)
+    if args.no_30:  # the defaults' run above already timed these photos
+        t30 = [t for t, it in zip(runs[0]["secs"], items, strict=True) if it.kind != "close"]
+        stages = [t for t, it in zip(runs[0]["timings"], items, strict=True) if it.kind != "close"]
+    else:
+        lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
+        recognize_frame(warm.image, lib30)
+        for sc in items:
+            if sc.kind == "close":
+                continue
+            t = time.perf_counter()
+            r = recognize_frame(sc.image, lib30)
+            t30.append(time.perf_counter() - t)
+            stages.append(r.timings)
     load = os.getloadavg()
 
     lines = [
