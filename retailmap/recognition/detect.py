@@ -54,7 +54,7 @@ def recognize_frame(
 
     Notes
     -----
-    Each level f of ``params.pyramid`` recognises the image resized by f (dense SIFT, matching, voting); the
+    Each level f of ``params.pyramid`` recognizes the image resized by f (dense SIFT, matching, voting); the
     detections of all levels, mapped back to image pixels, are merged strongest first (a detection centred
     within ``overlap`` x the box of a stronger one is dropped). Verification then runs once on the full image,
     and :func:`~.confidence.assess` sets each detection's confidence, marks unknown products, clips the boxes
@@ -103,7 +103,7 @@ def recognize_frame(
 
 
 def settings(library: TemplateLibrary, params: RecognitionParams | None) -> RecognitionParams:
-    """The parameters to recognise with: ``params`` checked against the library's, or the library's own."""
+    """The parameters to recognize with: ``params`` checked against the library's, or the library's own."""
     own = library.params
     if params is None:
         return own or RecognitionParams()

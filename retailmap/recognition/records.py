@@ -152,7 +152,7 @@ class TemplateLibrary:
     indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
     """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
     params: RecognitionParams | None = field(default=None, compare=False, repr=False)
-    """The recognition settings the library was built with (and recognises with by default)."""
+    """The recognition settings the library was built with (and recognizes with by default)."""
 
     @property
     def n_classes(self) -> int:

@@ -89,7 +89,7 @@ def test_cache_folder_created_and_unwritable_cache_tolerated(tmp_path, caplog):
 
 def test_library_carries_its_settings(synth_catalog, tmp_path):
     """The library keeps the settings it was built with (also through the cache and by path alone);
-    recognise uses them by default, refuses library settings that differ and accepts per-frame changes."""
+    recognize uses them by default, refuses library settings that differ and accepts per-frame changes."""
     import pytest
 
     from retailmap.errors import ConfigError
