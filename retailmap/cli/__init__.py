@@ -47,6 +47,8 @@ from . import (
     upload_cmd,
 )
 
+budget.loaded()  # after the subcommands' imports: main() right after this is a program run
+
 _MODULES = (
     demo_cmd,
     simulate_cmd,

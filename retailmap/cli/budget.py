@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from ..routing.solvers.base import SolverParams
 
-__all__ = ["STARTED", "begin", "within"]
+__all__ = ["STARTED", "begin", "loaded", "within"]
 
 _MIN_LEFT_S = 0.05  # a solve always gets this long, even when loading used up the limit
 
@@ -29,10 +29,16 @@ def _process_age_s() -> float:
 
 _IMPORTED = time.monotonic()
 _PROCESS_START = _IMPORTED - _process_age_s()
-_RIGHT_AFTER_IMPORT_S = 1.0  # main() called this soon after the import: the console-script case
+_RIGHT_AFTER_IMPORT_S = 1.0  # main() called this soon after loading: the console-script case
 
 STARTED = _PROCESS_START
 """``time.monotonic()`` where the running command's time limit counts from (see :func:`begin`)."""
+
+
+def loaded() -> None:
+    """Note that the command line finished loading (:mod:`retailmap.cli` calls it after its imports)."""
+    global _IMPORTED
+    _IMPORTED = time.monotonic()
 
 
 def begin() -> None:

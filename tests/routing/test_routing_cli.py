@@ -63,13 +63,19 @@ def test_drpp_header_miscount_is_read_and_warned(tmp_path: Path, capsys: pytest.
 
 
 def test_time_limit_counts_from_the_command_start() -> None:
-    """The CLI's budget subtracts the time the command has run from --time-limit (from main() in a long process)."""
+    """The budget counts from the process start when main() follows loading at once, else from main()."""
     import time
 
     from retailmap.cli import budget
     from retailmap.routing import SolverParams
 
-    budget.begin()  # long after the import (pytest collected it): counts from now
+    budget.loaded()
+    budget.begin()  # a program run: the process start, i.e. everything this pytest process has done so far
+    age = time.monotonic() - budget.STARTED
+    assert age > 0.5
+    assert budget.within(SolverParams(time_limit_s=10_000.0)).time_limit_s <= 10_000.0 - age
+    time.sleep(1.1)
+    budget.begin()  # long after loading: counts from this call
     time.sleep(0.2)
     left = budget.within(SolverParams(time_limit_s=10_000.0)).time_limit_s
     assert 10_000.0 - 5.0 < left <= 10_000.0 - 0.2
