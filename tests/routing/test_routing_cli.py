@@ -60,3 +60,23 @@ def test_drpp_header_miscount_is_read_and_warned(tmp_path: Path, capsys: pytest.
     assert out["cost"] == 11 and out["optimal"] is True
     assert out["warnings"] == ["miscount.drpp: header says 2 arcs, the file lists 3; read as listed"]
     assert "header says 2 arcs" in captured.err
+
+
+def test_time_limit_counts_from_the_command_start() -> None:
+    """The budget counts from the process start when main() follows loading at once, else from main()."""
+    import time
+
+    from retailmap.cli import budget
+    from retailmap.routing import SolverParams
+
+    budget.loaded()
+    budget.begin()  # a program run: the process start, i.e. everything this pytest process has done so far
+    age = time.monotonic() - budget.STARTED
+    assert age > 0.5
+    assert budget.within(SolverParams(time_limit_s=10_000.0)).time_limit_s <= 10_000.0 - age
+    time.sleep(1.1)
+    budget.begin()  # long after loading: counts from this call
+    time.sleep(0.2)
+    left = budget.within(SolverParams(time_limit_s=10_000.0)).time_limit_s
+    assert 10_000.0 - 5.0 < left <= 10_000.0 - 0.2
+    assert budget.within(SolverParams(time_limit_s=1e-3)).time_limit_s == 0.05
