@@ -100,7 +100,7 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
 
 
 def _load_library(path: Path, key: str) -> TemplateLibrary:
-    with np.load(path, allow_pickle=False) as z:
+    with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:  # own handle: closed on a bad file
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
         ppm = float(z["pixels_per_metre"])

@@ -229,7 +229,7 @@ def _read_scans(path: Path) -> ScanSet:
             raise UploadError(
                 f"{path}: inflates to {inflated / 1e9:.1f} GB, more than the {MAX_SCAN_BYTES / 1e9:g} GB limit"
             )
-        with np.load(path, allow_pickle=False) as npz:
+        with path.open("rb") as fh, np.load(fh, allow_pickle=False) as npz:  # own handle: closed on error
             missing = [k for k in ("timestamps", "angles", "ranges") if k not in npz.files]
             if missing:
                 raise UploadError(f"{path}: missing array(s) {', '.join(missing)} (has {', '.join(npz.files)})")
