@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..config import load_toml, params_from_table
+from ..config import params_from_config
 from ..documents.truth import read_truth
 from ..errors import InputError
 from ..memory.change_files import changes_document, render_change_map, write_changes_csv, write_changes_json
@@ -41,10 +41,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the report, write its files, print a summary."""
-    doc_cfg = load_toml(args.config) if args.config else {}
-    where = str(args.config) if args.config else "config"
-    params = params_from_table(ChangeParams, doc_cfg.get("changes"), where=f"{where} [changes]")
-    conf = params_from_table(ConfidenceParams, doc_cfg.get("confidence"), where=f"{where} [confidence]")
+    params = params_from_config(ChangeParams, args.config, "changes")
+    conf = params_from_config(ConfidenceParams, args.config, "confidence")
     truth = read_truth(args.truth) if args.truth else None
     if not args.db.exists():
         raise InputError(f"{args.db}: database not found")

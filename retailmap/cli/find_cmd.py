@@ -14,6 +14,7 @@ from ..memory.db import connect
 from ..memory.find import FindResult, find_product
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
+from .args import finite_float
 
 SPOT_BGR = (0, 0, 230)
 DRIVE_BGR = (200, 120, 0)
@@ -36,7 +37,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--store", required=True, help="store name")
     p.add_argument("--json", type=Path, help="also write the answer as JSON here")
     p.add_argument("--image", type=Path, help="picture of the spot and the drive (default: find.png beside --json)")
-    p.add_argument("--dock", type=float, nargs=2, metavar=("X", "Y"), help="where the drive starts (map metres)")
+    p.add_argument("--dock", type=finite_float, nargs=2, metavar=("X", "Y"), help="where the drive starts (map metres)")
     p.set_defaults(func=run)
 
 
