@@ -41,6 +41,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the report, write its files, print a summary."""
+    if args.out.exists() and not args.out.is_dir():
+        raise InputError(f"--out {args.out}: is a file, not a folder")
     params = params_from_config(ChangeParams, args.config, "changes")
     conf = params_from_config(ConfidenceParams, args.config, "confidence")
     truth = read_truth(args.truth) if args.truth else None

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..catalog import load_catalog
 from ..compliance import check_compliance, compliance_document
+from ..errors import InputError
 from ..maps import OccupancyGrid, load_map
 from ..memory.run_docs import SideRecord, read_run
 from ..planogram import read_planogram
@@ -69,6 +70,8 @@ def render_compliance(
 
 def run(args: argparse.Namespace) -> int:
     """Check, write JSON, CSV and picture, print the per-department table."""
+    if args.out.exists() and not args.out.is_dir():
+        raise InputError(f"--out {args.out}: is a file, not a folder")
     docs = read_run(args.run_dir)
     rows = read_planogram(args.planogram)
     catalog_path = args.catalog or docs.catalog_path

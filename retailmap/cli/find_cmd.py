@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import InputError
 from ..memory.db import connect
 from ..memory.find import FindResult, find_product
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
 from .args import finite_float
@@ -109,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"drive from the dock ({res.dock[0]:.2f}, {res.dock[1]:.2f}): {res.drive_m:.1f} m")
     image = args.image or (args.json.with_name("find.png") if args.json else None)
     if args.json:
+        check_output_file(args.json, option="--json")
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(answer_dict(res), indent=1) + "\n", encoding="utf-8")
     if image is not None and res.places:
