@@ -11,7 +11,9 @@ that is not a traceback, and the ``guarded`` paths (inputs, an earlier RUN_DIR) 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
 import re
 import shutil
@@ -490,7 +492,9 @@ def _truncated_cache(w: World, s: Path) -> list[str]:
 
     cat = small_catalog(s / "cat", 2)
     cache = s / "cache"
-    if main(["catalog", "build", str(cat), "--cache", str(cache)]) != 0:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        built = main(["catalog", "build", str(cat), "--cache", str(cache)])
+    if built != 0:
         raise RuntimeError("could not build the library to truncate")
     for f in cache.glob("library-*.npz"):
         f.write_bytes(f.read_bytes()[:1000])
