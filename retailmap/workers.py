@@ -63,6 +63,28 @@ def _initializer(parent_pid: int, inner: Callable[..., None] | None, args: tuple
         inner(*args)
 
 
+class _QuietSpawnProcess(multiprocessing.get_context("spawn").Process):  # type: ignore[misc]
+    """A spawned process that ignores SIGINT from birth.
+
+    The disposition is inherited through ``exec``, and Python installs its KeyboardInterrupt handler only where
+    SIGINT is not ignored, so a Ctrl-C that reaches a worker still importing cannot print a traceback.
+    """
+
+    def start(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            super().start()
+            return
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            super().start()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+class _QuietSpawnContext(type(multiprocessing.get_context("spawn"))):  # type: ignore[misc]
+    Process = _QuietSpawnProcess
+
+
 @contextmanager
 def worker_pool(
     workers: int, initializer: Callable[..., None] | None = None, initargs: tuple[Any, ...] = ()
@@ -85,7 +107,7 @@ def worker_pool(
         max_workers=workers,
         # spawn, not fork: the parent holds OpenMP / OpenCV thread pools (faiss, SIFT) that a forked child
         # inherits locked, which deadlocks the worker's first library call
-        mp_context=multiprocessing.get_context("spawn"),
+        mp_context=_QuietSpawnContext(),
         initializer=_initializer,
         initargs=(os.getpid(), initializer, initargs),
     )

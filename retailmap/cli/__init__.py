@@ -20,6 +20,7 @@ import argparse
 import logging
 import signal
 import sys
+import threading
 import typing
 from collections.abc import Sequence
 from types import FrameType
@@ -125,9 +126,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
+        _exit_soon(130, argv is None)
         return 130
     except Terminated:
         print(f"{name}: terminated", file=sys.stderr)
+        _exit_soon(143, argv is None)
         return 143
     except MemoryError:
         print(f"{name}: error: out of memory (an input larger than this machine can process?)", file=sys.stderr)
@@ -138,6 +141,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def _exit_soon(code: int, program: bool, grace_s: float = 5.0) -> None:
+    """When run as a program, end the process ``grace_s`` after an interruption even if shutdown would hang.
+
+    Interpreter shutdown joins library threads (a process pool's manager thread waiting on a pipe to workers
+    that are gone, for instance); a daemon timer guarantees the promised prompt exit. Not when ``main`` was
+    called with an explicit ``argv`` (tests, embedding), whose process must live on.
+    """
+    if not program:
+        return
+    sys.stderr.flush()
+    timer = threading.Timer(grace_s, os._exit, (code,))
+    timer.daemon = True
+    timer.start()
 
 
 def _quiet_opencv() -> None:
