@@ -148,7 +148,10 @@ def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, floa
     argv += ["--out", str(out), "--workers", "2"]
     err_path = root / f"int_{how}.err"
     with err_path.open("w") as err:
-        proc = subprocess.Popen(PY + argv, cwd=root, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+        env = dict(os.environ, PYTHONFAULTHANDLER="1")  # a hang is diagnosed by SIGABRT: every thread's stack
+        proc = subprocess.Popen(
+            PY + argv, cwd=root, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True, env=env
+        )
         workers: list[int] = []
         t_start = time.monotonic()
         while time.monotonic() - t_start < 300 and proc.poll() is None:
@@ -166,8 +169,11 @@ def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, floa
             code: int | None = proc.wait(timeout=120)
         except subprocess.TimeoutExpired:
             code = None
+            os.kill(proc.pid, signal.SIGABRT)
+            time.sleep(3.0)
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+            print(f"{how}: hung; thread dump:\n{err_path.read_text(errors='replace')[-6000:]}", flush=True)
         seconds = time.monotonic() - t0
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and any(_alive(w) for w in workers):
