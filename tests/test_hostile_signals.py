@@ -50,8 +50,15 @@ def _start(model_run: dict[str, Path], out: Path) -> tuple[subprocess.Popen[str]
     """Start `retailmap process` with 2 workers; return it and its worker pids once both run."""
     cmd = [sys.executable, "-m", "retailmap", "process", str(model_run["bundle"]), "--map", str(model_run["map"])]
     cmd += ["--catalog", str(model_run["catalog"]), "--out", str(out), "--workers", "2"]
+    env = dict(os.environ, PYTHONFAULTHANDLER="1")  # SIGABRT on a hang dumps every thread's stack
     proc = subprocess.Popen(
-        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=out.parent
+        cmd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        cwd=out.parent,
+        env=env,
     )
     deadline = time.monotonic() + 300.0  # the library may have to be built first
     workers: list[int] = []
@@ -72,9 +79,11 @@ def _stopped(proc: subprocess.Popen[str], workers: list[int]) -> tuple[int, str,
     try:
         _, err = proc.communicate(timeout=STOP_WITHIN_S)
     except subprocess.TimeoutExpired:
+        os.kill(proc.pid, signal.SIGABRT)
+        time.sleep(3.0)
         os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        pytest.fail(f"process did not exit within {STOP_WITHIN_S} s")
+        _, err = proc.communicate()
+        pytest.fail(f"process did not exit within {STOP_WITHIN_S} s; its threads: {err[-4000:]}")
     seconds = time.monotonic() - t0
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline and any(_alive(w) for w in workers):
