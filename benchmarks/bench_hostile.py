@@ -39,7 +39,13 @@ TIME_LIMIT_S = 300.0
 PY = [sys.executable, "-m", "retailmap"]
 
 
+def _as_from_a_shell() -> None:
+    """In the child: Ctrl-C back to its default (a job started with `&` inherits SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _limit_memory() -> None:
+    _as_from_a_shell()
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
 
 
@@ -150,7 +156,13 @@ def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, floa
     with err_path.open("w") as err:
         env = dict(os.environ, PYTHONFAULTHANDLER="1")  # a hang is diagnosed by SIGABRT: every thread's stack
         proc = subprocess.Popen(
-            PY + argv, cwd=root, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True, env=env
+            PY + argv,
+            cwd=root,
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            start_new_session=True,
+            env=env,
+            preexec_fn=_as_from_a_shell,
         )
         workers: list[int] = []
         t_start = time.monotonic()

@@ -46,6 +46,16 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _as_from_a_shell() -> None:
+    """In the child: Ctrl-C back to its default.
+
+    A test run started in the background (`pytest &`, CI runners) has SIGINT ignored, which children inherit;
+    Python then installs no KeyboardInterrupt handler and the CLI, correctly for a background job, ignores
+    Ctrl-C. The test is about a command started from an interactive shell.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(model_run: dict[str, Path], out: Path) -> tuple[subprocess.Popen[str], list[int]]:
     """Start `retailmap process` with 2 workers; return it and its worker pids once both run."""
     cmd = [sys.executable, "-m", "retailmap", "process", str(model_run["bundle"]), "--map", str(model_run["map"])]
@@ -59,6 +69,7 @@ def _start(model_run: dict[str, Path], out: Path) -> tuple[subprocess.Popen[str]
         start_new_session=True,
         cwd=out.parent,
         env=env,
+        preexec_fn=_as_from_a_shell,
     )
     deadline = time.monotonic() + 300.0  # the library may have to be built first
     workers: list[int] = []
