@@ -25,6 +25,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import process as _futures_process
 from contextlib import contextmanager
 from typing import Any
 
@@ -133,4 +134,12 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
                 proc.kill()
         except (OSError, ValueError, AttributeError, AssertionError):
             pass
+    # let the pool's manager thread see the dead workers and close its pipes now, then keep the interpreter's
+    # exit hook from waking it again: on a closed pipe that prints "Exception ignored ... Bad file descriptor"
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=5.0)
+        wakeups = getattr(_futures_process, "_threads_wakeups", None)
+        if not manager.is_alive() and wakeups is not None:
+            wakeups.pop(manager, None)
     log.debug("terminated %d worker processes", len(processes))
