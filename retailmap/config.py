@@ -50,6 +50,9 @@ KNOWN_TABLES = frozenset(
         "revisit",
         "changes",
         "confidence",
+        "localization",
+        "scan_match",
+        "coverage",
     }
 )
 

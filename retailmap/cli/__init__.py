@@ -29,6 +29,7 @@ from .. import __version__
 from ..errors import InputError, RetailmapError
 from . import (
     atsp_cmd,
+    budget,
     catalog_cmd,
     changes_cmd,
     compliance_cmd,
@@ -41,10 +42,13 @@ from . import (
     plan_cmd,
     process_cmd,
     recognize_cmd,
+    serve_cmd,
     shelves_cmd,
     simulate_cmd,
     upload_cmd,
 )
+
+budget.loaded()  # after the subcommands' imports: main() right after this is a program run
 
 _MODULES = (
     demo_cmd,
@@ -63,6 +67,7 @@ _MODULES = (
     atsp_cmd,
     drpp_cmd,
     upload_cmd,
+    serve_cmd,
 )
 
 
@@ -103,6 +108,7 @@ def _one_line(exc: BaseException) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    budget.begin()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

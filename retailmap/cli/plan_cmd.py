@@ -16,6 +16,7 @@ from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
 from ..shelves.layer import read_layer
 from ..shelves.params import ShelfParams
+from . import budget
 from .args import finite_float, non_negative_int, positive_float
 
 
@@ -89,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         grid,
         shelf_params=shelf_params,
         path_params=params_from_config(PathParams, args.config, "paths"),
-        solver_params=solver_params,
+        solver_params=budget.within(solver_params),  # plan_route subtracts extraction; this, the loading
         plan_params=params_from_config(PlanParams, args.config, "plan"),
         solver=args.solver,
         start=start,
