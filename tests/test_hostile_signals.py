@@ -103,6 +103,7 @@ def _stopped(proc: subprocess.Popen[str], workers: list[int]) -> tuple[int, str,
     return proc.returncode, err, seconds
 
 
+@pytest.mark.slow  # ~15 s: a library build and two worker start-ups (bench_hostile.py runs it too)
 def test_ctrl_c_stops_process_and_workers(model_run, tmp_path):
     """SIGINT to the process group: exit 130 with one line `interrupted`, both workers gone, no RUN_DIR."""
     proc, workers = _start(model_run, tmp_path / "run")
