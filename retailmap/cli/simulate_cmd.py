@@ -75,6 +75,14 @@ def store_params(args: argparse.Namespace) -> StoreParams:
     return params_from_config(StoreParams, args.config, "store", base=preset(args.preset))
 
 
+def run_params(args: argparse.Namespace) -> RunParams:
+    """Run settings from the command line: frame rate, bag, pose noise (with ``[localization]`` overrides)."""
+    loc = params_from_config(LocalizationParams, args.config, "localization", base=pose_noise(args.pose_noise))
+    table = {} if args.config is None else load_toml(args.config).get("localization", {})
+    name = args.pose_noise if not table else f"{args.pose_noise}+config"
+    return RunParams(fps=args.fps, write_bag=not args.no_bag, robot=RobotRunParams(localization=loc), pose_noise=name)
+
+
 def revisit(args: argparse.Namespace) -> tuple[StorePaths, Store]:
     """Regenerate DIR1's store, change it with seed ``--seed`` and write it to ``--out``."""
     base, _ = load_base_store(args.revisit, store_params(args) if args.config else None)
@@ -86,14 +94,6 @@ def revisit(args: argparse.Namespace) -> tuple[StorePaths, Store]:
         f"{len(changes['products_moved'])} products moved, {len(changes['emptied'])} facings emptied"
     )
     return paths, store
-
-
-def run_params(args: argparse.Namespace) -> RunParams:
-    """Run settings from the command line: frame rate, bag, pose noise (with ``[localization]`` overrides)."""
-    table = {} if args.config is None else dict(load_toml(args.config).get("localization", {}))
-    loc = params_from_config(LocalizationParams, args.config, "localization", base=pose_noise(args.pose_noise))
-    name = args.pose_noise if not table else f"{args.pose_noise}+config"
-    return RunParams(fps=args.fps, write_bag=not args.no_bag, robot=RobotRunParams(localization=loc), pose_noise=name)
 
 
 def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
