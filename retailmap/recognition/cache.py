@@ -127,14 +127,9 @@ def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
         raise ValueError(f"damaged ({' '.join(str(exc).split()) or type(exc).__name__})") from None
 
 
-<<<<<<< HEAD
-def _load_library(path: Path, key: str) -> TemplateLibrary:
-    with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:  # own handle: closed on a bad file
-=======
 def _load_library(path: Path, key: str | None) -> TemplateLibrary:
-    with np.load(path, allow_pickle=False) as z:
+    with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:  # own handle: closed on a bad file
         key = str(z["key"]) if key is None else key
->>>>>>> main
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
         stored = str(z["params"]) if "params" in z else ""
