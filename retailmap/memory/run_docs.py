@@ -168,6 +168,7 @@ def read_run(run_dir: str | Path) -> RunDocs:
             SpanRecord(int(s["side_id"]), float(d["start_m"]), float(d["end_m"]), str(d["department_id"]))
             for s in dep["sides"]
             for d in s["departments"]
+            if float(d["end_m"]) - float(d["start_m"]) > 1e-6  # snapping can leave empty spans
         )
         objects = tuple(_object(o) for o in vm["objects"])
     except (KeyError, TypeError, ValueError, IndexError) as exc:
