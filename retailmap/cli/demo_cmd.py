@@ -8,6 +8,9 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..demo import run_demo
+from ..processing.job import ProcessParams
+from .args import non_negative_int, positive_int
+from .process_cmd import cap_workers
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,8 +26,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         ),
     )
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default: demo_out)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the simulated store and run (default: 0)")
-    p.add_argument("--workers", type=int, default=2, help="recognition worker processes (default: 2)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the simulated store and run (default: 0)")
+    p.add_argument("--workers", type=positive_int, default=2, help="recognition worker processes (default: 2)")
     p.set_defaults(func=run)
 
 
@@ -39,11 +42,12 @@ def run(args: argparse.Namespace) -> int:
             bars[what] = tqdm(total=total, desc=what, unit="frame")
         bars[what].update(max(0, done - bars[what].n))
 
+    workers = cap_workers(ProcessParams(workers=args.workers)).workers
     try:
         res = run_demo(
             args.out,
             seed=args.seed,
-            workers=args.workers,
+            workers=workers,
             stage=lambda msg: tqdm.write(f"... {msg}"),
             frames=frames,
         )
