@@ -16,6 +16,7 @@ from ..memory.changes import ChangeParams, store_changes
 from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map
+from ..out_paths import check_output_dir
 from ..render import save_image
 
 
@@ -45,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     where = str(args.config) if args.config else "config"
     params = params_from_table(ChangeParams, doc_cfg.get("changes"), where=f"{where} [changes]")
     conf = params_from_table(ConfidenceParams, doc_cfg.get("confidence"), where=f"{where} [confidence]")
+    check_output_dir(args.out, [args.db, args.truth])
     truth = read_truth(args.truth) if args.truth else None
     if not args.db.exists():
         raise InputError(f"{args.db}: database not found")

@@ -15,6 +15,7 @@ from ..catalog import load_catalog
 from ..compliance import check_compliance, compliance_document
 from ..maps import OccupancyGrid, load_map
 from ..memory.run_docs import SideRecord, read_run
+from ..out_paths import check_output_dir
 from ..planogram import read_planogram
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
@@ -69,6 +70,7 @@ def render_compliance(
 
 def run(args: argparse.Namespace) -> int:
     """Check, write JSON, CSV and picture, print the per-department table."""
+    check_output_dir(args.out, [args.run_dir, args.planogram])
     docs = read_run(args.run_dir)
     rows = read_planogram(args.planogram)
     catalog_path = args.catalog or docs.catalog_path

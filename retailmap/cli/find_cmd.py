@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import InputError
 from ..memory.db import connect
 from ..memory.find import FindResult, find_product
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
 
@@ -88,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
     """Search, print the answer, write JSON and picture."""
     if not args.db.exists():
         raise InputError(f"{args.db}: database not found")
+    for out, opt in ((args.json, "--json"), (args.image, "--image")):
+        if out is not None:
+            check_output_file(out, option=opt)
     with connect(args.db) as conn:
         res = find_product(conn, args.store, args.query, dock=None if args.dock is None else tuple(args.dock))
     if not res.matches:

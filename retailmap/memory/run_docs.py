@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..inputs import load_json, read_bytes
 from ..maps import OccupancyGrid
 
 HASHED_FILES = ("virtual_map.json", "departments.json")
@@ -82,7 +83,7 @@ def content_hash(run_dir: Path) -> str:
     h = hashlib.sha256()
     for name in HASHED_FILES:
         h.update(name.encode() + b"\0")
-        h.update((run_dir / name).read_bytes())
+        h.update(read_bytes(run_dir / name))
     return h.hexdigest()
 
 
@@ -103,12 +104,9 @@ def shelf_hash(sides: tuple[SideRecord, ...]) -> str:
 
 
 def _load(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (is {path.parent} a processed run?)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not valid JSON ({exc})") from None
+    if not path.exists():
+        raise InputError(f"{path}: not found (is {path.parent} a processed run?)")
+    return load_json(path)
 
 
 def _input_path(report: dict[str, Any], key: str, run_dir: Path) -> Path | None:
