@@ -47,6 +47,9 @@ KNOWN_TABLES = frozenset(
         "virtual_map",
         "segmentation",
         "store",
+        "revisit",
+        "confidence",
+        "changes",
     }
 )
 
