@@ -20,6 +20,10 @@ unit_rows = 2
 unit_cols = 1
 perimeter_walls = ["top"]
 perimeter_sections = 4
+
+[revisit]
+facings_emptied = 4
+product_swaps = 2
 """
 
 
