@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .memory.confidence import ConfidenceParams, Slot, match_objects
+from .memory.confidence import ConfidenceParams, Slot, match_objects, physical_objects
 from .memory.run_docs import ObjectRecord, SideRecord
 from .planogram import PlanogramRow
 
@@ -102,7 +102,7 @@ def check_compliance(
                 Slot(sid, side.side_id, row.level, s0, s1, side.point((s0 + s1) / 2), row.product_id, 1, 1.0, 0)
             )
             meta[sid] = (row.department_id, side)
-    matched = match_objects(planned, objects, p)
+    matched = match_objects(planned, physical_objects(objects), p)
     out = []
     for s in planned:
         dept = meta[s.slot][0]

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from ..config import check
 from ..errors import InputError
-from .confidence import ConfidenceParams, Slot, StoreState, filmed_intervals, match_objects
+from .confidence import ConfidenceParams, Slot, StoreState, filmed_intervals, match_objects, physical_objects
 from .diff import DepartmentChange, department_changes
 from .history import store_id
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
@@ -189,6 +189,7 @@ def compare(
     confidence: ConfidenceParams,
 ) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], list[str]]:
     """Compare one run with a confirmed state (the rules of the module notes)."""
+    objects = physical_objects(objects)
     before = confirmed_spans(prior)
     after: dict[int, list[tuple[str, float, float]]] = {}
     for sp in spans:

@@ -20,9 +20,11 @@ agree on it (two with the default). Every label change is returned as a :class:`
 
 Notes
 -----
-A product slot and a run's object **match** when they share side and level and their centres lie within
-``max(match_centre_frac x the narrower width, match_min_m)`` (neighbouring facings are a whole width apart); each object
-matches at most one slot (nearest pairs first).
+A run's objects that overlap on one level (by 10 % of a facing for one product, 50 % for two) are one facing
+seen twice; only the most observed is kept (:func:`physical_objects`). A product slot and a run's object
+**match** when they share side and level and their centres lie within ``max(match_centre_frac x the narrower
+width, match_min_m)`` once the run's shift along the side is taken out (:func:`side_offsets`); slots and
+objects of one level are aligned in order along it (:func:`match_objects`).
 A side is **filmed** over ``[min start_m, max end_m]`` of the run's objects on it (widened by
 ``filmed_margin_m``); a stretch is filmed when its centre lies there and the run segmented that side.
 """
@@ -170,25 +172,61 @@ def _centre(a: float, b: float) -> float:
     return (a + b) / 2
 
 
-def side_offsets(slots: Iterable[Slot], objects: Sequence[ObjectRecord], window_m: float = 0.1) -> dict[int, float]:
-    """Per side, the run's systematic shift along it: the median offset of each object from its nearest slot.
+def side_offsets(
+    slots: Iterable[Slot], objects: Sequence[ObjectRecord], max_shift_m: float = 0.25, tol_m: float = 0.03
+) -> dict[int, float]:
+    """Per side, the run's systematic shift along it (object minus slot position, metres).
 
-    Localisation drifts slowly, so a whole side's objects tend to be shifted alike; only offsets smaller than
-    ``window_m`` count.
+    Localization drifts slowly, so a whole side's objects are shifted alike, sometimes by a whole facing.
+    The shift chosen is the one (on a 5 mm grid within ``max_shift_m``) that puts the most objects within
+    ``tol_m`` of a slot of the same product on the same level; labels break the aliasing of equal neighbouring
+    facings, and ties go to the smallest shift.
     """
-    by_side: dict[tuple[int, int], list[float]] = {}
+    by_side: dict[int, list[Slot]] = {}
     for s in slots:
-        by_side.setdefault((s.side_id, s.level), []).append(_centre(s.start_m, s.end_m))
-    offsets: dict[int, list[float]] = {}
+        by_side.setdefault(s.side_id, []).append(s)
+    objs: dict[int, list[ObjectRecord]] = {}
     for o in objects:
-        cs = by_side.get((o.side_id, o.level))
-        if not cs:
+        objs.setdefault(o.side_id, []).append(o)
+    grid = np.round(np.arange(-max_shift_m, max_shift_m + 1e-9, 0.005), 4)
+    grid = grid[np.argsort(np.abs(grid), kind="stable")]
+    out: dict[int, float] = {}
+    for side, mine in by_side.items():
+        theirs = objs.get(side)
+        if not theirs:
             continue
-        c = _centre(o.start_m, o.end_m)
-        d = min((c - x for x in cs), key=abs)
-        if abs(d) < window_m:
-            offsets.setdefault(o.side_id, []).append(d)
-    return {k: float(np.median(v)) for k, v in offsets.items()}
+        oc = np.array([_centre(o.start_m, o.end_m) for o in theirs])
+        sc = np.array([_centre(x.start_m, x.end_m) for x in mine])
+        same = np.array([[o.product_id == x.product_id and o.level == x.level for x in mine] for o in theirs])
+        diff = np.where(same, oc[:, None] - sc[None, :], np.inf)
+        counts = [int(np.any(np.abs(diff - g) <= tol_m, axis=1).sum()) for g in grid]
+        out[side] = float(grid[int(np.argmax(counts))])
+    return out
+
+
+def physical_objects(
+    objects: Sequence[ObjectRecord], same_overlap: float = 0.1, other_overlap: float = 0.5
+) -> tuple[ObjectRecord, ...]:
+    """Drop duplicate objects: two facings cannot overlap on one shelf level.
+
+    Objects are taken most-observed first; one overlapping an object already kept on its side and level by
+    more than ``same_overlap`` of the narrower width (same product: neighbouring facings of one product stand
+    a spacing apart) or ``other_overlap`` (another product) is a second detection of that facing: dropped.
+    """
+    kept: dict[tuple[int, int], list[ObjectRecord]] = {}
+    for o in sorted(objects, key=lambda o: (-o.observations, -o.probability, o.object_id)):
+        row = kept.setdefault((o.side_id, o.level), [])
+        ok = True
+        for k in row:
+            overlap = min(o.end_m, k.end_m) - max(o.start_m, k.start_m)
+            limit = same_overlap if k.product_id == o.product_id else other_overlap
+            if overlap > limit * min(o.end_m - o.start_m, k.end_m - k.start_m):
+                ok = False
+                break
+        if ok:
+            row.append(o)
+    ids = {o.object_id for row in kept.values() for o in row}
+    return tuple(o for o in objects if o.object_id in ids)
 
 
 def _align(
@@ -299,6 +337,7 @@ def fold_run(
         The new state (``state`` is not modified) and the label changes it made.
     """
     p = params or ConfidenceParams()
+    objects = physical_objects(objects)
     events: list[StateEvent] = []
     stretches = _fold_stretches(state, stretch_labels(sides, spans, p.stretch_m), run, p, events)
     filmed = filmed_intervals(objects, p.filmed_margin_m)

@@ -24,10 +24,11 @@ def write_synthetic_run(
     """Write ``virtual_map.json``, ``departments.json`` and ``report.json`` as ``retailmap process`` would.
 
     Every true facing becomes an object (label = truth, probability 0.9) unless dropped with probability
-    ``drop``; centres move by up to ``jitter_m``; sides in ``skip_sides`` were not filmed (no objects, no spans);
+    ``drop``; each side's objects are shifted alike by up to ``jitter_m`` (localization drift) plus 5 mm each; sides in ``skip_sides`` were not filmed (no objects, no spans);
     ``occlude = (side, level, a, b)`` hides the facings centred in ``[a, b]`` there (the box in front).
     """
     rng = np.random.default_rng(seed)
+    shift = {s["id"]: float(rng.uniform(-jitter_m, jitter_m)) for s in truth["sides"]}
     out.mkdir(parents=True, exist_ok=True)
     objects: list[dict[str, Any]] = []
     for q in truth["products"]:
@@ -36,7 +37,7 @@ def write_synthetic_run(
         c = (q["start_m"] + q["end_m"]) / 2
         if occlude is not None and (q["side_id"], q["level"]) == occlude[:2] and occlude[2] <= c <= occlude[3]:
             continue
-        d = float(rng.uniform(-jitter_m, jitter_m)) if jitter_m else 0.0
+        d = shift[q["side_id"]] + (float(rng.uniform(-0.005, 0.005)) if jitter_m else 0.0)
         a, b = q["start_m"] + d, q["end_m"] + d
         objects.append(
             {
