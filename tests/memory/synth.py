@@ -24,7 +24,8 @@ def write_synthetic_run(
     """Write ``virtual_map.json``, ``departments.json`` and ``report.json`` as ``retailmap process`` would.
 
     Every true facing becomes an object (label = truth, probability 0.9) unless dropped with probability
-    ``drop``; each side's objects are shifted alike by up to ``jitter_m`` (localization drift) plus 5 mm each; sides in ``skip_sides`` were not filmed (no objects, no spans);
+    ``drop``; each side's objects are shifted alike by up to ``jitter_m`` (localization drift) plus 5 mm each;
+    sides in ``skip_sides`` were not filmed (no objects, no spans);
     ``occlude = (side, level, a, b)`` hides the facings centred in ``[a, b]`` there (the box in front).
     """
     rng = np.random.default_rng(seed)

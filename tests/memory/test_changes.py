@@ -75,8 +75,9 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
 
 
 def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path) -> None:
-    """Runs of an unchanged store, each side shifted by up to 8 cm (about a facing), one with a stretch hidden by the box and one side not filmed:
-    no change is reported; the hidden stretch and the unfilmed side are warnings."""
+    """Runs of an unchanged store, each side shifted by up to 8 cm (about a facing), one with a stretch hidden
+    by the box and one side not filmed: no change is reported; the hidden stretch and the unfilmed side are
+    warnings."""
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.08}
     db, out = tmp_path / "s.db", tmp_path / "changes"
     for i, extra in enumerate([{}, {}, {"occlude": (0, 0, 1.0, 1.8), "skip_sides": (5,)}]):
