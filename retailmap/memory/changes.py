@@ -5,8 +5,8 @@
 
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
-- **products moved**: a confirmed product slot where the latest run sees another product that the store
-  holds elsewhere (the product came from there);
+- **products moved**: a confirmed product slot where the latest run sees another product, which has left
+  one of its own confirmed places (it came from there);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches;
 - **new products**: objects of a product the store never held, or recognized too unsurely to name.
@@ -200,6 +200,11 @@ def compare(
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
     moves: list[ProductMove] = []
+
+    def still_there(x: Slot) -> bool:
+        seen = matched.get(x.slot)
+        return seen is not None and seen.product_id == x.product_id
+
     for sid, o in sorted(matched.items()):
         s = prior.slots[sid]
         centre = (o.start_m + o.end_m) / 2
@@ -208,9 +213,11 @@ def compare(
         likely = {pid for pid, pr in o.probs if pr >= 0.1}
         if o.probability < params.min_move_probability or s.product_id in likely:
             continue
-        if o.product_id in by_product:
-            elsewhere = [x for x in by_product[o.product_id] if x.slot != sid]
-            moves.append(ProductMove(o.product_id, o, s.product_id, _nearest(elsewhere, o)))
+        # moved from where the store had it and no longer has it; a product still seen at all its places
+        # has not moved (this object is a misrecognized neighbour)
+        left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]
+        if left:
+            moves.append(ProductMove(o.product_id, o, s.product_id, _nearest(left, o)))
     gaps, warnings = _gaps(prior, objects, matched, depts, params)
     used = {o.object_id for o in matched.values()}
     new: list[NewProduct] = []
