@@ -108,6 +108,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2, help="seeds processed at once")
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
+    ap.add_argument("--tuned-on", type=int, nargs="*", default=[], help="seeds looked at while tuning (marked)")
     args = ap.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_memory_"))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
@@ -126,28 +127,34 @@ def main() -> None:
             else str(sum(same.values()))
             + ("" if not sum(same.values()) else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
         )
+        mark = " (tuning)" if r["seed"] in args.tuned_on else ""
         lines.append(
-            f"| {r['seed']} | {m['department_changes_true']} / {m['department_changes_reported']} "
+            f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
             f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {same_txt} |"
         )
 
-    def worst(key: str) -> float:
-        vals = [r["metrics"][key] for r in rows if r["metrics"][key] is not None]
+    def worst(key: str, only: list[dict[str, Any]]) -> float:
+        vals = [r["metrics"][key] for r in only if r["metrics"][key] is not None]
         return min(vals) if vals else float("nan")
 
-    wd = min(worst("department_change_precision_pct"), worst("department_change_recall_pct"))
-    wg = min(worst("gap_precision_pct"), worst("gap_recall_pct"))
+    held = [r for r in rows if r["seed"] not in args.tuned_on]
+    wd = min(worst("department_change_precision_pct", rows), worst("department_change_recall_pct", rows))
+    wg = min(worst("gap_precision_pct", rows), worst("gap_recall_pct", rows))
+    hd = min(worst("department_change_precision_pct", held), worst("department_change_recall_pct", held))
+    hg = min(worst("gap_precision_pct", held), worst("gap_recall_pct", held))
     same_items = [sum(r["unchanged"].values()) for r in rows if "unchanged" in r]
     findings = [
         f"- Worst seed, department changes (>= one 0.9 m section): {wd:.1f} % (goal 95 %: "
         f"{'met' if wd >= 95 else 'NOT met'}).",
         f"- Worst seed, gaps (>= one facing): {wg:.1f} % (goal 90 %: {'met' if wg >= 90 else 'NOT met'}).",
+        f"- Held-back seeds only ({len(held)}: {', '.join(str(r['seed']) for r in held)}): department changes "
+        f"{hd:.1f} %, gaps {hg:.1f} % (worst of precision and recall).",
         f"- Unchanged store ({len(same_items)} seed(s)): {sum(same_items)} items reported in total "
         f"(goal 0: {'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
         f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
-        f"({args.jobs} seeds at once, {FPS:g} frames/s runs).",
+        f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
     ]
     body = "\n".join([
         machine(),
