@@ -9,9 +9,11 @@ A planned facing is then
 - **missing**: nothing is there (out of stock);
 - **misplaced**: another product stands there, one its department may hold;
 - **wrong department**: another product stands there that the catalog does not allow in the planned
-  department.
+  department;
+- **not filmed**: it lies outside the stretch of its side the run saw (from its first to its last object; the
+  ends of sides and sides without objects), so nothing can be said: not counted.
 
-Compliance of a department = ok facings / planned facings, in percent.
+Compliance of a department = ok facings / checked (planned, filmed) facings, in percent.
 """
 
 from __future__ import annotations
@@ -24,12 +26,12 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .memory.confidence import ConfidenceParams, Slot, match_objects, physical_objects
+from .memory.confidence import ConfidenceParams, Slot, filmed_intervals, match_objects, physical_objects
 from .memory.run_docs import ObjectRecord, SideRecord
 from .planogram import PlanogramRow
 
 VERSION = 1
-KINDS = ("ok", "missing", "misplaced", "wrong_department")
+KINDS = ("ok", "missing", "misplaced", "wrong_department", "not_filmed")
 SIDE_MATCH_M = 0.35
 
 
@@ -102,12 +104,17 @@ def check_compliance(
                 Slot(sid, side.side_id, row.level, s0, s1, side.point((s0 + s1) / 2), row.product_id, 1, 1.0, 0)
             )
             meta[sid] = (row.department_id, side)
-    matched = match_objects(planned, physical_objects(objects), p)
+    real = physical_objects(objects)
+    matched = match_objects(planned, real, p)
+    filmed = filmed_intervals(real)
     out = []
     for s in planned:
         dept = meta[s.slot][0]
         o = matched.get(s.slot)
-        if o is None:
+        lo, hi = filmed.get(s.side_id, (math.inf, -math.inf))
+        if o is None and not lo <= (s.start_m + s.end_m) / 2 <= hi:
+            kind, found = "not_filmed", None
+        elif o is None:
             kind, found = "missing", None
         elif o.product_id == s.product_id:
             kind, found = "ok", o.product_id
@@ -125,7 +132,9 @@ def compliance_document(checks: Sequence[FacingCheck], warnings: Sequence[str], 
     def counts(items: Sequence[FacingCheck]) -> dict[str, Any]:
         c: dict[str, Any] = {k: sum(1 for x in items if x.kind == k) for k in KINDS}
         c["planned"] = len(items)
-        c["compliance_pct"] = round(100.0 * c["ok"] / len(items), 2) if items else None
+        checked = len(items) - c["not_filmed"]
+        c["checked"] = checked
+        c["compliance_pct"] = round(100.0 * c["ok"] / checked, 2) if checked else None
         return c
 
     depts = sorted({c.department_id for c in checks})
@@ -138,7 +147,7 @@ def compliance_document(checks: Sequence[FacingCheck], warnings: Sequence[str], 
             {"kind": c.kind, "side_id": c.side_id, "level": c.level, "start_m": round(c.start_m, 4),
              "end_m": round(c.end_m, 4), "position": [round(v, 4) for v in c.position],
              "planned_product_id": c.planned, "found_product_id": c.found, "department_id": c.department_id}
-            for c in checks if c.kind != "ok"
+            for c in checks if c.kind not in ("ok", "not_filmed")
         ],
         "warnings": list(warnings),
     }  # fmt: skip

@@ -20,7 +20,13 @@ from ..planogram import read_planogram
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
 
-COLOURS = {"ok": (60, 170, 60), "missing": (0, 0, 230), "misplaced": (160, 0, 160), "wrong_department": (0, 140, 255)}
+COLOURS = {
+    "ok": (60, 170, 60),
+    "missing": (0, 0, 230),
+    "misplaced": (160, 0, 160),
+    "wrong_department": (0, 140, 255),
+    "not_filmed": (200, 200, 200),
+}
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -91,11 +97,13 @@ def run(args: argparse.Namespace) -> int:
     map_path = args.map or docs.map_path
     if map_path is not None:
         save_image(render_compliance(load_map(map_path), docs.sides, doc, checks), args.out / "compliance.png")
-    print("| department | planned | ok | missing | misplaced | wrong department | compliance % |")
-    print("|---|---|---|---|---|---|---|")
+    print("| department | planned | not filmed | ok | missing | misplaced | wrong department | compliance % |")
+    print("|---|---|---|---|---|---|---|---|")
     for d, v in [*doc["departments"].items(), ("all", doc["summary"])]:
-        print(f"| {d} | {v['planned']} | {v['ok']} | {v['missing']} | {v['misplaced']} | {v['wrong_department']} "
-              f"| {v['compliance_pct']} |")  # fmt: skip
+        cells = [v[k] for k in ("planned", "not_filmed", "ok", "missing", "misplaced", "wrong_department")]
+        print(f"| {d} | " + " | ".join(map(str, cells)) + f" | {v['compliance_pct']} |")
+    if doc["summary"]["not_filmed"]:
+        warnings.append(f"{doc['summary']['not_filmed']} planned facings lie outside what the run filmed: not checked")
     for wmsg in warnings:
         print(f"retailmap compliance: warning: {wmsg}", file=sys.stderr)
     return 0
