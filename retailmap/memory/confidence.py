@@ -20,8 +20,8 @@ agree on it (two with the default). Every label change is returned as a :class:`
 
 Notes
 -----
-A run's objects that overlap on one level (by 10 % of a facing for one product, 50 % for two) are one facing
-seen twice; only the most observed is kept (:func:`physical_objects`). A product slot and a run's object
+A run's objects that overlap on one level by half a facing (or 10 % for a weaker twin of the same product)
+are one facing seen twice; only the most observed is kept (:func:`physical_objects`). A product slot and a run's object
 **match** when they share side and level and their centres lie within ``max(match_centre_frac x the narrower
 width, match_min_m)`` once the run's shift along the side is taken out (:func:`side_offsets`); slots and
 objects of one level are aligned in order along it (:func:`match_objects`).
@@ -210,8 +210,8 @@ def physical_objects(
     """Drop duplicate objects: two facings cannot overlap on one shelf level.
 
     Objects are taken most-observed first; one overlapping an object already kept on its side and level by
-    more than ``same_overlap`` of the narrower width (same product: neighbouring facings of one product stand
-    a spacing apart) or ``other_overlap`` (another product) is a second detection of that facing: dropped.
+    more than ``other_overlap`` of the narrower width, or by more than ``same_overlap`` when it is the same
+    product seen in at most half as many frames, is a second detection of that facing: dropped.
     """
     kept: dict[tuple[int, int], list[ObjectRecord]] = {}
     for o in sorted(objects, key=lambda o: (-o.observations, -o.probability, o.object_id)):
@@ -219,7 +219,10 @@ def physical_objects(
         ok = True
         for k in row:
             overlap = min(o.end_m, k.end_m) - max(o.start_m, k.start_m)
-            limit = same_overlap if k.product_id == o.product_id else other_overlap
+            # a second detection of one facing is seen in fewer frames: a weak twin of a kept object of the
+            # same product goes at a small overlap, anything else only at a large one
+            weak_twin = k.product_id == o.product_id and 2 * o.observations <= k.observations
+            limit = same_overlap if weak_twin else other_overlap
             if overlap > limit * min(o.end_m - o.start_m, k.end_m - k.start_m):
                 ok = False
                 break
