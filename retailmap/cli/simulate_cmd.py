@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
 
-from ..config import params_from_config
+from ..config import load_toml, params_from_config
+from ..sim.localization import POSE_NOISE, LocalizationParams, pose_noise
 from ..sim.params import PRESETS, StoreParams, preset
 from ..sim.records import Store
 from ..sim.revisit import RevisitParams, revisit_store
 from ..sim.revisit_files import load_base_store, write_revisit, write_store_planogram
+from ..sim.robot_run import RobotRunParams
 from ..sim.run import RunParams, simulate_run
 from ..sim.store import generate_store
 from ..sim.write import StorePaths, write_store
@@ -40,6 +43,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--config",
         type=Path,
         help="TOML file whose [store] table overrides preset fields (e.g. aisle_width_m, unit_rows)",
+    )
+    p.add_argument(
+        "--pose-noise",
+        choices=POSE_NOISE,
+        default="typical",
+        help="localization error of the recorded poses: 'typical' (a few cm, < 1 deg; default) or 'harsh' (real "
+        "AMCL in long aisles: 0.1-0.3 m drifting along the aisle, 2-5 deg, re-localization jumps); a "
+        "[localization] table in --config overrides its fields",
     )
     p.add_argument(
         "--fps", type=positive_float, default=4.0, help="camera frame rate of the run (default: 4, the paper's)"
@@ -75,6 +86,14 @@ def revisit(args: argparse.Namespace) -> tuple[StorePaths, Store]:
         f"{len(changes['products_moved'])} products moved, {len(changes['emptied'])} facings emptied"
     )
     return paths, store
+
+
+def run_params(args: argparse.Namespace) -> RunParams:
+    """Run settings from the command line: frame rate, bag, pose noise (with ``[localization]`` overrides)."""
+    table = {} if args.config is None else dict(load_toml(args.config).get("localization", {}))
+    loc = params_from_config(LocalizationParams, args.config, "localization", base=pose_noise(args.pose_noise))
+    name = args.pose_noise if not table else f"{args.pose_noise}+config"
+    return RunParams(fps=args.fps, write_bag=not args.no_bag, robot=RobotRunParams(localization=loc), pose_noise=name)
 
 
 def simulate_store(args: argparse.Namespace) -> tuple[StorePaths, Store]:
@@ -114,10 +133,14 @@ def run(args: argparse.Namespace) -> int:
                 store,
                 paths.truth,
                 paths.root,
-                params=RunParams(fps=args.fps, write_bag=not args.no_bag),
+                params=run_params(args),
                 rng=args.seed,
                 progress=tick,
             )
+        if not rp.completed:
+            print(f"warning: the robot did not drive its whole route: {rp.stop_reason}", file=sys.stderr)
+        if rp.unfilmed_sides:
+            print(f"warning: side(s) {list(rp.unfilmed_sides)} less than 90 % filmed", file=sys.stderr)
         print(f"route:   {rp.route}")
         print(f"upload:  {rp.bundle} (bundle, {rp.frames} frames over {rp.duration_s:.0f} s)")
         if rp.bag is not None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +22,7 @@ from ..geometry import FloatArray, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves, shelf_sides
 from ..shelves.masks import inflated_free_mask
-from ..shelves.records import ShelfSide
+from ..shelves.records import Shelf, ShelfSide
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
 from .route import DroppedSide, Route, RouteSegment, discretize
@@ -32,6 +32,9 @@ from .solvers.base import SolverKind, SolverParams
 log = logging.getLogger(__name__)
 
 Progress = Callable[[str], None]
+
+_TRACE_RESERVE_S = 1.0  # kept from the time limit for the greedy baseline and tracing the path after solving
+_MIN_SOLVE_S = 1.0  # the solver gets at least this long even when extraction used up the limit
 
 
 def _quiet(_: str) -> None:
@@ -128,6 +131,7 @@ def plan_route(
     start: Pose2D | None = None,
     rng: np.random.Generator | int | None = 0,
     progress: Progress = _quiet,
+    shelves: Sequence[Shelf] | None = None,
 ) -> PlanResult:
     """Plan the shortest closed route that drives along every reachable shelf side, camera facing it.
 
@@ -136,7 +140,8 @@ def plan_route(
     grid
         The store map.
     shelf_params, path_params, solver_params, plan_params
-        Settings of each stage; defaults from the paper where it gives them.
+        Settings of each stage; defaults from the paper where it gives them. ``solver_params.time_limit_s``
+        bounds the whole plan: the solver gets what extraction and driving distances left of it.
     solver
         ``auto`` (exact within the time limit, else LKH), ``exact``, ``lkh`` or ``greedy``.
     start
@@ -146,6 +151,9 @@ def plan_route(
         Seed for LKH.
     progress
         Called with a short message at each stage.
+    shelves
+        A shelf layer to plan on instead of extracting one from the map (e.g. an edited layer read by
+        :func:`retailmap.shelves.layer.read_layer`); its fixtures are not filmed unless ``route_fixtures``.
 
     Returns
     -------
@@ -168,8 +176,14 @@ def plan_route(
     t0 = time.perf_counter()
     sp = shelf_params or ShelfParams()
     pp = plan_params or PlanParams()
-    progress("extracting shelves")
-    extraction = extract_shelves(grid, sp)
+    if shelves is None:
+        progress("extracting shelves")
+        extraction = extract_shelves(grid, sp)
+    else:
+        routed = tuple(s for s in shelves if s.kind != "fixture" or sp.route_fixtures)
+        if not routed:
+            raise NoShelvesError(f"{grid.name}: the shelf layer has no shelves to film ({len(shelves)} fixtures)")
+        extraction = ShelfExtraction(routed, fixtures=tuple(s for s in shelves if s not in routed))
     sides_res = shelf_sides(extraction.shelves, grid, sp)
     dropped = [
         DroppedSide(i.shelf_id, i.edge, -1, f"{i.action}: {i.reason}")
@@ -208,7 +222,15 @@ def plan_route(
     required = _mm(np.array([s.length for s in sides]))
     transform = drpp_to_atsp(required, _mm(d[:-1, :-1]), from_depot=_mm(d[-1, :-1]), to_depot=_mm(d[:-1, -1]))
     progress(f"solving the {len(sides) + 1}-vertex ATSP")
-    result = solve_atsp(transform.costs, solver=solver, params=solver_params, rng=rng)
+    params = solver_params or SolverParams()
+    # The time limit is the whole plan's: what extraction and distances took is no longer the solver's.
+    left = params.time_limit_s - (time.perf_counter() - t0) - _TRACE_RESERVE_S
+    if left < _MIN_SOLVE_S:
+        log.warning(
+            "%.1f s of the %.1f s time limit used before solving", params.time_limit_s - left, params.time_limit_s
+        )
+    params = dataclasses.replace(params, time_limit_s=max(left, _MIN_SOLVE_S))
+    result = solve_atsp(transform.costs, solver=solver, params=params, rng=rng)
     greedy = solve_atsp(transform.costs, solver=SolverKind.GREEDY, params=solver_params)
     order = tour_to_arc_order(transform, result.tour)
 
@@ -288,6 +310,9 @@ def retrace_route(
     sides = [by_id[seg.side_id] for seg in result.route.segments]
     starts = graph.snap(np.array([s.start for s in sides]).reshape(-1, 2), pp.snap_m)
     ends = graph.snap(np.array([s.end for s in sides]).reshape(-1, 2), pp.snap_m)
+    if (starts < 0).any() or (ends < 0).any():
+        # the obstacle covers a side end: film from the nearest drivable cell within COVERED_SNAP_M instead
+        sides, starts, ends = _move_covered_ends(graph, sides, starts, ends)
     st = result.route.start
     depot = int(graph.snap(np.array([[st.x, st.y]]), pp.snap_m)[0])
     if depot < 0 or (starts < 0).any() or (ends < 0).any():
@@ -299,6 +324,29 @@ def retrace_route(
         log.warning("an obstacle closes a passage of the route; keeping the static route's paths")
         return result.route
     return dataclasses.replace(result.route, segments=segments, waypoints=waypoints, path=path)
+
+
+#: How far a side end covered by a newly seen obstacle may move to the nearest drivable cell (m).
+COVERED_SNAP_M = 1.0
+
+
+def _move_covered_ends(
+    graph: FreeSpaceGraph, sides: list[ShelfSide], starts: npt.NDArray[np.int64], ends: npt.NDArray[np.int64]
+) -> tuple[list[ShelfSide], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Move side ends that no longer snap onto the graph to their nearest node within :data:`COVERED_SNAP_M`."""
+    out, starts, ends = list(sides), starts.copy(), ends.copy()
+    for k, s in enumerate(sides):
+        moved = {}
+        for name, nodes in (("start", starts), ("end", ends)):
+            if nodes[k] < 0:
+                node = int(graph.snap(getattr(s, name)[None, :], COVERED_SNAP_M)[0])
+                nodes[k] = node
+                if node >= 0:
+                    moved[name] = graph.node_position(np.array([node]))[0]
+        if moved:
+            log.info("side %d: an obstacle covers its %s; filming from the nearest free cell", s.id, "/".join(moved))
+            out[k] = dataclasses.replace(s, **moved)
+    return out, starts, ends
 
 
 def _assemble(
