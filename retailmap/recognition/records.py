@@ -9,6 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .params import RecognitionParams
+
 
 @dataclass(frozen=True, slots=True)
 class Detection:
@@ -17,22 +19,30 @@ class Detection:
     Attributes
     ----------
     x, y, w, h
-        Pixel box (left, top, width, height) in the frame, from the product's size at the frame scale.
+        Pixel box (left, top, width, height) in the frame: the product's size at the frame scale, or the
+        verified template's outline through its homography; clipped to the image.
     label
-        Most probable product id (``probs[0][0]``).
+        Most probable product id (``probs[0][0]``); ``None`` for an ``unknown`` detection.
     score
         Heat-map maximum P(S) of the label (summed vote weight; compare to ``RecognitionParams.threshold``).
     probs
-        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalized to sum to 1.
+        ``(product_id, p)`` pairs, most probable first, the top-k classes renormalized to sum to 1: *which*
+        product it is, given that it is one.
+    confidence
+        How sure it is that a catalog product is there, in [0, 1] (:mod:`.confidence`); separate from ``probs``.
+    unknown
+        Many votes reach the region but no catalog product explains it: a product that is not in the catalog.
     """
 
     x: float
     y: float
     w: float
     h: float
-    label: str
+    label: str | None
     score: float
     probs: tuple[tuple[str, float], ...]
+    confidence: float = 1.0
+    unknown: bool = False
 
     @property
     def centre(self) -> tuple[float, float]:
@@ -69,18 +79,30 @@ class SparseFeatures:
         ``(M,)`` int32 template of each keypoint.
     template_class
         ``(T,)`` int32 class of each template.
+    template_size
+        ``(T, 2)`` float32 ``(w, h)`` of each template at the working height the points refer to.
+    template_colour
+        ``(T, R, C, 4)`` float32 per cell of an R x C grid over each template: mean BGR
+        of its product pixels and the share of product pixels (:mod:`.appearance`).
     """
 
     points: NDArray[np.float32]
     descriptors: NDArray[np.float32]
     template: NDArray[np.int32]
     template_class: NDArray[np.int32]
+    template_size: NDArray[np.float32]
+    template_colour: NDArray[np.float32]
 
     @classmethod
     def empty(cls) -> SparseFeatures:
         """No templates (verification off)."""
         return cls(
-            np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32), np.zeros(0, np.int32), np.zeros(0, np.int32)
+            np.zeros((0, 2), np.float32),
+            np.zeros((0, 128), np.float32),
+            np.zeros(0, np.int32),
+            np.zeros(0, np.int32),
+            np.zeros((0, 2), np.float32),
+            np.zeros((0, 1, 1, 4), np.float32),
         )
 
 
@@ -129,6 +151,8 @@ class TemplateLibrary:
     """The ``.npz`` the library was loaded from or saved to; approximate indexes are cached beside it."""
     indexes: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
     """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
+    params: RecognitionParams | None = field(default=None, compare=False, repr=False)
+    """The recognition settings the library was built with (and recognizes with by default)."""
 
     @property
     def n_classes(self) -> int:
