@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -156,8 +157,10 @@ def main() -> None:
         f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
         f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
     ]
+    load = os.getloadavg()
     body = "\n".join([
-        machine(),
+        machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (runs processed under"
+        " loads of 15-50 on 2 CPUs: timings pessimistic).",
         "",
         "Small store (3 units, 11 sides, 6 departments, 64 products, box + glass), runs filmed at "
         f"{FPS:g} frames/s and processed with `--section-width 0.9`; the revisit changes: 1 department swap, 1 resize "
