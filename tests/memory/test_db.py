@@ -31,12 +31,12 @@ def test_a_new_migration_is_applied_once(tmp_path: Path) -> None:
     """A later migration (as the upload service adds its tables) runs on an existing database, once."""
     db = tmp_path / "store.db"
     open_db(db).close()
-    extra = Migration(len(all_migrations()) + 1, "v9999_tokens", ("CREATE TABLE tokens (id INTEGER PRIMARY KEY)",))
+    extra = Migration(len(all_migrations()) + 1, "v9999_extra", ("CREATE TABLE extra_things (id INTEGER PRIMARY KEY)",))
     steps = (*all_migrations(), extra)
     for _ in range(2):
         conn = open_db(db, migrations=steps)
         assert schema_version(conn) == extra.version
-        conn.execute("SELECT COUNT(*) FROM tokens").fetchone()
+        conn.execute("SELECT COUNT(*) FROM extra_things").fetchone()
         conn.close()
 
 
