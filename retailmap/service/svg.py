@@ -75,6 +75,16 @@ def department_map_svg(
     for side in sides.values():
         length = float(np.linalg.norm(np.subtract(side["face_end"], side["face_start"])))
         parts.append(f'<polygon class="side" points="{band(side, 0.0, length, 0.5)}" fill="{NO_DEPARTMENT}"/>')
+    for gap in not_filmed:
+        gap_side = sides.get(int(gap["side_id"]))
+        if gap_side is None:
+            continue
+        parts.append(
+            f'<polygon class="not-filmed" points="{band(gap_side, float(gap["start_m"]), float(gap["end_m"]))}" '
+            f'fill="{NOT_FILMED}" stroke="#555" stroke-dasharray="4 3">'
+            f"<title>not filmed (side {int(gap_side['side_id'])})</title></polygon>"
+        )
+    for side in sides.values():
         for span in side.get("departments", []):
             dep = str(span["department_id"])
             name = str(span.get("department_name", dep))
@@ -87,14 +97,5 @@ def department_map_svg(
                 f'data-end="{float(span["end_m"]):.2f}" tabindex="0">'
                 f"<title>{escape(name)}: {metres:.2f} m (side {int(side['side_id'])})</title></polygon>"
             )
-    for gap in not_filmed:
-        gap_side = sides.get(int(gap["side_id"]))
-        if gap_side is None:
-            continue
-        parts.append(
-            f'<polygon class="not-filmed" points="{band(gap_side, float(gap["start_m"]), float(gap["end_m"]))}" '
-            f'fill="{NOT_FILMED}" stroke="#555" stroke-dasharray="4 3">'
-            f"<title>not filmed (side {int(gap_side['side_id'])})</title></polygon>"
-        )
     parts.append("</svg>")
     return "\n".join(parts)

@@ -90,17 +90,12 @@ def _latest_done(conn: Any, store: str) -> jobs.Job | None:
     return next((j for j in jobs.list_jobs(conn, store, limit=200) if j.status is jobs.JobStatus.DONE), None)
 
 
-def _not_filmed(deps: Any, report: Any) -> list[dict[str, Any]]:
-    """Sides the run's coverage says were not filmed (below the filmed threshold), as whole-side stretches."""
-    coverage = report.get("coverage") if isinstance(report, dict) else None
-    if not isinstance(coverage, dict):
-        return []
-    threshold = float(coverage.get("filmed_threshold", 0.9))
-    low = {int(c["side_id"]) for c in coverage.get("per_side", []) if float(c["filmed_fraction"]) < threshold}
+def _not_filmed(deps: Any) -> list[dict[str, Any]]:
+    """The stretches ``departments.json`` marks as not filmed (measured from the run's own poses)."""
     return [
-        {"side_id": s["side_id"], "start_m": 0.0, "end_m": float(s.get("length_m", 0.0))}
-        for s in deps.get("sides", [])
-        if int(s["side_id"]) in low
+        {"side_id": side["side_id"], "start_m": float(g["start_m"]), "end_m": float(g["end_m"])}
+        for side in deps.get("sides", [])
+        for g in side.get("not_filmed", [])
     ]
 
 
@@ -133,7 +128,7 @@ def store_page(store: str, request: Request, st: State, conn: Conn) -> Response:
         if deps is not None:
             grid = bridge.store_map(conn, store)
             svg = department_map_svg(
-                grid, deps, colours, f"/stores/{store}/map.png", scale=MAP_SCALE, not_filmed=_not_filmed(deps, report)
+                grid, deps, colours, f"/stores/{store}/map.png", scale=MAP_SCALE, not_filmed=_not_filmed(deps)
             )
             totals = [
                 {"id": k, "name": v["name"], "metres": v["length_m"], "colour": colours.get(k, "#9e9e9e")}
