@@ -16,6 +16,7 @@ from ..memory.changes import ChangeParams, store_changes
 from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map
+from ..out_paths import check_output_dir
 from ..render import save_image
 
 
@@ -41,10 +42,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the report, write its files, print a summary."""
-    if args.out.exists() and not args.out.is_dir():
-        raise InputError(f"--out {args.out}: is a file, not a folder")
     params = params_from_config(ChangeParams, args.config, "changes")
     conf = params_from_config(ConfidenceParams, args.config, "confidence")
+    check_output_dir(args.out, [args.db, args.truth])
     truth = read_truth(args.truth) if args.truth else None
     if not args.db.exists():
         raise InputError(f"{args.db}: database not found")
