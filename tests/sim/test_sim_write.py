@@ -125,6 +125,5 @@ def test_cli_pose_noise_setting(tmp_path):
     cfg.write_text("[localization]\nno_such_key = 1\n")
     with pytest.raises(ConfigError, match="no_such_key"):
         run_params(ns("harsh", cfg))
-    with pytest.raises(SystemExit) as exc:  # argparse refuses an unknown choice
-        main(["simulate", "--out", str(tmp_path / "z"), "--pose-noise", "awful"])
-    assert exc.value.code == 2
+    # argparse refuses an unknown choice; main() turns the usage error into exit code 2
+    assert main(["simulate", "--out", str(tmp_path / "z"), "--pose-noise", "awful"]) == 2
