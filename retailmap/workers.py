@@ -25,6 +25,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import process as _futures_process
 from contextlib import contextmanager
 from typing import Any
 
@@ -63,6 +64,28 @@ def _initializer(parent_pid: int, inner: Callable[..., None] | None, args: tuple
         inner(*args)
 
 
+class _QuietSpawnProcess(multiprocessing.get_context("spawn").Process):  # type: ignore[misc]
+    """A spawned process that ignores SIGINT from birth.
+
+    The disposition is inherited through ``exec``, and Python installs its KeyboardInterrupt handler only where
+    SIGINT is not ignored, so a Ctrl-C that reaches a worker still importing cannot print a traceback.
+    """
+
+    def start(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            super().start()
+            return
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            super().start()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+class _QuietSpawnContext(type(multiprocessing.get_context("spawn"))):  # type: ignore[misc]
+    Process = _QuietSpawnProcess
+
+
 @contextmanager
 def worker_pool(
     workers: int, initializer: Callable[..., None] | None = None, initargs: tuple[Any, ...] = ()
@@ -85,7 +108,7 @@ def worker_pool(
         max_workers=workers,
         # spawn, not fork: the parent holds OpenMP / OpenCV thread pools (faiss, SIFT) that a forked child
         # inherits locked, which deadlocks the worker's first library call
-        mp_context=multiprocessing.get_context("spawn"),
+        mp_context=_QuietSpawnContext(),
         initializer=_initializer,
         initargs=(os.getpid(), initializer, initargs),
     )
@@ -111,4 +134,12 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
                 proc.kill()
         except (OSError, ValueError, AttributeError, AssertionError):
             pass
+    # let the pool's manager thread see the dead workers and close its pipes now, then keep the interpreter's
+    # exit hook from waking it again: on a closed pipe that prints "Exception ignored ... Bad file descriptor"
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=5.0)
+        wakeups = getattr(_futures_process, "_threads_wakeups", None)
+        if not manager.is_alive() and wakeups is not None:
+            wakeups.pop(manager, None)
     log.debug("terminated %d worker processes", len(processes))

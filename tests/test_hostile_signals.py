@@ -46,12 +46,30 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _as_from_a_shell() -> None:
+    """In the child: Ctrl-C back to its default.
+
+    A test run started in the background (`pytest &`, CI runners) has SIGINT ignored, which children inherit;
+    Python then installs no KeyboardInterrupt handler and the CLI, correctly for a background job, ignores
+    Ctrl-C. The test is about a command started from an interactive shell.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(model_run: dict[str, Path], out: Path) -> tuple[subprocess.Popen[str], list[int]]:
     """Start `retailmap process` with 2 workers; return it and its worker pids once both run."""
     cmd = [sys.executable, "-m", "retailmap", "process", str(model_run["bundle"]), "--map", str(model_run["map"])]
     cmd += ["--catalog", str(model_run["catalog"]), "--out", str(out), "--workers", "2"]
+    env = dict(os.environ, PYTHONFAULTHANDLER="1")  # SIGABRT on a hang dumps every thread's stack
     proc = subprocess.Popen(
-        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=out.parent
+        cmd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        cwd=out.parent,
+        env=env,
+        preexec_fn=_as_from_a_shell,
     )
     deadline = time.monotonic() + 300.0  # the library may have to be built first
     workers: list[int] = []
@@ -72,9 +90,11 @@ def _stopped(proc: subprocess.Popen[str], workers: list[int]) -> tuple[int, str,
     try:
         _, err = proc.communicate(timeout=STOP_WITHIN_S)
     except subprocess.TimeoutExpired:
+        os.kill(proc.pid, signal.SIGABRT)
+        time.sleep(3.0)
         os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        pytest.fail(f"process did not exit within {STOP_WITHIN_S} s")
+        _, err = proc.communicate()
+        pytest.fail(f"process did not exit within {STOP_WITHIN_S} s; its threads: {err[-4000:]}")
     seconds = time.monotonic() - t0
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline and any(_alive(w) for w in workers):
@@ -83,6 +103,7 @@ def _stopped(proc: subprocess.Popen[str], workers: list[int]) -> tuple[int, str,
     return proc.returncode, err, seconds
 
 
+@pytest.mark.slow  # ~15 s: a library build and two worker start-ups (bench_hostile.py runs it too)
 def test_ctrl_c_stops_process_and_workers(model_run, tmp_path):
     """SIGINT to the process group: exit 130 with one line `interrupted`, both workers gone, no RUN_DIR."""
     proc, workers = _start(model_run, tmp_path / "run")

@@ -12,8 +12,10 @@ import numpy as np
 from ..errors import InputError
 from ..memory.db import connect
 from ..memory.find import FindResult, find_product
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.canvas import Canvas, Image, choose_scale
+from .args import finite_float
 
 SPOT_BGR = (0, 0, 230)
 DRIVE_BGR = (200, 120, 0)
@@ -36,7 +38,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--store", required=True, help="store name")
     p.add_argument("--json", type=Path, help="also write the answer as JSON here")
     p.add_argument("--image", type=Path, help="picture of the spot and the drive (default: find.png beside --json)")
-    p.add_argument("--dock", type=float, nargs=2, metavar=("X", "Y"), help="where the drive starts (map metres)")
+    p.add_argument("--dock", type=finite_float, nargs=2, metavar=("X", "Y"), help="where the drive starts (map metres)")
     p.set_defaults(func=run)
 
 
@@ -88,6 +90,9 @@ def run(args: argparse.Namespace) -> int:
     """Search, print the answer, write JSON and picture."""
     if not args.db.exists():
         raise InputError(f"{args.db}: database not found")
+    for out, opt in ((args.json, "--json"), (args.image, "--image")):
+        if out is not None:
+            check_output_file(out, option=opt)
     with connect(args.db) as conn:
         res = find_product(conn, args.store, args.query, dock=None if args.dock is None else tuple(args.dock))
     if not res.matches:
@@ -108,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"drive from the dock ({res.dock[0]:.2f}, {res.dock[1]:.2f}): {res.drive_m:.1f} m")
     image = args.image or (args.json.with_name("find.png") if args.json else None)
     if args.json:
+        check_output_file(args.json, option="--json")
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(answer_dict(res), indent=1) + "\n", encoding="utf-8")
     if image is not None and res.places:

@@ -128,7 +128,7 @@ def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
 
 
 def _load_library(path: Path, key: str | None) -> TemplateLibrary:
-    with np.load(path, allow_pickle=False) as z:
+    with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:  # own handle: closed on a bad file
         key = str(z["key"]) if key is None else key
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
