@@ -38,7 +38,8 @@ def main() -> None:
             t = time.perf_counter()
             res = plan_route(grid)
             times.append(time.perf_counter() - t)
-        assert res is not None
+        if res is None:
+            raise SystemExit("--repeats must be at least 1")
         r = res.route
         rows.append(
             f"| {name} | {len(res.extraction.shelves)} | {len(r.segments)} | {r.cost_m:.2f} | "

@@ -84,7 +84,8 @@ def run(repeats: int, time_limit: float) -> list[Row]:
         prep = time.monotonic() - start
         exact, bound, seconds, lkh, greedy = _solve_all(transform.costs, transform.required_total, repeats, time_limit)
         walk = expand_walk(inst, paths, tour_to_arc_order(transform, exact.tour))
-        assert walk.cost == transform.route_cost(exact.cost)
+        if walk.cost != transform.route_cost(exact.cost):
+            raise RuntimeError(f"{name}: expanded walk costs {walk.cost}, the tour {transform.route_cost(exact.cost)}")
         rows.append(
             Row(
                 "DRPP",

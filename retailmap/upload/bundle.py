@@ -262,9 +262,8 @@ def read_bundle(directory: str | Path, *, verify_frames: bool = False) -> Upload
     video = next((root / v for v in VIDEO_NAMES if (root / v).is_file()), None)
     needed = ["frames.csv", "poses.csv", "scans.npz", "camera.yaml"]
     missing = [n for n in needed if not (root / n).is_file()] + ([] if video else ["video.mp4"])
-    if missing:
+    if missing or video is None:
         raise UploadError(f"{root}: missing file(s) {', '.join(missing)}")
-    assert video is not None
     camera = load_camera_yaml(root / "camera.yaml")
     fr = _read_csv(root / "frames.csv", FRAMES_HEADER)
     if not np.array_equal(fr[:, 0], np.arange(len(fr))):

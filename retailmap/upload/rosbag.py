@@ -172,7 +172,8 @@ def _read_meta(bag: Path, reader: AnyReader, topics: BagTopics, camera: CameraMo
                 f"{bag}: {name} header stamps go backwards at message {int(bad[0]) + 1} "
                 f"({arr[bad[0]]:.9f} -> {arr[bad[0] + 1]:.9f})"
             )
-    assert scan_meta is not None
+    if scan_meta is None:  # unreachable after the check above; keeps the reader honest if it changes
+        raise UploadError(f"{bag}: {topics.scan} has no messages (an upload needs frames, poses and scans)")
     (nb, amin, ainc), first = scan_meta
     laser_frame = str(first.header.frame_id)
     laser_mount = tree.planar(laser_frame, base_frame)
