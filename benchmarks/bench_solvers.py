@@ -1,4 +1,4 @@
-"""Benchmark the ATSP solvers on every shared TSPLIB and DRPP instance (SPEC.md section 4).
+"""Benchmark the ATSP solvers on every shared TSPLIB and DRPP instance (docs/design.md section 4).
 
 Solves each instance through ATSP -> STSP with the exact solver (median of ``--repeats`` runs), LKH and greedy,
 prints a markdown table and writes the section ``## ATSP and DRPP solvers`` of benchmarks/RESULTS.md.

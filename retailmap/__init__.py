@@ -1,6 +1,6 @@
 """retailmap: department maps of retail stores from a shelf-scanning robot's runs.
 
-The pipeline follows Cleveland et al., CASE 2015 (see ``SPEC.md``):
+The pipeline follows Cleveland et al., CASE 2015 (see ``docs/design.md``):
 
 1. :mod:`retailmap.maps` and :mod:`retailmap.shelves` read a ROS occupancy-grid map and extract shelf
    polygons and the directed shelf sides the camera must see;

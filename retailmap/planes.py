@@ -1,6 +1,6 @@
 """Shelf faces as vertical planes: ray-plane intersection, the plane from a laser range, plane homographies.
 
-This is the geometry processing uses to put a detection onto the shelf (SPEC.md section 5 "Projection"):
+This is the geometry processing uses to put a detection onto the shelf (docs/design.md section 6, "Placement"):
 back-project the pixel (:func:`~retailmap.camera.pixel_rays`), intersect the ray with the shelf face
 found by the laser (:func:`shelf_plane_at_range`). The frame renderer uses the inverse direction: a textured
 planar patch drawn into the image with :func:`plane_homography`.
@@ -105,7 +105,7 @@ def pixels_to_shelf(
 ) -> tuple[FloatArray, BoolArray]:
     """Map-frame 3-D points ``(N, 3)`` where pixels ``(N, 2)`` meet the shelf face at laser range ``range_m``.
 
-    This is the projection of SPEC.md section 5: back-project (:func:`pixel_rays`), then intersect with
+    This is the placement of docs/design.md section 6: back-project (:func:`pixel_rays`), then intersect with
     :func:`shelf_plane_at_range`. Returns the points and a ``(N,)`` validity mask.
     """
     origin, dirs = pixel_rays(camera, pose, pixels)

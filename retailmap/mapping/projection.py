@@ -1,4 +1,4 @@
-"""From image detections to positions on shelf sides (SPEC.md section 5, "Projection").
+"""From image detections to positions on shelf sides (docs/design.md section 6, "Placement").
 
 For each frame: which shelf side the camera looks at (its optical axis against the sides' faces in the map),
 where that face is (the laser range along the camera's bearing, which corrects the pose estimate across the

@@ -1,4 +1,4 @@
-"""Product recognition (SPEC.md section 5): template library, NBNN / Local NBNN matching, voting, detections.
+"""Product recognition (docs/design.md section 5): template library, NBNN / Local NBNN matching, voting, detections.
 
 Typical use::
 

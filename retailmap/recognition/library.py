@@ -1,6 +1,6 @@
 """The template library: per-product dense SIFT descriptors, offsets to the product centre, trained distances.
 
-Built once per catalog and parameter set and cached on disk as an ``.npz`` (SPEC.md section 5).
+Built once per catalog and parameter set and cached on disk as an ``.npz`` (docs/design.md section 5).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Parameters of product recognition (SPEC.md section 5), one validated frozen dataclass.
+"""Parameters of product recognition (docs/design.md section 5), one validated frozen dataclass.
 
 Defaults are the paper's where it gives them (the 5 px template mesh, Cleveland et al. 2015, IV-C) and otherwise
 values chosen by measurement on data that is not the real-photo test set (``templates_extra_train`` photos,

@@ -1,4 +1,4 @@
-"""Department-labelled map images: the department map and the virtual map (SPEC.md section 7).
+"""Department-labelled map images: the department map and the virtual map (docs/design.md section 9).
 
 Both draw the store map with its shelves and, along every filmed shelf face, a band just in front of the face
 (on the aisle side) so the colours never hide the shelf outline.

@@ -1,4 +1,4 @@
-"""The Laporte DRPP -> ATSP transform and its decode (SPEC.md section 4).
+"""The Laporte DRPP -> ATSP transform and its decode (docs/design.md section 4).
 
 Given ``R`` required arcs (shelf sides, or the required arcs of a Campos instance) with service costs
 ``c_k`` and a matrix ``connect[j, k]`` = cost of the cheapest way from the end of arc ``j`` to the start of

@@ -1,4 +1,4 @@
-"""ATSP <-> STSP by the 3-node transform (Karp 1972; Jonker & Volgenant 1983), SPEC.md section 4.
+"""ATSP <-> STSP by the 3-node transform (Karp 1972; Jonker & Volgenant 1983), docs/design.md section 4.
 
 Every ATSP vertex ``i`` (of ``n``) becomes three STSP nodes ``u_i = i``, ``u_{n+i} = n + i`` and
 ``u_{2n+i} = 2n + i`` joined by the 0-cost chain ``u_i - u_{n+i} - u_{2n+i}``; the ATSP arc ``i -> j`` becomes the

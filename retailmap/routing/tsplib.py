@@ -1,7 +1,8 @@
 """Read TSPLIB asymmetric TSP instances (``TYPE: ATSP``, ``EDGE_WEIGHT_FORMAT: FULL_MATRIX``).
 
-The reference instances of SPEC.md section 4 (``data/tsplib/*.atsp``) are in this format. Only explicit full
-matrices are supported; the numbers of the ``EDGE_WEIGHT_SECTION`` may wrap over any number of lines.
+The reference instances of docs/design.md section 4 (shared data ``tsplib/*.atsp``) are in this format. Only
+explicit full matrices are supported; the numbers of the ``EDGE_WEIGHT_SECTION`` may wrap over any number of
+lines.
 """
 
 from __future__ import annotations

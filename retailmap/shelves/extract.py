@@ -1,6 +1,6 @@
 """Shelf extraction: an occupancy grid -> shelf polygons in map metres, and what was dropped and why.
 
-Both map families of SPEC.md section 3 go through one pipeline:
+Both map families of docs/design.md section 3 go through one pipeline:
 
 1. occupied mask, small gaps closed (broken SLAM outlines), collinear dashes joined (rack legs);
 2. unknown cells that do not reach the image border filled (the inside of a SLAM shelf outline);

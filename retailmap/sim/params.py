@@ -1,6 +1,6 @@
 """Parameters of a simulated store and the two presets, ``model`` and ``large``.
 
-The ``model`` preset is the lab model store of Cleveland et al. (CASE 2015, section III-A; SPEC.md section 9):
+The ``model`` preset is the lab model store of Cleveland et al. (CASE 2015, section III-A; docs/design.md section 11):
 six departments (Cereal, Medicine, Superbowl, Skin care, Seasonal flu, Soda), over 60 product types, Seasonal
 flu sharing three product types with Medicine and one with Skin care, aisles of at least 5 ft, shelving units two
 shelves high with four sides (some against the walls), a section over 2 ft behind glass and a movable 1 sq ft
@@ -17,7 +17,7 @@ from typing import Any
 from ..config import check
 from ..errors import ConfigError
 
-#: 5 ft: the retailer's minimum aisle width (SPEC.md section 9).
+#: 5 ft: the retailer's minimum aisle width (docs/design.md section 11).
 MIN_AISLE_M = 1.524
 #: 2 ft: a glass section must be longer than this.
 MIN_GLASS_M = 0.6096

@@ -1,6 +1,6 @@
 """The records of a generated store: units, their faces, departments, products, glass and the movable box.
 
-Geometry (SPEC.md conventions): map metres, x right, y up; heights ``z`` in metres above the floor.
+Geometry (docs/design.md section 2): map metres, x right, y up; heights ``z`` in metres above the floor.
 
 A **face** is one side of a shelving unit as the robot films it. Its segment ``face_start -> face_end`` is the
 unit's polygon edge in driving order: a robot with a right-facing camera circles each unit clockwise, so the

@@ -1,4 +1,4 @@
-"""The generated store obeys the retailer's rules (SPEC.md section 9)."""
+"""The generated store obeys the retailer's rules (docs/design.md section 11)."""
 
 import itertools
 from collections import defaultdict
