@@ -54,7 +54,7 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
         truth_path=paths.truth,
     )
     rep = res.report
-    m = rep["metrics"]
+    m = rep.metrics or {}
     snapped = _snapped_metrics(res, paths.catalog, paths.truth)
     return {
         "snap_len_pct": snapped["department_length_error_pct"],
@@ -66,11 +66,11 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
         "cls": m["classification_accuracy_pct"],
         "ratio": m["recognized_objects_ratio"],
         "loc": m["localization_error_m"],
-        "fps": rep["frames_per_second"],
-        "frames": rep["frames"]["total"],
+        "fps": rep.frames_per_second,
+        "frames": rep.frames.total,
         "drive_s": run.duration_s,
         "sim_s": sim_s,
-        "proc_s": rep["seconds"],
+        "proc_s": rep.seconds,
     }
 
 
@@ -120,7 +120,7 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             machine(),
             "",
             f"Seeds {args.seeds}, {args.workers} recognition workers, 4 frames/s at 640 x 480, robot at 0.5 m/s. "
-            "Cells: median (min-max) over seeds. Targets (SPEC.md section 10): department length error < 5 %, "
+            "Cells: median (min-max) over seeds. Targets (docs/design.md section 12): department length error < 5 %, "
             "every department's shelf labelling error < 5 %, classification accuracy > 95 %, >= 4 frames/s. "
             "Paper: 12.25 % (13.3 cm), 7.65-35 %, 86.84 %.",
             "",

@@ -51,9 +51,8 @@ def run(args: argparse.Namespace) -> int:
         for bar in bars.values():
             bar.close()
     rep = res.result.report
-    m = rep["metrics"]
-    fr = rep["frames"]
-    print(f"frames: {fr['used']} of {fr['total']} used, {rep['frames_per_second']} frames/s processed")
+    m = rep.metrics or {}
+    print(f"frames: {rep.frames.used} of {rep.frames.total} used, {rep.frames_per_second} frames/s processed")
     print(
         f"departments: length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
         f"worst shelf labelling error {max(m['shelf_labelling_error_pct'].values()):.2f} %, "

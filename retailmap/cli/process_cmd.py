@@ -9,6 +9,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..config import params_from_config
+from ..documents.report import RunReport
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
@@ -92,28 +93,23 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_summary(report: dict[str, object], out: Path) -> None:
+def print_summary(report: RunReport, out: Path) -> None:
     """A few lines a person reads after a run."""
-    fr = report["frames"]
-    assert isinstance(fr, dict)
-    skipped = ", ".join(f"{n} {k}" for k, n in fr["skipped"].items()) or "none"
+    fr = report.frames
+    skipped = ", ".join(f"{n} {k}" for k, n in fr.skipped.items()) or "none"
     print(
-        f"frames: {fr['used']} of {fr['total']} used (skipped: {skipped}; {fr.get('rescaled', 0)} brought to the "
-        f"library's scale); {report['frames_per_second']} frames/s"
+        f"frames: {fr.used} of {fr.total} used (skipped: {skipped}; {fr.rescaled} brought to the "
+        f"library's scale); {report.frames_per_second} frames/s"
     )
-    print(
-        f"objects: {report['objects']}; sides with departments: {report['sides_with_departments']} "
-        f"of {report['sides_total']}"
-    )
-    m = report.get("metrics")
-    if isinstance(m, dict):
+    print(f"objects: {report.objects}; sides with departments: {report.sides_with_departments} of {report.sides_total}")
+    m = report.metrics
+    if m is not None:
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
             f"classification accuracy {m['classification_accuracy_pct']} %, "
             f"recognized objects {m['recognized_objects_ratio']}"
         )
-    warnings = report.get("warnings")
-    for w in warnings if isinstance(warnings, list) else []:
+    for w in report.warnings:
         print(f"warning: {w}")
     for name in ("department_map.png", "virtual_map.png", "departments.csv", "report.json"):
         print(f"wrote {out / name}")

@@ -37,11 +37,107 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, NotRequired, TypedDict, cast
 
 from ..errors import TruthError
 
 VERSION = 1
+
+
+class TruthShelf(TypedDict):
+    """A shelf unit: ``polygon`` ``[[x, y], ...]`` counter-clockwise; ``wall_edge`` the edge against the wall."""
+
+    id: int
+    polygon: list[list[float]]
+    against_wall: bool
+    wall_edge: int | None
+
+
+class TruthDepartment(TypedDict):
+    """A department's stretch of a side, metres from ``face_start``."""
+
+    department_id: str
+    start_m: float
+    end_m: float
+
+
+class TruthSide(TypedDict):
+    """A shelf face in driving order (see the module docstring)."""
+
+    id: int
+    shelf_id: int
+    edge: int
+    face_start: list[float]
+    face_end: list[float]
+    length_m: float
+    departments: list[TruthDepartment]
+
+
+class TruthProduct(TypedDict):
+    """One facing of a product: its stretch of a side, its level and the centre of its front face."""
+
+    product_id: str
+    side_id: int
+    start_m: float
+    end_m: float
+    level: int
+    z_min_m: float
+    z_max_m: float
+    position: list[float]
+
+
+class TruthGap(TypedDict):
+    """An empty stretch of a level."""
+
+    side_id: int
+    level: int
+    start_m: float
+    end_m: float
+
+
+class TruthGlass(TypedDict):
+    """A stretch of a side behind glass."""
+
+    side_id: int
+    start_m: float
+    end_m: float
+    z_min_m: float
+    z_max_m: float
+
+
+class TruthObstacle(TypedDict):
+    """The movable box: centre ``[x, y]``, square side, height, yaw."""
+
+    center: list[float]
+    size_m: float
+    height_m: float
+    yaw: float
+
+
+class TruthDocument(TypedDict):
+    """A ``truth.json`` (version 1); ``run`` is ``None`` until the run writer fills it in.
+
+    The keys :func:`read_truth` requires are required here; the others (a surveyed store may not have them) are
+    ``NotRequired``.
+    """
+
+    version: int
+    preset: NotRequired[str]
+    seed: NotRequired[int | None]
+    map: str
+    catalog: NotRequired[str]
+    section_width_m: NotRequired[float]
+    shelf_levels: list[list[float]]
+    shelf_edge_m: NotRequired[float]
+    shelves: list[TruthShelf]
+    sides: list[TruthSide]
+    products: list[TruthProduct]
+    gaps: NotRequired[list[TruthGap]]
+    glass: list[TruthGlass]
+    obstacle: TruthObstacle | None
+    run: NotRequired[dict[str, Any] | None]
+
+
 DECIMALS = 4
 REQUIRED = ("version", "map", "shelf_levels", "shelves", "sides", "products", "glass", "obstacle")
 
@@ -57,12 +153,12 @@ def _round(value: Any) -> Any:
     return value
 
 
-def dumps_truth(doc: dict[str, Any]) -> str:
+def dumps_truth(doc: TruthDocument) -> str:
     """Return the canonical text of a truth document: floats rounded, keys sorted, one-space indent, final newline."""
     return json.dumps(_round(doc), sort_keys=True, indent=1, allow_nan=False) + "\n"
 
 
-def write_truth(doc: dict[str, Any], path: str | Path) -> Path:
+def write_truth(doc: TruthDocument, path: str | Path) -> Path:
     """Write a truth document (from the simulator's ``truth_document``, or one read back and given a ``run``)."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -70,7 +166,7 @@ def write_truth(doc: dict[str, Any], path: str | Path) -> Path:
     return out
 
 
-def read_truth(path: str | Path) -> dict[str, Any]:
+def read_truth(path: str | Path) -> TruthDocument:
     """Read and check a ``truth.json``.
 
     Raises
@@ -92,4 +188,4 @@ def read_truth(path: str | Path) -> dict[str, Any]:
     missing = [k for k in REQUIRED if k not in doc]
     if missing:
         raise TruthError(f"{src}: missing key(s) {', '.join(missing)}")
-    return doc
+    return cast(TruthDocument, doc)

@@ -1,4 +1,4 @@
-"""Metrics of a processed run against a ground-truth file (SPEC.md section 8; paper Tables II, III).
+"""Metrics of a processed run against a ground-truth file (docs/design.md section 8; paper Tables II, III).
 
 The truth file is a ``truth.json`` (schema in :mod:`retailmap.documents.truth`), as the simulator writes it; a
 surveyed store can write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched
@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..config import check
+from ..documents.truth import TruthDocument
 from ..geometry import FloatArray
 
 
@@ -90,10 +91,10 @@ def _match_face(run: _Face, truth: Sequence[_Face], tol: float) -> _Face | None:
 def evaluate_run(
     departments: Mapping[str, Any],
     objects: Sequence[Mapping[str, Any]],
-    truth: Mapping[str, Any],
+    truth: TruthDocument,
     params: EvalParams | None = None,
 ) -> dict[str, Any]:
-    """Compute the SPEC.md section 8 metrics.
+    """Compute the metrics of docs/design.md section 8.
 
     Parameters
     ----------
@@ -103,7 +104,7 @@ def evaluate_run(
     objects
         The run's virtual objects: each ``{"label", "position": [x, y], "level"}``.
     truth
-        The parsed truth file.
+        The truth document (:func:`~retailmap.documents.truth.read_truth`).
     params
         Tolerances.
 
@@ -180,11 +181,9 @@ def evaluate_run(
     return result
 
 
-def _object_metrics(
-    objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams
-) -> dict[str, Any]:
+def _object_metrics(objects: Sequence[Mapping[str, Any]], truth: TruthDocument, params: EvalParams) -> dict[str, Any]:
     """Classification accuracy, recognized-objects ratio (seed 002) and localization error of the objects."""
-    products = list(truth.get("products", []))
+    products = truth["products"]
     if not products:
         return {"classification_accuracy_pct": None, "recognized_objects_ratio": None, "localization_error_m": None}
     centres = np.array([p["position"] for p in products], dtype=float)

@@ -1,4 +1,4 @@
-"""Process an uploaded run into a department map (SPEC.md sections 5-8): the product's main job.
+"""Process an uploaded run into a department map (docs/design.md sections 1 and 6-9): the product's main job.
 
 upload (bundle folder or bag) -> per frame: pose at its time, laser range along the camera bearing, the side
 in view -> recognition (parallel) -> detections projected onto the side -> virtual map -> department
@@ -8,46 +8,42 @@ truth is given.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import logging
-import math
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import numpy as np
-import numpy.typing as npt
 
 from ..catalog import Catalog, load_catalog
 from ..config import check
+from ..documents.report import FrameCounts, ReportInputs, RunReport, write_report
+from ..documents.truth import TruthDocument, read_truth
 from ..errors import CatalogError
-from ..geometry import Pose2D, transform_points
 from ..mapping.departments import SegmentationParams, segment_sides
 from ..mapping.placement import place_detections
-from ..mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
+from ..mapping.projection import ProjectionParams
 from ..mapping.records import DepartmentSpan, SoftObject
 from ..mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
 from ..maps import load_map
 from ..recognition.library import build_library
 from ..recognition.params import RecognitionParams
-from ..recognition.rescale import ScaleWindow, to_library_scale
 from ..render import save_image
 from ..render.departments import render_department_map, render_virtual_map
 from ..shelves import ShelfParams, extract_shelves, shelf_sides
 from ..shelves.records import ShelfSide
 from ..upload.any_upload import read_upload
-from ..upload.ingest import IngestParams, iter_frames
+from ..upload.ingest import IngestParams
+from ..upload.records import Upload
+from .admission import RecognizedFrame, SkippedFrame, admit_frames, recognize_in_order, rescale_frames
 from .evaluate import evaluate_run
 from .frames import recognize_frames
 from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
 
 log = logging.getLogger(__name__)
 
-#: Version of ``report.json``. 2: the metrics keys are spelled ``recognized_objects_ratio`` and
-#: ``localization_error_m`` (version 1, unversioned, had ``recognised_`` / ``localisation_``).
-REPORT_VERSION = 2
 
 #: Called as ``progress(frames_done, frames_total)``.
 FrameProgress = Callable[[int, int], None]
@@ -109,18 +105,11 @@ class RunResult:
     out: Path
     objects: tuple[SoftObject, ...]
     spans: tuple[DepartmentSpan, ...]
-    report: dict[str, Any]
+    report: RunReport
     virtual_objects: tuple[SoftObject, ...] = ()
     """The virtual map before segmentation and relabelling (to re-segment with other parameters)."""
     sides: tuple[ShelfSide, ...] = ()
     """The shelf sides the objects refer to."""
-
-
-def _scale_factor(ratio: float, params: ProcessParams) -> float | None:
-    """Resize factor for a frame whose face lies at ``ratio`` x the shelf offset (None: off scale)."""
-    if not math.isfinite(ratio) or ratio > params.max_rescale or ratio < 1.0 / params.max_rescale:
-        return None
-    return 1.0 if abs(ratio - 1.0) <= params.rescale_tolerance else ratio
 
 
 def process_run(
@@ -165,112 +154,109 @@ def process_run(
     upload = read_upload(upload_path)
     extraction = extract_shelves(grid, p.shelves)
     sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
-    camera = upload.camera
-    ppm = camera.fx / p.shelves.offset_m
+    ppm = upload.camera.fx / p.shelves.offset_m
     t_lib = time.perf_counter()
     library = build_library(catalog, p.recognition, pixels_per_metre=ppm)
     lib_seconds = time.perf_counter() - t_lib
-    index = {prod.id: i for i, prod in enumerate(catalog.products)}
-    skipped: Counter[str] = Counter()
-    views: dict[int, tuple[Pose2D, FrameView, ScaleWindow]] = {}
-    laser_on_base = np.array([upload.scans.mount.x, upload.scans.mount.y])
-
-    def admitted() -> Iterator[tuple[int, npt.NDArray[np.uint8]]]:
-        for item in iter_frames(upload, params=p.ingest):
-            index = item.frame.index
-            if item.skip is not None or item.pose is None:
-                skipped[item.skip.value if item.skip is not None else "outside_pose_span"] += 1
-                progress(index + 1, upload.frame_count)
-                continue
-            laser_xy = transform_points(item.pose, laser_on_base)
-            view, why = view_of_frame(camera, item.pose, sides, item.range_m, laser_xy, p.projection)
-            if view is None:
-                skipped[why] += 1
-                progress(index + 1, upload.frame_count)
-                continue
-            factor = _scale_factor(view_depth(camera, item.pose, view) / p.shelves.offset_m, p.process)
-            if factor is None:
-                skipped["off_scale"] += 1
-                progress(index + 1, upload.frame_count)
-                continue
-            image, window = to_library_scale(item.frame.image, factor)
-            views[index] = (item.pose, view, window)
-            yield index, image
-
-    placed: list[PlacedDetection] = []
-    used = rescaled = 0
-    t_frames = time.perf_counter()
-    for res in recognize_frames(
-        admitted(),
+    recognizer = functools.partial(
+        recognize_frames,
         catalog_root=catalog.root,
         library=library,
         params=p.recognition,
         pixels_per_metre=ppm,
         workers=p.process.workers,
-    ):
-        pose, view, window = views.pop(res.index)
-        used += 1
-        rescaled += window.factor != 1.0
-        dets = window.unscale(res.detections, p.process.edge_margin_frac)
-        placed.extend(place_detections(dets, camera, pose, view, res.index, index, p.projection))
-        progress(res.index + 1, upload.frame_count)
+    )
+    admitted = admit_frames(
+        upload,
+        sides,
+        p.shelves.offset_m,
+        ingest=p.ingest,
+        projection=p.projection,
+        rescale_tolerance=p.process.rescale_tolerance,
+        max_rescale=p.process.max_rescale,
+    )
+    t_frames = time.perf_counter()
+    placed, counts = _place_frames(
+        recognize_in_order(rescale_frames(admitted), recognizer), upload, catalog, p, progress
+    )
     frame_seconds = time.perf_counter() - t_frames
 
     objects = build_virtual_map(placed, catalog, p.virtual_map)
     spans, final = segment_sides(objects, sides, catalog, p.segmentation)
     final = renumber(final)
-    dept_of = _object_departments(final, spans)
-
-    total = upload.frame_count
-    report: dict[str, Any] = {
-        "version": REPORT_VERSION,
-        "inputs": {
-            "upload": str(upload_path),
-            "map": str(map_path),
-            "catalog": str(catalog_path),
-            "truth": None if truth_path is None else str(truth_path),
-        },
-        "frames": {"total": total, "used": used, "skipped": dict(sorted(skipped.items())), "rescaled": rescaled},
-        "detections": len(placed),
-        "objects": len(final),
-        "sides_with_departments": len({s.side_id for s in spans}),
-        "sides_total": len(sides),
-        "timings_s": {"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
-        "frames_per_second": round(used / frame_seconds, 3) if frame_seconds > 0 else None,
-        "workers": p.process.workers,
-    }
-    warnings = []
-    if used and not placed:
-        warnings.append(
-            f"no product of catalog {catalog.root} was recognized in {used} usable frames: "
-            "is it the catalog of this store?"
-        )
-    if not used:
-        warnings.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
-    for w in warnings:
-        log.warning(w)
-    report["warnings"] = warnings
     vm_doc = virtual_map_dict(final, catalog)
     dep_doc = departments_dict(spans, sides, catalog)
-    if truth is not None:
-        report["metrics"] = evaluate_run(dep_doc, vm_doc["objects"], truth)
+    report = RunReport(
+        inputs=ReportInputs(str(upload_path), str(map_path), str(catalog_path), _str_or_none(truth_path)),
+        frames=counts,
+        detections=len(placed),
+        objects=len(final),
+        sides_with_departments=len({s.side_id for s in spans}),
+        sides_total=len(sides),
+        timings_s={"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
+        frames_per_second=round(counts.used / frame_seconds, 3) if frame_seconds > 0 else None,
+        workers=p.process.workers,
+        warnings=_warnings(counts, len(placed), catalog),
+        metrics=None if truth is None else evaluate_run(dep_doc, vm_doc["objects"], truth),
+    )
     with StagedDir(out) as stage:
         write_json(stage / "virtual_map.json", vm_doc)
         write_json(stage / "departments.json", dep_doc)
         write_departments_csv(stage / "departments.csv", dep_doc)
         save_image(render_department_map(grid, extraction.shelves, sides, spans, catalog), stage / "department_map.png")
+        dept_of = _object_departments(final, spans)
         save_image(
             render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of), stage / "virtual_map.png"
         )
-        report["seconds"] = round(time.perf_counter() - t_start, 3)
-        write_json(stage / "report.json", report)
-    log.info("processed %s: %d/%d frames used, %d objects", upload_path, used, total, len(final))
+        report = dataclasses.replace(report, seconds=round(time.perf_counter() - t_start, 3))
+        write_report(report, stage / "report.json")
+    log.info("processed %s: %d/%d frames used, %d objects", upload_path, counts.used, counts.total, len(final))
     return RunResult(Path(out), tuple(final), tuple(spans), report, tuple(objects), tuple(sides))
 
 
-def _store_name(map_path: Path) -> str:
-    """A name for titles: the map's stem, or its folder's name when the stem says nothing (``map.yaml``)."""
-    return map_path.parent.name if map_path.stem in {"map", "store"} and map_path.parent.name else map_path.stem
+def _place_frames(
+    records: Iterable[RecognizedFrame | SkippedFrame],
+    upload: Upload,
+    catalog: Catalog,
+    p: StageParams,
+    progress: FrameProgress,
+) -> tuple[list[PlacedDetection], FrameCounts]:
+    """Place the detections of every recognized frame on its side; count the frames used, skipped, rescaled."""
+    index = {prod.id: i for i, prod in enumerate(catalog.products)}
+    placed: list[PlacedDetection] = []
+    skipped: Counter[str] = Counter()
+    used = rescaled = 0
+    for rec in records:
+        if isinstance(rec, SkippedFrame):
+            skipped[rec.reason] += 1
+            progress(rec.index + 1, upload.frame_count)
+            continue
+        f = rec.frame
+        used += 1
+        rescaled += f.window.factor != 1.0
+        dets = f.window.unscale(rec.detections, p.process.edge_margin_frac)
+        placed.extend(place_detections(dets, upload.camera, f.pose, f.view, f.index, index, p.projection))
+        progress(f.index + 1, upload.frame_count)
+    return placed, FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled)
+
+
+def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[str, ...]:
+    """What a person must know about a degraded run (also logged)."""
+    out = []
+    if counts.used and not detections:
+        out.append(
+            f"no product of catalog {catalog.root} was recognized in {counts.used} usable frames: "
+            "is it the catalog of this store?"
+        )
+    if not counts.used:
+        out.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
+    for w in out:
+        log.warning(w)
+    return tuple(out)
+
+
+def _str_or_none(path: str | Path | None) -> str | None:
+    return None if path is None else str(path)
 
 
 def _object_departments(objects: list[SoftObject], spans: list[DepartmentSpan]) -> dict[int, str]:
@@ -284,12 +270,10 @@ def _object_departments(objects: list[SoftObject], spans: list[DepartmentSpan]) 
     return out
 
 
-def _load_truth(path: str | Path | None, catalog: Catalog) -> dict[str, Any] | None:
+def _load_truth(path: str | Path | None, catalog: Catalog) -> TruthDocument | None:
     """Read a truth file and check its departments exist in the catalog (a mismatched pair is an input error)."""
     if path is None:
         return None
-    from ..documents.truth import read_truth
-
     doc = read_truth(path)
     known = {d.id for d in catalog.departments}
     unknown = sorted({d["department_id"] for s in doc["sides"] for d in s["departments"]} - known)

@@ -6,13 +6,11 @@ writes the same format); this module only builds the document from a simulated s
 
 from __future__ import annotations
 
-from typing import Any
-
-from ..documents.truth import VERSION
+from ..documents.truth import VERSION, TruthDocument
 from .records import Store
 
 
-def truth_document(store: Store, map_name: str = "map.yaml", catalog_name: str = "planogram_db") -> dict[str, Any]:
+def truth_document(store: Store, map_name: str = "map.yaml", catalog_name: str = "planogram_db") -> TruthDocument:
     """Return the truth of ``store`` as a JSON-ready dict (schema in :mod:`retailmap.documents.truth`)."""
     p = store.params
     ob = store.obstacle

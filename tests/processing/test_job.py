@@ -48,7 +48,7 @@ def test_run_dir_files(processed):
 
 def test_model_store_accuracy(processed):
     """The model store's departments come out within the paper's numbers (targets are in the benchmarks)."""
-    m = processed[0].report["metrics"]
+    m = processed[0].report.metrics
     assert m["department_length_error_pct"] < 12.25  # paper Table II
     assert max(m["shelf_labelling_error_pct"].values()) < 35.0  # paper Table III's worst department
     assert m["classification_accuracy_pct"] > 86.84  # paper
@@ -71,7 +71,7 @@ def test_evaluate_cli_reproduces_report(processed, model_run, tmp_path, capsys):
         "recognized_objects_ratio",
         "localization_error_m",
     ):
-        assert m[key] == res.report["metrics"][key], key
+        assert m[key] == res.report.metrics[key], key
 
 
 def test_bad_upload_leaves_run_dir_untouched(processed, model_run, tmp_path, capsys):
@@ -130,8 +130,9 @@ def test_truth_catalog_mismatch(model_run, tmp_path, capsys):
 )
 def test_frames_brought_to_library_scale(ratio, factor):
     """Near the shelf offset a frame is used as it is; off it, resized by depth / offset; too far off, skipped."""
-    from retailmap.processing.job import _scale_factor
+    from retailmap.processing.admission import scale_factor
 
-    assert _scale_factor(ratio, ProcessParams()) == factor
+    p = ProcessParams()
+    assert scale_factor(ratio, p.rescale_tolerance, p.max_rescale) == factor
     with pytest.raises(ValueError, match="max_rescale"):
         ProcessParams(max_rescale=0.5)

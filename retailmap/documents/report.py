@@ -1,0 +1,168 @@
+"""The run report ``report.json`` of a processed run (``RUN_DIR``): what went in, what was used, how long it took.
+
+Schema, version 2::
+
+    {
+      "version": 2,
+      "inputs": {"upload", "map", "catalog", "truth"},   paths as given (truth may be null)
+      "frames": {"total", "used", "skipped": {reason: count}, "rescaled"},
+      "detections": int,                   detections placed on shelf sides
+      "objects": int,                      virtual objects after segmentation
+      "sides_with_departments": int, "sides_total": int,
+      "timings_s": {"library", "frames"},  seconds to build/load the template library, to recognize the frames
+      "frames_per_second": float or null,  used frames / frame seconds
+      "workers": int,
+      "warnings": [str],                   a degraded run says so here
+      "metrics": {...},                    only when truth was given (:mod:`retailmap.processing.evaluate`)
+      "seconds": float                     the whole job
+    }
+
+Version 1 (no ``version`` key) spelled two metrics keys ``recognised_objects_ratio`` and
+``localisation_error_m``; :func:`read_report` reads both versions.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+
+VERSION = 2
+_OLD_METRIC_KEYS = {
+    "recognised_objects_ratio": "recognized_objects_ratio",
+    "localisation_error_m": "localization_error_m",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class ReportInputs:
+    """The job's inputs, as given."""
+
+    upload: str
+    map: str
+    catalog: str
+    truth: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class FrameCounts:
+    """Every frame of the upload is used or skipped for one reason: ``used + sum(skipped) == total``."""
+
+    total: int
+    used: int
+    skipped: dict[str, int]
+    rescaled: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class RunReport:
+    """The content of ``report.json`` (schema in the module docstring)."""
+
+    inputs: ReportInputs
+    frames: FrameCounts
+    detections: int
+    objects: int
+    sides_with_departments: int
+    sides_total: int
+    timings_s: dict[str, float]
+    frames_per_second: float | None
+    workers: int
+    warnings: tuple[str, ...] = ()
+    metrics: dict[str, Any] | None = None
+    seconds: float | None = None
+    version: int = field(default=VERSION)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON-ready document (``metrics`` only when present)."""
+        doc: dict[str, Any] = {
+            "version": self.version,
+            "inputs": {
+                "upload": self.inputs.upload,
+                "map": self.inputs.map,
+                "catalog": self.inputs.catalog,
+                "truth": self.inputs.truth,
+            },
+            "frames": {
+                "total": self.frames.total,
+                "used": self.frames.used,
+                "skipped": dict(sorted(self.frames.skipped.items())),
+                "rescaled": self.frames.rescaled,
+            },
+            "detections": self.detections,
+            "objects": self.objects,
+            "sides_with_departments": self.sides_with_departments,
+            "sides_total": self.sides_total,
+            "timings_s": dict(self.timings_s),
+            "frames_per_second": self.frames_per_second,
+            "workers": self.workers,
+            "warnings": list(self.warnings),
+        }
+        if self.metrics is not None:
+            doc["metrics"] = self.metrics
+        if self.seconds is not None:
+            doc["seconds"] = self.seconds
+        return doc
+
+
+def report_from_json(doc: dict[str, Any]) -> RunReport:
+    """Build a :class:`RunReport` from a version 1 or 2 document (version 1 metrics keys are renamed).
+
+    Raises
+    ------
+    KeyError, TypeError
+        If a required key is missing or of the wrong type (:func:`read_report` turns them into InputError).
+    """
+    version = doc.get("version", 1)
+    metrics = doc.get("metrics")
+    if metrics is not None and version == 1:
+        metrics = {_OLD_METRIC_KEYS.get(k, k): v for k, v in metrics.items()}
+    fr = doc["frames"]
+    inp = doc["inputs"]
+    return RunReport(
+        inputs=ReportInputs(str(inp["upload"]), str(inp["map"]), str(inp["catalog"]), inp.get("truth")),
+        frames=FrameCounts(int(fr["total"]), int(fr["used"]), dict(fr["skipped"]), int(fr.get("rescaled", 0))),
+        detections=int(doc["detections"]),
+        objects=int(doc["objects"]),
+        sides_with_departments=int(doc["sides_with_departments"]),
+        sides_total=int(doc["sides_total"]),
+        timings_s=dict(doc["timings_s"]),
+        frames_per_second=doc.get("frames_per_second"),
+        workers=int(doc["workers"]),
+        warnings=tuple(doc.get("warnings", ())),
+        metrics=metrics,
+        seconds=doc.get("seconds"),
+        version=VERSION,
+    )
+
+
+def write_report(report: RunReport, path: str | Path) -> Path:
+    """Write ``report`` as indented JSON; return the path."""
+    out = Path(path)
+    out.write_text(json.dumps(report.to_json(), indent=1) + "\n", encoding="utf-8")
+    return out
+
+
+def read_report(path: str | Path) -> RunReport:
+    """Read a ``report.json`` of version 1 or 2.
+
+    Raises
+    ------
+    InputError
+        If the file is missing, not JSON, of a newer version or lacks a required key.
+    """
+    src = Path(path)
+    try:
+        doc = json.loads(src.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{src}: report not found") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{src}: not valid JSON ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("version", 1) not in (1, VERSION):
+        raise InputError(f"{src}: not a report.json of version 1 or {VERSION}")
+    try:
+        return report_from_json(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{src}: malformed report ({exc!r})") from None
