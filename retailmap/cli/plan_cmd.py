@@ -7,13 +7,16 @@ import argparse
 from ..config import params_from_config
 from ..geometry import Pose2D
 from ..maps import load_map
+from ..out_paths import check_output_file
 from ..render import save_image
 from ..render.route import render_route
 from ..routing.costs import PathParams
 from ..routing.plan import PlanParams, plan_route
 from ..routing.route import write_route
 from ..routing.solvers.base import SolverKind, SolverParams
+from ..shelves.layer import read_layer
 from ..shelves.params import ShelfParams
+from .args import finite_float, non_negative_int, positive_float
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -22,7 +25,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "plan",
         help="plan the shortest route passing every shelf side with the camera facing it",
         description=(
-            "Extract the shelves of a map_server map, connect their sides by free-space driving distances on "
+            "Extract the shelves of a map_server map (or read an edited shelf layer with --shelves), connect "
+            "their sides by free-space driving distances on "
             "the map inflated by the robot radius, and solve the directed rural postman problem exactly "
             "(DRPP -> ATSP -> STSP). Writes route.json, <stem>_waypoints.yaml beside it (a waypoint list for a "
             "nav2 / route-manager waypoint follower) and optionally a route image."
@@ -30,6 +34,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("map", help="map_server YAML file")
     p.add_argument("--out", required=True, help="route JSON to write")
+    p.add_argument(
+        "--shelves",
+        metavar="GEOJSON",
+        help="plan on this shelf layer (as written by `retailmap shelves`, possibly edited) instead of extracting one",
+    )
     p.add_argument("--image", help="route PNG to write")
     p.add_argument(
         "--solver",
@@ -40,25 +49,34 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument(
         "--start",
         nargs=3,
-        type=float,
+        type=finite_float,
         metavar=("X", "Y", "YAW"),
         help="start / dock pose in map metres and radians (default: drivable cell nearest the map origin)",
     )
-    p.add_argument("--offset", type=float, help="distance from shelf face to driving line, metres (default 0.61)")
+    p.add_argument(
+        "--offset", type=positive_float, help="distance from shelf face to driving line, metres (default 0.61)"
+    )
     p.add_argument("--camera-side", choices=["right", "left"], help="side the camera looks to (default right)")
-    p.add_argument("--time-limit", type=float, metavar="S", help="solver time limit in seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the LKH heuristic (default 0)")
+    p.add_argument("--time-limit", type=positive_float, metavar="S", help="solver time limit in seconds (default 60)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the LKH heuristic (default 0)")
     p.add_argument("--config", metavar="TOML", help="TOML file with tables [shelves], [paths], [routing], [plan]")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary and any dropped sides."""
+    check_output_file(args.out)
+    if args.image:
+        check_output_file(args.image, option="--image")
     shelf_params = params_from_config(
         ShelfParams, args.config, "shelves", {"offset_m": args.offset, "camera_side": args.camera_side}
     )
     solver_params = params_from_config(SolverParams, args.config, "routing", {"time_limit_s": args.time_limit})
     grid = load_map(args.map)
+    layer = read_layer(args.shelves, grid, shelf_params) if args.shelves else None
+    if layer is not None:
+        n_fix = sum(s.kind == "fixture" for s in layer)
+        print(f"shelf layer {args.shelves}: {len(layer) - n_fix} shelves, {n_fix} fixtures (not filmed)")
     start = Pose2D(*args.start) if args.start else None
     result = plan_route(
         grid,
@@ -69,6 +87,7 @@ def run(args: argparse.Namespace) -> int:
         solver=args.solver,
         start=start,
         rng=args.seed,
+        shelves=layer,
     )
     route = result.route
     json_path, yaml_path = write_route(route, args.out)

@@ -21,7 +21,7 @@ from ..catalog import Catalog, load_catalog
 from ..config import check
 from ..documents.report import FrameCounts, ReportInputs, RunReport, write_report
 from ..documents.truth import TruthDocument, read_truth
-from ..errors import CatalogError
+from ..errors import CatalogError, NothingUsableError
 from ..mapping.departments import SegmentationParams, segment_sides
 from ..mapping.placement import place_detections
 from ..mapping.projection import ProjectionParams
@@ -184,6 +184,17 @@ def process_run(
     objects = build_virtual_map(placed, catalog, p.virtual_map)
     spans, final = segment_sides(objects, sides, catalog, p.segmentation)
     final = renumber(final)
+    warnings = _warnings(counts, len(placed), catalog)
+    if not counts.used or not final:
+        # an empty result must not replace an earlier RUN_DIR: that would lose the last good map
+        skipped_text = ", ".join(f"{n} {k}" for k, n in sorted(counts.skipped.items())) or "none"
+        why = warnings[-1] if warnings else "no product could be placed on a shelf side"
+        raise NothingUsableError(
+            f"{upload_path}: nothing usable: {why} (of {counts.total} frames skipped: {skipped_text}); "
+            f"{out} not written"
+        )
+    for w in warnings:
+        log.warning(w)
     vm_doc = virtual_map_dict(final, catalog)
     dep_doc = departments_dict(spans, sides, catalog)
     report = RunReport(
@@ -196,7 +207,7 @@ def process_run(
         timings_s={"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
         frames_per_second=round(counts.used / frame_seconds, 3) if frame_seconds > 0 else None,
         workers=p.process.workers,
-        warnings=_warnings(counts, len(placed), catalog),
+        warnings=warnings,
         metrics=None if truth is None else evaluate_run(dep_doc, vm_doc["objects"], truth),
     )
     with StagedDir(out) as stage:
@@ -241,7 +252,7 @@ def _place_frames(
 
 
 def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[str, ...]:
-    """What a person must know about a degraded run (also logged)."""
+    """What a person must know about a degraded run."""
     out = []
     if counts.used and not detections:
         out.append(
@@ -250,8 +261,6 @@ def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[s
         )
     if not counts.used:
         out.append("no frame could be used (see frames.skipped): check the map and the upload belong together")
-    for w in out:
-        log.warning(w)
     return tuple(out)
 
 
