@@ -32,3 +32,35 @@ def write_section(title: str, body: str) -> None:
     else:
         new = old.rstrip("\n") + "\n\n" + text
     RESULTS.write_text(new, encoding="utf-8")
+
+
+def read_section(title: str) -> str:
+    """The body of section ``## title`` of RESULTS.md as it stands (without its heading)."""
+    text = RESULTS.read_text(encoding="utf-8")
+    head = f"## {title}"
+    start = text.index(head) + len(head)
+    end = text.find("\n## ", start)
+    return text[start : end if end >= 0 else len(text)].strip()
+
+
+def table(body: str, header_start: str) -> list[list[str]]:
+    """The cells of the rows of the first markdown table in ``body`` whose header starts with ``header_start``."""
+    lines = body.splitlines()
+    first = next(i for i, ln in enumerate(lines) if ln.startswith(header_start))
+    rows = []
+    for ln in lines[first + 2 :]:
+        if not ln.startswith("| "):
+            break
+        rows.append([c.strip() for c in ln.strip().strip("|").split("|")])
+    return rows
+
+
+def without_findings(body: str) -> str:
+    """``body`` without its paragraphs that start with "Findings" (to be recomputed)."""
+    paras = body.split("\n\n")
+    return "\n\n".join(p for p in paras if not p.lstrip().startswith("Findings")).strip()
+
+
+def refreshed(stamp_note: str = "--findings-only") -> str:
+    """The line saying findings were recomputed from a section's own table, with the date."""
+    return f"(Findings recomputed from the table above on {_dt.datetime.now():%Y-%m-%d %H:%M} by `{stamp_note}`.)"

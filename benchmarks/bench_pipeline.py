@@ -5,13 +5,17 @@ with 2 workers and scores it against the truth. Cases: the full store (movable b
 box, and without the glass, so the hard cases show. Prints a table and writes section "End to end on the model
 store (paper Tables II, III)" of benchmarks/RESULTS.md.
 
-Usage: ``python benchmarks/bench_pipeline.py [--seeds 0 1 2] [--workers 2]``.
+The findings under the tables are computed from the main table (worst case over every case and seed against
+each target), never written by hand. ``--findings-only`` recomputes them for the table already in RESULTS.md
+without running anything.
+
+Usage: ``python benchmarks/bench_pipeline.py [--seeds 0 1 2] [--workers 2] [--findings-only]``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import datetime
 import resource
 import statistics
 import tempfile
@@ -19,9 +23,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from _results import machine, write_section
+from _results import RESULTS, machine, write_section
 
 from retailmap.catalog import load_catalog
+from retailmap.documents.truth import read_truth
 from retailmap.mapping.departments import SegmentationParams, segment_sides
 from retailmap.mapping.virtual_map import renumber
 from retailmap.processing.evaluate import evaluate_run
@@ -76,7 +81,7 @@ def one(case: dict[str, Any], seed: int, workers: int, root: Path) -> dict[str, 
 
 def _snapped_metrics(res: Any, catalog_path: Path, truth_path: Path) -> dict[str, Any]:
     """Re-segment the run's virtual map with boundaries snapped to the store's standard section width."""
-    truth = json.loads(truth_path.read_text(encoding="utf-8"))
+    truth = read_truth(truth_path)
     catalog = load_catalog(catalog_path)
     params = SegmentationParams(section_width_m=float(truth["section_width_m"]))
     spans, objs = segment_sides(res.virtual_objects, res.sides, catalog, params)
@@ -95,6 +100,68 @@ KEYS = (
     *("len_pct", "len_cm", "label_max", "snap_len_pct", "snap_label_max"),
     *("cls", "ratio", "loc", "fps", "frames", "drive_s", "sim_s", "proc_s"),
 )
+
+
+#: (what, table column, worst is the "max" or the "min", comparison, threshold, unit); columns of ``render``'s table.
+TARGETS = (
+    ("department length error", 1, "max", "<", 5.0, " %"),
+    ("worst department labelling error", 3, "max", "<", 5.0, " %"),
+    ("classification accuracy", 5, "min", ">", 95.0, " %"),
+    ("processing speed", 8, "min", ">=", 4.0, " frames/s"),
+)
+
+
+def _cell(text: str) -> tuple[float, float, float]:
+    """``median (min-max)`` or a single value -> (median, min, max)."""
+    text = text.strip()
+    if "(" not in text:
+        v = float(text)
+        return v, v, v
+    med, rng = text.split("(", 1)
+    lo, hi = rng.rstrip(")").split("-")
+    return float(med), float(lo), float(hi)
+
+
+def findings(table_rows: list[str]) -> str:
+    """Findings computed from the main table's rows: each target's worst case, snapping, the hard cases."""
+    cases = [[c.strip() for c in row.strip().strip("|").split("|")] for row in table_rows]
+    lines = ["Findings (computed by the script from the table above; worst case over every case and seed):", ""]
+    missed = []
+    for what, col, worst, op, limit, unit in TARGETS:
+        vals = [(_cell(c[col])[2 if worst == "max" else 1], c[0]) for c in cases]
+        value, case = (max if worst == "max" else min)(vals, key=lambda v: v[0])
+        ok = {"<": value < limit, ">": value > limit, ">=": value >= limit}[op]
+        failing = [n for v, n in vals if not {"<": v < limit, ">": v > limit, ">=": v >= limit}[op]]
+        lines.append(
+            f"- {what}: worst {value:g}{unit} ({case}); target {op} {limit:g}{unit}: "
+            + ("met in every case" if ok else f"NOT met in {', '.join(failing)}")
+        )
+        if not ok:
+            missed.append(what)
+    lines += [
+        "",
+        f"{len(TARGETS) - len(missed)} of {len(TARGETS)} targets met in every case on every seed"
+        + (f"; not met: {', '.join(missed)}." if missed else "."),
+    ]
+    snap = [(c[0], _cell(c[1]), *(_cell(x) for x in c[4].split("/"))) for c in cases]
+    lower = sum(s_len[0] < base[0] for _, base, s_len, _ in snap)
+    label_up = sum(s_lab[2] > _cell(c[3])[2] for c, (_, _, _, s_lab) in zip(cases, snap, strict=True))
+    lines.append(
+        f"Boundaries snapped to the store's sections: median length error lower in {lower} of {len(snap)} cases, "
+        f"worst labelling error higher in {label_up} of {len(snap)}."
+    )
+    full = next((c for c in cases if c[0].startswith("full")), None)
+    if full is not None:
+        for c in cases:
+            if c is full:
+                continue
+            d_len = _cell(c[1])[0] - _cell(full[1])[0]
+            d_cls = _cell(c[5])[0] - _cell(full[5])[0]
+            lines.append(
+                f"{c[0]} against {full[0]} (medians): length error {d_len:+.2f} points, classification "
+                f"{d_cls:+.2f} points."
+            )
+    return "\n".join(lines)
 
 
 def _row(name: str, results: list[dict[str, Any]]) -> str:
@@ -142,8 +209,26 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             "",
             f"Peak memory: main process {peak_mb:.0f} MB, largest worker {child_mb:.0f} MB (max RSS). Frames are "
             "streamed (at most 2 x workers in flight), so memory does not grow with the video's length.",
+            "",
+            findings(rows),
         ]
     )
+
+
+def refresh_findings() -> str:
+    """Recompute the findings of the section already in RESULTS.md from its own table (nothing is run)."""
+    text = RESULTS.read_text(encoding="utf-8")
+    head = f"## {TITLE}"
+    start = text.index(head) + len(head)
+    end = text.find("\n## ", start)
+    body = text[start : end if end >= 0 else len(text)].strip()
+    measured = body.split("\nFindings", 1)[0].rstrip()
+    lines = measured.splitlines()
+    first = next(i for i, ln in enumerate(lines) if ln.startswith("| case | dept length"))
+    rows = [ln for ln in lines[first + 2 :] if ln.startswith("| ")]
+    rows = rows[: next((i for i, ln in enumerate(rows) if ln.startswith("| case")), len(rows))]
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
+    return f"{measured}\n\n{findings(rows)}\n(Findings recomputed from this table on {stamp} by `--findings-only`.)"
 
 
 def main() -> None:
@@ -152,7 +237,14 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--cases", nargs="+", default=list(CASES))
     ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--findings-only", action="store_true", help="recompute the findings of the table in RESULTS.md")
     args = ap.parse_args()
+    if args.findings_only:
+        body = refresh_findings()
+        print(body)
+        if not args.no_write:
+            write_section(TITLE, body)
+        return
     rows: list[str] = []
     per_dep: dict[str, list[dict[str, Any]]] = {}
     for name in args.cases:

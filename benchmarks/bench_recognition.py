@@ -22,7 +22,7 @@ import cv2
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _results import SHARED, machine, write_section
+from _results import SHARED, machine, read_section, refreshed, table, without_findings, write_section
 
 from retailmap.catalog import Catalog, load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
@@ -79,12 +79,73 @@ def evaluate(name, rank_fn, items):
     }
 
 
+TITLE = "Product recognition"
+TARGET_TOP1 = 85.0
+"""Top-1 target on the real photos with iconic templates (docs/design.md section 12)."""
+
+
+def _pct(cell: str) -> float:
+    return float(cell.rstrip(" %"))
+
+
+def findings(body: str) -> str:
+    """Findings computed from the section's tables: the top-1 target, voting against the baseline, templates."""
+    rows = {r[0]: r for r in table(body, "| method, catalog |")}
+    iconic = {k: v for k, v in rows.items() if k.endswith(", iconic")}
+    voting = {k: v for k, v in iconic.items() if not k.startswith("sparse")}
+    lines = [f"Findings (computed by the script from the tables above; target top-1 >= {TARGET_TOP1:g} %):", ""]
+    for name, r in voting.items():
+        top1, held = _pct(r[1]), _pct(r[3])
+        worst = min(top1, held)
+        verdict = "met" if worst >= TARGET_TOP1 else "NOT met"
+        lines.append(
+            f"- {name}: top-1 {top1:.1f} % ({held:.1f} % without the tuning quarter), top-5 {_pct(r[2]):.1f} %; "
+            f"target {verdict} on both"
+            if verdict == "met"
+            else f"- {name}: top-1 {top1:.1f} % ({held:.1f} % without the tuning quarter), top-5 "
+            f"{_pct(r[2]):.1f} %; target NOT met (worst {worst:.1f} %)"
+        )
+    base = next((v for k, v in iconic.items() if k.startswith("sparse")), None)
+    if base is not None and voting:
+        best_name, best = max(voting.items(), key=lambda kv: _pct(kv[1][1]))
+        lines.append(
+            f"- best voting rule ({best_name}) against the sparse SIFT + RANSAC baseline: "
+            f"{_pct(best[1]) - _pct(base[1]):+.1f} points top-1"
+        )
+    for name, r in iconic.items():
+        extra = rows.get(name.replace(", iconic", ", iconic + extra"))
+        if extra is not None:
+            lines.append(f"- {name.split(',')[0]} with the extra training photos as templates: "
+                         f"{_pct(extra[1]) - _pct(r[1]):+.1f} points top-1")  # fmt: skip
+    per = table(body, "| class | n |")
+    if per:
+        first = [(float(r[2].split("/")[0]), r[0]) for r in per]
+        weakest = ", ".join(f"{c} {v:.0f} %" for v, c in sorted(first)[:3])
+        lines.append(f"- weakest classes (first voting rule, top-1): {weakest}")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--every", type=int, default=1, help="use every N-th photo (quick runs)")
     ap.add_argument("--no-write", action="store_true", help="print only, do not update RESULTS.md")
     ap.add_argument("--skip-nbnn", action="store_true", help="skip the (slow) per-class NBNN runs")
+    ap.add_argument("--findings-only", action="store_true", help="recompute the findings of the table in RESULTS.md")
     args = ap.parse_args()
+    if args.findings_only:
+        measured = without_findings(read_section(TITLE))
+        measured = measured.split("\nParameter search (", 1)[0].rstrip()  # one-off notes: docs/tuning_notes.md
+        # what this script no longer writes: one-off reference figures and the pointer to the search (both moved)
+        measured = measured.replace(
+            " Reference: naive single-scale dense-SIFT Local NBNN summing distances ~49 %; sparse\n"
+            "SIFT + ratio + RANSAC ~80 % on a sample.",
+            "",
+        ).replace("(search below;", "(the search: docs/tuning_notes.md;")
+        body = f"{measured}\n\n{findings(measured)}\n{refreshed()}"
+        print(body)
+        if not args.no_write:
+            write_section(TITLE, body)
+        return
     items = photos(args.every)
     iconic = load_catalog(GROCERY)
     runs = []
@@ -107,8 +168,7 @@ def main() -> None:
         machine(),
         "",
         f"Real photos: `products/grocery_store/photos`, {n} photos of 31 classes (chance 3 %). Whole-image label =",
-        "strongest detection. Reference: naive single-scale dense-SIFT Local NBNN summing distances ~49 %; sparse",
-        "SIFT + ratio + RANSAC ~80 % on a sample.",
+        "strongest detection.",
         "",
         f"Voting parameters (both catalogs): `{PHOTO_PARAMS.scales=}`, `{PHOTO_PARAMS.rotations_deg=}`, "
         f"K_w={PHOTO_PARAMS.descriptors_per_class}, sigma={PHOTO_PARAMS.sigma_px} px, colour_weight="
@@ -116,7 +176,8 @@ def main() -> None:
         f"k={PHOTO_PARAMS.k}, threshold {PHOTO_PARAMS.threshold}, sparse SIFT + RANSAC verification of the top "
         f"{PHOTO_PARAMS.verify_top} classes per detection (ratio {PHOTO_PARAMS.verify_ratio}); chosen on the 62 "
         "`templates_extra_train` photos with the iconic catalog, then "
-        "checked on a tuning quarter of `photos/` (search below; the column without that quarter is untouched data).",
+        "checked on a tuning quarter of `photos/` (the search: docs/tuning_notes.md; the column without that "
+        "quarter is untouched data).",
         "",
         "| method, catalog | top-1 | top-5 | top-1 without the tuning quarter | s / image (median) |",
         "|---|---|---|---|---|",
@@ -139,58 +200,7 @@ def main() -> None:
     body = "\n".join(lines)
     print(body)
     if not args.no_write and args.every == 1:
-        write_section("Product recognition", body + "\n\n" + PARAM_SEARCH)
-
-
-PARAM_SEARCH = "\n".join(
-    [
-        "Parameter search (Local NBNN, hnsw, iconic catalog, evaluated on the 62 `templates_extra_train` photos only):",
-        "",
-        "| change from the previous row | top-1 | top-5 |",
-        "|---|---|---|",
-        "| single native scale, K_w=1000, sigma 8 px, grey SIFT | 29.0 % | 51.6 % |",
-        "| scales (1, 1.4, 2) | 50.0 % | 74.2 % |",
-        "| K_w=3000 | 56.5 % | 77.4 % |",
-        "| sigma 16 px | 62.9 % | 79.0 % |",
-        "| scales (1.2, 1.7, 2.4) | 48.4 % | 74.2 % |",
-        "| rotations (-15, 0, 15) deg | 75.8 % | 90.3 % |",
-        "| chroma features, weight 1.0 | 82.3 % | 93.5 % |",
-        "| per-template share of K_w, crops normalized to 200 px high (needed for photo templates) | 74.2 % | 93.5 % |",
-        "| RootSIFT (the defaults below) | 82.3 % | 96.8 % |",
-        "| (alternatives: 5 rotations +-20 deg: 83.9 %; 4 scales (1, 1.4, 2, 2.8): 79.0 %) | | |",
-        "| (alternatives before RootSIFT: colour weight 0.5 / 1.5: 77.4 %; sigma 24: 82.3 %; k=20: 82.3 %; "
-        "4 scales x 5 rotations: 82.3 %; dist_weight 0.2: 80.6 %; patch 16 / 32 px at the K_w=3000 row: "
-        "51.6 / 54.8 %) | | |",
-        "",
-        "Then on a tuning quarter of `photos/` (every 4th photo from the 2nd, 100 photos; the table above also "
-        "reports the other 299 alone): the defaults 83.0 % / 96.0 %; 5 rotations +-20 deg 84.0 %; sigma 24 px "
-        "82.0 %; extra views squashed to 0.7 width (turned packages) 81.0 %; K_w=6000 82.0 %. All within one or "
-        "two photos of each other, so the simpler defaults were kept.",
-        "",
-        "Verification stage (later; Local NBNN, hnsw, iconic, on the 162 photos of `templates_extra_train` + the "
-        "tuning quarter; before it 81.5 % top-1, right class in the top 3 for 91.4 %): each detection's top 3 "
-        "classes re-weighted p (1 + homography inliers) with sparse SIFT in the box enlarged 25 % per side, ratio "
-        "0.8: 84.0 %; top 5: 84.6 %; ratio 0.75: 84.6 %; plus threshold 40 -> 15 (a detection in more photos, so "
-        "more get verified): 85.8 % (the preset); top 5 with threshold 15: 85.8 %; threshold 5: 84.6 %. Tried and "
-        "not kept: a dense re-score of the top 3 (mean capped NN distance of the box descriptors to the class's "
-        "descriptors at the same place in the template, radius 6-16 px): 76-83 %; fraction of a class's votes in "
-        "its peak: 73 %; convex-hull template masks (white package areas described too): 82.1 %; extra template "
-        "scales 0.6 / 0.85: 82.1 %.",
-        "",
-        "Extra candidates (later still; same 162 tuning photos, scored offline from one pass that stored each "
-        "photo's detections and the inliers of every class in the strongest box; the preset then 85.8 %): the "
-        "right class was outside the strongest detection's top 3 in 8 % of photos, so candidates were added from "
-        "the box's sparse SIFT features (one exact search against all templates' keypoints, a keypoint votes for "
-        "the class of its nearest template keypoint when that beats the nearest of any other class by ratio "
-        "0.8; true class first for 73 %, in the top 3 for 87 %). Top 3 + 1 such class, weight (1 + n): 85.8 %; "
-        "weight (1 + n)^1.5 or ^2: 87.0 % (^2 kept); + 2 classes ^2: 87.0 %; + 3: 87.7 % (1 kept: each extra "
-        "class costs a homography per detection); ratio 0.9 + 1 class: 88.3 "
-        "% (not kept: the same ratio as the verification keeps one setting); verifying the top 5 without extras "
-        "^2: 86.4 %; the top 3 of every class by inliers (a full baseline pass per box, does not scale to large "
-        "catalogs): 85.8 %.",
-        "",
-    ]
-)
+        write_section(TITLE, body + "\n\n" + findings(body))
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _results import machine, write_section
+from _results import machine, read_section, refreshed, table, without_findings, write_section
 
 from retailmap.camera import CameraModel
 from retailmap.catalog import load_catalog
@@ -66,6 +66,33 @@ def run_store(seed: int, step: float, speed: float, params: RecognitionParams, l
     return {"frames": len(views), "products": len(catalog.products), "lib_s": t_lib, "runs": out}
 
 
+TITLE = "Recognition on simulated frames"
+
+
+def findings(body: str) -> str:
+    """Findings computed from the section's table: each method's worst store seed and its totals."""
+    rows = table(body, "| store seed |")
+    lines = ["Findings (computed by the script from the table above):", ""]
+    methods = dict.fromkeys(r[3] for r in rows)
+    for m in methods:
+        seeds = [r for r in rows if r[3] == m and r[0] != "all"]
+        total = next((r for r in rows if r[3] == m and r[0] == "all"), None)
+        worst = {k: min(float(r[i]) for r in seeds) for k, i in (("precision", 7), ("recall", 8), ("label", 9))}
+        head = f"- {m}: worst seed precision {worst['precision']:.3f}, recall {worst['recall']:.3f}, label accuracy "
+        head += f"{worst['label']:.3f}"
+        if total is not None:
+            head += f"; all frames {total[5]} of {total[4]} true products found, {total[6]} false detections"
+        lines.append(head)
+    voting = [r for r in rows if r[0] == "all" and r[3].startswith("dense")]
+    base = [r for r in rows if r[0] == "all" and r[3].startswith("sparse")]
+    if voting and base and float(base[0][8]) > 0:
+        lines.append(
+            f"- dense voting recall {float(voting[0][8]):.3f} against the sparse baseline's {float(base[0][8]):.3f} "
+            f"({float(voting[0][8]) / float(base[0][8]):.1f}x)"
+        )
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", default="0,1")
@@ -73,7 +100,15 @@ def main() -> None:
     ap.add_argument("--speed", type=float, default=0.5, help="robot speed for motion blur (m/s)")
     ap.add_argument("--limit", type=int, default=0, help="at most this many frames per store (0: all)")
     ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--findings-only", action="store_true", help="recompute the findings of the table in RESULTS.md")
     args = ap.parse_args()
+    if args.findings_only:
+        measured = without_findings(read_section(TITLE))
+        body = f"{measured}\n\n{findings(measured)}\n{refreshed()}"
+        print(body)
+        if not args.no_write:
+            write_section(TITLE, body)
+        return
     params = RecognitionParams()
     rows = []
     for seed in (int(s) for s in args.seeds.split(",")):
@@ -111,9 +146,10 @@ def main() -> None:
             f"| {s.accuracy:.3f} | |"
         )
     body = "\n".join(lines)
+    body += "\n\n" + findings(body)
     print(body)
     if not args.no_write:
-        write_section("Recognition on simulated frames", body)
+        write_section(TITLE, body)
 
 
 if __name__ == "__main__":

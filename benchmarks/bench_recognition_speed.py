@@ -33,7 +33,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _results import machine, write_section
+from _results import machine, read_section, write_section
 
 from retailmap.camera import CameraModel
 from retailmap.catalog import Catalog, load_catalog, save_catalog
@@ -50,51 +50,8 @@ STEP_M = 0.3
 SPEED_MPS = 0.5
 SEED = 0
 DEFAULT_FLOOR = RecognitionParams().vote_floor
-FLOOR_SWEEP = (
-    "Choice of the default vote floor (one-off sweep on 2026-12-12, voting stage alone on the same matches, "
-    "20 rendered model-store and 12 large-store frames): floors 0, 0.1, 0.25, 0.5, 0.75, 0.99 give identical "
-    "detections (place, box, label, score) and precision / recall on both; heat maps per frame at 1,000 "
-    "products 902 / 388 / 202 / 113 / 64 / 46 and voting 0.18 / 0.064 / 0.029 / 0.014 / 0.010 / 0.007 s; the "
-    "largest change of a detection's class probability 0 / 0 / 0.011 / 0.036 / 0.040 / 0.074 (model store: 0 "
-    "up to 0.25, 0.009 at 0.5). 0.25 keeps the model store's probabilities exact. On 93 grocery photos (photo"
-    " preset, threshold 15) floors 0, 0.25 and 0.5 rank the same top-5 classes for every photo."
-)
-
-ACCURACY_1000 = """### Accuracy at 1,000 products
-
-Diagnosis (one-off, 2026-12-12; robot-mode settings of the run above: step 5 px frames, k = 10, ef 48, threshold
-40; the benchmark's 10 large-store frames, 64 fully visible products, plus 10 hold-out frames from other views,
-60 products). Nearest-neighbour recall, k, K_w and the threshold are not the cause: exact search scores like
-HNSW; k = 20 / 40 gain 2 products and add false positives; K_w = 2000 does not bind (765 descriptors per product
-on average); every true product has a detection centred on it (none missed), the failing ones score 330-2,400,
-far above 40. All 10 errors are a label given to another variant of the same brand (shared logo, layout and
-colours; band and icon differ), and which variant wins depends on where the frame's 5 px mesh falls on the
-product: shifting the image down by 0-4 px moves label accuracy between 0.84 and 1.00. With equal frame and
-template steps, every descriptor of a product sits at the same sub-mesh offset from a template's mesh, so the
-variant whose template mesh happens to line up better is nearer in the shared regions (in one failure, 83-87 %
-of the descriptors of the shared logo rows were nearer the wrong variant; the distinctive band rows were
-73-90 % nearer the right one, but at 1,000 products the (k+1)th-neighbour background is close there and their
-votes are light). Camera height and shelf heights are fixed, so one offset holds for whole frames and runs: the
-64-product 0.99 was a lucky offset (0.86 at 3-4 px). A frame step coprime to the template step (6 px) meets
-every offset within five descriptors of each product; it is now the default.
-
-| frames | setting | shift 0 px | 1 px | 2 px | 3 px | 4 px | s / frame |
-|---|---|---|---|---|---|---|---|
-| large, benchmark 10 | step 5 (exact search: 0.85 / 0.86 / 0.86 at 0 px) | 0.83 / 0.84 / 0.84 | 0.95 / 0.97 / 0.97 | 0.97 / 1.00 / 1.00 | 0.85 / 0.88 / 0.88 | 0.86 / 0.88 / 0.88 | 0.56 |
-| large, benchmark 10 | step 6 | 0.98 / 0.98 / 0.98 | | 0.98 / 0.98 / 0.98 | | | 0.40 |
-| large, hold-out 10 | step 5 | 0.84 / 0.88 / 0.88 | 1.00 / 1.00 / 1.00 | 1.00 / 1.00 / 1.00 | 0.88 / 0.93 / 0.93 | 0.81 / 0.85 / 0.85 | 0.57 |
-| large, hold-out 10 | step 6 | 0.97 / 0.98 / 0.98 | 0.97 / 0.98 / 0.98 | 0.97 / 0.98 / 0.98 | 0.98 / 1.00 / 1.00 | 0.97 / 0.98 / 0.98 | 0.46 |
-| model, benchmark 10 | step 5 | 0.97 / 0.99 / 0.99 | 0.97 / 0.99 / 0.99 | 0.96 / 0.97 / 0.97 | 0.84 / 0.86 / 0.86 | 0.83 / 0.86 / 0.86 | 0.36 |
-| model, benchmark 10 | step 6 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.99 / 1.00 / 1.00 | 0.24 |
-
-Cells: precision / recall / label accuracy with the frame shifted down by that many pixels (true boxes moved
-along). Step 7 gives 0.98-1.00 too (0.33 s at 1,000 products); step 4 finds every product but precision falls
-to 0.93 (more descriptors, more summed weight against the absolute threshold); step 3 0.79-0.83. Other
-candidates at 1,000 products, step 5, shift 0: HNSW ef 96 / 192 identical to ef 48; exact k = 20 0.85 / 0.88
-/ 0.88, k = 40 0.80 / 0.88 / 0.88. Real photos (photo preset, which inherits the frame step; tuning quarter,
-100 photos): top-1 86 % at step 5, 87 % at step 6, top-5 96 % both, 0.44 -> 0.29 s per photo. The
-250-product row was not re-run."""  # noqa: E501 (markdown table rows)
-"""Kept in the section when the benchmark rewrites it (the one-off diagnosis, not re-measured by this script)."""
+TITLE = "Product recognition speed"
+NOTES = "one-off tuning experiments (vote floor, frame mesh): docs/tuning_notes.md"
 
 
 def sub_catalog(store: Store, full: Catalog, n: int, root: Path) -> tuple[Catalog, set[str]]:
@@ -224,7 +181,17 @@ def main() -> None:
     ap.add_argument("--no-write", action="store_true", help="print only, do not update RESULTS.md")
     ap.add_argument("--frames", type=int, default=10, help="frames per row (the exact-search row uses half)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--findings-only", action="store_true", help="rewrite the section in RESULTS.md without the moved one-off notes"
+    )
     args = ap.parse_args()
+    if args.findings_only:  # the findings are computed at measurement time; only the one-off notes move out
+        measured = read_section(TITLE).split("\n\nChoice of the default vote floor", 1)[0].rstrip()
+        body = measured.replace("aliasing below)", "aliasing, docs/tuning_notes.md)") + f"\n\nSee {NOTES}."
+        print(body)
+        if not args.no_write:
+            write_section(TITLE, body)
+        return
     if args.child:
         print(json.dumps(run_size(**json.loads(args.child))))
         return
@@ -316,7 +283,7 @@ def main() -> None:
         f"{1 / m_on['total']:.1f} frames/s per process on the model store, the paper's 5 px {1 / m5['total']:.1f} "
         f"(precision / recall / label accuracy {m5['precision']:.2f} / {m5['recall']:.2f} / {m5['accuracy']:.2f}; at "
         f"{l5['products']} products {l5['precision']:.2f} / {l5['recall']:.2f} / {l5['accuracy']:.2f}: the mesh "
-        f"aliasing below), an 8 px mesh {1 / m8['total']:.1f}. Memory at "
+        f"aliasing, docs/tuning_notes.md), an 8 px mesh {1 / m8['total']:.1f}. Memory at "
         f"{l_on['products']} products: {l_on['maxrss_mb'] / 1024:.1f} GB peak RSS (target < 4 GB); building the "
         f"library takes {l_on['build_s']:.0f} s and its HNSW index {l_on['index_s']:.0f} s (both cached on disk by "
         "the processing job; this benchmark caches nothing). Detection quality by catalog size on these "
@@ -325,11 +292,11 @@ def main() -> None:
         f"{l_on['recall']:.2f} at {l_on['products']} products ({l_on['true']} true products in those frames); "
         f"HNSW recall@1 against exact search is {m_on['recall_at_1']:.2f} at the model store.",
     ]
-    lines += ["", FLOOR_SWEEP, "", ACCURACY_1000]
+    lines += ["", f"See {NOTES}."]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
-        write_section("Product recognition speed", body)
+        write_section(TITLE, body)
 
 
 if __name__ == "__main__":

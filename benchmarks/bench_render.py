@@ -159,7 +159,9 @@ def main() -> None:
         f"face, {FPS:g} frames/s at {SPEED} m/s, quarter turns on 0.61 m arcs at the corners), streamed by "
         f"`retailmap.sim.render.render_run` with default `RenderParams` / `PhotometricParams`, 640 x 480.\n\n"
         f"{table}\n\nContact sheet (12 frames, {size // 1024} KB): `benchmarks/images/sim_frames.png` "
-        f"(glass door on face {glass_face.id}). The machine's 2 cores were shared with other jobs while this ran.\n"
+        f"(glass door on face {glass_face.id}). Load average (1, 5, 15 min) at the end: "
+        + " / ".join(f"{v:.1f}" for v in os.getloadavg())
+        + f" on {os.cpu_count()} CPUs.\n"
     )
     print(table)
     write_section(text)
