@@ -16,7 +16,9 @@ from typing import Any
 import numpy as np
 
 from ..config import check
+from ..documents.departments import DepartmentsDocument
 from ..documents.truth import TruthDocument
+from ..documents.virtual_map import VirtualObjectDoc
 from ..geometry import FloatArray
 
 
@@ -89,8 +91,8 @@ def _match_face(run: _Face, truth: Sequence[_Face], tol: float) -> _Face | None:
 
 
 def evaluate_run(
-    departments: Mapping[str, Any],
-    objects: Sequence[Mapping[str, Any]],
+    departments: DepartmentsDocument,
+    objects: Sequence[VirtualObjectDoc],
     truth: TruthDocument,
     params: EvalParams | None = None,
 ) -> dict[str, Any]:
@@ -99,10 +101,9 @@ def evaluate_run(
     Parameters
     ----------
     departments
-        The run's ``departments.json``: ``{"sides": [{"side_id", "face_start", "face_end", "departments":
-        [{"department_id", "start_m", "end_m"}]}]}``.
+        The run's ``departments.json`` (:mod:`retailmap.documents.departments`).
     objects
-        The run's virtual objects: each ``{"label", "position": [x, y], "level"}``.
+        The run's virtual objects (``virtual_map.json`` ``objects``, :mod:`retailmap.documents.virtual_map`).
     truth
         The truth document (:func:`~retailmap.documents.truth.read_truth`).
     params
@@ -143,8 +144,8 @@ def evaluate_run(
     true_len: dict[str, float] = {}
     wrong_len: dict[str, float] = {}
     measured: dict[str, float] = {}
-    for side in truth["sides"]:
-        tf = by_id[int(side["id"])]
+    for tside in truth["sides"]:
+        tf = by_id[int(tside["id"])]
         spans = mapped.get(tf.id, [])
         for s0, s1, dep in spans:
             measured[dep] = measured.get(dep, 0.0) + (s1 - s0)
@@ -153,7 +154,7 @@ def evaluate_run(
         pred = np.full(n, "", dtype=object)
         for s0, s1, dep in spans:
             pred[(s >= s0) & (s < s1)] = dep
-        for d in side["departments"]:
+        for d in tside["departments"]:
             m = (s >= float(d["start_m"])) & (s < float(d["end_m"]))
             dep = str(d["department_id"])
             true_len[dep] = true_len.get(dep, 0.0) + float(d["end_m"]) - float(d["start_m"])
@@ -181,7 +182,7 @@ def evaluate_run(
     return result
 
 
-def _object_metrics(objects: Sequence[Mapping[str, Any]], truth: TruthDocument, params: EvalParams) -> dict[str, Any]:
+def _object_metrics(objects: Sequence[VirtualObjectDoc], truth: TruthDocument, params: EvalParams) -> dict[str, Any]:
     """Classification accuracy, recognized-objects ratio (seed 002) and localization error of the objects."""
     products = truth["products"]
     if not products:

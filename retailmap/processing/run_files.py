@@ -1,15 +1,13 @@
 """The files of a processed run (``RUN_DIR``) and how they are written safely.
 
 ``virtual_map.json``
-    ``{"products": [ids in catalog order], "objects": [{"id", "side_id", "start_m", "end_m", "along_m",
-    "level", "position": [x, y], "label", "confidence", "probs": {product_id: p} (top 5), "observations"}]}``
+    :mod:`retailmap.documents.virtual_map` (products in catalog order, soft objects with top-5 probabilities).
 ``departments.json``
-    ``{"sides": [{"side_id", "shelf_id", "face_start", "face_end", "length_m", "departments": [{"department_id",
-    "department_name", "start_m", "end_m", "length_m"}]}], "totals": {department_id: {"name", "length_m"}}}``
+    :mod:`retailmap.documents.departments` (spans per side, totals per department).
 ``departments.csv``
     one row per span: ``side_id, shelf_id, department_id, department_name, start_m, end_m, length_m``
 ``report.json``
-    inputs, ``frames`` ``{"total", "used", "skipped": {reason: count}}``, ``seconds``, timings, metrics.
+    :mod:`retailmap.documents.report` (inputs, frames used / skipped by reason, timings, metrics).
 
 A run is assembled in a staging folder beside ``RUN_DIR`` and moved into place at the end
 (:class:`~.staging.StagedDir`), so an interrupted or failed run never leaves half-written files in ``RUN_DIR``.
@@ -26,6 +24,8 @@ from typing import Any
 import numpy as np
 
 from ..catalog import Catalog
+from ..documents.departments import DepartmentsDocument, DepartmentSpanDoc, SideDoc
+from ..documents.virtual_map import VirtualMapDocument, VirtualObjectDoc
 from ..mapping.departments import department_totals
 from ..mapping.records import DepartmentSpan, SoftObject
 from ..shelves.records import ShelfSide
@@ -36,10 +36,10 @@ def _r(x: float, nd: int = 4) -> float:
     return round(float(x), nd)
 
 
-def virtual_map_dict(objects: Sequence[SoftObject], catalog: Catalog, top_k: int = 5) -> dict[str, Any]:
+def virtual_map_dict(objects: Sequence[SoftObject], catalog: Catalog, top_k: int = 5) -> VirtualMapDocument:
     """The ``virtual_map.json`` document."""
     ids = [p.id for p in catalog.products]
-    out = []
+    out: list[VirtualObjectDoc] = []
     for o in objects:
         order = np.argsort(-o.probs)[:top_k]
         out.append(
@@ -60,14 +60,26 @@ def virtual_map_dict(objects: Sequence[SoftObject], catalog: Catalog, top_k: int
     return {"products": ids, "objects": out}
 
 
-def departments_dict(spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide], catalog: Catalog) -> dict[str, Any]:
+def departments_dict(
+    spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide], catalog: Catalog
+) -> DepartmentsDocument:
     """The ``departments.json`` document: spans per side (sides without objects listed empty) and totals."""
     names = {d.id: d.name for d in catalog.departments}
     by_side: dict[int, list[DepartmentSpan]] = {}
     for s in spans:
         by_side.setdefault(s.side_id, []).append(s)
-    doc_sides = []
+    doc_sides: list[SideDoc] = []
     for side in sides:
+        dept_docs: list[DepartmentSpanDoc] = [
+            {
+                "department_id": s.department_id,
+                "department_name": names.get(s.department_id, s.department_id),
+                "start_m": _r(s.start_m),
+                "end_m": _r(s.end_m),
+                "length_m": _r(s.length_m),
+            }
+            for s in sorted(by_side.get(side.id, []), key=lambda s: s.start_m)
+        ]
         doc_sides.append(
             {
                 "side_id": side.id,
@@ -75,16 +87,7 @@ def departments_dict(spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide]
                 "face_start": [_r(v) for v in side.face_start],
                 "face_end": [_r(v) for v in side.face_end],
                 "length_m": _r(side.face_length),
-                "departments": [
-                    {
-                        "department_id": s.department_id,
-                        "department_name": names.get(s.department_id, s.department_id),
-                        "start_m": _r(s.start_m),
-                        "end_m": _r(s.end_m),
-                        "length_m": _r(s.length_m),
-                    }
-                    for s in sorted(by_side.get(side.id, []), key=lambda s: s.start_m)
-                ],
+                "departments": dept_docs,
             }
         )
     totals = department_totals(spans)
@@ -94,7 +97,7 @@ def departments_dict(spans: Sequence[DepartmentSpan], sides: Sequence[ShelfSide]
     }
 
 
-def write_departments_csv(path: Path, doc: Mapping[str, Any]) -> None:
+def write_departments_csv(path: Path, doc: DepartmentsDocument | Mapping[str, Any]) -> None:
     """Write the spans of a ``departments.json`` document as ``departments.csv``."""
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
