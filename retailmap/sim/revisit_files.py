@@ -43,10 +43,11 @@ def planogram_rows(store: Store) -> list[PlanogramRow]:
         k = (q.side_id, q.level, q.product_id, dept)
         if rows and key == k and q.start_m - rows[-1].end_m < 0.03:
             last = rows[-1]
-            assert last.ends is not None
-            end = store.faces[q.side_id].point(q.end_m)
+            face = store.faces[q.side_id]
+            x0, y0 = last.ends[:2] if last.ends is not None else (float(v) for v in face.point(last.start_m))
+            end = face.point(q.end_m)
             rows[-1] = PlanogramRow(last.side_id, last.start_m, q.end_m, last.level, last.product_id,
-                                    last.facings + 1, dept, (*last.ends[:2], float(end[0]), float(end[1])))  # fmt: skip
+                                    last.facings + 1, dept, (x0, y0, float(end[0]), float(end[1])))  # fmt: skip
         else:
             a, b = store.faces[q.side_id].point(q.start_m), store.faces[q.side_id].point(q.end_m)
             ends = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))

@@ -105,7 +105,8 @@ def camera_from_dict(doc: Any, path: Path = Path("camera.yaml")) -> CameraModel:
         raise UploadError(f"{path}: distortion_model '{model}' not supported (plumb_bob)")
     k = _matrix(doc, "camera_matrix", 9, path)
     d = _matrix(doc, "distortion_coefficients", 5, path)
-    assert isinstance(mount_doc, dict)
+    if not isinstance(mount_doc, dict):  # listed as missing above; this keeps the check local
+        raise UploadError(f"{path}: 'mount' must be a mapping with {', '.join(_MOUNT_KEYS)}")
     mount_values = {key: finite_number(mount_doc[key], f"mount.{key}", path, error=UploadError) for key in _MOUNT_KEYS}
     width, height = (doc[k] for k in ("image_width", "image_height"))
     for key, value in (("image_width", width), ("image_height", height)):
