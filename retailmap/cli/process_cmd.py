@@ -13,6 +13,8 @@ from tqdm import tqdm
 
 from ..config import params_from_config
 from ..documents.report import RunReport
+from ..localization import ScanMatchParams
+from ..mapping.coverage import CoverageParams
 from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
@@ -93,6 +95,8 @@ def stage_params(config: Path | None, workers: int | None, section_width: float 
         projection=params_from_config(ProjectionParams, config, "projection"),
         virtual_map=params_from_config(VirtualMapParams, config, "virtual_map"),
         segmentation=params_from_config(SegmentationParams, config, "segmentation", {"section_width_m": section_width}),
+        scan_match=params_from_config(ScanMatchParams, config, "scan_match"),
+        coverage=params_from_config(CoverageParams, config, "coverage"),
     )
 
 
@@ -135,14 +139,25 @@ def print_summary(report: RunReport, out: Path) -> None:
         f"library's scale); {report.frames_per_second} frames/s"
     )
     print(f"objects: {report.objects}; sides with departments: {report.sides_with_departments} of {report.sides_total}")
+    cov = report.coverage
+    if cov:
+        print(f"sides filmed (>= 90 % of their length): {cov['sides_filmed']} of {cov['sides_total']}")
+    loc = report.localization
+    if loc and loc.get("scan_matching"):
+        rejected = sum(loc["scans_rejected"].values())
+        print(
+            f"poses: {loc['poses_corrected']} of {loc['poses_total']} corrected by scan matching "
+            f"({loc['scans_matched']} scans matched, {rejected} rejected; median shift {loc['median_shift_m']} m)"
+        )
     m = report.metrics
     if m is not None:
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
-            f"classification accuracy {m['classification_accuracy_pct']} %, "
+            f"classification accuracy {m['classification_accuracy_pct']} % of {m['objects_total']} objects "
+            f"(precision {m['object_precision_pct']} %, recall {m['object_recall_pct']} %), "
             f"recognized objects {m['recognized_objects_ratio']}"
         )
     for w in report.warnings:
-        print(f"warning: {w}")
-    for name in ("department_map.png", "virtual_map.png", "departments.csv", "report.json"):
+        print(f"warning: {w}", file=sys.stderr)
+    for name in ("department_map.png", "virtual_map.png", "departments.csv", "poses.csv", "report.json"):
         print(f"wrote {out / name}")

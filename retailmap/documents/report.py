@@ -12,6 +12,8 @@ Schema, version 2::
       "timings_s": {"library", "frames"},  seconds to build/load the template library, to recognize the frames
       "frames_per_second": float or null,  used frames / frame seconds
       "workers": int,
+      "localization": {...},               scan matching summary (``{"scan_matching": false}`` when off)
+      "coverage": {"sides_total", "sides_filmed", "per_side": [{"side_id", "filmed_fraction"}]},
       "warnings": [str],                   a degraded run says so here
       "metrics": {...},                    only when truth was given (:mod:`retailmap.processing.evaluate`)
       "seconds": float                     the whole job
@@ -70,6 +72,8 @@ class RunReport:
     timings_s: dict[str, float]
     frames_per_second: float | None
     workers: int
+    localization: dict[str, Any] | None = None
+    coverage: dict[str, Any] | None = None
     warnings: tuple[str, ...] = ()
     metrics: dict[str, Any] | None = None
     seconds: float | None = None
@@ -98,8 +102,12 @@ class RunReport:
             "timings_s": dict(self.timings_s),
             "frames_per_second": self.frames_per_second,
             "workers": self.workers,
-            "warnings": list(self.warnings),
         }
+        if self.localization is not None:
+            doc["localization"] = self.localization
+        if self.coverage is not None:
+            doc["coverage"] = self.coverage
+        doc["warnings"] = list(self.warnings)
         if self.metrics is not None:
             doc["metrics"] = self.metrics
         if self.seconds is not None:
@@ -131,6 +139,8 @@ def report_from_json(doc: dict[str, Any]) -> RunReport:
         timings_s=dict(doc["timings_s"]),
         frames_per_second=doc.get("frames_per_second"),
         workers=int(doc["workers"]),
+        localization=doc.get("localization"),
+        coverage=doc.get("coverage"),
         warnings=tuple(doc.get("warnings", ())),
         metrics=metrics,
         seconds=doc.get("seconds"),

@@ -1,9 +1,11 @@
 """Process an uploaded run into a department map (docs/design.md sections 1 and 6-9): the product's main job.
 
-upload (bundle folder or bag) -> per frame: pose at its time, laser range along the camera bearing, the side
+upload (bundle folder or bag) -> recorded poses corrected by registering each laser scan to the map
+(:mod:`retailmap.localization`) -> per frame: pose at its time, laser range along the camera bearing, the side
 in view -> recognition (parallel) -> detections projected onto the side -> virtual map -> department
-segmentation per side -> ``RUN_DIR`` files and images (:mod:`retailmap.processing.run_files`) -> metrics if
-truth is given.
+segmentation per side -> coverage of every side by the usable frames, unfilmed stretches cut out of the
+departments and warned about -> ``RUN_DIR`` files and images (:mod:`retailmap.processing.run_files`) ->
+metrics if truth is given.
 """
 
 from __future__ import annotations
@@ -16,13 +18,19 @@ from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from ..catalog import Catalog, load_catalog
 from ..config import check
 from ..documents.report import FrameCounts, ReportInputs, RunReport, write_report
 from ..documents.truth import TruthDocument, read_truth
 from ..errors import CatalogError, NothingUsableError
+from ..localization import ScanMatchParams, correct_track
+from ..mapping.coverage import CoverageParams, CoverageSide, OcclusionGrid, side_coverage
 from ..mapping.departments import SegmentationParams, segment_sides
+from ..mapping.filmed import coverage_entry, coverage_warnings, cut_spans, unfilmed_stretches
 from ..mapping.placement import place_detections
 from ..mapping.projection import ProjectionParams
 from ..mapping.records import DepartmentSpan, SoftObject
@@ -40,7 +48,14 @@ from ..upload.records import Upload
 from .admission import RecognizedFrame, SkippedFrame, admit_frames, recognize_in_order, rescale_frames
 from .evaluate import evaluate_run
 from .frames import recognize_frames
-from .run_files import StagedDir, departments_dict, virtual_map_dict, write_departments_csv, write_json
+from .run_files import (
+    StagedDir,
+    departments_dict,
+    virtual_map_dict,
+    write_departments_csv,
+    write_json,
+    write_poses_csv,
+)
 
 log = logging.getLogger(__name__)
 
@@ -71,18 +86,23 @@ class ProcessParams:
     max_rescale
         Frames that would need a larger factor (or smaller than its inverse) are skipped as ``off_scale``: too
         far for the products to be resolved, or too near to be seen whole.
+    not_filmed_min_m
+        Unfilmed stretches of a side at least this long are cut out of its departments and shown as "not
+        filmed"; shorter gaps between views are bridged by the segmentation.
     """
 
     edge_margin_frac: float = 0.08
     workers: int = 2
     rescale_tolerance: float = 0.1
     max_rescale: float = 2.0
+    not_filmed_min_m: float = 0.3
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
         check(self.workers >= 1, "workers must be >= 1")
         check(self.rescale_tolerance >= 0, "rescale_tolerance must be >= 0")
         check(self.max_rescale >= 1, "max_rescale must be >= 1")
+        check(self.not_filmed_min_m >= 0, "not_filmed_min_m must be >= 0")
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,6 +116,8 @@ class StageParams:
     projection: ProjectionParams = field(default_factory=ProjectionParams)
     virtual_map: VirtualMapParams = field(default_factory=VirtualMapParams)
     segmentation: SegmentationParams = field(default_factory=SegmentationParams)
+    scan_match: ScanMatchParams = field(default_factory=ScanMatchParams)
+    coverage: CoverageParams = field(default_factory=CoverageParams)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -152,6 +174,11 @@ def process_run(
     catalog = load_catalog(catalog_path)
     truth = _load_truth(truth_path, catalog)
     upload = read_upload(upload_path)
+    localization: dict[str, Any] = {"scan_matching": False}
+    if p.scan_match.enabled:
+        fix = correct_track(upload.poses, upload.scans, grid, p.scan_match)
+        upload = dataclasses.replace(upload, poses=fix.poses)
+        localization = fix.summary()
     extraction = extract_shelves(grid, p.shelves)
     sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
     ppm = upload.camera.fx / p.shelves.offset_m
@@ -176,15 +203,27 @@ def process_run(
         max_rescale=p.process.max_rescale,
     )
     t_frames = time.perf_counter()
-    placed, counts = _place_frames(
+    placed, counts, used_views = _place_frames(
         recognize_in_order(rescale_frames(admitted), recognizer), upload, catalog, p, progress
     )
     frame_seconds = time.perf_counter() - t_frames
 
     objects = build_virtual_map(placed, catalog, p.virtual_map)
     spans, final = segment_sides(objects, sides, catalog, p.segmentation)
+    # coverage from the upload itself: what the usable frames saw of the side each was assigned to
+    coverage = side_coverage(
+        upload.camera,
+        np.asarray([pose for pose, _ in used_views], dtype=np.float64).reshape(-1, 3),
+        [CoverageSide.from_shelf_side(s) for s in sides],
+        p.coverage,
+        occlusion=OcclusionGrid.from_grid(grid),
+        frame_sides=[side_id for _, side_id in used_views],
+    )
+    unfilmed = {c.side_id: unfilmed_stretches(c, p.process.not_filmed_min_m) for c in coverage}
+    spans = cut_spans(spans, unfilmed)
     final = renumber(final)
-    warnings = _warnings(counts, len(placed), catalog)
+    dept_of = _object_departments(final, spans)
+    warnings = (*coverage_warnings(coverage, p.coverage.filmed_fraction), *_warnings(counts, len(placed), catalog))
     if not counts.used or not final:
         # an empty result must not replace an earlier RUN_DIR: that would lose the last good map
         skipped_text = ", ".join(f"{n} {k}" for k, n in sorted(counts.skipped.items())) or "none"
@@ -196,7 +235,13 @@ def process_run(
     for w in warnings:
         log.warning(w)
     vm_doc = virtual_map_dict(final, catalog)
-    dep_doc = departments_dict(spans, sides, catalog)
+    dep_doc = departments_dict(
+        spans,
+        sides,
+        catalog,
+        filmed_fraction={c.side_id: c.filmed_fraction for c in coverage},
+        not_filmed=unfilmed,
+    )
     report = RunReport(
         inputs=ReportInputs(str(upload_path), str(map_path), str(catalog_path), _str_or_none(truth_path)),
         frames=counts,
@@ -207,6 +252,8 @@ def process_run(
         timings_s={"library": round(lib_seconds, 3), "frames": round(frame_seconds, 3)},
         frames_per_second=round(counts.used / frame_seconds, 3) if frame_seconds > 0 else None,
         workers=p.process.workers,
+        localization=localization,
+        coverage=coverage_entry(coverage, p.coverage.filmed_fraction),
         warnings=warnings,
         metrics=None if truth is None else evaluate_run(dep_doc, vm_doc["objects"], truth),
     )
@@ -214,10 +261,14 @@ def process_run(
         write_json(stage / "virtual_map.json", vm_doc)
         write_json(stage / "departments.json", dep_doc)
         write_departments_csv(stage / "departments.csv", dep_doc)
-        save_image(render_department_map(grid, extraction.shelves, sides, spans, catalog), stage / "department_map.png")
-        dept_of = _object_departments(final, spans)
+        write_poses_csv(stage / "poses.csv", upload.poses)
         save_image(
-            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of), stage / "virtual_map.png"
+            render_department_map(grid, extraction.shelves, sides, spans, catalog, not_filmed=unfilmed),
+            stage / "department_map.png",
+        )
+        save_image(
+            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of, not_filmed=unfilmed),
+            stage / "virtual_map.png",
         )
         report = dataclasses.replace(report, seconds=round(time.perf_counter() - t_start, 3))
         write_report(report, stage / "report.json")
@@ -231,10 +282,14 @@ def _place_frames(
     catalog: Catalog,
     p: StageParams,
     progress: FrameProgress,
-) -> tuple[list[PlacedDetection], FrameCounts]:
-    """Place the detections of every recognized frame on its side; count the frames used, skipped, rescaled."""
+) -> tuple[list[PlacedDetection], FrameCounts, list[tuple[tuple[float, float, float], int]]]:
+    """Place the detections of every recognized frame on its side; count the frames used, skipped, rescaled.
+
+    Also returns each used frame's pose ``(x, y, yaw)`` and the id of the side it looked at (for coverage).
+    """
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     placed: list[PlacedDetection] = []
+    used_views: list[tuple[tuple[float, float, float], int]] = []
     skipped: Counter[str] = Counter()
     used = rescaled = 0
     for rec in records:
@@ -244,11 +299,12 @@ def _place_frames(
             continue
         f = rec.frame
         used += 1
+        used_views.append(((f.pose.x, f.pose.y, f.pose.yaw), f.view.side.id))
         rescaled += f.window.factor != 1.0
         dets = f.window.unscale(rec.detections, p.process.edge_margin_frac)
         placed.extend(place_detections(dets, upload.camera, f.pose, f.view, f.index, index, p.projection))
         progress(f.index + 1, upload.frame_count)
-    return placed, FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled)
+    return placed, FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled), used_views
 
 
 def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[str, ...]:
