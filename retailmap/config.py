@@ -50,6 +50,9 @@ KNOWN_TABLES = frozenset(
         "localization",
         "scan_match",
         "coverage",
+        "revisit",
+        "confidence",
+        "changes",
     }
 )
 

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
 import zipfile
+from enum import Enum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -17,7 +20,7 @@ from .records import SparseFeatures, TemplateLibrary
 
 #: Environment variable naming the cache folder (set by the CLI's ``--cache DIR``).
 CACHE_ENV = "RETAILMAP_CACHE_DIR"
-_FORMAT = 1
+_FORMAT = 4  # 4: sparse features at one working height, template sizes and colour grids; settings stored
 
 
 def library_key(catalog: Catalog, params: RecognitionParams, pixels_per_metre: float | None) -> str:
@@ -81,12 +84,37 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
         sparse_descriptors=lib.sparse.descriptors,
         sparse_template=lib.sparse.template,
         sparse_template_class=lib.sparse.template_class,
+        sparse_template_size=lib.sparse.template_size,
+        sparse_template_colour=lib.sparse.template_colour,
+        params=np.array(json.dumps(params_to_dict(lib.params)) if lib.params is not None else ""),
     )
     tmp.replace(path)
 
 
-def load_library(path: Path, key: str) -> TemplateLibrary:
+def params_to_dict(params: RecognitionParams) -> dict[str, Any]:
+    """Plain JSON values of every field (enums as strings, tuples as lists)."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(params):
+        v = getattr(params, f.name)
+        out[f.name] = v.value if isinstance(v, Enum) else list(v) if isinstance(v, tuple) else v
+    return out
+
+
+def _params_from_json(text: str) -> RecognitionParams | None:
+    """The stored settings; fields this version does not know are ignored, unusable settings give ``None``."""
+    if not text:
+        return None
+    names = {f.name for f in dataclasses.fields(RecognitionParams)}
+    try:
+        return RecognitionParams(**{k: v for k, v in json.loads(text).items() if k in names})
+    except (TypeError, ValueError):
+        return None
+
+
+def load_library(path: Path, key: str | None = None) -> TemplateLibrary:
     """Read a library written by :func:`save_library`.
+
+    Without ``key`` the file's own is trusted (a worker given the path of the library its parent built).
 
     Raises
     ------
@@ -99,10 +127,13 @@ def load_library(path: Path, key: str) -> TemplateLibrary:
         raise ValueError(f"damaged ({' '.join(str(exc).split()) or type(exc).__name__})") from None
 
 
-def _load_library(path: Path, key: str) -> TemplateLibrary:
+def _load_library(path: Path, key: str | None) -> TemplateLibrary:
     with np.load(path, allow_pickle=False) as z:
+        key = str(z["key"]) if key is None else key
         if str(z["key"]) != key:
             raise ValueError("key mismatch")
+        stored = str(z["params"]) if "params" in z else ""
+        params = _params_from_json(stored)
         ppm = float(z["pixels_per_metre"])
         sparse = SparseFeatures.empty()
         if "sparse_points" in z:  # written by versions with verification
@@ -111,6 +142,8 @@ def _load_library(path: Path, key: str) -> TemplateLibrary:
                 z["sparse_descriptors"].astype(np.float32),
                 z["sparse_template"].astype(np.int32),
                 z["sparse_template_class"].astype(np.int32),
+                z["sparse_template_size"].astype(np.float32).reshape(-1, 2),
+                z["sparse_template_colour"].astype(np.float32),
             )
         return TemplateLibrary(
             product_ids=tuple(str(s) for s in z["product_ids"]),
@@ -124,4 +157,6 @@ def _load_library(path: Path, key: str) -> TemplateLibrary:
             pixels_per_metre=None if np.isnan(ppm) else ppm,
             key=key,
             sparse=sparse,
+            cache_file=path,
+            params=params,
         )
