@@ -51,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     with connect(args.db) as conn:
         report = store_changes(conn, args.store, params, conf)
         sid = store_id(conn, args.store)
-        assert sid is not None
+        if sid is None:
+            raise InputError(f"{args.db}: store {args.store!r} not found")
         grid = store_map(conn, sid)
         dnames = {
             r[0]: r[1] for r in conn.execute("SELECT department_id, name FROM departments WHERE store_id = ?", (sid,))

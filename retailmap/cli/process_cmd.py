@@ -12,6 +12,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..config import params_from_config
+from ..documents.report import RunReport
 from ..localization import ScanMatchParams
 from ..mapping.coverage import CoverageParams
 from ..mapping.departments import SegmentationParams
@@ -129,39 +130,34 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_summary(report: dict[str, object], out: Path) -> None:
+def print_summary(report: RunReport, out: Path) -> None:
     """A few lines a person reads after a run."""
-    fr = report["frames"]
-    assert isinstance(fr, dict)
-    skipped = ", ".join(f"{n} {k}" for k, n in fr["skipped"].items()) or "none"
+    fr = report.frames
+    skipped = ", ".join(f"{n} {k}" for k, n in fr.skipped.items()) or "none"
     print(
-        f"frames: {fr['used']} of {fr['total']} used (skipped: {skipped}; {fr.get('rescaled', 0)} brought to the "
-        f"library's scale); {report['frames_per_second']} frames/s"
+        f"frames: {fr.used} of {fr.total} used (skipped: {skipped}; {fr.rescaled} brought to the "
+        f"library's scale); {report.frames_per_second} frames/s"
     )
-    print(
-        f"objects: {report['objects']}; sides with departments: {report['sides_with_departments']} "
-        f"of {report['sides_total']}"
-    )
-    cov = report.get("coverage")
-    if isinstance(cov, dict):
+    print(f"objects: {report.objects}; sides with departments: {report.sides_with_departments} of {report.sides_total}")
+    cov = report.coverage
+    if cov:
         print(f"sides filmed (>= 90 % of their length): {cov['sides_filmed']} of {cov['sides_total']}")
-    loc = report.get("localization")
-    if isinstance(loc, dict) and loc.get("scan_matching"):
+    loc = report.localization
+    if loc and loc.get("scan_matching"):
         rejected = sum(loc["scans_rejected"].values())
         print(
             f"poses: {loc['poses_corrected']} of {loc['poses_total']} corrected by scan matching "
             f"({loc['scans_matched']} scans matched, {rejected} rejected; median shift {loc['median_shift_m']} m)"
         )
-    m = report.get("metrics")
-    if isinstance(m, dict):
+    m = report.metrics
+    if m is not None:
         print(
             f"department length error {m['department_length_error_pct']} % ({m['department_length_error_cm']} cm), "
             f"classification accuracy {m['classification_accuracy_pct']} % of {m['objects_total']} objects "
             f"(precision {m['object_precision_pct']} %, recall {m['object_recall_pct']} %), "
             f"recognized objects {m['recognized_objects_ratio']}"
         )
-    warnings = report.get("warnings")
-    for w in warnings if isinstance(warnings, list) else []:
+    for w in report.warnings:
         print(f"warning: {w}", file=sys.stderr)
     for name in ("department_map.png", "virtual_map.png", "departments.csv", "poses.csv", "report.json"):
         print(f"wrote {out / name}")

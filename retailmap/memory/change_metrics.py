@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from ..documents.truth import TruthDocument, TruthSide
 from ..errors import TruthError
 from .change_files import ChangesDocument
 from .run_docs import SideRecord
@@ -29,7 +30,7 @@ SIDE_MATCH_M = 0.35
 GAP_MATCH_M = 0.10
 
 
-def _truth_face(side: SideRecord, faces: Sequence[dict[str, Any]]) -> tuple[dict[str, Any], float, float] | None:
+def _truth_face(side: SideRecord, faces: Sequence[TruthSide]) -> tuple[TruthSide, float, float] | None:
     """The truth face a run side lies on, and the along-face positions of the run side's two ends."""
     a, b = np.array(side.start), np.array(side.end)
     u = (b - a) / max(float(np.hypot(*(b - a))), 1e-12)
@@ -63,7 +64,7 @@ def _close(p: Sequence[float], q: dict[str, Any], level: int) -> bool:
     return math.hypot(p[0] - q["position"][0], p[1] - q["position"][1]) <= half + GAP_MATCH_M
 
 
-def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: dict[str, Any]) -> dict[str, Any]:
+def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: TruthDocument) -> dict[str, Any]:
     """Precision and recall of department changes, gaps and moved products against ``truth["changes"]``.
 
     Raises

@@ -1,4 +1,4 @@
-"""Labels kept across runs with evidence counters (seed 000, Algorithm 2; SPEC.md section 6 "Across runs").
+"""Labels kept across runs with evidence counters (seed 000, Algorithm 2; docs/design.md section 7, "Across runs").
 
 The confirmed state of a store is a set of **stretches** (every shelf side cut into cells of
 ``stretch_m``, each holding a department) and of product **slots** (a product at an interval of one side and

@@ -1,4 +1,4 @@
-"""Metrics of a processed run against a ground-truth file (SPEC.md section 8; paper Tables II, III).
+"""Metrics of a processed run against a ground-truth file (docs/design.md section 8; paper Tables II, III).
 
 The truth file is a ``truth.json`` (schema in :mod:`retailmap.documents.truth`), as the simulator writes it; a
 surveyed store can write the same ``sides`` / ``products`` lists. Sides of the run and of the truth are matched
@@ -16,6 +16,9 @@ from typing import Any
 import numpy as np
 
 from ..config import check
+from ..documents.departments import DepartmentsDocument
+from ..documents.truth import TruthDocument
+from ..documents.virtual_map import VirtualObjectDoc
 from ..geometry import FloatArray
 
 
@@ -95,22 +98,21 @@ def _match_face(run: _Face, truth: Sequence[_Face], tol: float) -> _Face | None:
 
 
 def evaluate_run(
-    departments: Mapping[str, Any],
-    objects: Sequence[Mapping[str, Any]],
-    truth: Mapping[str, Any],
+    departments: DepartmentsDocument,
+    objects: Sequence[VirtualObjectDoc],
+    truth: TruthDocument,
     params: EvalParams | None = None,
 ) -> dict[str, Any]:
-    """Compute the SPEC.md section 8 metrics, charging everything the run reports.
+    """Compute the metrics of docs/design.md section 8, charging everything the run reports.
 
     Parameters
     ----------
     departments
-        The run's ``departments.json``: ``{"sides": [{"side_id", "face_start", "face_end", "departments":
-        [{"department_id", "start_m", "end_m"}]}]}``.
+        The run's ``departments.json`` (:mod:`retailmap.documents.departments`).
     objects
-        The run's virtual objects: each ``{"label", "position": [x, y], "level"}``.
+        The run's virtual objects (``virtual_map.json`` ``objects``, :mod:`retailmap.documents.virtual_map`).
     truth
-        The parsed truth file.
+        The truth document (:func:`~retailmap.documents.truth.read_truth`).
     params
         Tolerances.
 
@@ -165,10 +167,10 @@ def evaluate_run(
     wrong_len: dict[str, float] = {}
     placed: dict[str, float] = {}
     misplaced: dict[str, float] = {}
-    for side in truth["sides"]:
-        tf = by_id[int(side["id"])]
+    for tside in truth["sides"]:
+        tf = by_id[int(tside["id"])]
         spans = mapped.get(tf.id, [])
-        here = {str(d["department_id"]) for d in side["departments"]}
+        here = {str(d["department_id"]) for d in tside["departments"]}
         for s0, s1, dep in spans:
             bucket = placed if dep in here else misplaced
             bucket[dep] = bucket.get(dep, 0.0) + (s1 - s0)
@@ -177,7 +179,7 @@ def evaluate_run(
         pred = np.full(n, "", dtype=object)
         for s0, s1, dep in spans:
             pred[(s >= s0) & (s < s1)] = dep
-        for d in side["departments"]:
+        for d in tside["departments"]:
             m = (s >= float(d["start_m"])) & (s < float(d["end_m"]))
             dep = str(d["department_id"])
             true_len[dep] = true_len.get(dep, 0.0) + float(d["end_m"]) - float(d["start_m"])
@@ -217,7 +219,7 @@ def evaluate_run(
 
 
 def object_metrics(
-    objects: Sequence[Mapping[str, Any]], truth: Mapping[str, Any], params: EvalParams | None = None
+    objects: Sequence[VirtualObjectDoc], truth: TruthDocument, params: EvalParams | None = None
 ) -> dict[str, Any]:
     """Classification accuracy over every reported object, object precision and recall, localization error.
 

@@ -114,9 +114,8 @@ def process_job(spec: JobSpec) -> JobOutcome:
     except Exception as exc:  # a bug must fail the job, not kill the worker; the log keeps the traceback
         log.exception("job %s failed", spec.job_id)
         return JobOutcome(spec.job_id, None, f"internal error ({type(exc).__name__}); see the service log")
-    frames = res.report.get("frames", {})
-    warnings = tuple(str(w) for w in res.report.get("warnings", []))
-    return JobOutcome(spec.job_id, res.out, None, int(frames.get("used", 0)), int(frames.get("total", 0)), warnings)
+    frames = res.report.frames
+    return JobOutcome(spec.job_id, res.out, None, frames.used, frames.total, res.report.warnings)
 
 
 class JobFuture(Protocol):

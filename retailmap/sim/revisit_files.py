@@ -14,7 +14,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from ..documents.truth import dumps_truth, read_truth, write_truth
+from ..documents.truth import TruthDocument, dumps_truth, read_truth, write_truth
 from ..errors import TruthError
 from ..maps import save_map
 from ..planogram import PlanogramRow, write_planogram
@@ -43,10 +43,11 @@ def planogram_rows(store: Store) -> list[PlanogramRow]:
         k = (q.side_id, q.level, q.product_id, dept)
         if rows and key == k and q.start_m - rows[-1].end_m < 0.03:
             last = rows[-1]
-            assert last.ends is not None
-            end = store.faces[q.side_id].point(q.end_m)
+            face = store.faces[q.side_id]
+            x0, y0 = last.ends[:2] if last.ends is not None else (float(v) for v in face.point(last.start_m))
+            end = face.point(q.end_m)
             rows[-1] = PlanogramRow(last.side_id, last.start_m, q.end_m, last.level, last.product_id,
-                                    last.facings + 1, dept, (*last.ends[:2], float(end[0]), float(end[1])))  # fmt: skip
+                                    last.facings + 1, dept, (x0, y0, float(end[0]), float(end[1])))  # fmt: skip
         else:
             a, b = store.faces[q.side_id].point(q.start_m), store.faces[q.side_id].point(q.end_m)
             ends = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
@@ -60,7 +61,7 @@ def write_store_planogram(store: Store, catalog_dir: Path) -> Path:
     return write_planogram(planogram_rows(store), catalog_dir / PLANOGRAM_NAME)
 
 
-def load_base_store(base_dir: Path, params: StoreParams | None = None) -> tuple[Store, dict[str, Any]]:
+def load_base_store(base_dir: Path, params: StoreParams | None = None) -> tuple[Store, TruthDocument]:
     """Regenerate the store simulated in ``base_dir`` and check it matches that folder's truth.
 
     Raises
@@ -71,10 +72,11 @@ def load_base_store(base_dir: Path, params: StoreParams | None = None) -> tuple[
     """
     truth_path = base_dir / TRUTH_NAME
     doc = read_truth(truth_path)
-    if doc.get("seed") is None:
+    seed = doc.get("seed")
+    if seed is None:
         raise TruthError(f"{truth_path}: store has no integer seed; it cannot be regenerated")
     p = params or preset(str(doc.get("preset", "model")))
-    store = generate_store(p, int(doc["seed"]))
+    store = generate_store(p, int(seed))
     again = json.loads(dumps_truth(truth_document(store, MAP_NAME, CATALOG_NAME)))
     for key in sorted(set(again) - {"run", "changes"}):
         if again[key] != doc.get(key):
