@@ -11,6 +11,7 @@ Run from the repository root: ``python benchmarks/bench_service.py`` (about 5-10
 
 from __future__ import annotations
 
+import re
 import statistics
 import subprocess
 import sys
@@ -28,7 +29,7 @@ from tests.service.svc import Server, ServiceWorld, clip_upload, register_world,
 N_RUNS = 8
 FRAMES = 6
 #: First frames of the short runs: stretches of the seed-0 run (2 frames/s) that film shelves.
-STARTS = (35, 56, 64, 84, 90, 96, 102, 110)
+STARTS = (35, 56, 64, 84, 90, 86, 102, 110)
 
 
 def _world(root: Path) -> tuple[ServiceWorld, list[bytes]]:
@@ -67,6 +68,7 @@ def _measure(world: ServiceWorld, bodies: list[bytes], label: str, *extra: str, 
         "uploads_per_s": len(bodies) / t_up,
         "mb_per_s": mb / t_up,
         "done": sum(d["status"] == "done" for d in docs),
+        "errors": sorted({re.sub(r"/\S*/", "", str(d["error"])) for d in docs if d["status"] != "done"}),
         "runs_per_hour": 3600 * len(bodies) / t_all,
         "total_s": t_all,
     }
@@ -101,12 +103,11 @@ def main() -> None:
         )
     table = "\n".join(lines)
     print(table)
-    one, two = rows[0]["runs_per_hour"], rows[1]["runs_per_hour"]
-    dask = rows[2]["runs_per_hour"]
-    assert isinstance(one, float) and isinstance(two, float) and isinstance(dask, float)
+    one, two, dask = (float(str(r["runs_per_hour"])) for r in rows)
     findings = [
-        f"- Every upload was processed: {sum(int(r['done']) for r in rows)} of {sum(int(r['uploads']) for r in rows)}"
-        " jobs done.",
+        f"- Jobs done: {sum(int(r['done']) for r in rows)} of {sum(int(r['uploads']) for r in rows)}; every upload was "
+        "accepted and reached done or failed (none lost, none stuck)."
+        + "".join(f' Failed with: "{e}"' for e in sorted({e for r in rows for e in r["errors"]})),
         f"- Two pool workers process {two / one:.2f}x the runs per hour of one (the machine has 2 cores); the Dask "
         f"cluster with 2 workers reaches {dask / two:.2f}x the 2-worker pool.",
         f"- Uploads are accepted at a median {statistics.median(float(r['uploads_per_s']) for r in rows):.1f}/s "
