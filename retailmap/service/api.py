@@ -11,7 +11,6 @@ from __future__ import annotations
 import shutil
 import sqlite3
 from collections.abc import AsyncIterator, Iterator
-from pathlib import Path
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, Header, HTTPException, Request
@@ -210,8 +209,3 @@ def store_find(store: str, q: str, conn: Conn, who: Who) -> dict[str, Any]:
         return bridge.find(conn, store, q, MAP_SCALE)
     except InputError as exc:  # e.g. no run recorded yet
         raise HTTPException(409, str(exc)) from None
-
-
-def run_dir_of(st: ServiceState, job: jobs.Job) -> Path:
-    """A job's RUN_DIR."""
-    return st.job_folder(job.id) / "run"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 import sqlite3
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from .dispatcher import Dispatcher
@@ -29,7 +29,6 @@ class ServiceState:
     data_dir: Path
     connect: Callable[[], sqlite3.Connection]
     dispatcher: Dispatcher | None = None
-    started: list[str] = field(default_factory=list)
 
     def job_folder(self, job_id: str) -> Path:
         """The folder of a job's upload, progress and RUN_DIR (inside the data folder)."""

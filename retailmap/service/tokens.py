@@ -1,4 +1,4 @@
-"""Tokens in the store database: created (stored as digests), looked up, revoked."""
+"""Tokens in the store database: created (stored as digests) and looked up (a set ``revoked_at`` disables one)."""
 
 from __future__ import annotations
 
@@ -27,12 +27,3 @@ def lookup(conn: sqlite3.Connection, token: str) -> Principal | None:
     if row is None:
         return None
     return Principal(int(row[0]), None if row[1] is None else str(row[1]), Role(row[2]))
-
-
-def revoke(conn: sqlite3.Connection, token_id: int) -> bool:
-    """Revoke a token by id; returns whether one was revoked."""
-    with conn:
-        cur = conn.execute(
-            "UPDATE tokens SET revoked_at = ? WHERE id = ? AND revoked_at IS NULL", (jobs.now(), token_id)
-        )
-    return cur.rowcount == 1
