@@ -138,6 +138,11 @@ def print_summary(report: RunReport, out: Path) -> None:
         f"frames: {fr.used} of {fr.total} used (skipped: {skipped}; {fr.rescaled} brought to the "
         f"library's scale); {report.frames_per_second} frames/s"
     )
+    if report.stages_s is not None:
+        st = report.stages_s.to_json()
+        wall = st.pop("wall")
+        parts = ", ".join(f"{k} {v:.1f}" for k, v in st.items())
+        print(f"seconds: {wall:.1f} in all; per stage {parts} (recognition summed over {report.workers} workers)")
     print(f"objects: {report.objects}; sides with departments: {report.sides_with_departments} of {report.sides_total}")
     cov = report.coverage
     if cov:

@@ -4,12 +4,14 @@ Two stages of the processing job, each a generator over typed records in frame o
 
 1. :func:`admit_frames` streams every frame of the upload as an :class:`AdmittedFrame` (its pose at the frame's
    time, the shelf side it looks at, the factor that brings its products to the library's scale) or a
-   :class:`SkippedFrame` with the reason (:data:`SKIP_REASONS`).
+   :class:`SkippedFrame` with the reason (:data:`SKIP_REASONS`); between 1 and 2,
+   :func:`~retailmap.processing.selection.select_frames` may turn admitted frames whose shelf stretch enough
+   others see into :class:`SparedFrame` (used, not recognized).
 2. :func:`rescale_frames` turns each admitted frame into a :class:`ScaledFrame`: the image recognition sees and
    the window that maps its detections back to frame pixels.
 3. :func:`recognize_in_order` sends the scaled images through a recognizer (e.g.
    :func:`~retailmap.processing.frames.recognize_frames`, parallel) and yields each frame's
-   :class:`RecognizedFrame` or :class:`SkippedFrame`, still in frame order.
+   :class:`RecognizedFrame` (or the skipped / spared record), still in frame order.
 
 Nothing is counted here; the job counts the records it receives.
 """
@@ -27,7 +29,7 @@ import numpy.typing as npt
 from ..errors import RetailmapError
 from ..geometry import Pose2D, transform_points
 from ..mapping.projection import FrameView, ProjectionParams, view_depth, view_of_frame
-from ..recognition.records import Detection
+from ..recognition.records import Detection, Timings
 from ..recognition.rescale import ScaleWindow, to_library_scale
 from ..shelves.records import ShelfSide
 from ..upload.ingest import IngestParams, iter_frames
@@ -77,6 +79,18 @@ class SkippedFrame:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class SparedFrame:
+    """A usable frame that is not recognized: enough recognized frames see its stretch of shelf.
+
+    Made by :func:`~retailmap.processing.selection.select_frames`; it still counts as used, for coverage too.
+    """
+
+    index: int
+    pose: Pose2D
+    view: FrameView
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class ScaledFrame:
     """An admitted frame brought to the library's scale: what recognition sees.
 
@@ -103,6 +117,8 @@ class RecognizedFrame:
 
     frame: ScaledFrame
     detections: tuple[Detection, ...]
+    timings: Timings | None = None
+    """Seconds per recognition stage on this frame, when the recognizer measured them."""
 
 
 FrameRecord = AdmittedFrame | SkippedFrame
@@ -184,13 +200,15 @@ def admit_frames(
         yield AdmittedFrame(index, item.frame.image, item.pose, view, factor)
 
 
-def rescale_frames(records: Iterable[FrameRecord]) -> Iterator[ScaledFrame | SkippedFrame]:
+def rescale_frames(
+    records: Iterable[FrameRecord | SparedFrame],
+) -> Iterator[ScaledFrame | SkippedFrame | SparedFrame]:
     """Bring every admitted frame to the library's scale (:func:`~retailmap.recognition.rescale.to_library_scale`).
 
-    Skipped frames pass through unchanged, so the stream stays in frame order.
+    Skipped and spared frames pass through unchanged, so the stream stays in frame order.
     """
     for rec in records:
-        if isinstance(rec, SkippedFrame):
+        if isinstance(rec, SkippedFrame | SparedFrame):
             yield rec
             continue
         image, window = to_library_scale(rec.image, rec.scale)
@@ -198,13 +216,13 @@ def rescale_frames(records: Iterable[FrameRecord]) -> Iterator[ScaledFrame | Ski
 
 
 def recognize_in_order(
-    records: Iterable[ScaledFrame | SkippedFrame], recognizer: Recognizer
-) -> Iterator[RecognizedFrame | SkippedFrame]:
-    """Recognize the scaled frames of a stream, passing skipped frames through, all in frame order.
+    records: Iterable[ScaledFrame | SkippedFrame | SparedFrame], recognizer: Recognizer
+) -> Iterator[RecognizedFrame | SkippedFrame | SparedFrame]:
+    """Recognize the scaled frames of a stream, passing skipped and spared frames through, all in frame order.
 
     The stream is consumed lazily: the recognizer holds only the frames it has in flight.
     """
-    waiting: deque[ScaledFrame | SkippedFrame] = deque()
+    waiting: deque[ScaledFrame | SkippedFrame | SparedFrame] = deque()
 
     def images() -> Iterator[tuple[int, Image]]:
         for rec in records:
@@ -214,13 +232,13 @@ def recognize_in_order(
 
     for result in recognizer(images()):
         rec = waiting.popleft()
-        while isinstance(rec, SkippedFrame):
+        while not isinstance(rec, ScaledFrame):
             yield rec
             rec = waiting.popleft()
         if rec.index != result.index:
             raise RetailmapError(f"recognizer returned frame {result.index} where frame {rec.index} was due")
-        yield RecognizedFrame(rec, result.detections)
-    for rec in waiting:  # skipped frames after the last recognized one
-        if not isinstance(rec, SkippedFrame):
+        yield RecognizedFrame(rec, result.detections, result.timings)
+    for rec in waiting:  # skipped and spared frames after the last recognized one
+        if isinstance(rec, ScaledFrame):
             raise RetailmapError(f"recognizer returned no result for frame {rec.index}")
         yield rec

@@ -21,10 +21,10 @@ import numpy.typing as npt
 
 from ..errors import WorkerError
 from ..recognition.cache import load_library
-from ..recognition.detect import recognize
+from ..recognition.detect import recognize_frame
 from ..recognition.library import TemplateLibrary
 from ..recognition.params import RecognitionParams
-from ..recognition.records import Detection
+from ..recognition.records import Detection, Timings
 from ..workers import worker_pool
 
 log = logging.getLogger(__name__)
@@ -32,10 +32,11 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True, slots=True)
 class FrameResult:
-    """The detections of one frame."""
+    """The detections of one frame, and the seconds each recognition stage took on it."""
 
     index: int
     detections: tuple[Detection, ...]
+    timings: Timings | None = None
 
 
 _WORKER: dict[str, Any] = {}
@@ -50,7 +51,14 @@ def _init_worker(library_file: str | None, library: TemplateLibrary | None, para
 
 
 def _work(index: int, image: npt.NDArray[np.uint8]) -> FrameResult:
-    return FrameResult(index, tuple(recognize(image, _WORKER["library"], _WORKER["params"])))
+    return _recognized(index, image, _WORKER["library"], _WORKER["params"])
+
+
+def _recognized(
+    index: int, image: npt.NDArray[np.uint8], library: TemplateLibrary, params: RecognitionParams
+) -> FrameResult:
+    res = recognize_frame(image, library, params)
+    return FrameResult(index, tuple(res.detections), res.timings)
 
 
 def recognize_frames(
@@ -76,7 +84,7 @@ def recognize_frames(
     """
     if workers <= 1:
         for index, image in frames:
-            yield FrameResult(index, tuple(recognize(image, library, params)))
+            yield _recognized(index, image, library, params)
         return
     # workers ignore Ctrl-C, die with this process and are killed at once if anything here raises (an
     # interruption included), so stopping never waits for the frames in flight (retailmap.workers)

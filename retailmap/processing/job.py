@@ -24,7 +24,7 @@ import numpy as np
 
 from ..catalog import Catalog, load_catalog
 from ..config import check
-from ..documents.report import FrameCounts, ReportInputs, RunReport, write_report
+from ..documents.report import FrameCounts, ReportInputs, RunReport, StageTimings, write_report
 from ..documents.truth import TruthDocument, read_truth
 from ..errors import CatalogError, NothingUsableError
 from ..localization import ScanMatchParams, correct_track
@@ -45,7 +45,14 @@ from ..shelves.records import ShelfSide
 from ..upload.any_upload import read_upload
 from ..upload.ingest import IngestParams
 from ..upload.records import Upload
-from .admission import RecognizedFrame, SkippedFrame, admit_frames, recognize_in_order, rescale_frames
+from .admission import (
+    RecognizedFrame,
+    SkippedFrame,
+    SparedFrame,
+    admit_frames,
+    recognize_in_order,
+    rescale_frames,
+)
 from .evaluate import evaluate_run
 from .frames import recognize_frames
 from .run_files import (
@@ -56,12 +63,18 @@ from .run_files import (
     write_json,
     write_poses_csv,
 )
+from .selection import select_frames
+from .stage_clock import StageClock
 
 log = logging.getLogger(__name__)
 
 
 #: Called as ``progress(frames_done, frames_total)``.
 FrameProgress = Callable[[int, int], None]
+
+
+#: The :class:`~retailmap.recognition.records.Timings` fields, as named in ``report.json``'s ``stages_s``.
+_RECOGNITION_STAGES = ("sift", "search", "voting", "verification")
 
 
 def _no_progress(done: int, total: int) -> None:
@@ -89,6 +102,11 @@ class ProcessParams:
     not_filmed_min_m
         Unfilmed stretches of a side at least this long are cut out of its departments and shown as "not
         filmed"; shorter gaps between views are bridged by the segmentation.
+    min_views
+        Frame selection (:func:`~retailmap.processing.selection.select_frames`): frames are recognized at most
+        1 / ``min_views`` of a frame's shelf footprint apart, so every stretch of a side is in about this many
+        recognized frames; the frames between are spared (used for coverage, not recognized). 0 recognizes
+        every usable frame.
     """
 
     edge_margin_frac: float = 0.08
@@ -96,6 +114,7 @@ class ProcessParams:
     rescale_tolerance: float = 0.1
     max_rescale: float = 2.0
     not_filmed_min_m: float = 0.3
+    min_views: float = 0.0
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
@@ -103,6 +122,7 @@ class ProcessParams:
         check(self.rescale_tolerance >= 0, "rescale_tolerance must be >= 0")
         check(self.max_rescale >= 1, "max_rescale must be >= 1")
         check(self.not_filmed_min_m >= 0, "not_filmed_min_m must be >= 0")
+        check(0 <= self.min_views <= 100, "min_views must be in [0, 100]")
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,6 +189,7 @@ def process_run(
         Bad inputs, with the file named.
     """
     t_start = time.perf_counter()
+    clock = StageClock()
     p = params or StageParams()
     grid = load_map(map_path)
     catalog = load_catalog(catalog_path)
@@ -176,14 +197,16 @@ def process_run(
     upload = read_upload(upload_path)
     localization: dict[str, Any] = {"scan_matching": False}
     if p.scan_match.enabled:
-        fix = correct_track(upload.poses, upload.scans, grid, p.scan_match)
+        with clock.stage("localization"):
+            fix = correct_track(upload.poses, upload.scans, grid, p.scan_match)
         upload = dataclasses.replace(upload, poses=fix.poses)
         localization = fix.summary()
     extraction = extract_shelves(grid, p.shelves)
     sides = shelf_sides(extraction.shelves, grid, p.shelves).sides
     ppm = upload.camera.fx / p.shelves.offset_m
     t_lib = time.perf_counter()
-    library = build_library(catalog, p.recognition, pixels_per_metre=ppm)
+    with clock.stage("library"):
+        library = build_library(catalog, p.recognition, pixels_per_metre=ppm)
     lib_seconds = time.perf_counter() - t_lib
     recognizer = functools.partial(
         recognize_frames,
@@ -193,8 +216,9 @@ def process_run(
         pixels_per_metre=ppm,
         workers=p.process.workers,
     )
+    frames = upload.frames
     admitted = admit_frames(
-        upload,
+        dataclasses.replace(upload, frames=lambda: clock.timed(frames(), "decode")),
         sides,
         p.shelves.offset_m,
         ingest=p.ingest,
@@ -202,24 +226,34 @@ def process_run(
         rescale_tolerance=p.process.rescale_tolerance,
         max_rescale=p.process.max_rescale,
     )
+    selected = select_frames(
+        clock.timed(admitted, "admission"),
+        upload.camera,
+        min_views=p.process.min_views,
+        edge_margin_frac=p.process.edge_margin_frac,
+        projection=p.projection,
+    )
+    scaled = clock.timed(rescale_frames(clock.timed(selected, "admission")), "admission")
     t_frames = time.perf_counter()
     placed, counts, used_views = _place_frames(
-        recognize_in_order(rescale_frames(admitted), recognizer), upload, catalog, p, progress
+        recognize_in_order(scaled, recognizer), upload, catalog, p, progress, clock
     )
     frame_seconds = time.perf_counter() - t_frames
 
-    objects = build_virtual_map(placed, catalog, p.virtual_map)
-    spans, final = segment_sides(objects, sides, catalog, p.segmentation)
+    with clock.stage("segmentation"):
+        objects = build_virtual_map(placed, catalog, p.virtual_map)
+        spans, final = segment_sides(objects, sides, catalog, p.segmentation)
     # coverage from the upload itself: what the usable frames saw of the side each was assigned to
-    coverage = side_coverage(
-        upload.camera,
-        np.asarray([pose for pose, _ in used_views], dtype=np.float64).reshape(-1, 3),
-        [CoverageSide.from_shelf_side(s) for s in sides],
-        p.coverage,
-        occlusion=OcclusionGrid.from_grid(grid),
-        frame_sides=[side_id for _, side_id in used_views],
-    )
-    unfilmed = {c.side_id: unfilmed_stretches(c, p.process.not_filmed_min_m) for c in coverage}
+    with clock.stage("coverage"):
+        coverage = side_coverage(
+            upload.camera,
+            np.asarray([pose for pose, _ in used_views], dtype=np.float64).reshape(-1, 3),
+            [CoverageSide.from_shelf_side(s) for s in sides],
+            p.coverage,
+            occlusion=OcclusionGrid.from_grid(grid),
+            frame_sides=[side_id for _, side_id in used_views],
+        )
+        unfilmed = {c.side_id: unfilmed_stretches(c, p.process.not_filmed_min_m) for c in coverage}
     spans = cut_spans(spans, unfilmed)
     final = renumber(final)
     dept_of = _object_departments(final, spans)
@@ -257,7 +291,7 @@ def process_run(
         warnings=warnings,
         metrics=None if truth is None else evaluate_run(dep_doc, vm_doc["objects"], truth),
     )
-    with StagedDir(out) as stage:
+    with StagedDir(out) as stage, clock.stage("rendering"):
         write_json(stage / "virtual_map.json", vm_doc)
         write_json(stage / "departments.json", dep_doc)
         write_departments_csv(stage / "departments.csv", dep_doc)
@@ -270,41 +304,55 @@ def process_run(
             render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of, not_filmed=unfilmed),
             stage / "virtual_map.png",
         )
-        report = dataclasses.replace(report, seconds=round(time.perf_counter() - t_start, 3))
+        wall = time.perf_counter() - t_start
+        stages = StageTimings(**clock.seconds(), wall=wall)
+        report = dataclasses.replace(report, seconds=round(wall, 3), stages_s=stages)
         write_report(report, stage / "report.json")
     log.info("processed %s: %d/%d frames used, %d objects", upload_path, counts.used, counts.total, len(final))
     return RunResult(Path(out), tuple(final), tuple(spans), report, tuple(objects), tuple(sides))
 
 
 def _place_frames(
-    records: Iterable[RecognizedFrame | SkippedFrame],
+    records: Iterable[RecognizedFrame | SkippedFrame | SparedFrame],
     upload: Upload,
     catalog: Catalog,
     p: StageParams,
     progress: FrameProgress,
+    clock: StageClock,
 ) -> tuple[list[PlacedDetection], FrameCounts, list[tuple[tuple[float, float, float], int]]]:
     """Place the detections of every recognized frame on its side; count the frames used, skipped, rescaled.
 
     Also returns each used frame's pose ``(x, y, yaw)`` and the id of the side it looked at (for coverage).
+    The recognition stages' seconds of every frame and the placement's own go to ``clock``.
     """
     index = {prod.id: i for i, prod in enumerate(catalog.products)}
     placed: list[PlacedDetection] = []
     used_views: list[tuple[tuple[float, float, float], int]] = []
     skipped: Counter[str] = Counter()
-    used = rescaled = 0
+    used = rescaled = recognized = 0
     for rec in records:
         if isinstance(rec, SkippedFrame):
             skipped[rec.reason] += 1
             progress(rec.index + 1, upload.frame_count)
             continue
-        f = rec.frame
         used += 1
+        if isinstance(rec, SparedFrame):
+            used_views.append(((rec.pose.x, rec.pose.y, rec.pose.yaw), rec.view.side.id))
+            progress(rec.index + 1, upload.frame_count)
+            continue
+        f = rec.frame
+        recognized += 1
         used_views.append(((f.pose.x, f.pose.y, f.pose.yaw), f.view.side.id))
         rescaled += f.window.factor != 1.0
-        dets = f.window.unscale(rec.detections, p.process.edge_margin_frac)
-        placed.extend(place_detections(dets, upload.camera, f.pose, f.view, f.index, index, p.projection))
+        if rec.timings is not None:
+            for stage, seconds in zip(_RECOGNITION_STAGES, dataclasses.astuple(rec.timings), strict=True):
+                clock.add(stage, seconds)
+        with clock.stage("placement"):
+            dets = f.window.unscale(rec.detections, p.process.edge_margin_frac)
+            placed.extend(place_detections(dets, upload.camera, f.pose, f.view, f.index, index, p.projection))
         progress(f.index + 1, upload.frame_count)
-    return placed, FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled), used_views
+    counts = FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled, recognized)
+    return placed, counts, used_views
 
 
 def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[str, ...]:

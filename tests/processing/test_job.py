@@ -55,7 +55,11 @@ def test_run_dir_files(processed):
     fr = rep["frames"]
     assert fr["used"] + sum(fr["skipped"].values()) == fr["total"]
     assert 0 < fr["rescaled"] < fr["used"]  # the robot swerves round the box and turns at end-stands
-    assert rep["seconds"] > 0 and rep["version"] == 2
+    assert rep["seconds"] > 0 and rep["version"] == 3
+    st = rep["stages_s"]  # every stage ran and was timed; the main-process stages fit in the wall time
+    assert all(st[k] > 0 for k in ("decode", "admission", "sift", "search", "voting", "placement", "rendering"))
+    main_process = sum(v for k, v in st.items() if k not in ("sift", "search", "voting", "verification", "wall"))
+    assert main_process <= st["wall"] + 1e-3
 
 
 def test_model_store_accuracy(processed):
