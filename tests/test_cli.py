@@ -50,3 +50,27 @@ def test_process_section_width_option(tmp_path, capsys):
     code = main(["process", str(tmp_path), "--map", "m.yaml", "--catalog", "c", "--out", "o", "--section-width", "-1"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and "--section-width" in err and len(err.splitlines()) == 1
+
+
+def test_process_summary_prints_the_stages(tmp_path, capsys):
+    """After `process`, one line gives the job's seconds and each stage's, recognition summed over the workers."""
+    from retailmap.cli.process_cmd import print_summary
+    from retailmap.documents.report import FrameCounts, ReportInputs, RunReport, StageTimings
+
+    rep = RunReport(
+        inputs=ReportInputs("u", "m.yaml", "c"),
+        frames=FrameCounts(10, 8, {"no_side": 2}, 0, 3),
+        detections=5,
+        objects=4,
+        sides_with_departments=2,
+        sides_total=2,
+        timings_s={},
+        frames_per_second=2.0,
+        workers=2,
+        stages_s=StageTimings(decode=1.25, sift=12.0, wall=20.0),
+    )
+    print_summary(rep, tmp_path)
+    out = capsys.readouterr().out
+    assert "frames recognized: 3 of 8" in out
+    line = next(ln for ln in out.splitlines() if ln.startswith("seconds:"))
+    assert "20.0 in all" in line and "decode 1.2" in line and "sift 12.0" in line and "2 workers" in line

@@ -138,6 +138,8 @@ def print_summary(report: RunReport, out: Path) -> None:
         f"frames: {fr.used} of {fr.total} used (skipped: {skipped}; {fr.rescaled} brought to the "
         f"library's scale); {report.frames_per_second} frames/s"
     )
+    if fr.recognized is not None and fr.recognized < fr.used:
+        print(f"frames recognized: {fr.recognized} of {fr.used} (the others' shelf is seen by enough of them)")
     if report.stages_s is not None:
         st = report.stages_s.to_json()
         wall = st.pop("wall")
