@@ -291,19 +291,20 @@ def process_run(
         warnings=warnings,
         metrics=None if truth is None else evaluate_run(dep_doc, vm_doc["objects"], truth),
     )
-    with StagedDir(out) as stage, clock.stage("rendering"):
-        write_json(stage / "virtual_map.json", vm_doc)
-        write_json(stage / "departments.json", dep_doc)
-        write_departments_csv(stage / "departments.csv", dep_doc)
-        write_poses_csv(stage / "poses.csv", upload.poses)
-        save_image(
-            render_department_map(grid, extraction.shelves, sides, spans, catalog, not_filmed=unfilmed),
-            stage / "department_map.png",
-        )
-        save_image(
-            render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of, not_filmed=unfilmed),
-            stage / "virtual_map.png",
-        )
+    with StagedDir(out) as stage:
+        with clock.stage("rendering"):
+            write_json(stage / "virtual_map.json", vm_doc)
+            write_json(stage / "departments.json", dep_doc)
+            write_departments_csv(stage / "departments.csv", dep_doc)
+            write_poses_csv(stage / "poses.csv", upload.poses)
+            save_image(
+                render_department_map(grid, extraction.shelves, sides, spans, catalog, not_filmed=unfilmed),
+                stage / "department_map.png",
+            )
+            save_image(
+                render_virtual_map(grid, extraction.shelves, sides, final, catalog, dept_of, not_filmed=unfilmed),
+                stage / "virtual_map.png",
+            )
         wall = time.perf_counter() - t_start
         stages = StageTimings(**clock.seconds(), wall=wall)
         report = dataclasses.replace(report, seconds=round(wall, 3), stages_s=stages)
