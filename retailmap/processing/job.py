@@ -106,7 +106,10 @@ class ProcessParams:
         Frame selection (:func:`~retailmap.processing.selection.select_frames`): frames are recognized at most
         1 / ``min_views`` of a frame's shelf footprint apart, so every stretch of a side is in about this many
         recognized frames; the frames between are spared (used for coverage, not recognized). 0 recognizes
-        every usable frame.
+        every usable frame. The default 2 matches the virtual map's ``min_observations`` (an object needs two
+        views): on the model store (seed 0, 4 frames/s) it recognizes 148 of 443 usable frames with the same
+        department length error (0.61 % vs 0.75 %) and worst department (1.29 %); 1.5 (113 frames) loses
+        objects seen once (recall 56 %), 1 (79 frames) whole departments (``benchmarks/tune_selection.py``).
     """
 
     edge_margin_frac: float = 0.08
@@ -114,7 +117,7 @@ class ProcessParams:
     rescale_tolerance: float = 0.1
     max_rescale: float = 2.0
     not_filmed_min_m: float = 0.3
-    min_views: float = 0.0
+    min_views: float = 2.0
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
