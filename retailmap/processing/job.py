@@ -108,8 +108,10 @@ class ProcessParams:
         recognized frames; the frames between are spared (used for coverage, not recognized). 0 recognizes
         every usable frame. The default 2 matches the virtual map's ``min_observations`` (an object needs two
         views): on the model store (seed 0, 4 frames/s) it recognizes 148 of 443 usable frames with the same
-        department length error (0.61 % vs 0.75 %) and worst department (1.29 %); 1.5 (113 frames) loses
-        objects seen once (recall 56 %), 1 (79 frames) whole departments (``benchmarks/tune_selection.py``).
+        department length error (0.61 % vs 0.75 %) and worst department (1.29 %), classification 98.5 % (97.7),
+        but object recall 76 % (100 %): products seen in only two views, one of them missed, drop out of the
+        virtual map. 1.5 (113 frames) keeps 56 % of the objects, 1 (79 frames) loses whole departments
+        (``benchmarks/tune_selection.py``). Use 0 when the virtual map's product list matters more than speed.
     """
 
     edge_margin_frac: float = 0.08
