@@ -106,12 +106,12 @@ class ProcessParams:
         Frame selection (:func:`~retailmap.processing.selection.select_frames`): frames are recognized at most
         1 / ``min_views`` of a frame's shelf footprint apart, so every stretch of a side is in about this many
         recognized frames; the frames between are spared (used for coverage, not recognized). 0 recognizes
-        every usable frame. The default 2 matches the virtual map's ``min_observations`` (an object needs two
-        views): on the model store (seed 0, 4 frames/s) it recognizes 148 of 443 usable frames with the same
-        department length error (0.61 % vs 0.75 %) and worst department (1.29 %), classification 98.5 % (97.7),
-        but object recall 76 % (100 %): products seen in only two views, one of them missed, drop out of the
-        virtual map. 1.5 (113 frames) keeps 56 % of the objects, 1 (79 frames) loses whole departments
-        (``benchmarks/tune_selection.py``). Use 0 when the virtual map's product list matters more than speed.
+        every usable frame (the default). Measured on the model store at 4 frames/s
+        (``benchmarks/tune_selection.py``, seeds 0 and 1): 2 recognizes a third of the frames but an object
+        needs two views (the virtual map's ``min_observations``), so products with one missed view drop out
+        (object recall 73-76 %) and on seed 1 the department length error rose from 0.84 % to 6.6 % (worst
+        department 15 %); 1.5 and 1 are worse. It pays only where products stay in view for more frames
+        (slower drive, higher frame rate).
     """
 
     edge_margin_frac: float = 0.08
@@ -119,7 +119,7 @@ class ProcessParams:
     rescale_tolerance: float = 0.1
     max_rescale: float = 2.0
     not_filmed_min_m: float = 0.3
-    min_views: float = 2.0
+    min_views: float = 0.0
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
