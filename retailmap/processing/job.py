@@ -110,8 +110,9 @@ class ProcessParams:
         (``benchmarks/tune_selection.py``, seeds 0 and 1): 2 recognizes a third of the frames but an object
         needs two views (the virtual map's ``min_observations``), so products with one missed view drop out
         (object recall 73-76 %) and on seed 1 the department length error rose from 0.84 % to 6.6 % (worst
-        department 15 %); 1.5 and 1 are worse. It pays only where products stay in view for more frames
-        (slower drive, higher frame rate).
+        department 15 %); held out, seeds 3, 5 and 947 went to 5.0 / 13.4 / 7.7 % (worst department 17-40 %);
+        1.5 and 1 are worse. It pays only where products stay in view for more frames (slower drive, higher
+        frame rate).
     """
 
     edge_margin_frac: float = 0.08
