@@ -56,14 +56,20 @@ class VirtualMapParams:
         a full sum of half-widths apart, stay separate).
     min_observations
         Objects seen fewer times are dropped from the final map (a single spurious detection is not a product).
+    consolidate_fraction
+        After merging, two objects of the same most likely product and level whose map centres are closer than
+        ``consolidate_fraction`` times that product's width are one product seen twice, and become one object
+        (two facings of a product stand a full width apart). 0 turns this off.
     """
 
     merge_fraction: float = 0.5
     min_observations: int = 2
+    consolidate_fraction: float = 0.6
 
     def __post_init__(self) -> None:
         check(0 < self.merge_fraction <= 1, "merge_fraction must be in (0, 1]")
         check(self.min_observations >= 1, "min_observations must be >= 1")
+        check(0 <= self.consolidate_fraction <= 1, "consolidate_fraction must be in [0, 1]")
 
 
 @dataclass(slots=True)
@@ -78,6 +84,22 @@ class _Acc:
     @property
     def along(self) -> float:
         return self.along_sum / self.n
+
+    @property
+    def label(self) -> int:
+        return int(np.argmax(self.prob_sum))
+
+    def absorb(self, other: _Acc) -> None:
+        """Take ``other``'s observations; ``self`` is the one seen more often, so it keeps its side."""
+        n = self.n + other.n
+        if other.side_id == self.side_id:
+            self.along_sum += other.along_sum
+            self.pos_sum = self.pos_sum + other.pos_sum
+        else:  # along_m of another side means nothing here: keep this object's centre
+            self.along_sum = self.along * n
+            self.pos_sum = self.pos_sum / self.n * n
+        self.prob_sum = self.prob_sum + other.prob_sum
+        self.n = n
 
 
 def build_virtual_map(
@@ -104,6 +126,11 @@ def build_virtual_map(
     Merging sums the class probabilities and renormalizes (each observation is one vote of confidence),
     averages the centres and counts observations. Each detection goes to the nearest compatible object of its
     side and level, else starts a new one.
+
+    That online pass compares a detection with centres that are still moving, so pose noise can leave one
+    product as two objects a fraction of its width apart (or, near a shelf corner, on the two sides that meet
+    there). A second pass merges such pairs: same most likely product, same level, map centres closer than
+    ``consolidate_fraction`` x its width, closest pair first; the object seen more often keeps its side.
     """
     params = params or VirtualMapParams()
     half = 0.5 * np.array([p.width_m for p in catalog.products])
@@ -127,11 +154,12 @@ def build_virtual_map(
             best.pos_sum = best.pos_sum + det.position
             best.prob_sum = best.prob_sum + det.probs
             best.n += 1
+    kept = [a for accs in objects.values() for a in accs if a.n >= params.min_observations]
+    if params.consolidate_fraction > 0:
+        kept = _consolidate(kept, 2.0 * half, params.consolidate_fraction)
     out: list[SoftObject] = []
-    for side_id in sorted(objects):
-        for acc in sorted(objects[side_id], key=lambda a: a.along):
-            if acc.n < params.min_observations:
-                continue
+    for side_id in sorted({a.side_id for a in kept}):
+        for acc in sorted((a for a in kept if a.side_id == side_id), key=lambda a: a.along):
             probs = acc.prob_sum / acc.prob_sum.sum()
             out.append(
                 SoftObject(
@@ -146,6 +174,35 @@ def build_virtual_map(
                 )
             )
     log.info("virtual map: %d objects", len(out))
+    return out
+
+
+def _consolidate(accs: list[_Acc], width: FloatArray, fraction: float) -> list[_Acc]:
+    """Merge objects of one product and level whose centres are closer than ``fraction`` x its width."""
+    by_label: dict[int, list[_Acc]] = {}
+    for a in accs:
+        by_label.setdefault(a.label, []).append(a)
+    out: list[_Acc] = []
+    merged = 0
+    for label, group in by_label.items():
+        limit = fraction * float(width[label])
+        while len(group) > 1:
+            centres = np.array([a.pos_sum / a.n for a in group])
+            d = np.hypot(*(centres[:, None, :] - centres[None, :, :]).transpose(2, 0, 1))
+            levels = np.array([a.level for a in group])
+            clash = (levels[:, None] != levels[None, :]) & (levels[:, None] >= 0) & (levels[None, :] >= 0)
+            d[clash] = np.inf
+            np.fill_diagonal(d, np.inf)
+            i, j = np.unravel_index(int(np.argmin(d)), d.shape)
+            if not d[i, j] < limit:
+                break
+            strong, weak = (group[i], group[j]) if group[i].n >= group[j].n else (group[j], group[i])
+            strong.absorb(weak)
+            group.remove(weak)
+            merged += 1
+        out += group
+    if merged:
+        log.debug("virtual map: %d objects were one product seen twice", merged)
     return out
 
 

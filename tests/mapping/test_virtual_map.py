@@ -14,7 +14,7 @@ def _cat():
 
 
 def _det(side, along, probs, level=0):
-    return PlacedDetection(side, along, level, np.array([along, 1.0]), np.asarray(probs, float))
+    return PlacedDetection(side, along, level, np.array([along, 1.0 + side]), np.asarray(probs, float))  # sides 1 m apart
 
 
 def test_repeated_observations_merge_and_average():
@@ -49,3 +49,42 @@ def test_neighbours_sides_and_levels_stay_apart():
     ]
     assert [o.id for o in objs] == list(range(4))
     assert len(build_virtual_map(dets, _cat(), VirtualMapParams(min_observations=1))) == 5
+
+
+def _acc_dets(side, along, probs, n, level=0, y=1.0):
+    return [PlacedDetection(side, along, level, np.array([along, y]), np.asarray(probs, float))] * n
+
+
+def test_one_product_split_by_noise_is_consolidated():
+    """Two clusters of one product 0.04 m apart (0.4 of its width) become one object; its stronger cluster
+    keeps its centre weight, probabilities add up."""
+    dets = _acc_dets(0, 1.00, [0, 1], 6) + _acc_dets(0, 1.04, [0, 1], 2)
+    (obj,) = build_virtual_map(dets, _cat(), VirtualMapParams(merge_fraction=0.2))
+    assert obj.observations == 8
+    assert obj.along_m == pytest.approx(1.01)
+    off = build_virtual_map(dets, _cat(), VirtualMapParams(merge_fraction=0.2, consolidate_fraction=0))
+    assert len(off) == 2
+
+
+def test_consolidation_keeps_neighbouring_facings_and_other_products():
+    """Facings a full width apart, other products and other levels are never consolidated."""
+    dets = (
+        _acc_dets(0, 1.0, [0, 1], 3)
+        + _acc_dets(0, 1.1, [0, 1], 3)  # the next facing of the same product
+        + _acc_dets(0, 1.45, [1, 0], 3)
+        + _acc_dets(0, 1.48, [0, 1], 3)  # another product 0.03 m away
+        + _acc_dets(0, 1.0, [0, 1], 3, level=1)
+    )
+    objs = build_virtual_map(dets, _cat(), VirtualMapParams(merge_fraction=0.1))
+    assert len(objs) == 5
+
+
+def test_corner_duplicate_on_the_adjacent_side_joins_the_stronger_side():
+    """A product near a corner also seen on the adjacent side is one object, on the side that saw it most."""
+    dets = _acc_dets(3, 2.00, [0, 1], 7, y=1.0) + _acc_dets(4, 0.10, [0, 1], 2, y=1.0)
+    dets[-1] = PlacedDetection(4, 0.10, 0, np.array([2.03, 1.02]), np.array([0.0, 1.0]))
+    dets[-2] = dets[-1]
+    (obj,) = build_virtual_map(dets, _cat())
+    assert (obj.side_id, obj.observations) == (3, 9)
+    assert obj.along_m == pytest.approx(2.0)
+    np.testing.assert_allclose(obj.position, [2.0, 1.0])
