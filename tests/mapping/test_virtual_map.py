@@ -14,7 +14,8 @@ def _cat():
 
 
 def _det(side, along, probs, level=0):
-    return PlacedDetection(side, along, level, np.array([along, 1.0 + side]), np.asarray(probs, float))  # sides 1 m apart
+    # sides stand 1 m apart in the map
+    return PlacedDetection(side, along, level, np.array([along, 1.0 + side]), np.asarray(probs, float))
 
 
 def test_repeated_observations_merge_and_average():
