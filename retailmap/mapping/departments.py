@@ -38,6 +38,12 @@ class SegmentationParams:
     prob_floor
         Floor on the probability that an object belongs to a department, so one misrecognized object costs a
         bounded ``log(prob_floor)`` rather than vetoing its true department.
+    posterior_power
+        The object's product probabilities are raised to this power and renormalized before they are summed
+        into department membership (1 is the paper's plain sum). NBNN spreads some of an object's probability
+        over lookalike products (same brand, other packs), and where those belong to another department their
+        runners-up add up, object after object, into a wrong boundary; the power sharpens each object towards
+        its label while keeping its alternatives.
     section_width_m
         If set, department boundaries snap to the nearest multiple of this standard section width (measured from
         the side's start), as retail shelving is built from standard sections.
@@ -48,6 +54,7 @@ class SegmentationParams:
     max_departments_per_side: int = 12
     segment_penalty: float = 3.0
     prob_floor: float = 0.02
+    posterior_power: float = 2.0
     section_width_m: float | None = None
     extend_to_side_ends: bool = True
 
@@ -55,6 +62,7 @@ class SegmentationParams:
         check(self.max_departments_per_side >= 1, "max_departments_per_side must be >= 1")
         check(self.segment_penalty >= 0, "segment_penalty must be >= 0")
         check(0 < self.prob_floor < 1, "prob_floor must be in (0, 1)")
+        check(1 <= self.posterior_power <= 10, "posterior_power must be in [1, 10]")
         check(self.section_width_m is None or self.section_width_m > 0, "section_width_m must be positive")
 
 
@@ -68,15 +76,30 @@ def allowed_matrix(catalog: Catalog) -> npt.NDArray[np.bool_]:
     return out
 
 
-def membership_logp(probs: FloatArray, allowed: npt.NDArray[np.bool_], floor: float) -> FloatArray:
+def membership_logp(probs: FloatArray, allowed: npt.NDArray[np.bool_], floor: float, power: float = 1.0) -> FloatArray:
     """``(n, T)`` log-probability that each object belongs to each department.
+
+    Parameters
+    ----------
+    probs
+        ``(n, P)`` product probabilities of the side's objects (rows sum to 1).
+    allowed
+        ``(P, T)`` which product may stand in which department (:func:`allowed_matrix`).
+    floor
+        Lower clip of the membership probability.
+    power
+        Sharpening exponent ``gamma`` (1: none).
 
     Notes
     -----
-    ``P(object in t) = sum_{p allowed in t} P(p)``: a product shared by several departments supports all of
-    them. Clipped below at ``floor``.
+    ``Q(p) = P(p)^gamma / sum_q P(q)^gamma`` and ``P(object in t) = sum_{p allowed in t} Q(p)``: a product
+    shared by several departments supports all of them. Clipped below at ``floor``.
     """
-    member = np.asarray(probs, dtype=np.float64) @ allowed.astype(np.float64)
+    q = np.asarray(probs, dtype=np.float64)
+    if power != 1.0:
+        q = q**power
+        q = q / np.maximum(q.sum(axis=1, keepdims=True), np.finfo(np.float64).tiny)
+    member = q @ allowed.astype(np.float64)
     return np.asarray(np.log(np.clip(member, floor, 1.0)), dtype=np.float64)
 
 
@@ -191,7 +214,9 @@ def segment_side(
     allowed = allowed_matrix(catalog)
     probs = np.stack([o.probs for o in objs])
     runs = segment_string(
-        membership_logp(probs, allowed, params.prob_floor), params.max_departments_per_side, params.segment_penalty
+        membership_logp(probs, allowed, params.prob_floor, params.posterior_power),
+        params.max_departments_per_side,
+        params.segment_penalty,
     )
     cuts = _boundaries(objs, runs, side_length, params)
     spans = []

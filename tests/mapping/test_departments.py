@@ -116,3 +116,21 @@ def test_segment_sides_is_segment_side_per_side_with_objects():
     assert [(s.side_id, s.shelf_id, s.department_id) for s in spans] == [(0, 10, "a"), (2, 12, "b")]
     assert spans[0].end_m == pytest.approx(1.2) and spans[1].end_m == pytest.approx(3.0)
     assert [o.id for o in objs] == [0, 1, 2, 5, 6, 7, 8]
+
+
+def test_lookalike_runners_up_do_not_invent_a_boundary():
+    """Shared products whose runner-up is a lookalike of another department stay in their neighbours'.
+
+    Nine objects of the shared product 'pab' (a and b), each giving 0.24 to the a-only lookalike 'pa', then
+    four b-only objects: with the paper's plain sum the runners-up add up to an 'a' run (the seed-5 failure of
+    the seed sweep); the sharpened posterior keeps one 'b' department.
+    """
+    cat = _catalog()
+    objs = [_obj(i, 0.1 + 0.2 * i, [0.24, 0.0, 0.24, 0.52]) for i in range(9)]
+    objs += [_obj(9 + i, 1.9 + 0.2 * i, [0.05, 0.85, 0.05, 0.05]) for i in range(4)]
+    plain, _ = segment_side(0, 0, 2.7, objs, cat, SegmentationParams(posterior_power=1.0))
+    assert [s.department_id for s in plain] == ["a", "b"]
+    spans, _ = segment_side(0, 0, 2.7, objs, cat)
+    assert [s.department_id for s in spans] == ["b"]
+    with pytest.raises(ValueError, match="posterior_power"):
+        SegmentationParams(posterior_power=0.5)
