@@ -1,9 +1,7 @@
 """The planned route record and its files: ``route.json`` and a nav2-style waypoint YAML.
 
-``route.json`` keys: ``map``, ``solver``, ``cost_m``, ``lower_bound_m``, ``optimal``, ``greedy_cost_m``,
-``start`` ``[x, y, yaw]``, ``start_source`` (``given`` or how it was chosen), ``segments`` (ordered; each
-``side_id``, ``shelf_id``, ``start``, ``end``, ``length_m``), ``waypoints`` (``[x, y, yaw]`` list), ``path``
-(the whole drivable polyline ``[x, y]``), ``path_length_m``, ``dropped_sides`` (id and reason), ``seconds``.
+``route.json`` is the typed, versioned document of :mod:`retailmap.documents.route` (schema there; read it
+back with :func:`retailmap.documents.route.read_route`).
 
 The waypoint YAML uses the ``poses: - pose: {position, orientation}`` layout of the ROS route-manager /
 waypoint-follower tools (quaternion orientation, frame ``map``).
@@ -11,15 +9,15 @@ waypoint-follower tools (quaternion orientation, frame ``map``).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 import yaml
 
+from ..documents.route import route_document, write_route_document
 from ..geometry import FloatArray, Pose2D
 
 
@@ -96,36 +94,6 @@ def _r(x: float, nd: int = 4) -> float:
     return round(float(x), nd)
 
 
-def route_to_dict(route: Route) -> dict[str, Any]:
-    """The JSON-ready dict of ``route`` (keys in the module docstring)."""
-    return {
-        "map": route.map_name,
-        "solver": route.solver,
-        "cost_m": _r(route.cost_m, 3),
-        "lower_bound_m": None if route.lower_bound_m is None else _r(route.lower_bound_m, 3),
-        "optimal": route.optimal,
-        "greedy_cost_m": _r(route.greedy_cost_m, 3),
-        "improvement_over_greedy_pct": _r(route.improvement_over_greedy_pct, 2),
-        "start": [_r(v) for v in route.start],
-        "start_source": route.start_source,
-        "segments": [
-            {
-                "side_id": s.side_id,
-                "shelf_id": s.shelf_id,
-                "start": [_r(v) for v in s.start],
-                "end": [_r(v) for v in s.end],
-                "length_m": _r(s.length, 3),
-            }
-            for s in route.segments
-        ],
-        "waypoints": [[_r(v) for v in w] for w in route.waypoints],
-        "path": [[_r(v) for v in p] for p in route.path],
-        "path_length_m": _r(route.path_length_m, 3),
-        "dropped_sides": [d._asdict() for d in route.dropped_sides],
-        "seconds": _r(route.seconds, 3),
-    }
-
-
 def waypoints_yaml(waypoints: FloatArray, frame_id: str = "map") -> str:
     """Waypoints ``(N, 3)`` as a route-manager / waypoint-follower YAML document."""
     poses = []
@@ -143,12 +111,11 @@ def waypoints_yaml(waypoints: FloatArray, frame_id: str = "map") -> str:
 
 
 def write_route(route: Route, json_path: str | Path) -> tuple[Path, Path]:
-    """Write ``route.json`` and ``<stem>_waypoints.yaml`` beside it; returns both paths."""
-    jp = Path(json_path)
-    jp.parent.mkdir(parents=True, exist_ok=True)
-    tmp = jp.with_name(jp.name + ".tmp")
-    tmp.write_text(json.dumps(route_to_dict(route), indent=1) + "\n", encoding="utf-8")
-    tmp.replace(jp)
+    """Write ``route.json`` (:mod:`retailmap.documents.route`) and ``<stem>_waypoints.yaml`` beside it.
+
+    Returns both paths.
+    """
+    jp = write_route_document(route_document(route), json_path)
     yp = jp.with_name(jp.stem + "_waypoints.yaml")
     yp.write_text(waypoints_yaml(route.waypoints), encoding="utf-8")
     return jp, yp

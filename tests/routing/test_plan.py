@@ -1,5 +1,4 @@
 import itertools
-import json
 import math
 
 import numpy as np
@@ -7,11 +6,11 @@ import pytest
 import yaml
 
 from retailmap.cli import main
+from retailmap.documents.route import read_route, route_document
 from retailmap.errors import NoShelvesError, StartPoseError
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.maps import OccupancyGrid, load_map
 from retailmap.routing.plan import plan_route
-from retailmap.routing.route import route_to_dict
 from tests.conftest import REPO
 
 MODEL = REPO / "store_maps" / "model_store.yaml"
@@ -84,7 +83,7 @@ def test_given_start_is_used_and_greedy_solver():
     assert r.start == Pose2D(10.0, 6.5, 1.0) and r.start_source == "given"
     assert np.allclose(r.path[0], [10.0, 6.5]) and np.allclose(r.path[-1], [10.0, 6.5])
     assert r.solver == "greedy" and r.cost_m == pytest.approx(r.greedy_cost_m)
-    doc = route_to_dict(r)
+    doc = route_document(r)
     assert {
         "map",
         "solver",
@@ -112,8 +111,8 @@ def test_plan_cli_writes_route_waypoints_and_image(tmp_path, capsys):
     assert main(["plan", str(MODEL), "--out", str(out), "--image", str(tmp_path / "r.png")]) == 0
     text = capsys.readouterr().out
     assert "nearest drivable cell" in text and "proven optimal" in text
-    doc = json.loads(out.read_text())
-    assert doc["optimal"] is True and len(doc["segments"]) == 18
+    doc = read_route(out)
+    assert doc["version"] == 1 and doc["optimal"] is True and len(doc["segments"]) == 18
     way = yaml.safe_load((tmp_path / "route_waypoints.yaml").read_text())
     assert len(way["poses"]) == len(doc["waypoints"])
     q = way["poses"][0]["pose"]["orientation"]

@@ -8,6 +8,7 @@ import json
 import pytest
 
 from retailmap.cli import main
+from retailmap.documents.route import read_route
 from retailmap.errors import InputError
 from retailmap.maps import save_map
 from retailmap.shelves import extract_shelves, shelf_sides, to_geojson
@@ -62,7 +63,7 @@ def test_edits_change_what_is_planned(tmp_path, capsys):
     cmd = ["plan", str(y), "--shelves", str(path), "--out", str(out), "--solver", "greedy"]
     assert main(cmd) == 0
     assert "fixtures (not filmed)" in capsys.readouterr().out
-    route = json.loads(out.read_text())
+    route = read_route(out)
     filmed = {seg["shelf_id"] for seg in route["segments"]}
     assert desk["properties"]["id"] in filmed and new.id in filmed and gone.id not in filmed
 

@@ -1,7 +1,6 @@
-import json
-
 import numpy as np
 
+from retailmap.documents.route import read_route
 from retailmap.documents.truth import read_truth
 from retailmap.upload.bundle import read_bundle
 from retailmap.upload.rosbag import read_bag
@@ -19,7 +18,7 @@ def test_run_completes_and_truth_has_trajectory(model_run):
     assert cov["sides_filmed"] == cov["sides_total"]  # the whole route driven: every side filmed
     assert min(c["filmed_fraction"] for c in cov["per_side"]) >= 0.9
     traj = np.array(run["trajectory"]["poses"])
-    route = json.loads(model_run["route"].read_text())
+    route = read_route(model_run["route"])
     # the robot passes within 0.3 m of every shelf side's middle: it filmed every side it was asked to
     for seg in route["segments"]:
         mid = 0.5 * (np.array(seg["start"]) + np.array(seg["end"]))
