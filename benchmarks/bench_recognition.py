@@ -27,13 +27,13 @@ from _results import SHARED, machine, read_section, refreshed, table, without_fi
 from retailmap.catalog import Catalog, load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
 from retailmap.recognition.baseline import build_baseline, rank_baseline
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 
 GROCERY = SHARED / "products" / "grocery_store"
 
-# General settings for photos of unknown scale and pose (chosen on templates_extra_train, see RESULTS.md):
-# three template scales a factor ~1.4 apart, +-15 degree in-plane rotations (defaults: chroma, RootSIFT).
-PHOTO_PARAMS = RecognitionParams(**UNKNOWN_SCALE)
+# The shipped settings for photos of unknown scale and pose (recognition.params.PHOTO_PRESET, as `recognize`
+# without --pixels-per-metre uses them).
+PHOTO_PRESET_PARAMS = RecognitionParams(**PHOTO_PRESET)
 
 
 def with_extra(cat: Catalog) -> Catalog:
@@ -153,7 +153,7 @@ def main() -> None:
         for method, backend in (("local_nbnn", "hnsw"), ("nbnn", "exact")):
             if method == "nbnn" and args.skip_nbnn:
                 continue
-            params = dataclasses.replace(PHOTO_PARAMS, method=method, backend=backend)
+            params = dataclasses.replace(PHOTO_PRESET_PARAMS, method=method, backend=backend)
             lib = build_library(cat, params)
 
             def rank(img, lib=lib, params=params):
@@ -164,17 +164,17 @@ def main() -> None:
         runs.append(evaluate(f"sparse SIFT + RANSAC, {cname}", lambda img, base=base: rank_baseline(img, base), items))
 
     n = len(items)
+    p = PHOTO_PRESET_PARAMS
     lines = [
         machine(),
         "",
         f"Real photos: `products/grocery_store/photos`, {n} photos of 31 classes (chance 3 %). Whole-image label =",
         "strongest detection.",
         "",
-        f"Voting parameters (both catalogs): `{PHOTO_PARAMS.scales=}`, `{PHOTO_PARAMS.rotations_deg=}`, "
-        f"K_w={PHOTO_PARAMS.descriptors_per_class}, sigma={PHOTO_PARAMS.sigma_px} px, colour_weight="
-        f"{PHOTO_PARAMS.colour_weight}, patch {PHOTO_PARAMS.patch_px} px, step {PHOTO_PARAMS.grid_step_px} px, "
-        f"k={PHOTO_PARAMS.k}, threshold {PHOTO_PARAMS.threshold}, sparse SIFT + RANSAC verification of the top "
-        f"{PHOTO_PARAMS.verify_top} classes per detection (ratio {PHOTO_PARAMS.verify_ratio}); chosen on the 62 "
+        f"Voting parameters (both catalogs, `PHOTO_PRESET`): scales={p.scales}, rotations_deg={p.rotations_deg}, "
+        f"K_w={p.descriptors_per_class}, sigma={p.sigma_px} px, colour_weight={p.colour_weight}, patch "
+        f"{p.patch_px} px, step {p.grid_step_px} px, k={p.k}, threshold {p.threshold}, sparse SIFT + RANSAC "
+        f"verification of the top {p.verify_top} classes per detection (ratio {p.verify_ratio}); chosen on the 62 "
         "`templates_extra_train` photos with the iconic catalog, then "
         "checked on a tuning quarter of `photos/` (the search: docs/tuning_notes.md; the column without that "
         "quarter is untouched data).",

@@ -3,7 +3,7 @@
 Seeded shelf scenes (``retailmap.recognition.scenes``) composite the Grocery Store iconic images on shelves
 with photo effects. Products are split in halves (``split_products``): the tuning half's scenes (seeds 0-99)
 were the only ones looked at while choosing settings; this script reports the held-out half's scenes (seeds
-1000+, other products) with the shipped defaults for photos (``UNKNOWN_SCALE``), the previous photo preset and
+1000+, other products) with the shipped defaults for photos (``PHOTO_PRESET``), the previous photo preset and
 the sparse SIFT + RANSAC baseline side by side, then times a 30-product catalog.
 
     python benchmarks/bench_recognition_shelves.py [--scenes N] [--no-write] [--no-old]
@@ -28,7 +28,7 @@ from _results import SHARED, machine, write_section
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize_frame
 from retailmap.recognition.baseline import build_baseline, recognize_baseline
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 from retailmap.recognition.scene_score import BANDS_PX, OpenSetScore
 from retailmap.recognition.scenes import shelf_scene, split_products
 from retailmap.render.detections import draw_detections
@@ -89,7 +89,7 @@ def main() -> None:
     items = scenes(faces, split, args.scenes)
     warm = shelf_scene(faces, split.held_catalog, split.held_others, "medium", 999)
     runs = []
-    configs = [("defaults (UNKNOWN_SCALE)", RecognitionParams(**UNKNOWN_SCALE))]
+    configs = [("defaults (PHOTO_PRESET)", RecognitionParams(**PHOTO_PRESET))]
     if not args.no_old:
         configs.append(("previous photo preset", RecognitionParams(**OLD)))
     names = {p.id: p.name.replace("-", " ") for p in cat.products}
@@ -120,7 +120,7 @@ def main() -> None:
         t30 = [t for t, it in zip(runs[0]["secs"], items, strict=True) if it.kind != "close"]
         stages = [t for t, it in zip(runs[0]["timings"], items, strict=True) if it.kind != "close"]
     else:
-        lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
+        lib30 = build_library(cat30, RecognitionParams(**PHOTO_PRESET))
         recognize_frame(warm.image, lib30)
         for sc in items:
             if sc.kind == "close":

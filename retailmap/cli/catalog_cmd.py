@@ -12,7 +12,7 @@ from ..config import params_from_config, params_from_table
 from ..errors import InputError
 from ..recognition import RecognitionParams, build_library
 from ..recognition.cache import CACHE_ENV
-from ..recognition.params import UNKNOWN_SCALE
+from ..recognition.params import PHOTO_PRESET
 from .args import positive_float
 
 
@@ -54,13 +54,11 @@ def use_cache_option(args: argparse.Namespace) -> None:
 def params_from_args(args: argparse.Namespace) -> RecognitionParams:
     """Return RecognitionParams from ``--config`` (table ``[recognition]``) over the defaults.
 
-    Without ``--pixels-per-metre`` the scale is unknown and :data:`UNKNOWN_SCALE` applies first (several
+    Without ``--pixels-per-metre`` the scale is unknown and :data:`PHOTO_PRESET` applies first (several
     template scales and rotations); keys in the config file still win.
     """
     base = (
-        RecognitionParams()
-        if args.pixels_per_metre is not None
-        else params_from_table(RecognitionParams, UNKNOWN_SCALE)
+        RecognitionParams() if args.pixels_per_metre is not None else params_from_table(RecognitionParams, PHOTO_PRESET)
     )
     return params_from_config(RecognitionParams, getattr(args, "config", None), "recognition", base=base)
 

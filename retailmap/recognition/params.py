@@ -271,7 +271,7 @@ class RecognitionParams:
         return key
 
 
-UNKNOWN_SCALE = {
+PHOTO_PRESET = {
     "frame_step_px": 6,
     "scales": (0.35, 0.5, 0.7, 1.0, 1.4),
     "rotations_deg": (-15.0, 0.0, 15.0),

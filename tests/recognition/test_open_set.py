@@ -11,13 +11,13 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 from retailmap.recognition.scene_score import OpenSetScore
 from retailmap.recognition.scenes import shelf_scene
 
 CATALOG = ("Yoggi-Strawberry-Yoghurt", "Tropicana-Apple-Juice", "Arla-Standard-Milk", "Alpro-Fresh-Soy-Milk")
 OUTSIDE = ("Yoggi-Vanilla-Yoghurt",)  # same layout and logo as the catalog's strawberry variant
-PARAMS = RecognitionParams(**{**UNKNOWN_SCALE, "descriptors_per_class": 1500, "vocabulary_size": 64})
+PARAMS = RecognitionParams(**{**PHOTO_PRESET, "descriptors_per_class": 1500, "vocabulary_size": 64})
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 
 CLASSES = (
     "Bravo-Apple-Juice",
@@ -15,7 +15,7 @@ CLASSES = (
     "Yoggi-Vanilla-Yoghurt",
 )
 # The benchmark's photo settings (benchmarks/bench_recognition.py), with a smaller K_w to stay quick.
-PARAMS = RecognitionParams(**{**UNKNOWN_SCALE, "descriptors_per_class": 1500})
+PARAMS = RecognitionParams(**{**PHOTO_PRESET, "descriptors_per_class": 1500})
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 from retailmap.recognition.scenes import shelf_scene
 
 # Two brand families (Arla milks, Tropicana juices) where a resolution bias would pull labels to one variant.
@@ -20,7 +20,7 @@ IDS = (
     "Tropicana-Golden-Grapefruit",
     "Tropicana-Mandarin-Morning",
 )
-PARAMS = RecognitionParams(**{**UNKNOWN_SCALE, "descriptors_per_class": 1500, "vocabulary_size": 64})
+PARAMS = RecognitionParams(**{**PHOTO_PRESET, "descriptors_per_class": 1500, "vocabulary_size": 64})
 
 
 def _catalog(root, faces, heights):

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from retailmap.recognition import Detection, build_library
-from retailmap.recognition.params import UNKNOWN_SCALE
+from retailmap.recognition.params import PHOTO_PRESET
 from retailmap.recognition.verify import verify
 
 from .synth import PARAMS, PPM, face_at_scale
@@ -49,7 +49,7 @@ def test_off_by_default_for_frames_and_on_for_photos(synth_library):
     assert PARAMS.verify_top == 0 and len(synth_library.sparse.template_class) == 0
     img, det = _scene(3)
     assert verify(img, [det], synth_library, PARAMS) == [det]
-    assert UNKNOWN_SCALE["verify_top"] >= 1
+    assert PHOTO_PRESET["verify_top"] >= 1
 
 
 def test_sparse_features_survive_the_cache(synth_catalog, tmp_path):
