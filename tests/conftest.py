@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import settings
@@ -57,4 +58,26 @@ def model_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "bundle": run.bundle,
         "bag": run.bag,  # type: ignore[dict-item]
         "route": run.route,
+    }
+
+
+@pytest.fixture(scope="session")
+def store0(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """Seed-0 model store: ``truth`` document, ``map`` YAML, ``catalog`` (the committed copy), ``root``, ``store``.
+
+    Written once per session; the store-memory tests and the revisit tests start from it.
+    """
+    from retailmap.maps import save_map
+    from retailmap.sim import generate_store, preset
+    from retailmap.sim.truth import truth_document
+
+    root = tmp_path_factory.mktemp("store0")
+    store = generate_store(preset("model"), 0)
+    map_yaml = save_map(store.grid, root / "map.yaml")
+    return {
+        "truth": truth_document(store),
+        "map": map_yaml,
+        "catalog": REPO / "planogram_db" / "model_store",
+        "root": root,
+        "store": store,
     }

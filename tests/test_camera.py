@@ -1,21 +1,16 @@
-"""Camera model: projection and back-projection, the shelf plane, camera.yaml and CameraInfo layouts."""
+"""Camera model: projection and back-projection, the mount rotation, lens distortion."""
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from retailmap.camera import CameraModel, MountPose, distortion_maps, pixel_rays, project_points
-from retailmap.errors import UploadError
 from retailmap.geometry import Pose2D
-from retailmap.planes import VerticalPlane, intersect_vertical_plane, pixels_to_shelf, plane_homography
-from retailmap.upload.camera_io import camera_info_arrays, load_camera_yaml, save_camera_yaml
 from retailmap.upload.tf import matrix_from_quaternion, quaternion_from_matrix
 
 
@@ -99,34 +94,6 @@ def test_back_projection_round_trip(
     np.testing.assert_allclose(uv[0], [u, v], atol=1e-6)
 
 
-def test_ray_plane_intersection() -> None:
-    """A ray hits the plane x = 3 where expected; parallel rays and rays pointing away miss."""
-    plane = VerticalPlane(np.array([3.0, 7.0]), np.array([-1.0, 0.0]))
-    pts, ok = intersect_vertical_plane([0.0, 0.0, 1.0], [[1.0, 0.0, 0.5], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]], plane)
-    assert ok.tolist() == [True, False, False]
-    np.testing.assert_allclose(pts[0], [3.0, 0.0, 2.5])
-    assert np.isnan(pts[1]).all()
-
-
-def test_pixels_to_shelf_puts_pixels_on_the_shelf_face() -> None:
-    """With the shelf 0.61 m to the right, the image centre lands at the laser hit, others on the plane."""
-    cam = CameraModel()
-    pose = Pose2D(2.0, 1.0, math.pi / 2)  # facing +y: the right is +x
-    pts, ok = pixels_to_shelf(cam, pose, [[319.5, 239.5], [10.0, 400.0]], 0.61)
-    assert ok.all()
-    np.testing.assert_allclose(pts[0], [2.61, 1.0, 0.46], atol=1e-9)
-    assert pts[1, 0] == pytest.approx(2.61)
-    uv, vis = project_points(cam, pose, pts)
-    np.testing.assert_allclose(uv[1], [10.0, 400.0], atol=1e-6)
-    assert vis.all()
-
-
-def test_laser_mount_offset_moves_the_plane() -> None:
-    """A laser 0.2 m to the right of base_link measures 0.41 m to a shelf 0.61 m to the right."""
-    pts, _ = pixels_to_shelf(CameraModel(), Pose2D(0.0, 0.0, 0.0), [[319.5, 239.5]], 0.41, Pose2D(0.0, -0.2, 0.0))
-    np.testing.assert_allclose(pts[0], [0.0, -0.61, 0.46], atol=1e-9)
-
-
 @settings(max_examples=40, deadline=None)
 @given(roll=st.floats(-1.0, 1.0), pitch=st.floats(-1.4, 1.4), yaw=st.floats(-3.1, 3.1))
 def test_mount_from_optical_round_trip(roll: float, pitch: float, yaw: float) -> None:
@@ -135,62 +102,6 @@ def test_mount_from_optical_round_trip(roll: float, pitch: float, yaw: float) ->
     rot = matrix_from_quaternion(quaternion_from_matrix(m.rotation_optical()))
     back = MountPose.from_optical(rot, m.translation())
     np.testing.assert_allclose([back.roll, back.pitch, back.yaw], [roll, pitch, yaw], atol=1e-9)
-
-
-def test_camera_yaml_round_trip(tmp_path: Path) -> None:
-    """save_camera_yaml then load_camera_yaml returns the same camera."""
-    cam = CameraModel(
-        fx=500.0,
-        fy=501.0,
-        cx=300.0,
-        cy=250.0,
-        distortion=(-0.1, 0.01, 0.001, -0.002, 0.0),
-        mount=MountPose(0.1, -0.2, 0.5, 0.0, 0.05, -1.5),
-    )
-    assert load_camera_yaml(save_camera_yaml(tmp_path / "camera.yaml", cam)) == cam
-
-
-def test_camera_yaml_missing_fields_are_named(tmp_path: Path) -> None:
-    """A camera.yaml without the mount's z and without distortion names both in one error."""
-    doc = yaml.safe_load(
-        yaml.safe_dump(
-            {
-                "image_width": 640,
-                "image_height": 480,
-                "camera_matrix": {"data": [500, 0, 320, 0, 500, 240, 0, 0, 1]},
-                "mount": {"x": 0, "y": 0, "roll": 0, "pitch": 0, "yaw": 0},
-            }
-        )
-    )
-    p = tmp_path / "camera.yaml"
-    p.write_text(yaml.safe_dump(doc))
-    with pytest.raises(UploadError, match=r"camera\.yaml: missing field\(s\) distortion_coefficients, mount\.z"):
-        load_camera_yaml(p)
-
-
-def test_camera_info_layout() -> None:
-    """CameraInfo K is row-major [fx 0 cx; 0 fy cy; 0 0 1], P = [K | 0], R the identity."""
-    k, d, r, p = camera_info_arrays(CameraModel(fx=500.0, fy=510.0, cx=320.0, cy=240.0))
-    assert k.tolist() == [500.0, 0.0, 320.0, 0.0, 510.0, 240.0, 0.0, 0.0, 1.0]
-    assert p.tolist() == [500.0, 0.0, 320.0, 0.0, 0.0, 510.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0]
-    assert r.tolist() == np.eye(3).reshape(9).tolist() and d.shape == (5,)
-
-
-def test_plane_homography_matches_project_points() -> None:
-    """The homography of a shelf patch maps plane coordinates to the pixels project_points gives."""
-    cam = CameraModel()
-    pose = Pose2D(1.0, 1.0, 0.2)
-    right = np.array([math.sin(0.2), -math.cos(0.2), 0.0])
-    along = np.array([math.cos(0.2), math.sin(0.2), 0.0])
-    origin = np.array([1.0, 1.0, 0.8]) + 0.61 * right - 0.3 * along
-    u_axis, v_axis = 0.001 * along, np.array([0.0, 0.0, -0.001])  # 1 mm texture pixels, rows going down
-    h, front = plane_homography(cam, pose, origin, u_axis, v_axis)
-    ab = np.array([[0.0, 0.0], [600.0, 0.0], [300.0, 500.0], [600.0, 700.0]])
-    pts = origin + ab[:, :1] * u_axis + ab[:, 1:] * v_axis
-    uv, vis = project_points(cam, pose, pts)
-    hom = np.concatenate([ab, np.ones((4, 1))], axis=1) @ h.T
-    np.testing.assert_allclose(hom[:, :2] / hom[:, 2:], uv, atol=1e-9)
-    assert (np.concatenate([ab, np.ones((4, 1))], axis=1) @ front > 0).all() and vis.any()
 
 
 def test_distortion_maps() -> None:

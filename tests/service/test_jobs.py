@@ -1,12 +1,11 @@
+"""The job queue in the store database: a job's life, recovery after a crash, one claim per job."""
+
 import threading
 
 import pytest
 
-from retailmap.errors import ConfigError
 from retailmap.memory.db import open_db
 from retailmap.service import bridge, jobs
-from retailmap.service.auth import Principal, Role, new_token, token_digest
-from retailmap.service.settings import ServiceParams, is_loopback
 
 
 @pytest.fixture
@@ -68,46 +67,3 @@ def test_two_dispatchers_never_claim_the_same_job(tmp_path):
     for t in threads:
         t.join()
     assert len(claimed) == 40 and len(set(claimed)) == 40
-
-
-def test_tokens_are_random_and_stored_as_digests():
-    """Two tokens differ; the digest is SHA-256 hex and does not contain the token."""
-    a, b = new_token(), new_token()
-    assert a != b and a.startswith("rm_") and len(a) > 40
-    d = token_digest(a)
-    assert len(d) == 64 and a not in d
-
-
-def test_roles():
-    """Robots upload only to their store, viewers only read theirs, admins do everything."""
-    robot, viewer, admin = (
-        Principal(1, "s1", Role.ROBOT),
-        Principal(2, "s1", Role.VIEWER),
-        Principal(3, None, Role.ADMIN),
-    )
-    assert robot.may_upload("s1") and not robot.may_upload("s2") and robot.may_read("s1")
-    assert not viewer.may_upload("s1") and viewer.may_read("s1") and not viewer.may_read("s2")
-    assert admin.may_upload("s2") and admin.may_read("s2")
-
-
-@pytest.mark.parametrize(
-    "host,ok",
-    [
-        ("127.0.0.1", True),
-        ("localhost", True),
-        ("::1", True),
-        ("127.3.4.5", True),
-        ("0.0.0.0", False),
-        ("10.0.0.1", False),
-        ("example.org", False),
-    ],
-)
-def test_loopback_by_default(host, ok):
-    """A non-loopback host needs allow_remote."""
-    assert is_loopback(host) is ok
-    if ok:
-        ServiceParams(host=host)
-    else:
-        with pytest.raises(ConfigError, match="allow-remote"):
-            ServiceParams(host=host)
-        ServiceParams(host=host, allow_remote=True)
