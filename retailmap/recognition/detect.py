@@ -98,7 +98,8 @@ def recognize_frame(
         timings.voting,
         timings.verify,
     )
-    assert first_maps is not None
+    if first_maps is None:  # RecognitionParams refuses an empty pyramid; a hand-built one must not pass silently
+        raise ConfigError(f"pyramid must hold at least one image scale, got {params.pyramid}")
     return Recognition(found, timings, first_maps)
 
 
