@@ -10,6 +10,9 @@ they are sensed; once past them the carrot pulls the robot back to its path. A s
 counts as reached at the last free point before it. When the robot makes no progress for ``stuck_timeout_s``
 it gives the stop point up, and the time limit ends the drive: both are :class:`DriveEvent` records, and such a
 drive is not ``completed``.
+
+This module holds the drive loop (:func:`follow_path`), its parameters and records; the carrot and blocked stop
+points are :mod:`.carrot`, the heading choice and unicycle motion :mod:`.steering`.
 """
 
 from __future__ import annotations
@@ -20,12 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.spatial import cKDTree
 
 from ..config import check
-from ..geometry import Pose2D, transform_points, wrap_angle
+from ..geometry import Pose2D, wrap_angle
+from .carrot import blocked_stop_reached, carrot
 from .path_line import PathLine
 from .sensing import Sensor
+from .steering import integrate_unicycle, velocity_command
 
 log = logging.getLogger(__name__)
 
@@ -158,24 +162,6 @@ class Trajectory:
         )
 
 
-def free_distances(points: FloatArray, headings: FloatArray, radius: float, horizon: float) -> FloatArray:
-    """How far ``(A,)`` the robot centre can move along each heading before touching an inflated point.
-
-    Notes
-    -----
-    For a point ``o`` and unit heading ``u``: ``a = o . u``, lateral ``d^2 = |o|^2 - a^2``; the disc of
-    radius ``R`` around ``o`` is entered at ``a - sqrt(R^2 - d^2)`` when ``d < R`` and ``a > 0``.
-    """
-    if len(points) == 0:
-        return np.full(headings.size, horizon)
-    u = np.stack([np.cos(headings), np.sin(headings)], axis=1)
-    a = u @ points.T
-    d2 = np.sum(points * points, axis=1)[None, :] - a * a
-    inside = (d2 < radius * radius) & (a > 0)
-    entry = np.where(inside, a - np.sqrt(np.maximum(radius * radius - d2, 0.0)), np.inf)
-    return np.asarray(np.clip(entry.min(axis=1), 0.0, horizon), dtype=np.float64)
-
-
 def follow_path(
     path: npt.ArrayLike,
     sense: Sensor,
@@ -247,13 +233,13 @@ def follow_path(
             if (
                 stuck
                 or np.linalg.norm(line.point(stop_s) - here) < prm.waypoint_tolerance_m
-                or _blocked_stop_reached(line, s, stop_s, pose, pts, prm)
+                or blocked_stop_reached(line, s, stop_s, pose, pts, prm)
             ):
                 s = stop_s
                 if stop_i + 1 < len(line.stops):
                     stop_i += 1
             at_end = stop_i == len(line.stops) - 1 and s >= line.total - 1e-9
-            goal = None if at_end else _carrot(line, s, float(line.stops[stop_i]), pose, pts, prm)
+            goal = None if at_end else carrot(line, s, float(line.stops[stop_i]), pose, pts, prm)
         else:
             goal = None
         if goal is None:  # at the end: align the heading and stop
@@ -263,8 +249,8 @@ def follow_path(
                 break
             v, w = 0.0, float(np.clip(prm.heading_gain * err, -prm.max_angular_speed, prm.max_angular_speed))
         else:
-            v, w = _command(goal, pts, headings, v, dt, prm)
-        x, y, yaw = _integrate(x, y, yaw, v, w, dt)
+            v, w = velocity_command(goal, pts, headings, v, dt, prm)
+        x, y, yaw = integrate_unicycle(x, y, yaw, v, w, dt)
         out.append((t0 + k * dt, x, y, yaw))
     else:
         end = wp[-1]
@@ -272,114 +258,3 @@ def follow_path(
         log.warning("controller stopped after %.0f s without reaching the end of the path", prm.max_duration_s)
     arr = np.asarray(out, dtype=np.float64)
     return Trajectory(arr[:, 0].copy(), np.ascontiguousarray(arr[:, 1:]), completed, tuple(events))
-
-
-def _blocked_stop_reached(
-    line: PathLine, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
-) -> bool:
-    """Whether a stop point an obstacle sits on counts as reached: the robot is at the last free point before it.
-
-    Notes
-    -----
-    A stop point inside an inflated obstacle (a box at the end of a filming line) cannot be reached. Counting it
-    reached as soon as the obstacle is *seen* would let the carrot run ahead and the robot cut the corner,
-    leaving the rest of the line unfilmed; so the robot first drives along the path to where the blocked
-    stretch begins (within ``safety_margin`` plus 0.1 m, where its braking stops it).
-    """
-    if not bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0]):
-        return False
-    step = 0.5 * max(prm.waypoint_tolerance_m, 0.05)
-    ahead = np.arange(s, stop_s + 1e-9, step)
-    if ahead.size == 0:
-        return True
-    blocked = _blocked(line.points(ahead), pose, pts, prm.inflation)
-    first = float(ahead[int(np.argmax(blocked))]) if blocked.any() else stop_s
-    return s >= first - (0.1 + prm.safety_margin)
-
-
-def _blocked(p: FloatArray, pose: Pose2D, pts: FloatArray, radius: float) -> npt.NDArray[np.bool_]:
-    """Which map points ``(M, 2)`` lie within ``radius`` of a sensed obstacle point (base_link ``pts``)."""
-    q = np.asarray(p, dtype=np.float64).reshape(-1, 2)
-    if len(pts) == 0:
-        return np.zeros(len(q), dtype=bool)
-    world = transform_points(pose, pts)
-    dist, _ = cKDTree(world).query(q, distance_upper_bound=radius)
-    return np.asarray(dist < radius)
-
-
-def _carrot(
-    line: PathLine, s: float, stop_s: float, pose: Pose2D, pts: FloatArray, prm: ControllerParams
-) -> FloatArray:
-    """Carrot in base_link: a lookahead ahead on the path, or well beyond an obstacle blocking the path.
-
-    Notes
-    -----
-    A goal just behind an obstacle is a local minimum of the nearest-free-point rule, so when the path within
-    the horizon is blocked the carrot goes ``inflation + lookahead`` past the blocked stretch: deviating
-    around the obstacle then brings the robot closer to its goal than stopping in front of it. The carrot never
-    passes the current stop point: when the obstacle covers the stop point itself, the carrot waits at the last
-    free point before it (the robot films the line as far as it can; the stop point then counts as reached).
-    """
-    step = 0.5 * max(prm.waypoint_tolerance_m, 0.05)
-    ahead = np.arange(s, min(s + prm.horizon_m, line.total) + 1e-9, step)
-    samples = line.points(ahead)
-    blocked = _blocked(samples, pose, pts, prm.inflation)
-    cs = min(s + prm.lookahead_m, stop_s)
-    if blocked.any():
-        j0 = int(np.argmax(blocked))
-        if float(ahead[j0]) < stop_s:
-            if bool(_blocked(line.point(stop_s), pose, pts, prm.inflation)[0]) and (
-                stop_s > float(ahead[-1]) or blocked[j0 : int(np.searchsorted(ahead, stop_s))].all()
-            ):
-                cs = min(cs, max(float(ahead[j0]) - step, s))
-            else:
-                j1 = j0 + int(np.argmin(blocked[j0:])) if not blocked[j0:].all() else len(ahead) - 1
-                cs = min(float(ahead[j1]) + prm.inflation + prm.lookahead_m, stop_s)
-                while cs < stop_s and bool(_blocked(line.point(cs), pose, pts, prm.inflation)[0]):
-                    cs = min(cs + step, stop_s)
-    world = line.point(cs)
-    c, sn = math.cos(pose.yaw), math.sin(pose.yaw)
-    d = world - np.array([pose.x, pose.y])
-    return np.array([c * d[0] + sn * d[1], -sn * d[0] + c * d[1]])
-
-
-def _command(
-    goal: FloatArray, pts: FloatArray, headings: FloatArray, v_prev: float, dt: float, prm: ControllerParams
-) -> tuple[float, float]:
-    """Velocity command toward the free point nearest ``goal`` (Guzzi et al.'s heading choice)."""
-    dist = float(np.hypot(goal[0], goal[1]))
-    bearing = math.atan2(goal[1], goal[0])
-    free = free_distances(pts, headings, prm.inflation, prm.horizon_m)
-    ux, uy = np.cos(headings), np.sin(headings)
-    # the free point nearest the goal along each heading: the goal's projection, clipped to the free stretch
-    reach = np.clip(goal[0] * ux + goal[1] * uy, 0.0, free)
-    miss = np.hypot(goal[0] - reach * ux, goal[1] - reach * uy)
-    # ties (e.g. a clear path) go to the heading closest to the goal's bearing
-    best = int(np.argmin(miss + 1e-6 * np.abs(headings - bearing)))
-    alpha = float(headings[best])
-    if abs(bearing) > abs(alpha) + prm.heading_step_rad and reach[best] < 1e-9:
-        alpha = bearing  # no heading gets nearer (the goal is behind): face it first
-    w = float(np.clip(prm.heading_gain * alpha, -prm.max_angular_speed, prm.max_angular_speed))
-    if abs(alpha) > prm.turn_in_place_rad and dist > prm.waypoint_tolerance_m:
-        # turn on the spot toward the *chosen* free heading, not toward the goal itself: turning toward a goal
-        # behind an obstacle while the free heading points elsewhere makes the robot dither in place
-        return 0.0, w
-    ahead = float(free[int(np.argmin(np.abs(headings)))])
-    v = prm.max_speed * max(0.0, 1.0 - abs(alpha) / prm.turn_in_place_rad)
-    # brake in time for the obstacle ahead and for the carrot (a stop point when it is one); braking is not
-    # acceleration-limited, speeding up is
-    brake = min(ahead - prm.safety_margin, dist)
-    v = min(v, math.sqrt(2.0 * prm.max_accel * max(brake, 0.0)), float(reach[best]) / dt, v_prev + prm.max_accel * dt)
-    return max(v, 0.0), w
-
-
-def _integrate(x: float, y: float, yaw: float, v: float, w: float, dt: float) -> tuple[float, float, float]:
-    """Exact unicycle motion over ``dt`` with constant ``v`` (m/s) and ``w`` (rad/s)."""
-    if abs(w) < 1e-9:
-        return x + v * dt * math.cos(yaw), y + v * dt * math.sin(yaw), yaw
-    ny = yaw + w * dt
-    return (
-        x + v / w * (math.sin(ny) - math.sin(yaw)),
-        y - v / w * (math.cos(ny) - math.cos(yaw)),
-        float(wrap_angle(ny)),
-    )

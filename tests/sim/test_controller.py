@@ -11,9 +11,10 @@ from shapely.geometry import Point, box
 from retailmap.errors import ConfigError
 from retailmap.geometry import GridFrame, Pose2D
 from retailmap.maps import OccupancyGrid
-from retailmap.sim.controller import ControllerParams, follow_path, free_distances
+from retailmap.sim.controller import ControllerParams, follow_path
 from retailmap.sim.laser import LaserSimulator
 from retailmap.sim.sensing import laser_sensor
+from retailmap.sim.steering import free_distances
 
 Y = 1.5 + 0.61  # the path runs 0.61 m (2 ft) from the lower shelf face
 
