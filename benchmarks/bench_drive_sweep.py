@@ -26,7 +26,8 @@ from _results import machine, write_section
 
 from retailmap.camera import CameraModel
 from retailmap.geometry import wrap_angle
-from retailmap.routing.plan import plan_route, retrace_route
+from retailmap.routing.plan import plan_route
+from retailmap.routing.retrace import retrace_route
 from retailmap.shelves.masks import rasterize_polygons
 from retailmap.sim import generate_store, preset
 from retailmap.sim.controller import ControllerParams, follow_path

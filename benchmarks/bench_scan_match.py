@@ -18,7 +18,8 @@ from typing import Any
 from _results import machine, write_section
 
 from retailmap.localization import correct_track, pose_error
-from retailmap.routing.plan import plan_route, retrace_route
+from retailmap.routing.plan import plan_route
+from retailmap.routing.retrace import retrace_route
 from retailmap.shelves.masks import rasterize_polygons
 from retailmap.sim.localization import estimate_poses, pose_noise
 from retailmap.sim.params import preset

@@ -21,13 +21,13 @@ from ..errors import NoShelvesError, RoutingError, StartPoseError
 from ..geometry import FloatArray, Pose2D
 from ..maps import OccupancyGrid
 from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves, shelf_sides
-from ..shelves.masks import inflated_free_mask
-from ..shelves.records import Shelf, ShelfSide
+from ..shelves.records import Shelf
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
-from .route import DroppedSide, Route, RouteSegment, discretize
+from .route import DroppedSide, Route
 from .solve import solve_atsp
 from .solvers.base import SolverKind, SolverParams
+from .trace import assemble_route
 
 log = logging.getLogger(__name__)
 
@@ -110,14 +110,6 @@ def _start_node(graph: FreeSpaceGraph, grid: OccupancyGrid, start: Pose2D, snap_
     if node < 0:
         raise StartPoseError(f"start ({start.x:.2f}, {start.y:.2f}) is in a space too narrow to drive")
     return node
-
-
-def _connection(graph: FreeSpaceGraph, a: FloatArray, na: int, b: FloatArray, nb: int) -> FloatArray:
-    """Drivable polyline from exact point ``a`` to exact point ``b`` through their graph nodes."""
-    if graph.line_free(a, b):
-        return np.array([a, b])
-    pts = np.vstack([a, graph.path(na, nb), b])
-    return graph.string_pull(pts)
 
 
 def plan_route(
@@ -235,7 +227,7 @@ def plan_route(
     order = tour_to_arc_order(transform, result.tour)
 
     progress("tracing the drivable path")
-    route = _assemble(grid, graph, sides, starts, ends, depot, start_pose, order, pp)
+    route = assemble_route(grid, graph, sides, starts, ends, depot, start_pose, order, pp)
     total = transform.route_cost(result.cost)
     bound = None if result.lower_bound is None else transform.route_cost(result.lower_bound)
     final = Route(
@@ -262,129 +254,3 @@ def plan_route(
         final.greedy_cost_m,
     )
     return PlanResult(final, extraction, sides_res)
-
-
-def retrace_route(
-    result: PlanResult,
-    grid: OccupancyGrid,
-    blocked: npt.NDArray[np.bool_],
-    *,
-    shelf_params: ShelfParams | None = None,
-    path_params: PathParams | None = None,
-    plan_params: PlanParams | None = None,
-) -> Route:
-    """Re-trace a planned route's connecting paths around newly seen obstacles, keeping its side order.
-
-    What a navigation stack does when its costmap gains an obstacle (a box in an aisle): the order of the sides
-    stays, the drives between them go around the obstacle. Sides themselves are kept as straight filming lines;
-    an obstacle on one is left to the robot's local controller.
-
-    Parameters
-    ----------
-    result
-        The plan made on the static map.
-    grid
-        The static map.
-    blocked
-        ``(H, W)`` bool cells newly known to be occupied.
-    shelf_params, path_params, plan_params
-        As for :func:`plan_route` (the robot radius comes from ``shelf_params``).
-
-    Returns
-    -------
-    Route
-        The same route with new ``waypoints`` and ``path`` (``cost_m`` is still the static plan's).
-    """
-    sp = shelf_params or ShelfParams()
-    pp = plan_params or PlanParams()
-    costmap = OccupancyGrid(
-        np.where(blocked, np.int8(100), grid.data).astype(np.int8),
-        grid.frame,
-        grid.occupied_thresh,
-        grid.free_thresh,
-        grid.name,
-    )
-    free = inflated_free_mask(costmap, sp.robot_radius_m, result.extraction.shelves)
-    graph = FreeSpaceGraph(free, grid.frame, path_params)
-    by_id = {s.id: s for s in result.sides.sides}
-    sides = [by_id[seg.side_id] for seg in result.route.segments]
-    starts = graph.snap(np.array([s.start for s in sides]).reshape(-1, 2), pp.snap_m)
-    ends = graph.snap(np.array([s.end for s in sides]).reshape(-1, 2), pp.snap_m)
-    if (starts < 0).any() or (ends < 0).any():
-        # the obstacle covers a side end: film from the nearest drivable cell within COVERED_SNAP_M instead
-        sides, starts, ends = _move_covered_ends(graph, sides, starts, ends)
-    st = result.route.start
-    depot = int(graph.snap(np.array([[st.x, st.y]]), pp.snap_m)[0])
-    if depot < 0 or (starts < 0).any() or (ends < 0).any():
-        log.warning("an obstacle covers a side end or the start; keeping the static route's paths")
-        return result.route
-    try:
-        segments, waypoints, path = _assemble(grid, graph, sides, starts, ends, depot, st, np.arange(len(sides)), pp)
-    except ValueError:  # the obstacle closes a passage: nothing better than the static paths
-        log.warning("an obstacle closes a passage of the route; keeping the static route's paths")
-        return result.route
-    return dataclasses.replace(result.route, segments=segments, waypoints=waypoints, path=path)
-
-
-#: How far a side end covered by a newly seen obstacle may move to the nearest drivable cell (m).
-COVERED_SNAP_M = 1.0
-
-
-def _move_covered_ends(
-    graph: FreeSpaceGraph, sides: list[ShelfSide], starts: npt.NDArray[np.int64], ends: npt.NDArray[np.int64]
-) -> tuple[list[ShelfSide], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """Move side ends that no longer snap onto the graph to their nearest node within :data:`COVERED_SNAP_M`."""
-    out, starts, ends = list(sides), starts.copy(), ends.copy()
-    for k, s in enumerate(sides):
-        moved = {}
-        for name, nodes in (("start", starts), ("end", ends)):
-            if nodes[k] < 0:
-                node = int(graph.snap(getattr(s, name)[None, :], COVERED_SNAP_M)[0])
-                nodes[k] = node
-                if node >= 0:
-                    moved[name] = graph.node_position(np.array([node]))[0]
-        if moved:
-            log.info("side %d: an obstacle covers its %s; filming from the nearest free cell", s.id, "/".join(moved))
-            out[k] = dataclasses.replace(s, **moved)
-    return out, starts, ends
-
-
-def _assemble(
-    grid: OccupancyGrid,
-    graph: FreeSpaceGraph,
-    sides: list[ShelfSide],
-    starts: npt.NDArray[np.int64],
-    ends: npt.NDArray[np.int64],
-    depot: int,
-    start: Pose2D,
-    order: npt.NDArray[np.int64],
-    pp: PlanParams,
-) -> tuple[tuple[RouteSegment, ...], FloatArray, FloatArray]:
-    """Segments in order, waypoints ``(N, 3)`` and the whole path ``(M, 2)`` from the start back to it."""
-    here, here_node = np.array([start.x, start.y]), depot
-    segments, way, path = [], [], [here[None, :]]
-    for k in order:
-        s = sides[int(k)]
-        conn = _connection(graph, here, here_node, s.start, int(starts[k]))
-        way.append(discretize(conn, pp.connection_spacing_m)[:-1])
-        path.append(conn[1:])
-        line = np.array([s.start, s.end])
-        if graph.line_free(s.start, s.end):
-            way.append(discretize(line, pp.waypoint_spacing_m, yaw=s.heading))
-            path.append(s.end[None, :])
-        else:  # an obstacle (seen after planning) stands on the filming line: film from the nearest detour
-            detour = _connection(graph, s.start, int(starts[k]), s.end, int(ends[k]))
-            way.append(discretize(detour, pp.waypoint_spacing_m))
-            path.append(detour[1:])
-        segments.append(RouteSegment(s.id, s.shelf_id, s.start, s.end))
-        here, here_node = s.end, int(ends[k])
-    home = np.array([start.x, start.y])
-    conn = _connection(graph, here, here_node, home, depot)
-    back = discretize(conn, pp.connection_spacing_m)
-    if len(back):
-        back[-1, 2] = start.yaw
-    way.append(back)
-    path.append(conn[1:])
-    waypoints = np.vstack([w for w in way if len(w)])
-    keep = np.concatenate([[True], np.hypot(*np.diff(waypoints[:, :2], axis=0).T) > 1e-6])
-    return tuple(segments), waypoints[keep], np.vstack(path)

@@ -22,7 +22,8 @@ from ..config import check
 from ..documents.truth import read_truth, write_truth
 from ..errors import RetailmapError
 from ..mapping.coverage import CoverageParams
-from ..routing.plan import PlanResult, plan_route, retrace_route
+from ..routing.plan import PlanResult, plan_route
+from ..routing.retrace import retrace_route
 from ..routing.route import write_route
 from ..shelves.masks import rasterize_polygons
 from ..upload.bundle import write_bundle

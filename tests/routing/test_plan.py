@@ -137,7 +137,7 @@ def test_real_maps_plan_optimally(shared_data, name):
 
 def test_retrace_goes_around_a_new_obstacle():
     """A box dropped on a connecting drive is avoided by the re-traced path; side order and sides are kept."""
-    from retailmap.routing.plan import retrace_route
+    from retailmap.routing.retrace import retrace_route
     from retailmap.shelves.masks import rasterize_polygons
 
     grid = load_map(MODEL)
@@ -163,7 +163,7 @@ def test_retrace_goes_around_a_new_obstacle():
 def test_retrace_films_from_beside_a_box_on_a_side_end():
     """A box right on a side's end: the re-trace keeps every side, moves that end to the nearest free cell (not
     onto the box) and still goes around it, instead of falling back to the static paths through the box."""
-    from retailmap.routing.plan import COVERED_SNAP_M, retrace_route
+    from retailmap.routing.retrace import COVERED_SNAP_M, retrace_route
     from retailmap.shelves.masks import rasterize_polygons
 
     grid = load_map(MODEL)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from retailmap.camera import CameraModel
-from retailmap.routing.plan import plan_route, retrace_route
+from retailmap.routing.plan import plan_route
+from retailmap.routing.retrace import retrace_route
 from retailmap.shelves.masks import rasterize_polygons
 from retailmap.sim import generate_store, preset
 from retailmap.sim.controller import ControllerParams, follow_path
