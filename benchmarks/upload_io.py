@@ -22,6 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from _results import write_section
 
 from retailmap.camera import CameraModel
 from retailmap.geometry import GridFrame, Pose2D
@@ -29,11 +30,12 @@ from retailmap.maps import OccupancyGrid
 from retailmap.sim.controller import ControllerParams, follow_path
 from retailmap.sim.laser import LaserSimulator
 from retailmap.sim.sensing import laser_sensor
-from retailmap.upload.bundle import read_bundle, write_bundle
+from retailmap.upload.bundle import read_bundle
+from retailmap.upload.bundle_writer import write_bundle
 from retailmap.upload.records import Frame, PoseTrack, ScanSet
 from retailmap.upload.rosbag import read_bag, write_bag
 
-SECTION = "## Upload I/O and robot simulation"
+SECTION = "Upload I/O and robot simulation"
 FPS = 4.0
 SPEED = 0.5
 
@@ -158,18 +160,10 @@ def main() -> None:
     print(table)
     machine = f"{platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
     body = (
-        f"{SECTION}\n\n`benchmarks/upload_io.py --seconds {args.seconds:g}`: {n} synthetic 640 x 480 frames "
+        f"`benchmarks/upload_io.py --seconds {args.seconds:g}`: {n} synthetic 640 x 480 frames "
         f"at 4 fps, medians of {args.repeat} runs. Machine: {machine}; {datetime.date.today()}.\n\n{table}\n"
     )
-    res_path = Path(__file__).parent / "RESULTS.md"
-    text = res_path.read_text() if res_path.exists() else "# Benchmark results\n"
-    if SECTION in text:
-        start = text.index(SECTION)
-        nxt = text.find("\n## ", start + len(SECTION))
-        text = text[:start] + body + (text[nxt + 1 :] if nxt >= 0 else "")
-    else:
-        text = text.rstrip() + "\n\n" + body
-    res_path.write_text(text)
+    write_section(SECTION, body)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from ..routing.plan import PlanResult, plan_route
 from ..routing.retrace import retrace_route
 from ..routing.route import write_route
 from ..shelves.masks import rasterize_polygons
-from ..upload.bundle import write_bundle
+from ..upload.bundle_writer import write_bundle
 from ..upload.records import Frame
 from ..upload.rosbag_writer import write_bag
 from .drive_truth import coverage_document, drive_document, true_coverage

@@ -11,7 +11,7 @@ from .any_upload import read_upload as read_upload
 from .bag_topics import BagFrameIds as BagFrameIds
 from .bag_topics import BagTopics as BagTopics
 from .bundle import read_bundle as read_bundle
-from .bundle import write_bundle as write_bundle
+from .bundle_writer import write_bundle as write_bundle
 from .camera_io import load_camera_yaml as load_camera_yaml
 from .camera_io import save_camera_yaml as save_camera_yaml
 from .ingest import IngestParams as IngestParams

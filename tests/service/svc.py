@@ -18,7 +18,7 @@ from pathlib import Path
 import httpx
 
 from retailmap.upload.any_upload import read_upload
-from retailmap.upload.bundle import write_bundle
+from retailmap.upload.bundle_writer import write_bundle
 from retailmap.upload.records import Frame
 from retailmap.upload.rosbag_writer import write_bag
 

@@ -11,7 +11,8 @@ import yaml
 from upload_fixtures import Run, make_run
 
 from retailmap.errors import UploadError
-from retailmap.upload.bundle import read_bundle, write_bundle
+from retailmap.upload.bundle import read_bundle
+from retailmap.upload.bundle_writer import write_bundle
 
 
 @pytest.fixture(scope="module")

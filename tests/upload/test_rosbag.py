@@ -10,7 +10,8 @@ from upload_fixtures import Run
 
 from retailmap.camera import CameraModel, MountPose
 from retailmap.errors import UploadError
-from retailmap.upload.bundle import read_bundle, write_bundle
+from retailmap.upload.bundle import read_bundle
+from retailmap.upload.bundle_writer import write_bundle
 from retailmap.upload.rosbag import BagTopics, read_bag, write_bag
 
 

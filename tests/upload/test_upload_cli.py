@@ -10,7 +10,7 @@ from upload_fixtures import Run
 
 from retailmap.cli import main
 from retailmap.upload.any_upload import upload_kind
-from retailmap.upload.bundle import write_bundle
+from retailmap.upload.bundle_writer import write_bundle
 from retailmap.upload.rosbag import write_bag
 
 
