@@ -1,10 +1,11 @@
-"""``retailmap serve``, ``retailmap token create`` and ``retailmap store add``: the upload service."""
+"""``retailmap serve``, ``retailmap token create | list | revoke`` and ``retailmap store add``: the upload service."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from ..config import params_from_config
 
@@ -28,7 +29,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--config", type=Path, help="TOML with a [service] table")
     p.set_defaults(func=run_serve)
 
-    t = sub.add_parser("token", help="create access tokens of the upload service")
+    t = sub.add_parser("token", help="create, list and revoke access tokens of the upload service")
     tsub = t.add_subparsers(dest="token_command", metavar="ACTION", required=True)
     c = tsub.add_parser("create", help="print a new token (stored hashed; shown only now)")
     c.add_argument("--db", required=True, type=Path, help="the store database")
@@ -36,6 +37,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     c.add_argument("--role", required=True, choices=("robot", "viewer", "admin"))
     c.add_argument("--label", help="a note on who holds it")
     c.set_defaults(func=run_token_create)
+    ls = tsub.add_parser("list", help="list the tokens (id, store, role, label, created, revoked; never the token)")
+    ls.add_argument("--db", required=True, type=Path, help="the store database")
+    ls.set_defaults(func=run_token_list)
+    r = tsub.add_parser("revoke", help="revoke a token: every request with it is refused from then on")
+    r.add_argument("--db", required=True, type=Path, help="the store database")
+    which = r.add_mutually_exclusive_group(required=True)
+    which.add_argument("--id", type=int, help="the token's id (see `retailmap token list`)")
+    which.add_argument("--token", help="the token itself")
+    r.set_defaults(func=run_token_revoke)
 
     s = sub.add_parser("store", help="register the stores the upload service processes runs for")
     ssub = s.add_subparsers(dest="store_command", metavar="ACTION", required=True)
@@ -91,6 +101,50 @@ def run_token_create(args: argparse.Namespace) -> int:
     finally:
         conn.close()
     print(token)
+    return 0
+
+
+def _existing_db(db: Path) -> Any:
+    """A connection to an existing database (listing or revoking must not create one)."""
+    from ..errors import InputError
+    from ..service import bridge
+
+    if not db.is_file():
+        raise InputError(f"{db}: no such database")
+    bridge.prepare(db)
+    return bridge.connect(db)
+
+
+def run_token_list(args: argparse.Namespace) -> int:
+    """Print one line per token: id, store, role, label, created, revoked."""
+    from ..service import tokens
+
+    conn = _existing_db(args.db)
+    try:
+        rows = tokens.list_tokens(conn)
+    finally:
+        conn.close()
+    print("id\tstore\trole\tlabel\tcreated\trevoked")
+    for t in rows:
+        print(f"{t.id}\t{t.store or '*'}\t{t.role.value}\t{t.label or ''}\t{t.created_at}\t{t.revoked_at or ''}")
+    return 0
+
+
+def run_token_revoke(args: argparse.Namespace) -> int:
+    """Revoke a token by id or by the token itself."""
+    from ..errors import InputError
+    from ..service import tokens
+
+    conn = _existing_db(args.db)
+    try:
+        tid = args.id if args.token is None else tokens.token_id(conn, args.token)
+        info = None if tid is None else tokens.revoke(conn, tid)
+    finally:
+        conn.close()
+    if info is None:
+        which = f"with id {args.id}" if args.token is None else "like the one given"
+        raise InputError(f"{args.db}: no token {which}")
+    print(f"token {info.id} ({info.role.value}, {info.store or 'every store'}) revoked at {info.revoked_at}")
     return 0
 
 

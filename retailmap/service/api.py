@@ -19,7 +19,7 @@ from fastapi.responses import FileResponse, JSONResponse
 from ..errors import InputError, UploadError
 from . import bridge, jobs, tokens
 from .auth import Principal
-from .runner import read_progress
+from .runner import PHASE_FRAMES, PHASE_LOADING, Progress, read_progress
 from .state import FILE_NAME, RUN_ID, STORE_NAME, ServiceState
 from .uploads import ChecksumMismatch, UploadTooLarge, check_checksum_header, receive
 
@@ -139,12 +139,23 @@ async def upload_run(
 def job_document(job: jobs.Job, st: ServiceState) -> dict[str, Any]:
     """The ``GET /api/runs/{id}`` answer."""
     folder = st.job_folder(job.id)
-    done, total = read_progress(folder / "progress.json")
+    prog = read_progress(folder / "progress.json")
+    if job.status is jobs.JobStatus.RUNNING:
+        phase = prog.phase or PHASE_LOADING  # just started: the worker loads before its first frame
+    elif job.status is jobs.JobStatus.DONE and prog.phase == PHASE_FRAMES:
+        phase = PHASE_FRAMES
+    else:  # queued (perhaps again, after a crash) or failed: the status says it
+        phase = job.status.value
     doc: dict[str, Any] = {
         "run_id": job.id,
         "store": job.store,
         "status": job.status.value,
-        "progress": {"frames_done": done, "frames_total": total},
+        "progress": {
+            "phase": phase,
+            "frames_done": prog.frames_done,
+            "frames_total": prog.frames_total,
+            "text": Progress(phase, prog.frames_done, prog.frames_total).text,
+        },
         "attempts": job.attempts,
         "error": job.error,
         "created_at": job.created_at,

@@ -6,7 +6,10 @@ know which (:func:`make_executor`). A fleet scales by adding Dask workers; they 
 folder at the same path (a shared filesystem), since uploads and RUN_DIRs live there.
 
 Progress goes to ``progress.json`` in the job's folder (written atomically, at most a few times a second), not
-to the database, so remote workers never hold database locks.
+to the database, so remote workers never hold database locks. It has a phase: :data:`PHASE_UNPACKING` (a bundle
+tar), :data:`PHASE_LOADING` (everything before the first frame: reading the upload, scan matching, the shelves
+and, usually the longest, building or loading the template library), then :data:`PHASE_FRAMES` with frames
+done / total.
 """
 
 from __future__ import annotations
@@ -33,6 +36,10 @@ log = logging.getLogger(__name__)
 
 #: Most bytes a bundle tar may unpack to (50 GB): a bound against archive bombs.
 MAX_UNPACKED_BYTES = 50 * 1024**3
+
+PHASE_UNPACKING = "unpacking upload"
+PHASE_LOADING = "loading library"
+PHASE_FRAMES = "frames"
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,20 +76,40 @@ class JobOutcome:
     warnings: tuple[str, ...] = ()
 
 
-def write_progress(path: Path, done: int, total: int) -> None:
-    """Atomically replace ``path`` with ``{"frames_done", "frames_total", "time"}``."""
+@dataclass(frozen=True, slots=True)
+class Progress:
+    """A job's progress: its phase (``""`` before the worker wrote any) and the frames recognized so far."""
+
+    phase: str
+    frames_done: int
+    frames_total: int
+
+    @property
+    def text(self) -> str:
+        """One line for the pages: ``loading library`` before the frames, then ``12 / 300 frames``."""
+        if self.phase == PHASE_FRAMES:
+            return f"{self.frames_done} / {self.frames_total} frames"
+        return self.phase
+
+
+def write_progress(path: Path, done: int, total: int, phase: str = PHASE_FRAMES) -> None:
+    """Atomically replace ``path`` with ``{"phase", "frames_done", "frames_total", "time"}``."""
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"frames_done": done, "frames_total": total, "time": time.time()}), encoding="utf-8")
+    doc = {"phase": phase, "frames_done": done, "frames_total": total, "time": time.time()}
+    tmp.write_text(json.dumps(doc), encoding="utf-8")
     os.replace(tmp, path)
 
 
-def read_progress(path: Path) -> tuple[int, int]:
-    """``(frames_done, frames_total)`` from a progress file; ``(0, 0)`` when there is none yet."""
+def read_progress(path: Path) -> Progress:
+    """The progress in ``path``; phase ``""`` and no frames when there is none yet.
+
+    A file without a phase (written by an earlier retailmap) is in the frames phase.
+    """
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
-        return int(doc["frames_done"]), int(doc["frames_total"])
-    except (OSError, ValueError, KeyError, TypeError):
-        return 0, 0
+        return Progress(str(doc.get("phase", PHASE_FRAMES)), int(doc["frames_done"]), int(doc["frames_total"]))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return Progress("", 0, 0)
 
 
 def process_job(spec: JobSpec) -> JobOutcome:
@@ -100,7 +127,9 @@ def process_job(spec: JobSpec) -> JobOutcome:
     try:
         upload = spec.upload
         if spec.kind == "tar":
+            write_progress(spec.progress_file, 0, 0, PHASE_UNPACKING)
             upload = safe_extract(spec.upload, spec.folder / "bundle", MAX_UNPACKED_BYTES)
+        write_progress(spec.progress_file, 0, 0, PHASE_LOADING)  # until the first frame: not "0 / 0 frames"
         res = process_run(
             upload,
             spec.map_yaml,

@@ -61,7 +61,7 @@ const retailmap = {
       st.textContent = r.status; st.className = `status ${r.status}`;
       const bar = document.getElementById("bar");
       bar.max = r.progress.frames_total || 1; bar.value = r.progress.frames_done;
-      document.getElementById("frames").textContent = `${r.progress.frames_done} / ${r.progress.frames_total} frames`;
+      document.getElementById("frames").textContent = r.progress.text;  // "loading library", then "12 / 300 frames"
       document.getElementById("error").textContent = r.error || "";
       if (r.links.files) {
         document.getElementById("files").replaceChildren(...Object.entries(r.links.files).map(([name, href]) => {
