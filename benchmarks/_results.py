@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime as _dt
 import os
 import platform
+import re
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -20,10 +21,17 @@ def machine() -> str:
     )
 
 
+TOP = "# Benchmark results"
+_RUN = re.compile(r"(20\d\d-\d\d-\d\d)(?: (\d\d:\d\d))?")
+
+
 def write_section(title: str, body: str) -> None:
-    """Replace section ``## title`` of RESULTS.md in place (or append it), keeping the other sections."""
+    """Replace section ``## title`` of RESULTS.md in place (or append it), keeping the other sections.
+
+    The index at the top (:func:`with_index`) is rewritten with it.
+    """
     head = f"## {title}"
-    old = RESULTS.read_text(encoding="utf-8") if RESULTS.is_file() else "# Benchmark results\n"
+    old = RESULTS.read_text(encoding="utf-8") if RESULTS.is_file() else TOP + "\n"
     text = f"{head}\n\n{body.strip()}\n"
     if head in old:
         start = old.index(head)
@@ -31,7 +39,57 @@ def write_section(title: str, body: str) -> None:
         new = old[:start] + text + ("\n" + old[nxt + 1 :] if nxt >= 0 else "")
     else:
         new = old.rstrip("\n") + "\n\n" + text
-    RESULTS.write_text(new, encoding="utf-8")
+    RESULTS.write_text(with_index(new), encoding="utf-8")
+
+
+def section_titles(text: str) -> list[str]:
+    """The ``## `` section titles of a RESULTS.md text, in order."""
+    return [ln[3:].strip() for ln in text.splitlines() if ln.startswith("## ")]
+
+
+def writers_of(title: str) -> list[str]:
+    """The benchmark scripts that write section ``title`` (their source holds the title as a string literal)."""
+    found = []
+    for script in sorted(RESULTS.parent.glob("*.py")):
+        if script.name == "_results.py":
+            continue
+        src = script.read_text(encoding="utf-8")
+        if f'"{title}"' in src or f'"## {title}"' in src:
+            found.append(script.name)
+    return found
+
+
+def with_index(text: str) -> str:
+    """``text`` with its top (before the first section) replaced by the index: each section, its script, its run.
+
+    Notes
+    -----
+    Generated, like every section: ``python benchmarks/_results.py`` rewrites it alone. A section no script
+    writes shows ``(none)``, which the test suite refuses.
+    """
+    first = text.find("\n## ")
+    sections = text[first + 1 :] if first >= 0 else ""
+    rows = []
+    for title in section_titles(sections):
+        start = sections.index(f"## {title}\n")
+        end = sections.find("\n## ", start + 3)
+        run = _RUN.search(sections[start : end if end >= 0 else len(sections)])
+        when = " ".join(g for g in run.groups() if g) if run else "?"
+        scripts = ", ".join(f"`benchmarks/{w}`" for w in writers_of(title)) or "(none)"
+        rows.append(f"| {title} | {scripts} | {when} |")
+    index = "\n".join(
+        [
+            TOP,
+            "",
+            "Every section below is written by the script named here, findings included (computed from its table);",
+            "this index is rewritten with each section (`python benchmarks/_results.py` rewrites it alone).",
+            "",
+            "| section | written by | run |",
+            "|---|---|---|",
+            *rows,
+        ]
+    )
+    return index + "\n\n" + sections.rstrip("\n") + "\n"
 
 
 def read_section(title: str) -> str:
@@ -64,3 +122,8 @@ def without_findings(body: str) -> str:
 def refreshed(stamp_note: str = "--findings-only") -> str:
     """The line saying findings were recomputed from a section's own table, with the date."""
     return f"(Findings recomputed from the table above on {_dt.datetime.now():%Y-%m-%d %H:%M} by `{stamp_note}`.)"
+
+
+if __name__ == "__main__":
+    RESULTS.write_text(with_index(RESULTS.read_text(encoding="utf-8")), encoding="utf-8")
+    print(RESULTS.read_text(encoding="utf-8").split("\n## ")[0])

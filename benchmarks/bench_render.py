@@ -14,7 +14,6 @@ import datetime
 import math
 import os
 import platform
-import re
 import resource
 import sys
 import time
@@ -25,6 +24,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _results import write_section
+
 from retailmap.camera import CameraModel
 from retailmap.geometry import Pose2D
 from retailmap.sim import Store, generate_store, preset
@@ -34,7 +35,7 @@ HERE = Path(__file__).resolve().parent
 OFFSET_M = 0.61
 SPEED = 0.5
 FPS = 4.0
-SECTION = "## Simulator rendering"
+SECTION = "Simulator rendering"
 TILE = (256, 192)
 
 
@@ -79,15 +80,6 @@ def contact_sheet(frames: list[np.ndarray], labels: list[str], path: Path) -> in
     path.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(sheet).quantize(colors=192, dither=Image.Dither.NONE).save(path, optimize=True)
     return path.stat().st_size
-
-
-def write_section(text: str) -> None:
-    results = HERE / "RESULTS.md"
-    old = results.read_text() if results.exists() else "# Benchmark results\n"
-    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
-    body = f"{SECTION}\n\n{text.strip()}\n\n"
-    new = pattern.sub(lambda _: body, old) if pattern.search(old) else old.rstrip() + "\n\n" + body
-    results.write_text(new)
 
 
 def large_store_drive(units: int = 8) -> tuple[int, float, float]:
@@ -164,7 +156,7 @@ def main() -> None:
         + f" on {os.cpu_count()} CPUs.\n"
     )
     print(table)
-    write_section(text)
+    write_section(SECTION, text)
 
 
 if __name__ == "__main__":

@@ -102,6 +102,7 @@ def main() -> None:
         large_main(not args.no_write)
         return
     rows = []
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     for name, path in MAPS.items():
         grid = load_map(path)
         times, res = [], None
@@ -122,10 +123,11 @@ def main() -> None:
         print(rows[-1], flush=True)
     body = "\n".join(
         [
-            machine(),
+            machine() + f" Load average at the start: {load}.",
             "",
-            "Closed route from the default start (drivable cell nearest the map origin), solver `auto` (exact "
-            "HiGHS with subtour cuts). Cost = sides + free-space connections on the 16-neighbour path graph; "
+            "Closed route from the default start (drivable cell nearest the map origin), solver `auto` (the exact "
+            "ATSP solver: assignment LP + subtour cuts + pricing on HiGHS). Cost = sides + free-space connections "
+            "on the 16-neighbour path graph; "
             "'drawn path' is the string-pulled polyline actually written to route.json. Improvement = how much "
             "shorter than the greedy baseline (nearest unvisited side), the paper's Table I comparison "
             f"(paper: 8.3-13.7 %). Planning time: median of {args.repeats}, extraction included.",
