@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import highspy
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -14,7 +15,7 @@ from retailmap.errors import TourError
 from retailmap.routing import SolverKind, SolverParams, read_atsp, solve_atsp
 from retailmap.routing.solvers import SOLVERS, SolveResult
 from retailmap.routing.solvers.arc_model import ArcModel
-from retailmap.routing.solvers.highs_model import run
+from retailmap.routing.solvers.highs_model import new_highs, run
 from retailmap.routing.solvers.successors import cycles_of, patch
 from retailmap.routing.transforms import atsp_tour_to_stsp, tour_cost
 
@@ -109,3 +110,41 @@ def test_auto_unproven_returns_its_bound_and_labels_lkh(shared_data: Path) -> No
     result = solve_atsp(costs, solver="auto", params=SolverParams(time_limit_s=3.0), rng=0, clock=clock)
     assert result.solver is SolverKind.LKH and not result.optimal
     assert result.lower_bound is not None and result.lower_bound <= 1950 <= result.cost
+
+
+def _hard_mip(seed: int) -> highspy.Highs:
+    """A random multi-constraint 0/1 knapsack (200 items, 50 rows) that HiGHS cannot finish in seconds."""
+    rng = np.random.default_rng(seed)
+    n, m = 200, 50
+    weights = rng.integers(1, 100, size=(m, n)).astype(np.float64)
+    h = new_highs()
+    h.setOptionValue("threads", 1)
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = n, m
+    lp.col_cost_ = -rng.integers(1, 100, size=n).astype(np.float64)
+    lp.col_lower_, lp.col_upper_ = np.zeros(n), np.ones(n)
+    lp.row_lower_, lp.row_upper_ = np.full(m, -highspy.kHighsInf), weights.sum(axis=1) / 2
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.arange(0, m * n + 1, m, dtype=np.int32)
+    lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), n)
+    lp.a_matrix_.value_ = weights.T.reshape(-1)
+    lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+    h.passModel(lp)
+    return h
+
+
+def test_a_later_mip_round_keeps_its_own_time_budget() -> None:
+    """A MIP re-solve stops at its own ``seconds``, not at ``seconds`` plus the time of the rounds before it.
+
+    HiGHS times a MIP solve from its own start (unlike an LP re-solve); counting the earlier rounds in let
+    the exact solver's k-th MIP round overrun the plan's time limit (76 s for a 60 s limit on the large
+    preset). The first round takes 1.5 s, the second is given 0.2 s: the bug would let it run 1.7 s.
+    """
+    h = _hard_mip(0)
+    finished, _ = run(h, 1.5, mip=True)
+    if finished:  # pragma: no cover - a machine fast enough to finish it proves nothing here
+        pytest.skip("the MIP finished within its first budget")
+    t = time.monotonic()
+    run(h, 0.2, mip=True)
+    assert time.monotonic() - t < 1.0
+    assert h.getModelStatus() == highspy.HighsModelStatus.kTimeLimit

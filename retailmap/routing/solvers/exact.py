@@ -198,7 +198,7 @@ def _mip_phase(model: ArcModel, lp_value: float, best: _Best, deadline: float, c
     while clock() < deadline and not best.proven:
         h.setOptionValue("objective_bound", best.cost - 0.5)
         harvest.masks = []
-        finished, x = run(h, deadline - clock())
+        finished, x = run(h, deadline - clock(), mip=True)
         status = h.getModelStatus()
         if status == highspy.HighsModelStatus.kInfeasible:
             best.raise_bound(best.cost)  # no tour below the incumbent among the arcs left: it is optimal

@@ -48,13 +48,17 @@ def _flush_c_stdout() -> None:
         ctypes.CDLL(None).fflush(None)
 
 
-def run(h: highspy.Highs, seconds: float) -> tuple[bool, NDArray[np.float64] | None]:
+def run(h: highspy.Highs, seconds: float, *, mip: bool = False) -> tuple[bool, NDArray[np.float64] | None]:
     """Solve the current model within ``seconds``; return (finished to optimality, column values or None).
 
-    HiGHS compares ``time_limit`` with the instance's run time summed over all its solves, so the limit is
-    set to that sum plus ``seconds`` (otherwise the hundredth re-solve of a cut loop stops at once).
+    HiGHS counts ``time_limit`` differently for the two kinds of solve (measured with HiGHS 1.16): an LP
+    re-solve compares it with the instance's run time summed over all its solves, so the limit is set to
+    that sum plus ``seconds`` (otherwise the hundredth re-solve of a cut loop stops at once); a MIP solve
+    compares it with its own run time, so ``mip=True`` sets ``seconds`` itself (the sum would let the k-th
+    MIP round overrun the deadline by the time of the rounds before it).
     """
-    h.setOptionValue("time_limit", h.getRunTime() + max(seconds, 1e-3))
+    budget = max(seconds, 1e-3)
+    h.setOptionValue("time_limit", budget if mip else h.getRunTime() + budget)
     h.run()
     status = h.getModelStatus()
     finished = status == highspy.HighsModelStatus.kOptimal
