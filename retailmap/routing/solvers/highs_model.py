@@ -51,10 +51,10 @@ def _flush_c_stdout() -> None:
 def run(h: highspy.Highs, seconds: float, *, mip: bool = False) -> tuple[bool, NDArray[np.float64] | None]:
     """Solve the current model within ``seconds``; return (finished to optimality, column values or None).
 
-    HiGHS counts ``time_limit`` differently for the two kinds of solve (measured with HiGHS 1.16): an LP
-    re-solve compares it with the instance's run time summed over all its solves, so the limit is set to
-    that sum plus ``seconds`` (otherwise the hundredth re-solve of a cut loop stops at once); a MIP solve
-    compares it with its own run time, so ``mip=True`` sets ``seconds`` itself (the sum would let the k-th
+    HiGHS counts ``time_limit`` differently for the two kinds of solve: an LP re-solve compares it with the
+    instance's run time summed over all its solves, so the limit is set to that sum plus ``seconds``
+    (otherwise the hundredth re-solve of a cut loop stops at once); a MIP solve compares it with its own run
+    time (measured with HiGHS 1.16), so ``mip=True`` sets ``seconds`` itself (the sum would let the k-th
     MIP round overrun the deadline by the time of the rounds before it).
     """
     budget = max(seconds, 1e-3)
