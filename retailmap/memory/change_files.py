@@ -12,7 +12,13 @@ metres)::
      "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "facings"}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
+     "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
+     "gap_tolerance": {"position_noise_m": float | null, "matched_objects", "tolerance_m"},
      "warnings": [...]}
+
+``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
+included): nothing there was compared. ``gap_tolerance`` is the latest run's measured position noise and the
+tolerance gaps were judged with (:mod:`retailmap.memory.gaps`).
 
 ``changes.csv`` has one row per item: ``type, kind, side_id, level, start_m, end_m, x, y, id, detail``.
 """
@@ -37,6 +43,7 @@ GAP_BGR = (0, 0, 230)
 MOVE_BGR = (160, 0, 160)
 NEW_BGR = (0, 140, 255)
 SIDE_BGR = (170, 170, 170)
+NOT_FILMED_BGR = (60, 60, 60)
 
 
 class ChangesDocument(TypedDict):
@@ -51,6 +58,8 @@ class ChangesDocument(TypedDict):
     products_moved: list[dict[str, Any]]
     gaps: list[dict[str, Any]]
     new_products: list[dict[str, Any]]
+    not_filmed: list[dict[str, Any]]
+    gap_tolerance: dict[str, Any]
     warnings: list[str]
 
 
@@ -89,6 +98,13 @@ def changes_document(
         for m in report.moves
     ]  # fmt: skip
     gaps = [{**_place(g.slot), "expected_product_id": g.slot.product_id, "facings": 1} for g in report.gaps]
+    tol = report.gap_tolerance
+    holes = [
+        {"side_id": side, "start_m": _r(a), "end_m": _r(b),
+         "start_position": None if side not in sides else _xy(sides[side].point(a)),
+         "end_position": None if side not in sides else _xy(sides[side].point(b))}
+        for side, a, b in report.not_filmed
+    ]  # fmt: skip
     new = [
         {"product_id": n.obj.product_id, "name": product_names.get(n.obj.product_id, n.obj.product_id),
          "reason": n.reason, "probability": _r(n.obj.probability), "side_id": n.obj.side_id, "level": n.obj.level,
@@ -110,6 +126,12 @@ def changes_document(
         "products_moved": moves,
         "gaps": gaps,
         "new_products": new,
+        "not_filmed": holes,
+        "gap_tolerance": {
+            "position_noise_m": None if tol is None or tol.noise_m is None else _r(tol.noise_m),
+            "matched_objects": 0 if tol is None else tol.pairs,
+            "tolerance_m": None if tol is None else _r(tol.tolerance_m),
+        },
         "warnings": list(report.warnings),
     }
 
@@ -182,6 +204,13 @@ def render_change_map(
         mid = np.array(side.point(side.length_m / 2)) + _aisle(side) * 0.75
         for i, text in enumerate(lines):  # stacked, one line per change, on the aisle side of the shelf
             canvas.label(mid + np.array([0.0, -0.3 * (i - (len(lines) - 1) / 2)]), text, (0, 0, 0), scale=0.7)
+    for nf in doc["not_filmed"]:
+        side = by_id.get(nf["side_id"])
+        if side is not None:
+            n = _aisle(side)
+            a, b = np.array(side.point(nf["start_m"])), np.array(side.point(nf["end_m"]))
+            canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
+                           fill_alpha=0.6, thickness=1)  # fmt: skip
     for m in doc["products_moved"]:
         if m["from"] is not None:
             canvas.arrow(np.array(m["from"]["position"]), np.array(m["position"]), MOVE_BGR, thickness=2)
@@ -200,6 +229,7 @@ def render_change_map(
             (f"out of stock: {sm['gaps']}", GAP_BGR),
             (f"product moved (arrow from old place): {sm['products_moved']}", MOVE_BGR),
             (f"new / unknown product: {sm['new_products']}", NEW_BGR),
+            (f"not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR),
         ],
         corner="outside",
     )

@@ -8,8 +8,11 @@
 - **products moved**: a confirmed product slot where the latest run sees another product, which has left
   one of its own confirmed places (it came from there);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
-  nothing, outside changed department stretches;
-- **new products**: objects of a product the store never held, or recognized too unsurely to name.
+  nothing, outside changed department stretches, with a tolerance from the run's measured position noise
+  (:mod:`retailmap.memory.gaps`);
+- **new products**: objects of a product the store never held, or recognized too unsurely to name;
+- **not filmed**: stretches of confirmed departments the latest run did not segment (a side it did not film,
+  or a stretch ``process`` cut out as unfilmed); nothing there is compared, and each is named in a warning.
 
 The report is a :class:`ChangeReport`; :mod:`retailmap.memory.change_files` writes it.
 """
@@ -22,8 +25,9 @@ from dataclasses import dataclass
 
 from ..config import check
 from ..errors import InputError
-from .confidence import ConfidenceParams, Slot, StoreState, filmed_intervals, match_objects, physical_objects
-from .diff import DepartmentChange, department_changes
+from .confidence import ConfidenceParams, Slot, StoreState, match_objects, physical_objects, side_offsets
+from .diff import DepartmentChange, department_changes, subtract
+from .gaps import Gap, GapParams, GapTolerance, _in_changed, find_gaps
 from .history import store_id
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .state import replay_state, run_ids, run_records, store_sides
@@ -41,21 +45,22 @@ class ChangeParams:
     min_move_probability
         A product seen at another product's confirmed place counts as moved there only when recognized with
         at least this probability (and the replaced product is not among its likely labels).
+    min_move_m
+        ... and when its new place is on another side or level than the confirmed place it left, or farther
+        than this along the same side and level (metres).
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
-    edge_margin_m
-        Confirmed slots within this distance of the ends of the stretch the run filmed are not reported as
-        gaps (the film may have started or ended there).
-    max_missing_facings
-        More confirmed facings than this unseen in a row on one level are not gaps but a stretch the run did
-        not really see (the movable box in front of it, a blurred stretch): a warning instead.
-    neighbour_m
-        A gap needs a product seen on its level within this distance of it: the spot was filmed.
+    noise_sigmas, min_tolerance_m, min_noise_pairs, edge_margin_m, max_missing_facings, neighbour_m
+        When an unseen confirmed facing is a gap: see :class:`retailmap.memory.gaps.GapParams`.
     """
 
     min_department_change_m: float = 0.45
     min_move_probability: float = 0.5
+    min_move_m: float = 0.3
     unsure_probability: float = 0.2
+    noise_sigmas: float = 3.0
+    min_tolerance_m: float = 0.01
+    min_noise_pairs: int = 10
     edge_margin_m: float = 0.05
     max_missing_facings: int = 2
     neighbour_m: float = 0.3
@@ -63,10 +68,14 @@ class ChangeParams:
     def __post_init__(self) -> None:
         check(self.min_department_change_m > 0, "min_department_change_m must be > 0")
         check(0 <= self.min_move_probability <= 1, "min_move_probability must be in [0, 1]")
+        check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
-        check(self.edge_margin_m >= 0, "edge_margin_m must be >= 0")
-        check(self.max_missing_facings >= 1, "max_missing_facings must be >= 1")
-        check(self.neighbour_m >= 0, "neighbour_m must be >= 0")
+        self.gap_params()  # validates the gap fields
+
+    def gap_params(self) -> GapParams:
+        """The gap rules' fields as :class:`~retailmap.memory.gaps.GapParams`."""
+        return GapParams(self.noise_sigmas, self.min_tolerance_m, self.min_noise_pairs, self.edge_margin_m,
+                         self.max_missing_facings, self.neighbour_m)  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,13 +86,6 @@ class ProductMove:
     to: ObjectRecord
     replaced_id: str
     origin: Slot | None
-
-
-@dataclass(frozen=True, slots=True)
-class Gap:
-    """An empty facing: the confirmed ``slot`` (its product expected there) not seen by the latest run."""
-
-    slot: Slot
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +111,8 @@ class ChangeReport:
     new_products: tuple[NewProduct, ...]
     unfilmed_sides: tuple[int, ...]
     warnings: tuple[str, ...]
+    not_filmed: tuple[tuple[int, float, float], ...] = ()
+    gap_tolerance: GapTolerance | None = None
 
 
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
@@ -123,8 +127,17 @@ def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float
     return out
 
 
-def _in_changed(side: int, centre: float, changes: list[DepartmentChange]) -> bool:
-    return any(c.side_id == side and c.start_m - 0.05 <= centre <= c.end_m + 0.05 for c in changes)
+def not_filmed_stretches(
+    confirmed: dict[int, list[tuple[str, float, float]]], spans: tuple[SpanRecord, ...], min_m: float
+) -> list[tuple[int, float, float]]:
+    """``(side, start_m, end_m)`` of confirmed departments the latest run's spans leave out (``>= min_m``)."""
+    out = []
+    for side, items in sorted(confirmed.items()):
+        cover = [(sp.start_m, sp.end_m) for sp in spans if sp.side_id == side]
+        for a, b in subtract([(a, b) for _d, a, b in items], cover):
+            if b - a >= min_m:
+                out.append((side, a, b))
+    return out
 
 
 def _nearest(slots: list[Slot], o: ObjectRecord) -> Slot | None:
@@ -134,50 +147,12 @@ def _nearest(slots: list[Slot], o: ObjectRecord) -> Slot | None:
     return min(slots, key=dist) if slots else None
 
 
-def _gaps(
-    prior: StoreState,
-    objects: tuple[ObjectRecord, ...],
-    matched: dict[int, ObjectRecord],
-    depts: list[DepartmentChange],
-    params: ChangeParams,
-) -> tuple[list[Gap], list[str]]:
-    """Confirmed slots the run filmed but did not see (see :class:`ChangeParams` for the two guards)."""
-    filmed = filmed_intervals(objects)
-    seen: dict[tuple[int, int], list[ObjectRecord]] = {}
-    for o in objects:
-        seen.setdefault((o.side_id, o.level), []).append(o)
-    rows: dict[tuple[int, int], list[Slot]] = {}
-    for s in prior.slots.values():
-        rows.setdefault((s.side_id, s.level), []).append(s)
-    gaps: list[Gap] = []
-    warnings: list[str] = []
-    for (side, level), slots in sorted(rows.items()):
-        if side not in filmed:
-            continue
-        lo, hi = filmed[side]
-        slots.sort(key=lambda s: s.start_m)
-        runs: list[list[Slot]] = [[]]
-        for s in slots:
-            centre = (s.start_m + s.end_m) / 2
-            inside = lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m
-            if s.slot in matched or not inside or _in_changed(side, centre, depts):
-                runs.append([])
-            else:
-                runs[-1].append(s)
-        near = seen.get((side, level), [])
-        for run in runs:
-            if not run:
-                continue
-            if len(run) > params.max_missing_facings:
-                warnings.append(
-                    f"side {side} level {level}: {len(run)} confirmed facings in a row not seen at "
-                    f"{run[0].start_m:.2f}-{run[-1].end_m:.2f} m (occluded or not filmed?); not reported as gaps"
-                )
-                continue
-            a, b = run[0].start_m, run[-1].end_m
-            if any(a - params.neighbour_m <= o.end_m and o.start_m <= b + params.neighbour_m for o in near):
-                gaps.extend(Gap(s) for s in run)
-    return gaps, warnings
+def _moved_far(origin: Slot, to: ObjectRecord, shift: dict[int, float], min_m: float) -> bool:
+    """Whether ``to`` is another place than ``origin``: another side or level, or over ``min_m`` along it."""
+    if (origin.side_id, origin.level) != (to.side_id, to.level):
+        return True
+    along = (to.start_m + to.end_m) / 2 - shift.get(to.side_id, 0.0) - (origin.start_m + origin.end_m) / 2
+    return abs(along) > min_m
 
 
 def compare(
@@ -187,8 +162,14 @@ def compare(
     objects: tuple[ObjectRecord, ...],
     params: ChangeParams,
     confidence: ConfidenceParams,
-) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], list[str]]:
-    """Compare one run with a confirmed state (the rules of the module notes)."""
+) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[str]]:
+    """Compare one run with a confirmed state (the rules of the module notes).
+
+    Returns
+    -------
+    tuple
+        Department changes, products moved, gaps, new products, the gap tolerance used and warnings.
+    """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
     after: dict[int, list[tuple[str, float, float]]] = {}
@@ -196,6 +177,7 @@ def compare(
         after.setdefault(sp.side_id, []).append((sp.department_id, sp.start_m, sp.end_m))
     depts = department_changes(before, after, params.min_department_change_m)
     matched = match_objects(prior.slots.values(), objects, confidence)
+    shift = side_offsets(prior.slots.values(), objects)
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
@@ -216,9 +198,10 @@ def compare(
         # moved from where the store had it and no longer has it; a product still seen at all its places
         # has not moved (this object is a misrecognized neighbour)
         left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]
-        if left:
-            moves.append(ProductMove(o.product_id, o, s.product_id, _nearest(left, o)))
-    gaps, warnings = _gaps(prior, objects, matched, depts, params)
+        origin = _nearest(left, o)
+        if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
+            moves.append(ProductMove(o.product_id, o, s.product_id, origin))
+    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gap_params())
     used = {o.object_id for o in matched.values()}
     new: list[NewProduct] = []
     for o in objects:
@@ -230,7 +213,7 @@ def compare(
             and not _in_changed(o.side_id, (o.start_m + o.end_m) / 2, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, warnings
+    return depts, moves, gaps, new, tol, warnings
 
 
 def store_changes(
@@ -267,16 +250,21 @@ def store_changes(
         for o in objects
     )  # fmt: skip
     sides = store_sides(conn, sid)
-    depts, moves, gaps, new, gap_warnings = compare(prior, sides, spans, objects, p, cp)
+    depts, moves, gaps, new, tol, gap_warnings = compare(prior, sides, spans, objects, p, cp)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
-    had = set(confirmed_spans(prior))
-    unfilmed = tuple(sorted(had - segmented))
+    had = confirmed_spans(prior)
+    unfilmed = tuple(sorted(set(had) - segmented))
     warnings = list(gap_warnings)
     if unfilmed:
         warnings.append(
             f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
-            f"(not compared): {', '.join(map(str, unfilmed))}"
+            f"(not filmed, not compared): {', '.join(map(str, unfilmed))}"
         )
+    holes = not_filmed_stretches(had, spans, p.min_department_change_m)
+    for side, a, b in holes:
+        if side not in unfilmed:
+            warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
-                        tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings))  # fmt: skip
+                        tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
+                        tol)  # fmt: skip

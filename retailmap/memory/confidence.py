@@ -180,7 +180,8 @@ def side_offsets(
     Localization drifts slowly, so a whole side's objects are shifted alike, sometimes by a whole facing.
     The shift chosen is the one (on a 5 mm grid within ``max_shift_m``) that puts the most objects within
     ``tol_m`` of a slot of the same product on the same level; labels break the aliasing of equal neighbouring
-    facings, and ties go to the smallest shift.
+    facings, and ties go to the smallest shift. It is then refined to the median difference of those objects
+    to their nearest such slot (the grid's winner alone lies up to ``tol_m`` short of the true shift).
     """
     by_side: dict[int, list[Slot]] = {}
     for s in slots:
@@ -200,7 +201,12 @@ def side_offsets(
         same = np.array([[o.product_id == x.product_id and o.level == x.level for x in mine] for o in theirs])
         diff = np.where(same, oc[:, None] - sc[None, :], np.inf)
         counts = [int(np.any(np.abs(diff - g) <= tol_m, axis=1).sum()) for g in grid]
-        out[side] = float(grid[int(np.argmax(counts))])
+        g = float(grid[int(np.argmax(counts))])
+        # every shift within tol_m of the true one counts the same objects, and the tie goes to the smallest:
+        # up to tol_m short. Refine to the median of each object's difference nearest the chosen shift.
+        near = diff[np.arange(len(theirs)), np.argmin(np.abs(diff - g), axis=1)]
+        near = near[np.abs(near - g) <= tol_m]
+        out[side] = round(float(np.median(near)), 4) if near.size else g
     return out
 
 

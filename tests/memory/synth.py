@@ -20,13 +20,15 @@ def write_synthetic_run(
     jitter_m: float = 0.0,
     skip_sides: tuple[int, ...] = (),
     occlude: tuple[int, int, float, float] | None = None,
+    edge_noise_m: float = 0.0,
 ) -> Path:
     """Write ``virtual_map.json``, ``departments.json`` and ``report.json`` as ``retailmap process`` would.
 
     Every true facing becomes an object (label = truth, probability 0.9) unless dropped with probability
     ``drop``; each side's objects are shifted alike by up to ``jitter_m`` (localization drift) plus 5 mm each;
     sides in ``skip_sides`` were not filmed (no objects, no spans);
-    ``occlude = (side, level, a, b)`` hides the facings centred in ``[a, b]`` there (the box in front).
+    ``occlude = (side, level, a, b)`` hides the facings centred in ``[a, b]`` there (the box in front);
+    ``edge_noise_m`` adds independent Gaussian noise of that standard deviation to every object's two ends.
     """
     rng = np.random.default_rng(seed)
     shift = {s["id"]: float(rng.uniform(-jitter_m, jitter_m)) for s in truth["sides"]}
@@ -40,6 +42,8 @@ def write_synthetic_run(
             continue
         d = shift[q["side_id"]] + (float(rng.uniform(-0.005, 0.005)) if jitter_m else 0.0)
         a, b = q["start_m"] + d, q["end_m"] + d
+        if edge_noise_m:
+            a, b = a + float(rng.normal(0, edge_noise_m)), b + float(rng.normal(0, edge_noise_m))
         objects.append(
             {
                 "id": len(objects),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +12,10 @@ import pytest
 
 from retailmap.cli import main
 from retailmap.documents.truth import dumps_truth
+from retailmap.memory.changes import ChangeParams, compare
+from retailmap.memory.confidence import ConfidenceParams, StoreState, fold_run
 from retailmap.memory.diff import department_changes
+from retailmap.memory.run_docs import read_run
 from retailmap.sim.revisit import RevisitParams, revisit_store
 from retailmap.sim.truth import truth_document
 
@@ -105,3 +109,35 @@ def test_single_missed_facing_is_a_gap(store0: dict[str, Any], tmp_path: Path) -
         (q["side_id"], q["level"], q["product_id"])
     ]
     assert abs(gaps[0]["position"][0] - q["position"][0]) + abs(gaps[0]["position"][1] - q["position"][1]) < 1e-3
+
+
+def _compare(base: Path, latest: Path) -> tuple[list[Any], Any]:
+    """Fold ``base`` into an empty state and compare ``latest`` with it (the library path of ``changes``)."""
+    r0, r1 = read_run(base), read_run(latest)
+    state, _ = fold_run(StoreState(), 1, r0.sides, r0.spans, r0.objects)
+    _d, _m, gaps, _n, tol, _w = compare(state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams())
+    return gaps, tol
+
+
+@pytest.mark.parametrize("noise", [0.003, 0.008])
+def test_gap_tolerance_follows_measured_noise(store0: dict[str, Any], tmp_path: Path, noise: float) -> None:
+    """Object ends jittered by Gaussian noise (each side also shifted by up to 8 cm): the measured noise follows
+    the true residual spread within 25 %, an unchanged store gets no gap, one hidden facing is the only gap."""
+    truth = store0["truth"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.08, "edge_noise_m": noise}
+    q = truth["products"][10]
+    c = (q["start_m"] + q["end_m"]) / 2
+    r0 = write_synthetic_run(truth, tmp_path / "r0", seed=10, **kw)
+    r1 = write_synthetic_run(truth, tmp_path / "r1", seed=11, **kw)
+    hide = (q["side_id"], q["level"], c - 0.01, c + 0.01)
+    r2 = write_synthetic_run(truth, tmp_path / "r2", seed=12, occlude=hide, **kw)
+    gaps, tol = _compare(r0, r1)
+    # residual of one end: both runs' end noise plus both runs' 5 mm uniform per-object shift (sd 0.01 / sqrt 12)
+    expected = math.sqrt(2 * noise**2 + 2 * 0.01**2 / 12)
+    assert tol.noise_m is not None and abs(tol.noise_m - expected) < 0.25 * expected
+    assert tol.tolerance_m == pytest.approx(3 * tol.noise_m)
+    assert gaps == []
+    gaps, _ = _compare(r0, r2)
+    assert [(g.slot.side_id, g.slot.level, g.slot.product_id) for g in gaps] == [
+        (q["side_id"], q["level"], q["product_id"])
+    ]

@@ -1,0 +1,215 @@
+"""Gaps (out of stock): confirmed facings that the latest run filmed and found empty.
+
+A confirmed product slot is a **gap** when the latest run
+
+1. filmed its place: the slot's centre lies in a department span the run segmented on that side (``process``
+   cuts stretches it did not film out of the spans) and inside the stretch its objects on that side cover, at
+   least ``edge_margin_m`` from either end; a stretch not filmed is never a gap;
+2. sees no object of the slot's product there (none matched to it by
+   :func:`~retailmap.memory.confidence.match_objects`, and no unmatched one within half its width plus
+   ``tol`` of its centre: the same facing seen farther off than the match allows), and its
+   place is empty: objects of any product on that side and level leave at least ``width - 2 tol`` of the
+   slot's interval free (shifted by the run's shift along the side);
+3. is outside a changed department stretch, and the slot is one of at most ``max_missing_facings`` empty
+   confirmed facings in a row with, at each end, a product seen within ``neighbour_m`` on its level or the
+   end of the level's confirmed row: unseen facings that run into unseen, unjudged ones (the movable box
+   hides the lowest level near a side's end, the film of a level starts late) are not gaps.
+
+Notes
+-----
+The tolerance follows from the run's measured position noise, not from a tuned constant. For every object
+matched to a confirmed slot of the same product, the residuals of its two ends against the slot's (after the
+side's shift is taken out) are pooled; the noise is their robust standard deviation
+``sigma = 1.4826 median |r - median r|`` and ``tol = max(noise_sigmas x sigma, min_tolerance_m)``. A
+neighbour's detected edge reaches into an empty facing by at most ``tol`` at either end, so a facing that is
+really empty leaves ``width - 2 tol`` free, while a facing that is there but seen a little off leaves almost
+nothing free.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import check
+from .confidence import Slot, StoreState, filmed_intervals
+from .diff import DepartmentChange
+from .run_docs import ObjectRecord, SpanRecord
+
+
+@dataclass(frozen=True, slots=True)
+class GapParams:
+    """When an unseen confirmed facing is a gap (TOML table ``[changes]``, fields shared with ``ChangeParams``).
+
+    Attributes
+    ----------
+    noise_sigmas
+        The tolerance is this many standard deviations of the measured edge residuals (3: a seen facing's
+        edges lie within it 99.7 % of the time under Gaussian noise).
+    min_tolerance_m
+        Floor of the tolerance (the noise of a run with few matched objects is not trusted below it).
+    min_noise_pairs
+        Below this many matched objects the noise is not measured and ``min_tolerance_m`` is used.
+    edge_margin_m
+        Slots this close to the ends of the stretch the run's objects cover on a side are not judged.
+    max_missing_facings
+        More empty confirmed facings in a row than this are a stretch the run did not really see (the box in
+        front of it): a warning instead of gaps.
+    neighbour_m
+        A gap needs a product seen on its level within this distance of each end (or its row's end there).
+    """
+
+    noise_sigmas: float = 3.0
+    min_tolerance_m: float = 0.01
+    min_noise_pairs: int = 10
+    edge_margin_m: float = 0.05
+    max_missing_facings: int = 2
+    neighbour_m: float = 0.3
+
+    def __post_init__(self) -> None:
+        check(self.noise_sigmas > 0, "noise_sigmas must be > 0")
+        check(self.min_tolerance_m >= 0, "min_tolerance_m must be >= 0")
+        check(self.min_noise_pairs >= 1, "min_noise_pairs must be >= 1")
+        check(self.edge_margin_m >= 0, "edge_margin_m must be >= 0")
+        check(self.max_missing_facings >= 1, "max_missing_facings must be >= 1")
+        check(self.neighbour_m >= 0, "neighbour_m must be >= 0")
+
+
+@dataclass(frozen=True, slots=True)
+class Gap:
+    """An empty facing: the confirmed ``slot`` (its product expected there) not seen by the latest run."""
+
+    slot: Slot
+
+
+@dataclass(frozen=True, slots=True)
+class GapTolerance:
+    """The measured position noise of a run against the confirmed state and the gap tolerance it gives."""
+
+    noise_m: float | None
+    pairs: int
+    tolerance_m: float
+
+
+def gap_tolerance(
+    prior: StoreState,
+    matched: Mapping[int, ObjectRecord],
+    shift: Mapping[int, float],
+    params: GapParams,
+) -> GapTolerance:
+    """Measure the edge noise of the matched objects and derive the tolerance (module notes)."""
+    res: list[float] = []
+    for sid, o in matched.items():
+        s = prior.slots[sid]
+        if o.product_id != s.product_id:
+            continue
+        d = shift.get(s.side_id, 0.0)
+        res.extend((o.start_m - s.start_m - d, o.end_m - s.end_m - d))
+    pairs = len(res) // 2
+    if pairs < params.min_noise_pairs:
+        return GapTolerance(None, pairs, params.min_tolerance_m)
+    r = np.asarray(res)
+    sigma = float(1.4826 * np.median(np.abs(r - np.median(r))))
+    return GapTolerance(sigma, pairs, max(params.noise_sigmas * sigma, params.min_tolerance_m))
+
+
+def _covered(a: float, b: float, objects: Iterable[ObjectRecord]) -> float:
+    """Length of ``[a, b]`` covered by the union of the objects' intervals."""
+    cuts = sorted((max(a, o.start_m), min(b, o.end_m)) for o in objects if o.end_m > a and o.start_m < b)
+    total, reach = 0.0, a
+    for lo, hi in cuts:
+        lo = max(lo, reach)
+        if hi > lo:
+            total += hi - lo
+            reach = hi
+    return total
+
+
+def _in_spans(side: int, centre: float, spans: Sequence[SpanRecord]) -> bool:
+    return any(s.side_id == side and s.start_m <= centre <= s.end_m for s in spans)
+
+
+def _in_changed(side: int, centre: float, changes: Sequence[DepartmentChange]) -> bool:
+    return any(c.side_id == side and c.start_m - 0.05 <= centre <= c.end_m + 0.05 for c in changes)
+
+
+def find_gaps(
+    prior: StoreState,
+    spans: Sequence[SpanRecord],
+    objects: Sequence[ObjectRecord],
+    matched: Mapping[int, ObjectRecord],
+    shift: Mapping[int, float],
+    depts: Sequence[DepartmentChange],
+    params: GapParams,
+) -> tuple[list[Gap], GapTolerance, list[str]]:
+    """The gaps of the latest run (``objects``, ``spans``) against ``prior`` (rules in the module notes).
+
+    Parameters
+    ----------
+    matched
+        Slot number -> the run's object matched to it (any product).
+    shift
+        Per side, the run's shift along it (object minus slot position).
+
+    Returns
+    -------
+    list of Gap, GapTolerance, list of str
+        The gaps, the tolerance used and warnings (long unseen stretches).
+    """
+    tol = gap_tolerance(prior, matched, shift, params)
+    tol_m = tol.tolerance_m
+    used = {o.object_id for o in matched.values()}
+    extent = filmed_intervals(objects)
+    seen: dict[tuple[int, int], list[ObjectRecord]] = {}
+    for o in objects:
+        seen.setdefault((o.side_id, o.level), []).append(o)
+    rows: dict[tuple[int, int], list[Slot]] = {}
+    for s in prior.slots.values():
+        rows.setdefault((s.side_id, s.level), []).append(s)
+    gaps: list[Gap] = []
+    warnings: list[str] = []
+    for (side, level), slots in sorted(rows.items()):
+        if side not in extent:
+            continue
+        lo, hi = extent[side]
+        d = shift.get(side, 0.0)
+        near = seen.get((side, level), [])
+        spare = [o for o in near if o.object_id not in used]
+        slots.sort(key=lambda s: s.start_m)
+        groups: list[list[Slot]] = [[]]
+        first, last = slots[0].slot, slots[-1].slot
+        for s in slots:
+            a, b = s.start_m + d, s.end_m + d
+            centre = (a + b) / 2
+            judged = (
+                lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m
+                and _in_spans(side, centre, spans)
+                and not _in_changed(side, centre, depts)
+            )
+            seen_there = (s.slot in matched and matched[s.slot].product_id == s.product_id) or any(
+                o.product_id == s.product_id and abs((o.start_m + o.end_m) / 2 - centre) <= (b - a) / 2 + tol_m
+                for o in spare
+            )
+            free = (b - a) - _covered(a, b, near)
+            if judged and not seen_there and free >= max((b - a) - 2 * tol_m, (b - a) / 2):
+                groups[-1].append(s)
+            else:
+                groups.append([])
+        for group in groups:
+            if not group:
+                continue
+            if len(group) > params.max_missing_facings:
+                warnings.append(
+                    f"side {side} level {level}: {len(group)} confirmed facings in a row not seen at "
+                    f"{group[0].start_m:.2f}-{group[-1].end_m:.2f} m (occluded or not filmed?); not reported as gaps"
+                )
+                continue
+            a, b = group[0].start_m + d, group[-1].end_m + d
+            # each end needs a product seen next to it, or the row of confirmed facings ends there
+            left = group[0].slot == first or any(a - params.neighbour_m <= o.end_m and o.start_m < a for o in near)
+            right = group[-1].slot == last or any(o.start_m <= b + params.neighbour_m and o.end_m > b for o in near)
+            if left and right:
+                gaps.extend(Gap(s) for s in group)
+    return gaps, tol, warnings
