@@ -10,8 +10,11 @@ Goals (issue 11): department changes of >= one section precision and recall >= 9
 precision and recall >= 90 %, worst seed; no change reported between two runs of an unchanged store. Prints
 the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
 
-Usage: ``python benchmarks/bench_memory.py [--seeds 21 22 23 24 25] [--unchanged-seeds 21 22] [--jobs 2]
-[--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
+Seeds 21 and 22 were looked at while the gap rules were made (``--tuned-on``); the others are held back and
+reported separately. Every seed also gets the unchanged-store check.
+
+Usage: ``python benchmarks/bench_memory.py [--seeds 21 22 23 24 25] [--unchanged-seeds ...] [--tuned-on 21 22]
+[--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
 """
 
 from __future__ import annotations
@@ -75,7 +78,10 @@ def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: P
          *([] if truth is None else ["--truth", str(truth)]), log=log)  # fmt: skip
     doc = json.loads((out / "changes.json").read_text())
     metrics = json.loads((out / "metrics.json").read_text()) if truth is not None else {}
-    return {"summary": doc["summary"], "metrics": metrics}
+    run_doc = json.loads((runs[-1] / "departments.json").read_text())
+    filmed = sum(1 for sd in run_doc["sides"] if sd["departments"])
+    return {"summary": doc["summary"], "metrics": metrics, "tolerance": doc["gap_tolerance"],
+            "not_filmed": len(doc["not_filmed"]), "sides": f"{filmed}/{len(run_doc['sides'])}"}  # fmt: skip
 
 
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
@@ -97,6 +103,10 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     return res
 
 
+def _mm(v: float | None) -> str:
+    return "-" if v is None else f"{1000 * v:.1f}"
+
+
 def _fmt(v: float | None) -> str:
     return "-" if v is None else f"{v:.1f}"
 
@@ -105,19 +115,22 @@ def main() -> None:
     """Run every seed, print the table, update RESULTS.md."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[21, 22, 23, 24, 25])
-    ap.add_argument("--unchanged-seeds", type=int, nargs="*", default=[21, 22])
+    ap.add_argument("--unchanged-seeds", type=int, nargs="*", help="seeds with the unchanged-store check (all)")
     ap.add_argument("--jobs", type=int, default=2, help="seeds processed at once")
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
-    ap.add_argument("--tuned-on", type=int, nargs="*", default=[], help="seeds looked at while tuning (marked)")
+    ap.add_argument("--tuned-on", type=int, nargs="*", default=[21, 22], help="seeds looked at while tuning")
     args = ap.parse_args()
+    if args.unchanged_seeds is None:
+        args.unchanged_seeds = args.seeds
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_memory_"))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
         "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
-        "| gap precision % | gap recall % | moves precision % / recall % | unchanged store: items reported |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| gap precision % | gap recall % | moves precision % / recall % | revisit sides segmented "
+        "| position noise / gap tolerance mm | unchanged store: items reported |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
@@ -133,7 +146,8 @@ def main() -> None:
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
-            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {same_txt} |"
+            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {r['sides']} "
+            f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} |"
         )
 
     def worst(key: str, only: list[dict[str, Any]]) -> float:
@@ -141,26 +155,39 @@ def main() -> None:
         return min(vals) if vals else float("nan")
 
     held = [r for r in rows if r["seed"] not in args.tuned_on]
-    wd = min(worst("department_change_precision_pct", rows), worst("department_change_recall_pct", rows))
-    wg = min(worst("gap_precision_pct", rows), worst("gap_recall_pct", rows))
-    hd = min(worst("department_change_precision_pct", held), worst("department_change_recall_pct", held))
-    hg = min(worst("gap_precision_pct", held), worst("gap_recall_pct", held))
+    tuned = [r for r in rows if r["seed"] in args.tuned_on]
+
+    def worst_pair(prefix: str, only: list[dict[str, Any]]) -> float:
+        return min(worst(f"{prefix}_precision_pct", only), worst(f"{prefix}_recall_pct", only))
+
+    def seeds(only: list[dict[str, Any]]) -> str:
+        return ", ".join(str(r["seed"]) for r in only) or "none"
+
+    wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
+    hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
+    wm = worst_pair("product_move", rows)
     same_items = [sum(r["unchanged"].values()) for r in rows if "unchanged" in r]
+    held_same = [sum(r["unchanged"].values()) for r in held if "unchanged" in r]
+    tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     findings = [
-        f"- Worst seed, department changes (>= one 0.9 m section): {wd:.1f} % (goal 95 %: "
-        f"{'met' if wd >= 95 else 'NOT met'}).",
-        f"- Worst seed, gaps (>= one facing): {wg:.1f} % (goal 90 %: {'met' if wg >= 90 else 'NOT met'}).",
-        f"- Held-back seeds only ({len(held)}: {', '.join(str(r['seed']) for r in held)}): department changes "
-        f"{hd:.1f} %, gaps {hg:.1f} % (worst of precision and recall).",
-        f"- Unchanged store ({len(same_items)} seed(s)): {sum(same_items)} items reported in total "
-        f"(goal 0: {'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
+        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (the gap rules were not looked at on them).",
+        f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
+        f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
+        f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
+        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %; products moved {wm:.1f} % "
+        "(no goal).",
+        f"- Unchanged store ({len(same_items)} seed(s), held back {len(held_same)}): {sum(same_items)} items reported "
+        f"in total, worst seed {max(same_items, default=0)} (goal 0: "
+        f"{'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
+        f"- Gap tolerance from each run's measured position noise (3 x robust sd of matched edge residuals): "
+        f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
         f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
         f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
     ]
     load = os.getloadavg()
     body = "\n".join([
-        machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (runs processed under"
-        " loads of 15-50 on 2 CPUs: timings pessimistic).",
+        machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (2 CPUs shared with"
+        " other jobs: timings pessimistic).",
         "",
         "Small store (3 units, 11 sides, 6 departments, 64 products, box + glass), runs filmed at "
         f"{FPS:g} frames/s and processed with `--section-width 0.9`; the revisit changes: 1 department swap, 1 resize "
