@@ -92,6 +92,8 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     assert doc["summary"] == {"department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0}
     assert any("side 0 level 0" in w for w in doc["warnings"])
     assert any("not segmented" in w and "5" in w for w in doc["warnings"])
+    assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
+    assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
 
 
 def test_single_missed_facing_is_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
