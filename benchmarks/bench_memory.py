@@ -120,6 +120,7 @@ def main() -> None:
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
     ap.add_argument("--tuned-on", type=int, nargs="*", default=[21, 22], help="seeds looked at while tuning")
+    ap.add_argument("--note", default="", help="a sentence on where the runs in --work came from (in the section)")
     args = ap.parse_args()
     if args.unchanged_seeds is None:
         args.unchanged_seeds = args.seeds
@@ -191,7 +192,8 @@ def main() -> None:
         "",
         "Small store (3 units, 11 sides, 6 departments, 64 products, box + glass), runs filmed at "
         f"{FPS:g} frames/s and processed with `--section-width 0.9`; the revisit changes: 1 department swap, 1 resize "
-        "by one section, 2 product exchanges, 4 facings emptied. `python benchmarks/bench_memory.py`.",
+        "by one section, 2 product exchanges, 4 facings emptied. `python benchmarks/bench_memory.py`."
+        + (f" {args.note}" if args.note else ""),
         "",
         *lines,
         "",
