@@ -68,14 +68,19 @@ def _store(root: Path, seed: int, config: Path, log: Path, revisit_of: Path | No
     return run
 
 
+REUSE_CHANGES = False
+
+
 def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: Path) -> dict[str, Any]:
     db = work / f"{name}.db"
-    db.unlink(missing_ok=True)
-    for r in runs:
-        _cli("history", "add", str(r), "--db", str(db), "--store", name, log=log)
     out = work / f"{name}_changes"
-    _cli("changes", "--db", str(db), "--store", name, "--out", str(out),
-         *([] if truth is None else ["--truth", str(truth)]), log=log)  # fmt: skip
+    done = (out / "changes.json").exists() and (truth is None or (out / "metrics.json").exists())
+    if not (REUSE_CHANGES and done):
+        db.unlink(missing_ok=True)
+        for r in runs:
+            _cli("history", "add", str(r), "--db", str(db), "--store", name, log=log)
+        _cli("changes", "--db", str(db), "--store", name, "--out", str(out),
+             *([] if truth is None else ["--truth", str(truth)]), log=log)  # fmt: skip
     doc = json.loads((out / "changes.json").read_text())
     metrics = json.loads((out / "metrics.json").read_text()) if truth is not None else {}
     run_doc = json.loads((runs[-1] / "departments.json").read_text())
@@ -120,8 +125,11 @@ def main() -> None:
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
     ap.add_argument("--tuned-on", type=int, nargs="*", default=[21, 22], help="seeds looked at while tuning")
+    ap.add_argument("--reuse-changes", action="store_true", help="reuse change reports already in --work")
     ap.add_argument("--note", default="", help="a sentence on where the runs in --work came from (in the section)")
     args = ap.parse_args()
+    global REUSE_CHANGES
+    REUSE_CHANGES = args.reuse_changes
     if args.unchanged_seeds is None:
         args.unchanged_seeds = args.seeds
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_memory_"))
