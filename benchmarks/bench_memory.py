@@ -179,7 +179,7 @@ def main() -> None:
     held_same = [sum(r["unchanged"].values()) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     findings = [
-        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (the gap rules were not looked at on them).",
+        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
         f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
         f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
         f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
@@ -193,6 +193,8 @@ def main() -> None:
         f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
         f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
     ]
+    if args.reuse_changes:
+        findings[-1] = "- Change reports reused from --work (not timed)."
     load = os.getloadavg()
     body = "\n".join([
         machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (2 CPUs shared with"
