@@ -6,7 +6,8 @@
 ``history``       ``history add`` / ``history list``: one transaction per run, idempotent by content hash
 ``confidence``    Algorithm 2 counters per department stretch and product slot; ``state`` stores / replays them
 ``diff``          department changes between two labellings (moved, grown, shrunk, added, removed)
-``changes``       the latest run against the confirmed state; ``change_files`` / ``change_metrics`` its outputs
+``changes``       the latest run against the confirmed state (``gaps``: the out-of-stock rules); ``change_files`` /
+                  ``change_metrics`` its outputs
 ``find``          fuzzy product search and the free-space drive to the product
 
 The upload service adds its own tables (tokens, jobs) as a new module in ``migrations/``, and opens the file
