@@ -35,6 +35,8 @@ from retailmap.render.detections import draw_detections
 
 GROCERY = SHARED / "products" / "grocery_store"
 IMAGES = Path(__file__).resolve().parent / "images"
+GOAL_S = 2.0
+"""Time per 640 x 480 photo with a 30-product catalog (issue 10), CPU seconds."""
 SIZES = {"wide": (480, 640), "medium": (480, 640), "close": (600, 800)}
 # The photo preset before issue 10 (single image scale, template heights 240-480 px, absolute threshold).
 OLD = {
@@ -60,15 +62,18 @@ def scenes(faces, split, n):
 def run(name, fn, items):
     per = {k: OpenSetScore() for k in SIZES}
     total = OpenSetScore()
-    secs = []
+    secs, walls = [], []
     for sc in items:
-        t = time.perf_counter()
+        t, w = time.process_time(), time.perf_counter()
         found = fn(sc.image)
-        secs.append(time.perf_counter() - t)
+        secs.append(time.process_time() - t)
+        walls.append(time.perf_counter() - w)
         per[sc.kind].add(found, sc.boxes)
         total.add(found, sc.boxes)
-    print(f"{name}: P {total.precision:.3f} R {total.recall:.3f} median {statistics.median(secs):.2f} s", flush=True)
-    return {"name": name, "per": per, "total": total, "secs": secs}
+    print(
+        f"{name}: P {total.precision:.3f} R {total.recall:.3f} median {statistics.median(secs):.2f} CPU s", flush=True
+    )
+    return {"name": name, "per": per, "total": total, "secs": secs, "walls": walls}
 
 
 def pct(x):
@@ -115,9 +120,10 @@ def main() -> None:
 
     # Time with a 30-product catalog (all but one product) on the wide and medium 640 x 480 scenes.
     cat30 = cat if args.no_30 else dataclasses.replace(full, products=full.products[:30])
-    t30, stages = [], []
+    t30, w30, stages = [], [], []
     if args.no_30:  # the defaults' run above already timed these photos
         t30 = [t for t, it in zip(runs[0]["secs"], items, strict=True) if it.kind != "close"]
+        w30 = [t for t, it in zip(runs[0]["walls"], items, strict=True) if it.kind != "close"]
         stages = [t for t, it in zip(runs[0]["timings"], items, strict=True) if it.kind != "close"]
     else:
         lib30 = build_library(cat30, RecognitionParams(**UNKNOWN_SCALE))
@@ -125,9 +131,10 @@ def main() -> None:
         for sc in items:
             if sc.kind == "close":
                 continue
-            t = time.perf_counter()
+            t, w = time.process_time(), time.perf_counter()
             r = recognize_frame(sc.image, lib30)
-            t30.append(time.perf_counter() - t)
+            t30.append(time.process_time() - t)
+            w30.append(time.perf_counter() - w)
             stages.append(r.timings)
     load = os.getloadavg()
 
@@ -143,7 +150,7 @@ def main() -> None:
         "product of its label; labelled detections on products outside the catalog are wrong.",
         "",
         "| settings | scenes | precision | recall | label accuracy | outside catalog labelled | catalog called "
-        "unknown | s / photo (median, max) |",
+        "unknown | CPU s / photo (median, max) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in runs:
@@ -167,13 +174,17 @@ def main() -> None:
         lines.append(f"| {r['name']} | " + " | ".join(cells) + " |")
     med = statistics.median(t30)
     st = {k: statistics.median(getattr(s, k) for s in stages) for k in ("sift", "search", "voting", "verify")}
+    share = {k: v / max(sum(st.values()), 1e-9) for k, v in st.items()}
+    verdict = "met" if med <= GOAL_S else "NOT met"
     lines += [
         "",
         f"Time with a {len(cat30.products)}-product catalog, {len(t30)} photos of 640 x 480 (wide + medium), "
-        "defaults: median "
-        f"{med:.2f} s, max {max(t30):.2f} s (dense SIFT {st['sift']:.2f}, search {st['search']:.2f}, voting "
-        f"{st['voting']:.2f}, verification {st['verify']:.2f} s); load average during the run "
-        f"{load[0]:.1f} / {load[1]:.1f} on {os.cpu_count()} CPUs (shared machine: figures are pessimistic).",
+        f"defaults, one process: CPU time (all threads, `time.process_time`) median {med:.2f} s, max "
+        f"{max(t30):.2f} s: goal <= {GOAL_S:g} s median {verdict}. Share of the stages (wall clock): dense SIFT "
+        f"{pct(share['sift'])}, search {pct(share['search'])}, voting {pct(share['voting'])}, verification "
+        f"{pct(share['verify'])}. Wall clock median {statistics.median(w30):.2f} s at load average "
+        f"{load[0]:.1f} / {load[1]:.1f} on {os.cpu_count()} CPUs (shared machine, run niced: wall time there "
+        "measures the load, the CPU time the work).",
     ]
     lines += ["", "Annotated held-out examples: `benchmarks/images/shelf_scene_wide.png`, `shelf_scene_close.png`."]
     body = "\n".join(lines)
