@@ -54,7 +54,9 @@ def recognize_frame(
 
     Notes
     -----
-    Each level f of ``params.pyramid`` recognizes the image resized by f (dense SIFT, matching, voting); the
+    Each level f of ``params.pyramid`` recognizes the image resized by f (dense SIFT, matching, voting); with
+    ``pyramid_first_pass`` a later, smaller level runs only when the first level found nothing or found a
+    product at least as high as the smallest one that level sees (a first-pass scale estimate); the
     detections of all levels, mapped back to image pixels, are merged strongest first (a detection centred
     within ``overlap`` x the box of a stronger one is dropped). Verification then runs once on the full image,
     and :func:`~.confidence.assess` sets each detection's confidence, marks unknown products, clips the boxes
@@ -66,6 +68,9 @@ def recognize_frame(
     first_maps: HeatMaps | None = None
     n_desc = n_match = 0
     for f in params.pyramid:
+        if found and params.pyramid_first_pass and f < params.pyramid[0] and not _reaches(found, library, f):
+            log.debug("pyramid level %.2f skipped: the first pass found only products below its range", f)
+            continue
         t0 = time.perf_counter()
         img = image if f == 1.0 else _resized(image, f)
         pos, desc = describe(
@@ -100,6 +105,16 @@ def recognize_frame(
     )
     assert first_maps is not None
     return Recognition(found, timings, first_maps)
+
+
+def _reaches(found: list[Detection], library: TemplateLibrary, f: float) -> bool:
+    """Whether a detection so far is as high as the smallest product a pyramid level ``f`` < 1 can see.
+
+    Level f sees products of at least (smallest view height) / f image pixels; a shelf's products share a scale
+    band, so when every detection of the first pass is smaller, the level would find nothing new.
+    """
+    smallest = float(library.boxes_px[:, :, 1].min(axis=1).min()) if library.boxes_px.size else 0.0
+    return any(d.h >= smallest / f for d in found)
 
 
 def settings(library: TemplateLibrary, params: RecognitionParams | None) -> RecognitionParams:

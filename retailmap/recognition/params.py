@@ -139,6 +139,9 @@ class RecognitionParams:
     pyramid
         Factors the image is resized by before recognition (1.0: as is); detections of every level are merged.
         0.5 brings products larger than the library's largest view into its range at a quarter of the cost.
+    pyramid_first_pass
+        Run the levels after the first only when the first level's detections reach into their size range (or
+        there are none): a shelf's products share a scale band, so a wide shot of small products skips them.
     min_confidence
         Detections whose :attr:`~.records.Detection.confidence` is below this are dropped (:mod:`.confidence`).
     open_set
@@ -188,6 +191,7 @@ class RecognitionParams:
     verify_margin: float = 0.25
     scale_invariant: bool = False
     pyramid: tuple[float, ...] = (1.0,)
+    pyramid_first_pass: bool = False
     min_confidence: float = 0.0
     open_set: bool = False
     unknown_inliers: float = 8.0
@@ -282,6 +286,8 @@ UNKNOWN_SCALE = {
     "verify_power": 2.0,
     "scale_invariant": True,
     "pyramid": (1.0, 0.5),
+    "pyramid_first_pass": True,
+    "hnsw_ef": 24,
     "open_set": True,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
@@ -292,7 +298,10 @@ product descriptor, stamps widening with the view) so that one threshold (0.2) s
 verification of the top 3 classes of each detection plus the class with most sparse matches in its box,
 inliers weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose
 colours no catalog template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors
-to 0.7x. Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
+to 0.7x. For time (tuning scenes, 24 products, CPU seconds): the halved image is searched only when the first
+pass found products in its range (wide shots of small products skip it) and the HNSW beam is 24 (48 for robot
+frames): median 2.18 -> 1.57 CPU s per photo, precision unchanged (0.977), recall 0.869 -> 0.859.
+Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
 of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are
 already ~99.9 % right (rendered frames) and it would cost a sparse SIFT pass per detection."""

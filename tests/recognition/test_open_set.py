@@ -4,6 +4,7 @@ catalog products keep their labels, confidences lie in [0, 1] and boxes fit the 
 from __future__ import annotations
 
 import dataclasses
+import logging
 
 import cv2
 import numpy as np
@@ -65,3 +66,26 @@ def test_boxes_fit_products_and_confidence_ranks(setup):
     blank = shelf_scene(faces, CATALOG, (), "medium", 511).image
     blank[:] = cv2.GaussianBlur(blank, (0, 0), 40)  # shelf colours, no product texture
     assert all(d.confidence < 0.3 for d in recognize(blank, lib))
+
+
+def test_first_pass_skips_the_half_level_only_for_small_products(setup, caplog):
+    """A wide shot of 60-110 px products skips the image-halved level and finds as many products as without
+    the first pass (few with this test's small library); a close shot of 390-470 px products runs it (they
+    exceed the library's largest view)."""
+    faces, lib = setup
+    on = dataclasses.replace(PARAMS, pyramid_first_pass=True)
+    off = dataclasses.replace(PARAMS, pyramid_first_pass=False)
+    wide = shelf_scene(faces, CATALOG, OUTSIDE, "wide", 520)
+    close = shelf_scene(faces, CATALOG, OUTSIDE, "close", 521, size=(600, 800))
+    with caplog.at_level(logging.DEBUG, logger="retailmap.recognition.detect"):
+        fast, full = OpenSetScore(), OpenSetScore()
+        fast.add(recognize(wide.image, lib, on), wide.boxes)
+        assert "skipped" in caplog.text
+        full.add(recognize(wide.image, lib, off), wide.boxes)
+        caplog.clear()
+        big = OpenSetScore()
+        big.add(recognize(close.image, lib, on), close.boxes)
+        assert "skipped" not in caplog.text
+    assert sum(b.products for b in fast.bands) >= 15 and fast.recall >= full.recall and fast.tp > 0
+    assert fast.precision >= full.precision - 0.05
+    assert big.recall >= 0.5
