@@ -57,9 +57,9 @@ class VirtualMapParams:
     min_observations
         Objects seen fewer times are dropped from the final map (a single spurious detection is not a product).
     consolidate_fraction
-        After merging, two objects of the same most likely product and level whose map centres are closer than
-        ``consolidate_fraction`` times that product's width are one product seen twice, and become one object
-        (two facings of a product stand a full width apart). 0 turns this off.
+        After merging, two objects of the same side, level and most likely product whose centres are closer
+        than ``consolidate_fraction`` times that product's width are one product seen twice, and become one
+        object (two facings of a product stand a full width apart). 0 turns this off.
     """
 
     merge_fraction: float = 0.5
@@ -90,16 +90,11 @@ class _Acc:
         return int(np.argmax(self.prob_sum))
 
     def absorb(self, other: _Acc) -> None:
-        """Take ``other``'s observations; ``self`` is the one seen more often, so it keeps its side."""
-        n = self.n + other.n
-        if other.side_id == self.side_id:
-            self.along_sum += other.along_sum
-            self.pos_sum = self.pos_sum + other.pos_sum
-        else:  # along_m of another side means nothing here: keep this object's centre
-            self.along_sum = self.along * n
-            self.pos_sum = self.pos_sum / self.n * n
+        """Take ``other``'s observations (an object of the same side)."""
+        self.along_sum += other.along_sum
+        self.pos_sum = self.pos_sum + other.pos_sum
         self.prob_sum = self.prob_sum + other.prob_sum
-        self.n = n
+        self.n += other.n
 
 
 def build_virtual_map(
@@ -128,9 +123,10 @@ def build_virtual_map(
     side and level, else starts a new one.
 
     That online pass compares a detection with centres that are still moving, so pose noise can leave one
-    product as two objects a fraction of its width apart (or, near a shelf corner, on the two sides that meet
-    there). A second pass merges such pairs: same most likely product, same level, map centres closer than
-    ``consolidate_fraction`` x its width, closest pair first; the object seen more often keeps its side.
+    product as two objects a fraction of its width apart. A second pass merges such pairs: same side, level
+    and most likely product, centres closer than ``consolidate_fraction`` x its width, closest pair first.
+    Objects on different sides are never merged: near a shelf corner the two sides' copies of a product cannot
+    tell which side it stands on (the copy seen more often was measured on the wrong side at one corner).
     """
     params = params or VirtualMapParams()
     half = 0.5 * np.array([p.width_m for p in catalog.products])
@@ -178,13 +174,13 @@ def build_virtual_map(
 
 
 def _consolidate(accs: list[_Acc], width: FloatArray, fraction: float) -> list[_Acc]:
-    """Merge objects of one product and level whose centres are closer than ``fraction`` x its width."""
-    by_label: dict[int, list[_Acc]] = {}
+    """Merge objects of one side, product and level whose centres are closer than ``fraction`` x its width."""
+    by_label: dict[tuple[int, int], list[_Acc]] = {}
     for a in accs:
-        by_label.setdefault(a.label, []).append(a)
+        by_label.setdefault((a.side_id, a.label), []).append(a)
     out: list[_Acc] = []
     merged = 0
-    for label, group in by_label.items():
+    for (_, label), group in by_label.items():
         limit = fraction * float(width[label])
         while len(group) > 1:
             centres = np.array([a.pos_sum / a.n for a in group])
@@ -196,9 +192,9 @@ def _consolidate(accs: list[_Acc], width: FloatArray, fraction: float) -> list[_
             i, j = np.unravel_index(int(np.argmin(d)), d.shape)
             if not d[i, j] < limit:
                 break
-            strong, weak = (group[i], group[j]) if group[i].n >= group[j].n else (group[j], group[i])
-            strong.absorb(weak)
-            group.remove(weak)
+            keep, gone = (group[i], group[j]) if group[i].n >= group[j].n else (group[j], group[i])
+            keep.absorb(gone)
+            group.remove(gone)
             merged += 1
         out += group
     if merged:

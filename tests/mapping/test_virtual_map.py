@@ -80,12 +80,10 @@ def test_consolidation_keeps_neighbouring_facings_and_other_products():
     assert len(objs) == 5
 
 
-def test_corner_duplicate_on_the_adjacent_side_joins_the_stronger_side():
-    """A product near a corner also seen on the adjacent side is one object, on the side that saw it most."""
+def test_objects_on_two_sides_are_never_consolidated():
+    """A product near a corner seen on both sides stays two objects: nothing tells which side it stands on."""
     dets = _acc_dets(3, 2.00, [0, 1], 7, y=1.0) + _acc_dets(4, 0.10, [0, 1], 2, y=1.0)
     dets[-1] = PlacedDetection(4, 0.10, 0, np.array([2.03, 1.02]), np.array([0.0, 1.0]))
     dets[-2] = dets[-1]
-    (obj,) = build_virtual_map(dets, _cat())
-    assert (obj.side_id, obj.observations) == (3, 9)
-    assert obj.along_m == pytest.approx(2.0)
-    np.testing.assert_allclose(obj.position, [2.0, 1.0])
+    objs = build_virtual_map(dets, _cat())
+    assert sorted((o.side_id, o.observations) for o in objs) == [(3, 7), (4, 2)]
