@@ -50,11 +50,13 @@ def _cached_shared_index(library: TemplateLibrary, params: RecognitionParams) ->
     """Build the shared index, or read/write an HNSW graph beside the library's cache file.
 
     Saving the graph also makes repeated runs identical: a multi-threaded HNSW build is not deterministic.
+    The file name carries a format generation (``hnsw2``): graphs saved before saving was atomic may be
+    damaged beyond detection, so they are never read.
     """
     if params.backend is not Backend.HNSW or library.cache_file is None:
         return build_index(library.descriptors, params)
     path = library.cache_file.with_name(
-        f"{library.cache_file.stem}.hnsw-m{params.hnsw_m}-c{params.hnsw_ef_construction}.bin"
+        f"{library.cache_file.stem}.hnsw2-m{params.hnsw_m}-c{params.hnsw_ef_construction}.bin"
     )
     n, dim = library.descriptors.shape
     if path.exists():

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from retailmap.recognition.nn import ExactIndex, HnswIndex, build_index
 from retailmap.recognition.params import RecognitionParams
@@ -36,3 +37,27 @@ def test_k_is_clipped_and_backend_selection():
         dist, idx = index.query(q, 10)
         assert dist.shape == (4, 5) and sorted(idx[0].tolist()) == [0, 1, 2, 3, 4]
         assert np.all(np.diff(dist, axis=1) >= -1e-6)
+
+
+def test_hnsw_save_is_atomic(tmp_path):
+    """A graph is saved through a temporary file: a save that fails midway leaves no file at the target and no
+    temporary behind, and a finished save loads back with the same answers."""
+    x = np.random.default_rng(3).random((300, 8), dtype=np.float32)
+    index = HnswIndex.build(x, threads=1)
+    path = tmp_path / "g.bin"
+    index.save(path)
+    assert [p.name for p in tmp_path.iterdir()] == ["g.bin"]
+    again = HnswIndex.load(path, 8, 300, index.ef)
+    np.testing.assert_array_equal(again.query(x[:20], 3)[1], index.query(x[:20], 3)[1])
+
+    class Broken:
+        def save_index(self, name):
+            with open(name, "wb") as fh:
+                fh.write(b"half a graph")
+            raise RuntimeError("disk full")
+
+    other = tmp_path / "h.bin"
+    with pytest.raises(RuntimeError, match="disk full"):
+        HnswIndex(Broken(), 300, 48).save(other)
+    assert not other.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.bin"]

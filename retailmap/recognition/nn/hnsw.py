@@ -7,6 +7,7 @@ needs.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,8 +46,18 @@ class HnswIndex:
         return cls(index, len(x), ef)
 
     def save(self, path: Path) -> None:
-        """Write the graph to ``path`` (hnswlib binary format)."""
-        self.index.save_index(str(path))
+        """Write the graph to ``path`` (hnswlib binary format) atomically.
+
+        The graph goes to a temporary file of this process first and is renamed onto ``path``: the recognition
+        workers of one run may save the same graph at once, and two writers on one file left a graph whose
+        links point anywhere (hnswlib then crashes on the first query; nothing in the file can tell).
+        """
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        try:
+            self.index.save_index(str(tmp))
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
 
     @classmethod
     def load(cls, path: Path, dim: int, n: int, ef: int) -> HnswIndex:
