@@ -125,8 +125,8 @@ def build_virtual_map(
     That online pass compares a detection with centres that are still moving, so pose noise can leave one
     product as two objects a fraction of its width apart. A second pass merges such pairs: same side, level
     and most likely product, centres closer than ``consolidate_fraction`` x its width, closest pair first.
-    Objects on different sides are never merged: near a shelf corner the two sides' copies of a product cannot
-    tell which side it stands on (the copy seen more often was measured on the wrong side at one corner).
+    Objects on different sides are never merged: near a shelf corner nothing in the two sides' copies of a
+    product tells which side it stands on.
     """
     params = params or VirtualMapParams()
     half = 0.5 * np.array([p.width_m for p in catalog.products])
@@ -175,12 +175,12 @@ def build_virtual_map(
 
 def _consolidate(accs: list[_Acc], width: FloatArray, fraction: float) -> list[_Acc]:
     """Merge objects of one side, product and level whose centres are closer than ``fraction`` x its width."""
-    by_label: dict[tuple[int, int], list[_Acc]] = {}
+    groups: dict[tuple[int, int], list[_Acc]] = {}  # (side, most likely product) -> objects
     for a in accs:
-        by_label.setdefault((a.side_id, a.label), []).append(a)
+        groups.setdefault((a.side_id, a.label), []).append(a)
     out: list[_Acc] = []
     merged = 0
-    for (_, label), group in by_label.items():
+    for (_, label), group in groups.items():
         limit = fraction * float(width[label])
         while len(group) > 1:
             centres = np.array([a.pos_sum / a.n for a in group])
