@@ -2,7 +2,7 @@
 
 Every planned facing (a :class:`~retailmap.planogram.PlanogramRow` split into its ``facings``) is placed on
 the run's shelf sides (by its map positions when the planogram has them, else by ``side_id``) and aligned with
-the run's objects on the same level in order along the side (:func:`retailmap.memory.confidence.match_objects`).
+the run's objects on the same level in order along the side (:func:`retailmap.memory.matching.match_objects`).
 A planned facing is then
 
 - **ok**: the planned product is there;
@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .memory.confidence import ConfidenceParams, Slot, filmed_intervals, match_objects, physical_objects
+from .memory.confidence import ConfidenceParams, Slot, filmed_intervals
+from .memory.matching import match_objects, physical_objects
 from .memory.run_docs import ObjectRecord, SideRecord
 from .planogram import PlanogramRow
 

@@ -13,8 +13,9 @@ that rejects nonsense. A TOML file holds one table per params class, e.g.::
 table, then the command-line overrides, each applied with :func:`dataclasses.replace` so ``__post_init__``
 validates the result. Before that every value is checked against the field's annotation
 (:func:`check_value`): a boolean is not a number, ``1.5`` is not an integer, ``inf`` / ``nan`` are refused, a
-list must hold what the tuple type says. Unknown keys and unknown tables (a misspelt ``[routng]``) are refused,
-so a typo never silently falls back to a default.
+list must hold what the tuple type says, and a field that is itself a params dataclass is read from a sub-table
+(``[changes.gaps]`` for ``ChangeParams.gaps``) by the same rules. Unknown keys and unknown tables (a misspelt
+``[routng]``) are refused, so a typo never silently falls back to a default.
 """
 
 from __future__ import annotations
@@ -92,7 +93,8 @@ def check_value(hint: Any, value: Any, key: str) -> Any:
     """Check ``value`` against the type annotation ``hint`` of field ``key``; return it (tuples for lists).
 
     ``float`` takes finite ints and floats, ``int`` only integers, ``bool`` only booleans, an ``Enum`` its
-    values; ``X | None``, ``tuple[X, ...]`` and ``tuple[X, Y]`` are followed; other annotations pass unchecked.
+    values; ``X | None``, ``tuple[X, ...]`` and ``tuple[X, Y]`` are followed; a params dataclass takes a table
+    (built by :func:`params_from_table`, its own keys checked); other annotations pass unchecked.
 
     Raises
     ------
@@ -135,6 +137,12 @@ def check_value(hint: Any, value: Any, key: str) -> Any:
         if not isinstance(value, str) or value.lower() not in choices:
             raise ConfigError(f"'{key}' must be one of {', '.join(choices)}, got {value!r}")
         return hint(value.lower())
+    if _is_params(hint):
+        if isinstance(value, hint):
+            return value
+        if not isinstance(value, dict):
+            raise ConfigError(f"'{key}' must be a sub-table, got {value!r}")
+        return params_from_table(hint, value, where=f"sub-table '{key}'")
     if origin is tuple and isinstance(value, list | tuple):
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(check_value(args[0], v, f"{key}[{i}]") for i, v in enumerate(value))
@@ -149,17 +157,26 @@ def _checked(cls: type[Any], values: dict[str, Any], where: str) -> dict[str, An
     if not dataclasses.is_dataclass(cls):
         raise TypeError(f"{cls!r} is not a dataclass")
     names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(values) - names)
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(names))})")
     try:
         hints = typing.get_type_hints(cls)
     except (NameError, TypeError):  # an annotation that cannot be resolved: leave checking to __post_init__
         hints = {}
+    unknown = sorted(set(values) - names)
+    if unknown:
+        nested = {k: {f.name for f in dataclasses.fields(h)} for k, h in hints.items() if _is_params(h)}
+        moved = [f"'{k}' belongs in its sub-table '{t}'" for k in unknown for t, ks in nested.items() if k in ks]
+        raise ConfigError(
+            f"{where}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(names))})"
+            + "".join(f"; {m}" for m in moved)
+        )
     try:
         return {k: check_value(hints.get(k, Any), v, k) for k, v in values.items()}
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+
+
+def _is_params(hint: Any) -> bool:
+    return isinstance(hint, type) and dataclasses.is_dataclass(hint)
 
 
 def _replace(params: P, values: dict[str, Any], where: str) -> P:

@@ -4,7 +4,8 @@
 ``migrations/``   one module per schema version (add a table = add a module; see its docstring)
 ``run_docs``      what a processed ``RUN_DIR`` contributes, its content hash and the store's identity
 ``history``       ``history add`` / ``history list``: one transaction per run, idempotent by content hash
-``confidence``    Algorithm 2 counters per department stretch and product slot; ``state`` stores / replays them
+``confidence``    Algorithm 2 counters per department stretch and product slot (``matching``: which run object is
+                  which slot); ``state`` stores / replays them
 ``diff``          department changes between two labellings (moved, grown, shrunk, added, removed)
 ``changes``       the latest run against the confirmed state (``gaps``: the out-of-stock rules); ``change_files`` /
                   ``change_metrics`` its outputs

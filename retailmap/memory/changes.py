@@ -21,14 +21,15 @@ from __future__ import annotations
 
 import math
 import sqlite3
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..config import check
 from ..errors import InputError
-from .confidence import ConfidenceParams, Slot, StoreState, match_objects, physical_objects, side_offsets
+from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
 from .gaps import Gap, GapParams, GapTolerance, _in_changed, find_gaps
 from .history import store_id
+from .matching import match_objects, physical_objects, side_offsets
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .state import replay_state, run_ids, run_records, store_sides
 
@@ -50,32 +51,23 @@ class ChangeParams:
         than this along the same side and level (metres).
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
-    noise_sigmas, min_tolerance_m, min_noise_pairs, edge_margin_m, max_missing_facings, neighbour_m
-        When an unseen confirmed facing is a gap: see :class:`retailmap.memory.gaps.GapParams`.
+    gaps
+        When an unseen confirmed facing is a gap (sub-table ``[changes.gaps]``):
+        :class:`retailmap.memory.gaps.GapParams`.
     """
 
     min_department_change_m: float = 0.45
     min_move_probability: float = 0.5
     min_move_m: float = 0.3
     unsure_probability: float = 0.2
-    noise_sigmas: float = 3.0
-    min_tolerance_m: float = 0.01
-    min_noise_pairs: int = 10
-    edge_margin_m: float = 0.05
-    max_missing_facings: int = 2
-    neighbour_m: float = 0.3
+    gaps: GapParams = field(default_factory=GapParams)
 
     def __post_init__(self) -> None:
         check(self.min_department_change_m > 0, "min_department_change_m must be > 0")
         check(0 <= self.min_move_probability <= 1, "min_move_probability must be in [0, 1]")
         check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
-        self.gap_params()  # validates the gap fields
-
-    def gap_params(self) -> GapParams:
-        """The gap rules' fields as :class:`~retailmap.memory.gaps.GapParams`."""
-        return GapParams(self.noise_sigmas, self.min_tolerance_m, self.min_noise_pairs, self.edge_margin_m,
-                         self.max_missing_facings, self.neighbour_m)  # fmt: skip
+        check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,7 +193,7 @@ def compare(
         origin = _nearest(left, o)
         if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
             moves.append(ProductMove(o.product_id, o, s.product_id, origin))
-    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gap_params())
+    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
     used = {o.object_id for o in matched.values()}
     new: list[NewProduct] = []
     for o in objects:

@@ -6,7 +6,7 @@ A confirmed product slot is a **gap** when the latest run
    cuts stretches it did not film out of the spans) and inside the stretch its objects on that side cover, at
    least ``edge_margin_m`` from either end; a stretch not filmed is never a gap;
 2. sees no object of the slot's product there (none matched to it by
-   :func:`~retailmap.memory.confidence.match_objects`, and no unmatched one within half its width plus
+   :func:`~retailmap.memory.matching.match_objects`, and no unmatched one within half its width plus
    ``tol`` of its centre: the same facing seen farther off than the match allows), and its
    place is empty: objects of any product on that side and level leave at least ``width - 2 tol`` of the
    slot's interval free (shifted by the run's shift along the side);
@@ -41,7 +41,7 @@ from .run_docs import ObjectRecord, SpanRecord
 
 @dataclass(frozen=True, slots=True)
 class GapParams:
-    """When an unseen confirmed facing is a gap (TOML table ``[changes]``, fields shared with ``ChangeParams``).
+    """When an unseen confirmed facing is a gap (TOML sub-table ``[changes.gaps]``: ``ChangeParams.gaps``).
 
     Attributes
     ----------

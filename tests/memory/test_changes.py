@@ -11,10 +11,13 @@ import cv2
 import pytest
 
 from retailmap.cli import main
+from retailmap.config import params_from_config
 from retailmap.documents.truth import dumps_truth
+from retailmap.errors import ConfigError
 from retailmap.memory.changes import ChangeParams, compare
 from retailmap.memory.confidence import ConfidenceParams, StoreState, fold_run
 from retailmap.memory.diff import department_changes
+from retailmap.memory.gaps import GapParams
 from retailmap.memory.run_docs import read_run
 from retailmap.sim.revisit import RevisitParams, revisit_store
 from retailmap.sim.truth import truth_document
@@ -143,3 +146,23 @@ def test_gap_tolerance_follows_measured_noise(store0: dict[str, Any], tmp_path: 
     assert [(g.slot.side_id, g.slot.level, g.slot.product_id) for g in gaps] == [
         (q["side_id"], q["level"], q["product_id"])
     ]
+
+
+def test_gap_rules_are_one_sub_table_of_changes(tmp_path: Path) -> None:
+    """[changes.gaps] sets the gap rules held by ChangeParams (one loader, one copy of the fields); a gap key left in
+    [changes] is refused with the table it belongs in, a bad value in the sub-table is refused by name."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[changes]\nmin_move_m = 0.5\n\n[changes.gaps]\nnoise_sigmas = 4.0\nmax_missing_facings = 3\n")
+    p = params_from_config(ChangeParams, cfg, "changes")
+    assert p.min_move_m == 0.5
+    assert p.gaps == GapParams(noise_sigmas=4.0, max_missing_facings=3)
+    assert params_from_config(ChangeParams, None, "changes").gaps == GapParams()
+    cfg.write_text("[changes]\nnoise_sigmas = 4.0\n")
+    with pytest.raises(ConfigError, match="'noise_sigmas' belongs in its sub-table 'gaps'"):
+        params_from_config(ChangeParams, cfg, "changes")
+    cfg.write_text("[changes.gaps]\nmax_missing_facings = 0\n")
+    with pytest.raises(ConfigError, match=r"\[changes\].*max_missing_facings must be >= 1"):
+        params_from_config(ChangeParams, cfg, "changes")
+    cfg.write_text("[changes]\ngaps = 3\n")
+    with pytest.raises(ConfigError, match="'gaps' must be a sub-table"):
+        params_from_config(ChangeParams, cfg, "changes")
