@@ -108,6 +108,11 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     return res
 
 
+def _changes_reported(summary: dict[str, int]) -> int:
+    """Items a change report counts as changes (possible moves are hints, listed apart)."""
+    return sum(v for k, v in summary.items() if k != "possible_moves")
+
+
 def _mm(v: float | None) -> str:
     return "-" if v is None else f"{1000 * v:.1f}"
 
@@ -137,25 +142,28 @@ def main() -> None:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
         "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
-        "| gap precision % | gap recall % | moves precision % / recall % | revisit sides segmented "
+        "| gap precision % | gap recall % | moves true / confirmed + possible | confirmed moves P / R % "
+        "| with possible moves P / R % | revisit sides segmented "
         "| position noise / gap tolerance mm | unchanged store: items reported |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
         same = r.get("unchanged")
-        same_txt = (
-            "-"
-            if same is None
-            else str(sum(same.values()))
-            + ("" if not sum(same.values()) else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
-        )
+        same_txt = "-"
+        if same is not None:
+            n = _changes_reported(same)
+            same_txt = str(n) + ("" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
+            if same.get("possible_moves"):
+                same_txt += f" + {same['possible_moves']} possible move(s)"
         mark = " (tuning)" if r["seed"] in args.tuned_on else ""
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
-            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {r['sides']} "
+            f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
+            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} "
+            f"| {_fmt(m['any_move_precision_pct'])} / {_fmt(m['any_move_recall_pct'])} | {r['sides']} "
             f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} |"
         )
 
@@ -174,17 +182,30 @@ def main() -> None:
 
     wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
     hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
-    wm = worst_pair("product_move", rows)
-    same_items = [sum(r["unchanged"].values()) for r in rows if "unchanged" in r]
-    held_same = [sum(r["unchanged"].values()) for r in held if "unchanged" in r]
+    wm_p, wm_r = worst("product_move_precision_pct", rows), worst("product_move_recall_pct", rows)
+    wa_p, wa_r = worst("any_move_precision_pct", rows), worst("any_move_recall_pct", rows)
+    hm_p, hm_r = worst("product_move_precision_pct", held), worst("product_move_recall_pct", held)
+
+    def total(key: str) -> int:
+        return sum(int(r["metrics"][key]) for r in rows)
+
+    same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
+    held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     findings = [
         f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
         f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
         f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
         f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
-        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %; products moved {wm:.1f} % "
-        "(no goal).",
+        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
+        f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
+        f"from (the replaced product seen there: an exchange; or that place empty); the rest are listed as possible "
+        f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} % "
+        f"(held back: {hm_p:.1f} % / {hm_r:.1f} %); all seeds {total('products_moved_true')} true moves, "
+        f"{total('products_moved_reported')} confirmed ({total('products_moved_right')} right), "
+        f"{total('possible_moves_reported')} possible ({total('possible_moves_right')} right). "
+        f"Counting possible moves too, worst precision {wa_p:.1f} %, recall {wa_r:.1f} %: a possible move is a hint "
+        "to look at, not a fact (the recognizer often reads a moved facing as its new neighbours' family).",
         f"- Unchanged store ({len(same_items)} seed(s), held back {len(held_same)}): {sum(same_items)} items reported "
         f"in total, worst seed {max(same_items, default=0)} (goal 0: "
         f"{'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",

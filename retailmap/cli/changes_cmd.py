@@ -72,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
         f"store {args.store}: run {report.run_seq} vs runs {', '.join(map(str, report.base_seqs))}: "
         f"{s['department_changes']} department changes, {s['products_moved']} products moved, {s['gaps']} gaps, "
         f"{s['new_products']} new/unknown products"
+        + (f" ({s['possible_moves']} possible moves, unconfirmed: check them)" if s["possible_moves"] else "")
     )
     for d in doc["departments"]:
         print(f"  {d['department_name']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-{d['end_m']:.2f} m "

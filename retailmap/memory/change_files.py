@@ -7,14 +7,22 @@ metres)::
      "summary": {"department_changes", "products_moved", "gaps", "new_products"},
      "departments": [{"kind", "side_id", "department_id", "department_name", "start_m", "end_m", "gained_m",
                       "lost_m", "change_m", "start_position", "end_position"}],
-     "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position",
-                         "replaced_product_id", "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
+     "summary": {..., "possible_moves"},
+     "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position", "probability",
+                         "replaced_product_id", "evidence": "exchange" | "emptied",
+                         "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
+     "possible_moves": [... the same, "evidence": "none"],
      "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "facings"}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
      "gap_tolerance": {"position_noise_m": float | null, "matched_objects", "tolerance_m"},
      "warnings": [...]}
+
+``products_moved`` are the moves the run corroborates where the product came from (the replaced product is
+there now, or the place is empty); ``possible_moves`` are products seen at another product's place without
+that, which are as often misread neighbours as real moves: a hint to check, not a change
+(:mod:`retailmap.memory.changes`).
 
 ``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
 included): nothing there was compared. ``gap_tolerance`` is the latest run's measured position noise and the
@@ -56,6 +64,7 @@ class ChangesDocument(TypedDict):
     summary: dict[str, int]
     departments: list[dict[str, Any]]
     products_moved: list[dict[str, Any]]
+    possible_moves: list[dict[str, Any]]
     gaps: list[dict[str, Any]]
     new_products: list[dict[str, Any]]
     not_filmed: list[dict[str, Any]]
@@ -91,12 +100,15 @@ def changes_document(
              "start_position": None if side is None else _xy(side.point(c.start_m)),
              "end_position": None if side is None else _xy(side.point(c.end_m))}
         )  # fmt: skip
-    moves = [
+    all_moves = [
         {"product_id": m.product_id, "name": product_names.get(m.product_id, m.product_id), "side_id": m.to.side_id,
          "level": m.to.level, "start_m": _r(m.to.start_m), "end_m": _r(m.to.end_m), "position": _xy(m.to.position),
-         "replaced_product_id": m.replaced_id, "from": None if m.origin is None else _place(m.origin)}
+         "probability": _r(m.to.probability), "replaced_product_id": m.replaced_id, "evidence": m.evidence,
+         "from": None if m.origin is None else _place(m.origin)}
         for m in report.moves
     ]  # fmt: skip
+    moves = [m for m in all_moves if m["evidence"] != "none"]
+    possible = [m for m in all_moves if m["evidence"] == "none"]
     gaps = [{**_place(g.slot), "expected_product_id": g.slot.product_id, "facings": 1} for g in report.gaps]
     tol = report.gap_tolerance
     holes = [
@@ -121,9 +133,11 @@ def changes_document(
             "products_moved": len(moves),
             "gaps": len(gaps),
             "new_products": len(new),
+            "possible_moves": len(possible),
         },
         "departments": deps,
         "products_moved": moves,
+        "possible_moves": possible,
         "gaps": gaps,
         "new_products": new,
         "not_filmed": holes,
@@ -145,13 +159,15 @@ def write_changes_csv(doc: ChangesDocument, path: Path) -> Path:
             x, y = d["start_position"] or ("", "")
             w.writerow(["department", d["kind"], d["side_id"], "", d["start_m"], d["end_m"], x, y, d["department_id"],
                         f"{d['change_m']:+.2f} m (gained {d['gained_m']:.2f}, lost {d['lost_m']:.2f})"])  # fmt: skip
-        for m in doc["products_moved"]:
-            src = m["from"]
-            detail = f"replaced {m['replaced_product_id']}" + (
-                "" if src is None else f"; was on side {src['side_id']} level {src['level']} at {src['start_m']:.2f} m"
-            )
-            w.writerow(["product", "moved", m["side_id"], m["level"], m["start_m"], m["end_m"], *m["position"],
-                        m["product_id"], detail])  # fmt: skip
+        for kind, items in (("moved", doc["products_moved"]), ("possibly_moved", doc["possible_moves"])):
+            for m in items:
+                src = m["from"]
+                detail = f"replaced {m['replaced_product_id']}" + (
+                    "" if src is None
+                    else f"; was on side {src['side_id']} level {src['level']} at {src['start_m']:.2f} m"
+                ) + f"; evidence {m['evidence']}; p = {m['probability']:.2f}"  # fmt: skip
+                w.writerow(["product", kind, m["side_id"], m["level"], m["start_m"], m["end_m"], *m["position"],
+                            m["product_id"], detail])  # fmt: skip
         for g in doc["gaps"]:
             w.writerow(["gap", "out_of_stock", g["side_id"], g["level"], g["start_m"], g["end_m"], *g["position"],
                         g["expected_product_id"], f"{g['facings']} facing(s) empty"])  # fmt: skip

@@ -8,7 +8,8 @@ re-measured from the truth face's start.
   overlaps it; precision = right reports / reports, recall = true changes overlapped by a right report / true
   changes.
 - A reported **gap** is right when a facing emptied in truth lies on the same level within half its width plus
-  ``gap_match_m`` of it (likewise for **products moved**, matched on product and place).
+  ``gap_match_m`` of it (likewise for **products moved**, matched on product and place: ``product_move_*`` the
+  confirmed moves, ``any_move_*`` confirmed and possible ones together).
 
 Percentages are ``null`` when their denominator is zero (nothing reported / nothing to find).
 """
@@ -107,8 +108,13 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
     def mv_match(m: dict[str, Any], t: dict[str, Any]) -> bool:
         return bool(m["product_id"] == t["product_id"] and _close(m["position"], t, m["level"]))
 
-    m_right = sum(any(mv_match(m, t) for t in mv_true) for m in doc["products_moved"])
-    m_found = sum(any(mv_match(m, t) for m in doc["products_moved"]) for t in mv_true)
+    def n_right(reported: list[dict[str, Any]]) -> int:
+        return sum(any(mv_match(m, t) for t in mv_true) for m in reported)
+
+    def n_found(reported: list[dict[str, Any]]) -> int:
+        return sum(any(mv_match(m, t) for m in reported) for t in mv_true)
+
+    confirmed, possible = doc["products_moved"], doc.get("possible_moves", [])
     return {
         "department_changes_reported": len(doc["departments"]),
         "department_changes_true": len(true_deps),
@@ -120,7 +126,12 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
         "gap_recall_pct": _pct(g_found, len(gaps_true)),
         "products_moved_reported": len(doc["products_moved"]),
         "products_moved_true": len(mv_true),
-        "product_move_precision_pct": _pct(m_right, len(doc["products_moved"])),
-        "product_move_recall_pct": _pct(m_found, len(mv_true)),
+        "products_moved_right": n_right(confirmed),
+        "product_move_precision_pct": _pct(n_right(confirmed), len(confirmed)),
+        "product_move_recall_pct": _pct(n_found(confirmed), len(mv_true)),
+        "possible_moves_reported": len(possible),
+        "possible_moves_right": n_right(possible),
+        "any_move_precision_pct": _pct(n_right(confirmed + possible), len(confirmed + possible)),
+        "any_move_recall_pct": _pct(n_found(confirmed + possible), len(mv_true)),
         "sides_matched_to_truth": len(placed),
     }

@@ -6,7 +6,11 @@
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
 - **products moved**: a confirmed product slot where the latest run sees another product, which has left
-  one of its own confirmed places (it came from there);
+  one of its own confirmed places (it came from there). A move is **confirmed** only when the run corroborates
+  it at the place it left: the replaced product is seen there now (an ``exchange``) or that place is a gap
+  (``emptied``). A product seen at a neighbour's place without that is a **possible** move (evidence ``none``),
+  listed apart and not counted as a change: the recognizer often reads one moved facing as a product of its
+  new neighbours' family, and such reads look exactly like a move;
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`);
@@ -44,11 +48,13 @@ class ChangeParams:
         Department stretches gained or lost shorter than this are segmentation jitter, not change (half the
         0.9 m section by default: a change of one whole section is always reported).
     min_move_probability
-        A product seen at another product's confirmed place counts as moved there only when recognized with
-        at least this probability (and the replaced product is not among its likely labels).
+        A product seen at another product's confirmed place counts as moved there (into a place that is now
+        empty, or as a possible move without corroboration, then only when the replaced product is not among
+        its likely labels) when recognized with at least this probability; in an exchange (the replaced product
+        seen where it was) ``unsure_probability`` is enough.
     min_move_m
-        ... and when its new place is on another side or level than the confirmed place it left, or farther
-        than this along the same side and level (metres).
+        Either needs its new place on another side or level than the confirmed place it left, or farther than
+        this along the same side and level (metres).
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
     gaps
@@ -70,14 +76,28 @@ class ChangeParams:
         check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
 
 
+#: What the latest run saw at the place a moved product left (:class:`ProductMove`).
+MOVE_EVIDENCE = ("exchange", "emptied", "none")
+
+
 @dataclass(frozen=True, slots=True)
 class ProductMove:
-    """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` its nearest old slot."""
+    """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` the slot it left.
+
+    ``evidence`` is what the run saw at ``origin``: ``exchange`` (the replaced product), ``emptied`` (a gap) or
+    ``none`` (``origin`` is then its nearest slot not seen with it); only a corroborated move is ``confirmed``.
+    """
 
     product_id: str
     to: ObjectRecord
     replaced_id: str
     origin: Slot | None
+    evidence: str = "none"
+
+    @property
+    def confirmed(self) -> bool:
+        """Whether the run corroborates the move where the product came from."""
+        return self.evidence != "none"
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,7 +118,7 @@ class ChangeReport:
     base_seqs: tuple[int, ...]
     sides: tuple[SideRecord, ...]
     departments: tuple[DepartmentChange, ...]
-    moves: tuple[ProductMove, ...]
+    moves: tuple[ProductMove, ...]  # confirmed and possible (``ProductMove.confirmed``)
     gaps: tuple[Gap, ...]
     new_products: tuple[NewProduct, ...]
     unfilmed_sides: tuple[int, ...]
@@ -173,6 +193,8 @@ def compare(
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
+    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    empty = {g.slot.slot for g in gaps}
     moves: list[ProductMove] = []
 
     def still_there(x: Slot) -> bool:
@@ -184,16 +206,25 @@ def compare(
         centre = (o.start_m + o.end_m) / 2
         if o.product_id == s.product_id or _in_changed(o.side_id, centre, depts):
             continue
-        likely = {pid for pid, pr in o.probs if pr >= 0.1}
-        if o.probability < params.min_move_probability or s.product_id in likely:
-            continue
-        # moved from where the store had it and no longer has it; a product still seen at all its places
-        # has not moved (this object is a misrecognized neighbour)
+        # the places the store had this product and where the run does not see it now; a product still seen
+        # at all its places has not moved (this object is a misrecognized neighbour)
         left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]
-        origin = _nearest(left, o)
+        exchange = [x for x in left if x.slot in matched and matched[x.slot].product_id == s.product_id]
+        emptied = [x for x in left if x.slot in empty]
+        evidence = "exchange" if exchange else "emptied" if emptied else "none"
+        # an exchange is two reads that agree, each may be unsure; a move into an emptied place rests on one
+        # read and a gap, so it needs a sure read; an uncorroborated one also must not look like the replaced
+        sure = o.probability >= params.min_move_probability
+        likely = {pid for pid, pr in o.probs if pr >= 0.1}
+        if not (
+            (evidence == "exchange" and o.probability >= params.unsure_probability)
+            or (evidence == "emptied" and sure)
+            or (evidence == "none" and sure and s.product_id not in likely)
+        ):
+            continue
+        origin = _nearest(exchange or emptied or left, o)
         if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
-            moves.append(ProductMove(o.product_id, o, s.product_id, origin))
-    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+            moves.append(ProductMove(o.product_id, o, s.product_id, origin, evidence))
     used = {o.object_id for o in matched.values()}
     new: list[NewProduct] = []
     for o in objects:

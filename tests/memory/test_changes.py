@@ -74,6 +74,7 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
     assert m["gaps_true"] == 4 and m["gap_precision_pct"] == 100.0 and m["gap_recall_pct"] == 100.0
     assert m["product_move_precision_pct"] == 100.0 and m["product_move_recall_pct"] == 100.0
     doc = json.loads((out / "changes.json").read_text())
+    assert {mv["evidence"] for mv in doc["products_moved"]} == {"exchange"} and doc["possible_moves"] == []
     assert doc["version"] == 1 and doc["compared_with_runs"] == [1] and doc["run"]["seq"] == 2
     rows = (out / "changes.csv").read_text().splitlines()
     assert len(rows) == 1 + sum(doc["summary"].values())
@@ -92,7 +93,9 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
         assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
     doc = json.loads((out / "changes.json").read_text())
-    assert doc["summary"] == {"department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0}
+    assert doc["summary"] == {
+        "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0
+    }  # fmt: skip
     assert any("side 0 level 0" in w for w in doc["warnings"])
     assert any("not segmented" in w and "5" in w for w in doc["warnings"])
     assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
@@ -166,3 +169,36 @@ def test_gap_rules_are_one_sub_table_of_changes(tmp_path: Path) -> None:
     cfg.write_text("[changes]\ngaps = 3\n")
     with pytest.raises(ConfigError, match="'gaps' must be a sub-table"):
         params_from_config(ChangeParams, cfg, "changes")
+
+
+def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: Path) -> None:
+    """One facing read (p = 0.9) as a product X seen at all its other places but one on a side the run did not
+    film is a possible move (evidence ``none``), not a move; reading the replaced product at that product's place as well
+    (an exchange) makes both confirmed moves."""
+    truth = store0["truth"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    j = 0
+    skipped, x = truth["products"][j]["side_id"], truth["products"][j]["product_id"]
+    i = next(i for i, q in enumerate(truth["products"]) if q["side_id"] != skipped and q["product_id"] != x)
+    y = truth["products"][i]["product_id"]
+    misread = json.loads(json.dumps(truth))
+    misread["products"][i]["product_id"] = x
+    swapped = json.loads(json.dumps(misread))
+    swapped["products"][j]["product_id"] = y
+    for name, latest, skip in (("misread", misread, (skipped,)), ("swapped", swapped, ())):
+        db, out = tmp_path / f"{name}.db", tmp_path / name
+        for k, (doc_in, sk) in enumerate([(truth, ()), (latest, skip)]):
+            run = write_synthetic_run(doc_in, tmp_path / f"{name}{k}", seed=k, skip_sides=sk, **kw)  # type: ignore[arg-type]
+            assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+        assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+        doc = json.loads((out / "changes.json").read_text())
+        moved = [(m["product_id"], m["replaced_product_id"], m["evidence"]) for m in doc["products_moved"]]
+        possible = [(m["product_id"], m["replaced_product_id"], m["evidence"]) for m in doc["possible_moves"]]
+        if name == "misread":
+            assert moved == [] and possible == [(x, y, "none")]
+            assert doc["summary"]["products_moved"] == 0 and doc["summary"]["possible_moves"] == 1
+            assert doc["possible_moves"][0]["from"]["side_id"] == skipped
+        else:
+            assert sorted(moved) == sorted([(x, y, "exchange"), (y, x, "exchange")]) and possible == []
+        csv_kinds = [r.split(",")[1] for r in (out / "changes.csv").read_text().splitlines()[1:]]
+        assert csv_kinds.count("possibly_moved") == len(possible) and csv_kinds.count("moved") == len(moved)
