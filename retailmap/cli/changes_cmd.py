@@ -10,7 +10,8 @@ from pathlib import Path
 from ..config import params_from_config
 from ..documents.truth import read_truth
 from ..errors import InputError
-from ..memory.change_files import changes_document, render_change_map, write_changes_csv, write_changes_json
+from ..memory.change_files import changes_document, write_changes_csv, write_changes_json
+from ..memory.change_map import render_change_map
 from ..memory.change_metrics import change_metrics
 from ..memory.changes import ChangeParams, store_changes
 from ..memory.confidence import ConfidenceParams

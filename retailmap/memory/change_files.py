@@ -12,7 +12,7 @@ metres)::
                          "replaced_product_id", "evidence": "exchange" | "emptied",
                          "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
      "possible_moves": [... the same, "evidence": "none"],
-     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "facings"}],
+     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings"}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
@@ -28,6 +28,8 @@ that, which are as often misread neighbours as real moves: a hint to check, not 
 included): nothing there was compared. ``gap_tolerance`` is the latest run's measured position noise and the
 tolerance gaps were judged with (:mod:`retailmap.memory.gaps`).
 
+``change_map.png`` is drawn by :mod:`retailmap.memory.change_map`.
+
 ``changes.csv`` has one row per item: ``type, kind, side_id, level, start_m, end_m, x, y, id, detail``.
 """
 
@@ -38,13 +40,8 @@ import json
 from pathlib import Path
 from typing import Any, TypedDict
 
-import numpy as np
-
-from ..maps import OccupancyGrid
-from ..render.canvas import Canvas, Image, choose_scale
 from .changes import ChangeReport
 from .confidence import Slot
-from .run_docs import SideRecord
 
 VERSION = 1
 GAP_BGR = (0, 0, 230)
@@ -109,7 +106,11 @@ def changes_document(
     ]  # fmt: skip
     moves = [m for m in all_moves if m["evidence"] != "none"]
     possible = [m for m in all_moves if m["evidence"] == "none"]
-    gaps = [{**_place(g.slot), "expected_product_id": g.slot.product_id, "facings": 1} for g in report.gaps]
+    gaps = [
+        {**_place(g.slot), "expected_product_id": g.slot.product_id,
+         "name": product_names.get(g.slot.product_id, g.slot.product_id), "facings": 1}
+        for g in report.gaps
+    ]  # fmt: skip
     tol = report.gap_tolerance
     holes = [
         {"side_id": side, "start_m": _r(a), "end_m": _r(b),
@@ -181,80 +182,3 @@ def write_changes_json(doc: ChangesDocument, path: Path) -> Path:
     """Write ``changes.json``."""
     path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     return path
-
-
-def _aisle(side: SideRecord) -> np.ndarray:
-    d = np.subtract(side.end, side.start)
-    return np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
-
-
-def render_change_map(
-    grid: OccupancyGrid, sides: tuple[SideRecord, ...], doc: ChangesDocument, colours: dict[str, tuple[int, int, int]]
-) -> Image:  # fmt: skip
-    """The store map with every change drawn where it is (legible at a glance).
-
-    Department changes are bands in the department's colour in front of the shelf face, labelled with the
-    department, the kind and the metres; gaps red crosses; moved products purple arrows from where they were;
-    new products orange dots.
-    """
-    canvas = Canvas(grid, choose_scale(grid))
-    by_id = {s.side_id: s for s in sides}
-    for s in sides:
-        canvas.polyline(np.array([s.start, s.end]), SIDE_BGR, thickness=2)
-    texts: dict[int, list[str]] = {}
-    for d in doc["departments"]:
-        side = by_id.get(d["side_id"])
-        if side is None:
-            continue
-        n = _aisle(side)
-        a, b = np.array(side.point(d["start_m"])), np.array(side.point(d["end_m"]))
-        near, far = 0.05, 0.35
-        quad = np.array([a + n * near, b + n * near, b + n * far, a + n * far])
-        colour = colours.get(d["department_id"], (120, 120, 120))
-        canvas.polygon(quad, colour, fill_alpha=0.9 if d["gained_m"] > 0 else 0.0, thickness=3)
-        grown = d["kind"] in ("grown", "shrunk")
-        metres = f"{d['change_m']:+.1f} m" if grown else f"{max(d['lost_m'], d['gained_m']):.1f} m"
-        texts.setdefault(d["side_id"], []).append(f"{d['department_name']} {d['kind']} {metres}")
-    for side_id, lines in texts.items():
-        side = by_id[side_id]
-        mid = np.array(side.point(side.length_m / 2)) + _aisle(side) * 0.75
-        for i, text in enumerate(lines):  # stacked, one line per change, on the aisle side of the shelf
-            canvas.label(mid + np.array([0.0, -0.3 * (i - (len(lines) - 1) / 2)]), text, (0, 0, 0), scale=0.7)
-    for nf in doc["not_filmed"]:
-        side = by_id.get(nf["side_id"])
-        if side is not None:
-            n = _aisle(side)
-            a, b = np.array(side.point(nf["start_m"])), np.array(side.point(nf["end_m"]))
-            canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
-                           fill_alpha=0.6, thickness=1)  # fmt: skip
-    for m in doc["products_moved"]:
-        if m["from"] is not None:
-            canvas.arrow(np.array(m["from"]["position"]), np.array(m["position"]), MOVE_BGR, thickness=2)
-        canvas.polygon(_square(np.array(m["position"]), 0.08), MOVE_BGR, fill_alpha=1.0, thickness=1)
-    for item in doc["new_products"]:
-        canvas.polygon(_square(np.array(item["position"]), 0.06), NEW_BGR, fill_alpha=1.0, thickness=1)
-    for g in doc["gaps"]:
-        c = np.array(g["position"])
-        r = 0.12
-        canvas.polyline(np.array([c - r, c + r]), GAP_BGR, thickness=3)
-        canvas.polyline(np.array([c + np.array([-r, r]), c + np.array([r, -r])]), GAP_BGR, thickness=3)
-    sm = doc["summary"]
-    canvas.legend(
-        [
-            ("department gained (filled) / lost (outline)", (90, 90, 90)),
-            (f"out of stock: {sm['gaps']}", GAP_BGR),
-            (f"product moved (arrow from old place): {sm['products_moved']}", MOVE_BGR),
-            (f"new / unknown product: {sm['new_products']}", NEW_BGR),
-            (f"not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR),
-        ],
-        corner="outside",
-    )
-    canvas.title(
-        f"{doc['store']}: run {doc['run']['seq']} vs confirmed state - {sm['department_changes']} department "
-        f"changes, {sm['gaps']} gaps, {sm['products_moved']} moved"
-    )
-    return canvas.image
-
-
-def _square(c: np.ndarray, r: float) -> np.ndarray:
-    return np.asarray(c + np.array([[-r, -r], [r, -r], [r, r], [-r, r]]), dtype=np.float64)

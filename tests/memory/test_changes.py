@@ -173,8 +173,8 @@ def test_gap_rules_are_one_sub_table_of_changes(tmp_path: Path) -> None:
 
 def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: Path) -> None:
     """One facing read (p = 0.9) as a product X seen at all its other places but one on a side the run did not
-    film is a possible move (evidence ``none``), not a move; reading the replaced product at that product's place as well
-    (an exchange) makes both confirmed moves."""
+    film is a possible move (evidence ``none``), not a move; reading the replaced product at that place of X as
+    well (an exchange) makes both confirmed moves."""
     truth = store0["truth"]
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
     j = 0
@@ -202,3 +202,25 @@ def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: 
             assert sorted(moved) == sorted([(x, y, "exchange"), (y, x, "exchange")]) and possible == []
         csv_kinds = [r.split(",")[1] for r in (out / "changes.csv").read_text().splitlines()[1:]]
         assert csv_kinds.count("possibly_moved") == len(possible) and csv_kinds.count("moved") == len(moved)
+
+
+def test_change_map_groups_a_swap_into_one_stretch() -> None:
+    """Two departments exchanging one stretch are one numbered item ("B replaces A"); a separate removal elsewhere
+    on the side is its own item; exchanged products are one pair."""
+    from retailmap.memory.change_map import _group_text, _pairs, department_groups
+
+    def dep(name: str, kind: str, a: float, b: float, gained: float, lost: float) -> dict[str, Any]:
+        return {"kind": kind, "side_id": 2, "department_id": name, "department_name": name, "start_m": a,
+                "end_m": b, "gained_m": gained, "lost_m": lost, "change_m": gained - lost}  # fmt: skip
+
+    doc: Any = {"departments": [dep("A", "shrunk", 0.9, 1.8, 0, 0.9), dep("B", "grown", 0.9, 1.8, 0.9, 0),
+                                dep("C", "removed", 2.7, 3.6, 0, 0.9)]}  # fmt: skip
+    groups = department_groups(doc)
+    assert [(g["start_m"], [d["department_id"] for d in g["gained"]], [d["department_id"] for d in g["lost"]])
+            for g in groups] == [(0.9, ["B"], ["A"]), (2.7, [], ["C"])]  # fmt: skip
+    assert _group_text(groups[0]) == "side 2, 0.9-1.8 m: B (+0.9 m) replaces A (-0.9 m)"
+    moves = [{"product_id": "x", "replaced_product_id": "y"}, {"product_id": "z", "replaced_product_id": "w"},
+             {"product_id": "y", "replaced_product_id": "x"}]  # fmt: skip
+    assert [(m["product_id"], None if o is None else o["product_id"]) for m, o in _pairs(moves)] == [
+        ("x", "y"), ("z", None)
+    ]  # fmt: skip
