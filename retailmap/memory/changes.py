@@ -14,7 +14,9 @@
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`);
-- **new products**: objects of a product the store never held, or recognized too unsurely to name;
+- **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
+  the stretch their confirmed slots cover on that side: a place no run saw before is not compared, like a
+  stretch not filmed), or recognized too unsurely to name;
 - **not filmed**: stretches of confirmed departments the latest run did not segment (a side it did not film,
   or a stretch ``process`` cut out as unfilmed); nothing there is compared, and each is named in a warning.
 
@@ -226,14 +228,22 @@ def compare(
         if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
             moves.append(ProductMove(o.product_id, o, s.product_id, origin, evidence))
     used = {o.object_id for o in matched.values()}
+    known: dict[int, tuple[float, float]] = {}  # per side, the stretch the confirmed slots cover (run frame)
+    for x in prior.slots.values():
+        a, b = known.get(x.side_id, (math.inf, -math.inf))
+        d = shift.get(x.side_id, 0.0)
+        known[x.side_id] = (min(a, x.start_m + d), max(b, x.end_m + d))
     new: list[NewProduct] = []
     for o in objects:
+        centre = (o.start_m + o.end_m) / 2
+        lo, hi = known.get(o.side_id, (math.inf, -math.inf))
         if o.probability < params.unsure_probability:
             new.append(NewProduct(o, "unsure"))
         elif (
             o.product_id not in by_product
             and o.object_id not in used
-            and not _in_changed(o.side_id, (o.start_m + o.end_m) / 2, depts)
+            and lo <= centre <= hi
+            and not _in_changed(o.side_id, centre, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
     return depts, moves, gaps, new, tol, warnings

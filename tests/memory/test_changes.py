@@ -224,3 +224,44 @@ def test_change_map_groups_a_swap_into_one_stretch() -> None:
     assert [(m["product_id"], None if o is None else o["product_id"]) for m, o in _pairs(moves)] == [
         ("x", "y"), ("z", None)
     ]  # fmt: skip
+
+
+def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any], tmp_path: Path) -> None:
+    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side); where
+    that run's film of the side started later (its first facings) nothing is compared, so it is not reported."""
+    truth = store0["truth"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    side = truth["products"][0]["side_id"]
+    row = sorted((q for q in truth["products"] if q["side_id"] == side and q["level"] == 0), key=lambda q: q["start_m"])
+    first, mid = row[0], row[len(row) // 2]
+    pid = first["product_id"]
+    latest = json.loads(json.dumps(truth))
+    for q in latest["products"]:
+        if (q["side_id"], q["level"], q["start_m"]) == (side, 0, mid["start_m"]):
+            q["product_id"] = pid
+    base = json.loads(json.dumps(truth))
+    base["products"] = [
+        q for q in base["products"]
+        if q["product_id"] != pid
+        and not (q["side_id"] == side and q["start_m"] < first["end_m"])
+        and not (q["side_id"] == side and q["level"] == 0 and q["start_m"] == mid["start_m"])
+    ]  # fmt: skip
+    cover: dict[int, tuple[float, float]] = {}
+    for q in base["products"]:
+        a, b = cover.get(q["side_id"], (math.inf, -math.inf))
+        cover[q["side_id"]] = (min(a, q["start_m"]), max(b, q["end_m"]))
+    held = {q["product_id"] for q in base["products"]}
+    expected = {
+        (q["side_id"], q["level"], round(q["start_m"], 4)) for q in latest["products"]
+        if q["product_id"] not in held
+        and cover[q["side_id"]][0] <= (q["start_m"] + q["end_m"]) / 2 <= cover[q["side_id"]][1]
+    }  # fmt: skip
+    assert (side, 0, round(mid["start_m"], 4)) in expected and (side, 0, round(first["start_m"], 4)) not in expected
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    for k, doc_in in enumerate([base, latest]):
+        run = write_synthetic_run(doc_in, tmp_path / f"r{k}", seed=k, **kw)  # type: ignore[arg-type]
+        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+    doc = json.loads((out / "changes.json").read_text())
+    assert {n["reason"] for n in doc["new_products"]} <= {"new_to_store"}
+    assert {(n["side_id"], n["level"], round(n["start_m"], 4)) for n in doc["new_products"]} == expected
