@@ -66,9 +66,7 @@ def drive(store: Store, max_units: int | None = None) -> tuple[np.ndarray, np.nd
 
 
 def contact_sheet(frames: list[np.ndarray], labels: list[str], path: Path) -> int:
-    """Write frames as a 4 x 3 grid of labelled tiles (palette PNG to stay small); returns the file size."""
-    from PIL import Image
-
+    """Write frames as a 4 x 3 grid of labelled tiles (PNG, OpenCV's strongest compression); returns the file size."""
     tiles = []
     for img, text in zip(frames, labels, strict=True):
         t = cv2.resize(img, TILE, interpolation=cv2.INTER_AREA)
@@ -76,9 +74,9 @@ def contact_sheet(frames: list[np.ndarray], labels: list[str], path: Path) -> in
         cv2.putText(t, text, (5, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1, cv2.LINE_AA)
         tiles.append(t)
     rows = [np.hstack(tiles[i : i + 4]) for i in range(0, len(tiles), 4)]
-    sheet = cv2.cvtColor(np.vstack(rows), cv2.COLOR_BGR2RGB)
     path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(sheet).quantize(colors=192, dither=Image.Dither.NONE).save(path, optimize=True)
+    # OpenCV, not Pillow: Pillow is no dependency of the package, and a benchmark must run on what `make` installs
+    cv2.imwrite(str(path), np.vstack(rows), [cv2.IMWRITE_PNG_COMPRESSION, 9])
     return path.stat().st_size
 
 
