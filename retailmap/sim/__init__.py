@@ -14,7 +14,7 @@ from ..documents.truth import write_truth as write_truth
 from .catalog_gen import SimCatalog as SimCatalog
 from .catalog_gen import generate_catalog as generate_catalog
 from .catalog_gen import write_catalog as write_catalog
-from .packaging import PackagingDesign as PackagingDesign
+from .designs import PackagingDesign as PackagingDesign
 from .packaging import render_packaging as render_packaging
 from .params import PRESETS as PRESETS
 from .params import StoreParams as StoreParams

@@ -19,8 +19,9 @@ import numpy as np
 
 from ..catalog import Catalog, Department, Product, load_catalog, save_catalog
 from ..errors import CatalogError
+from .designs import PackagingDesign, brand_design, variant_design
 from .names import BRAND_SYLLABLES, BRAND_WORDS, KINDS, department_kind
-from .packaging import PackagingDesign, brand_design, render_packaging, variant_design
+from .packaging import render_packaging
 from .params import StoreParams
 
 log = logging.getLogger(__name__)

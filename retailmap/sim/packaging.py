@@ -1,141 +1,27 @@
 """Generated packaging art: the front faces of made-up products, drawn with OpenCV.
 
-A :class:`BrandDesign` fixes what a brand's packs share (background colours and gradient, a pattern, a colour
-field, a logo, the brand name's lettering and colour); a :class:`PackagingDesign` adds what one variant changes (its
-name in a colour band and a small icon). Variants of a brand therefore look alike, as real product families do:
-that is the hard case for recognition, and nothing here is tuned to make recognition easy.
-
-Designs are drawn from a generator, so a seed fixes every design; :func:`render_packaging` is deterministic and
-draws at any resolution, in proportions given by the product's physical size.
+What a pack looks like is drawn from a seed in :mod:`.designs` (a :class:`~.designs.BrandDesign` shared by a brand's
+variants, a :class:`~.designs.PackagingDesign` per product); this module paints a design: background gradient and
+pattern, colour field, logo, the brand name's lettering and the variant's band. :func:`render_packaging` is
+deterministic and draws at any resolution, in proportions given by the product's physical size.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
-BGR = tuple[int, int, int]
+from .designs import BGR, BrandDesign, PackagingDesign, luma
+
 Image = npt.NDArray[np.uint8]
 
 #: OpenCV draws one typeface (its weight follows the thickness); brands differ by weight, width and slant.
 FONT = cv2.FONT_HERSHEY_SIMPLEX
 #: Text is drawn at this scale on a scratch canvas, then warped and fitted into its box.
 TEXT_SCALE = 2.0
-SHAPES = ("circle", "ring", "star", "triangle", "diamond", "hexagon", "square", "crescent", "leaf", "burst")
-PATTERNS = ("none", "stripes", "dots", "checks", "waves", "diagonal", "rings")
-GRADIENTS = ("flat", "vertical", "horizontal", "diagonal", "radial")
-FIELDS = ("banner", "ellipse", "panel", "sidebar", "wedge")
-
-
-@dataclass(frozen=True, slots=True)
-class BrandDesign:
-    """What every pack of a brand shares. Positions and sizes are fractions of the pack's width/height."""
-
-    name: str
-    tagline: str
-    weight: float
-    stretch: float
-    slant: float
-    upper: bool
-    text_colour: BGR
-    outline_colour: BGR | None
-    bg_a: BGR
-    bg_b: BGR
-    gradient: str
-    pattern: str
-    pattern_colour: BGR
-    pattern_period: float
-    pattern_alpha: float
-    field: str
-    field_colour: BGR
-    field_y: float
-    logo: str
-    logo_colour: BGR
-    logo_xy: tuple[float, float]
-    logo_size: float
-    name_y: float
-
-
-@dataclass(frozen=True, slots=True)
-class PackagingDesign:
-    """One product's pack: its brand's design plus the variant's name, colour band and icon."""
-
-    brand: BrandDesign
-    variant: str
-    band_colour: BGR
-    band_y: float
-    icon: str
-    icon_colour: BGR
-
-
-def _colour(
-    rng: np.random.Generator, sat: tuple[float, float] = (0.4, 1.0), val: tuple[float, float] = (0.3, 1.0)
-) -> BGR:
-    hsv = np.array([[[rng.uniform(0, 180), rng.uniform(*sat) * 255, rng.uniform(*val) * 255]]], dtype=np.float32)
-    b, g, r = cv2.cvtColor(hsv.astype(np.uint8), cv2.COLOR_HSV2BGR)[0, 0]
-    return int(b), int(g), int(r)
-
-
-def _luma(c: BGR) -> float:
-    return 0.114 * c[0] + 0.587 * c[1] + 0.299 * c[2]
-
-
-def _contrast(c: BGR, rng: np.random.Generator) -> BGR:
-    """Pick a text colour that reads on ``c``: dark on light grounds, light on dark ones."""
-    if _luma(c) > 128:
-        return _colour(rng, (0.3, 1.0), (0.0, 0.35))
-    return _colour(rng, (0.0, 0.3), (0.85, 1.0))
-
-
-def brand_design(rng: np.random.Generator, name: str, tagline: str) -> BrandDesign:
-    """Draw a brand's shared design from ``rng``."""
-    bg_a = _colour(rng)
-    bg_b = _colour(rng) if rng.random() < 0.5 else (int(bg_a[0] * 0.6), int(bg_a[1] * 0.6), int(bg_a[2] * 0.6))
-    outline = _colour(rng) if rng.random() < 0.4 else None
-    text = _contrast(bg_a, rng)
-    if outline is not None and abs(_luma(outline) - _luma(text)) < 80:  # a faint outline only blurs the name
-        outline = None
-    return BrandDesign(
-        name=name,
-        tagline=tagline,
-        weight=float(rng.uniform(0.04, 0.16)),
-        stretch=float(rng.choice((0.65, 0.8, 1.0, 1.0, 1.25, 1.5))),
-        slant=float(rng.choice((0.0, 0.0, 0.2, 0.35))),
-        upper=bool(rng.random() < 0.4),
-        text_colour=text,
-        outline_colour=outline,
-        bg_a=bg_a,
-        bg_b=bg_b,
-        gradient=str(rng.choice(GRADIENTS)),
-        pattern=str(rng.choice(PATTERNS)),
-        pattern_colour=_colour(rng),
-        pattern_period=float(rng.uniform(0.06, 0.2)),
-        pattern_alpha=float(rng.uniform(0.15, 0.5)),
-        field=str(rng.choice(FIELDS)),
-        field_colour=_colour(rng),
-        field_y=float(rng.uniform(0.35, 0.65)),
-        logo=str(rng.choice(SHAPES)),
-        logo_colour=_colour(rng),
-        logo_xy=(float(rng.uniform(0.2, 0.8)), float(rng.uniform(0.4, 0.75))),
-        logo_size=float(rng.uniform(0.15, 0.3)),
-        name_y=float(rng.uniform(0.12, 0.3)),
-    )
-
-
-def variant_design(rng: np.random.Generator, brand: BrandDesign, variant: str) -> PackagingDesign:
-    """One variant of ``brand``: same design, its own name, band colour and icon."""
-    return PackagingDesign(
-        brand=brand,
-        variant=variant,
-        band_colour=_colour(rng),
-        band_y=float(rng.uniform(0.72, 0.86)),
-        icon=str(rng.choice(SHAPES)),
-        icon_colour=_colour(rng),
-    )
 
 
 def _shape_points(shape: str, cx: float, cy: float, r: float) -> npt.NDArray[np.int32]:
@@ -328,7 +214,7 @@ def render_packaging(design: PackagingDesign, width_m: float, height_m: float, p
     by = design.band_y * h
     bh = 0.1 * h if not tall else 0.07 * h
     cv2.rectangle(img, (0, round(by - bh)), (w, round(by + bh)), design.band_colour, -1, cv2.LINE_AA)
-    text_col = (20, 20, 20) if _luma(design.band_colour) > 128 else (240, 240, 240)
+    text_col = (20, 20, 20) if luma(design.band_colour) > 128 else (240, 240, 240)
     draw_text(img, design.variant, w * 0.45, by, 0.7 * w, 1.4 * bh, text_col, 0.1)
     draw_shape(img, design.icon, w * 0.88, by, 0.8 * bh, design.icon_colour, text_col)
     draw_text(img, "NET WT", w * 0.2, 0.95 * h, 0.25 * w, 0.04 * h, d.text_colour, 0.08)
