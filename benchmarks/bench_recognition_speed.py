@@ -36,7 +36,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _results import machine, read_section, write_section
 
 from retailmap.camera import CameraModel
-from retailmap.catalog import Catalog, load_catalog, save_catalog
+from retailmap.catalog import Catalog, load_catalog
+from retailmap.catalog_writer import save_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize_frame
 from retailmap.recognition.dense_sift import describe
 from retailmap.recognition.nbnn import shared_index

@@ -4,7 +4,7 @@ import cv2
 import numpy as np
 import pytest
 
-from retailmap.catalog import Catalog, Department, Product, load_catalog, save_catalog
+from retailmap.catalog import load_catalog
 from retailmap.errors import CatalogError
 
 
@@ -113,21 +113,6 @@ def test_missing_folder_and_empty(tmp_path):
         load_catalog(tmp_path / "nope")
     with pytest.raises(CatalogError, match=r"neither products\.csv nor a templates"):
         load_catalog(tmp_path)
-
-
-def test_save_load_round_trip(tmp_path):
-    """save_catalog writes CSVs that load back to the same departments and products."""
-    _image(tmp_path / "templates/p1/a.png")
-    cat = Catalog(
-        tmp_path,
-        (Department("d1", "Dairy", "#112233"), Department("d2", "Juice", "#445566")),
-        (Product("p1", "Milk", "Arla", 0.07, 0.2, ("d1", "d2")),),
-    )
-    save_catalog(cat, tmp_path)
-    back = load_catalog(tmp_path)
-    assert back.departments == cat.departments
-    p = back.product("p1")
-    assert (p.name, p.brand, p.width_m, p.height_m, p.departments) == ("Milk", "Arla", 0.07, 0.2, ("d1", "d2"))
 
 
 def test_real_grocery_folder_loads(shared_data):

@@ -7,7 +7,8 @@ import json
 import os
 from pathlib import Path
 
-from ..catalog import add_product, load_catalog
+from ..catalog import load_catalog
+from ..catalog_writer import add_product
 from ..config import params_from_config, params_from_table
 from ..errors import InputError
 from ..recognition import RecognitionParams, build_library

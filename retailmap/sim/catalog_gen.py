@@ -17,7 +17,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ..catalog import Catalog, Department, Product, load_catalog, save_catalog
+from ..catalog import Catalog, Department, Product, load_catalog
+from ..catalog_writer import save_catalog
 from ..errors import CatalogError
 from .designs import PackagingDesign, brand_design, variant_design
 from .names import BRAND_SYLLABLES, BRAND_WORDS, KINDS, department_kind

@@ -7,7 +7,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from retailmap.catalog import Catalog, Department, Product, save_catalog
+from retailmap.catalog import Catalog, Department, Product
+from retailmap.catalog_writer import save_catalog
 from retailmap.recognition import RecognitionParams
 from retailmap.recognition.templates import crop_to_product
 
