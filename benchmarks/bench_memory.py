@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -89,6 +90,46 @@ def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: P
             "not_filmed": len(doc["not_filmed"]), "sides": f"{filmed}/{len(run_doc['sides'])}"}  # fmt: skip
 
 
+def _objects_near(run: Path, pos: list[float], level: int, radius: float) -> list[dict[str, Any]]:
+    objs = json.loads((run / "virtual_map.json").read_text())["objects"]
+    return [
+        o for o in objs
+        if int(o["level"]) == level and math.hypot(o["position"][0] - pos[0], o["position"][1] - pos[1]) <= radius
+    ]  # fmt: skip
+
+
+def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[str]:
+    """Why each emptied facing the report missed was missed, read from the runs (a diagnosis, not a score).
+
+    ``base run did not see it``: no object of its product near it in the base run, so it was never confirmed there;
+    ``latest run saw nothing within 0.3 m``: that stretch of its level was hidden in the latest run (the box in
+    front, or not filmed), which the report names in a warning; otherwise ``missed by the gap rules``.
+    """
+    emptied = json.loads(truth.read_text())["changes"]["emptied"]
+    gaps = json.loads((changes / "changes.json").read_text())["gaps"]
+    out = []
+    for e in emptied:
+        half = (float(e["end_m"]) - float(e["start_m"])) / 2
+        found = any(
+            int(g["level"]) == int(e["level"])
+            and math.hypot(g["position"][0] - e["position"][0], g["position"][1] - e["position"][1]) <= half + 0.1
+            for g in gaps
+        )
+        if found:
+            continue
+        seen = [
+            o for o in _objects_near(base, e["position"], int(e["level"]), half + 0.1) if o["label"] == e["product_id"]
+        ]
+        if not seen:
+            why = "base run did not see it"
+        elif not _objects_near(latest, e["position"], int(e["level"]), 0.3):
+            why = "latest run saw nothing within 0.3 m"
+        else:
+            why = "missed by the gap rules"
+        out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
+    return out
+
+
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     """Simulate, process and compare one seed's runs."""
     w = work / f"seed{seed}"
@@ -100,7 +141,9 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     t = time.perf_counter()
     base = _store(w / "base", seed, cfg, log)
     changed = _store(w / "changed", seed + 1000, cfg, log, revisit_of=w / "base")
-    res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], w / "changed" / "truth.json", log)}
+    truth = w / "changed" / "truth.json"
+    res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], truth, log)}
+    res["missed_gaps"] = missed_gaps(truth, w / "changed_changes", base, changed)
     if unchanged:
         same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
         res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
@@ -214,6 +257,10 @@ def main() -> None:
         f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
         f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
     ]
+    missed = [(r["seed"], m) for r in rows for m in r["missed_gaps"]]
+    if missed:
+        findings.append("- Emptied facings not reported, and why (from the runs: `missed_gaps`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in missed)
     if args.reuse_changes:
         findings[-1] = "- Change reports reused from --work (not timed)."
     load = os.getloadavg()
