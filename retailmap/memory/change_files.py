@@ -16,6 +16,7 @@ metres)::
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
+     "not_seen": [{"side_id", "level", "start_m", "end_m", "facings", "start_position", "end_position"}],
      "gap_tolerance": {"position_noise_m": float | null, "matched_objects", "tolerance_m"},
      "warnings": [...]}
 
@@ -25,8 +26,10 @@ that, which are as often misread neighbours as real moves: a hint to check, not 
 (:mod:`retailmap.memory.changes`).
 
 ``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
-included): nothing there was compared. ``gap_tolerance`` is the latest run's measured position noise and the
-tolerance gaps were judged with (:mod:`retailmap.memory.gaps`).
+included): nothing there was compared. ``not_seen`` lists rows of confirmed facings on one level the latest
+run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps.
+``gap_tolerance`` is the latest run's measured position noise and the tolerance gaps were judged with
+(:mod:`retailmap.memory.gaps`).
 
 ``change_map.png`` is drawn by :mod:`retailmap.memory.change_map`.
 
@@ -65,6 +68,7 @@ class ChangesDocument(TypedDict):
     gaps: list[dict[str, Any]]
     new_products: list[dict[str, Any]]
     not_filmed: list[dict[str, Any]]
+    not_seen: list[dict[str, Any]]
     gap_tolerance: dict[str, Any]
     warnings: list[str]
 
@@ -118,6 +122,12 @@ def changes_document(
          "end_position": None if side not in sides else _xy(sides[side].point(b))}
         for side, a, b in report.not_filmed
     ]  # fmt: skip
+    unseen = [
+        {"side_id": u.side_id, "level": u.level, "start_m": _r(u.start_m), "end_m": _r(u.end_m), "facings": u.facings,
+         "start_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.start_m)),
+         "end_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.end_m))}
+        for u in report.unseen
+    ]  # fmt: skip
     new = [
         {"product_id": n.obj.product_id, "name": product_names.get(n.obj.product_id, n.obj.product_id),
          "reason": n.reason, "probability": _r(n.obj.probability), "side_id": n.obj.side_id, "level": n.obj.level,
@@ -142,6 +152,7 @@ def changes_document(
         "gaps": gaps,
         "new_products": new,
         "not_filmed": holes,
+        "not_seen": unseen,
         "gap_tolerance": {
             "position_noise_m": None if tol is None or tol.noise_m is None else _r(tol.noise_m),
             "matched_objects": 0 if tol is None else tol.pairs,

@@ -9,7 +9,8 @@ sentences and every mark can be looked up:
   Seasonal flu"), or outlined only where a department was removed;
 - out of stock: a red cross; a confirmed move: an arrow from the old place (an exchange of two products is one
   double-headed line and one number); a possible move (not confirmed): a thin grey dashed arrow and a number
-  in the panel's "check" list; a new or unknown product: a hollow teal circle; not filmed: a dark band.
+  in the panel's "check" list; a new or unknown product: a hollow teal circle; not filmed: a dark band; filmed
+  but not seen (a row of facings hidden, e.g. by the box): a light dark band and a number.
 """
 
 from __future__ import annotations
@@ -225,6 +226,19 @@ def render_change_map(
         item(np.array(p["position"]), NEW_BGR, f"{what}, {_place_text(p)}", away)
     if doc["not_filmed"]:
         panel.append((f"Not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR, True))
+    hidden = doc.get("not_seen", [])
+    if hidden:
+        panel.append((f"Filmed but not seen (box in front?), not compared: {len(hidden)}", None, True))
+    for u in hidden:
+        side = by_id.get(u["side_id"])
+        if side is None:
+            continue
+        n = _aisle(side)
+        a, b = np.array(side.point(u["start_m"])), np.array(side.point(u["end_m"]))
+        canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
+                       fill_alpha=0.35, thickness=1)  # fmt: skip
+        text = f"side {u['side_id']} level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: {u['facings']} facings"
+        item((a + b) / 2 + n * 0.2, NOT_FILMED_BGR, text, n, beside_m=0.12)
     if not panel:
         panel.append(("No change against the confirmed state", None, True))
     if len(panel) > MAX_PANEL_LINES:

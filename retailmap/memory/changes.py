@@ -33,7 +33,7 @@ from ..config import check
 from ..errors import InputError
 from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
-from .gaps import Gap, GapParams, GapTolerance, _in_changed, find_gaps
+from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
@@ -127,6 +127,7 @@ class ChangeReport:
     warnings: tuple[str, ...]
     not_filmed: tuple[tuple[int, float, float], ...] = ()
     gap_tolerance: GapTolerance | None = None
+    unseen: tuple[UnseenRow, ...] = ()
 
 
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
@@ -176,13 +177,14 @@ def compare(
     objects: tuple[ObjectRecord, ...],
     params: ChangeParams,
     confidence: ConfidenceParams,
-) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[str]]:
+) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow]]:
     """Compare one run with a confirmed state (the rules of the module notes).
 
     Returns
     -------
     tuple
-        Department changes, products moved, gaps, new products, the gap tolerance used and warnings.
+        Department changes, products moved, gaps, new products, the gap tolerance used and the rows of
+        confirmed facings not seen (not judged).
     """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
@@ -195,7 +197,7 @@ def compare(
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
-    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    gaps, tol, unseen = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
     empty = {g.slot.slot for g in gaps}
     moves: list[ProductMove] = []
 
@@ -246,7 +248,7 @@ def compare(
             and not _in_changed(o.side_id, centre, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, tol, warnings
+    return depts, moves, gaps, new, tol, unseen
 
 
 def store_changes(
@@ -283,12 +285,12 @@ def store_changes(
         for o in objects
     )  # fmt: skip
     sides = store_sides(conn, sid)
-    depts, moves, gaps, new, tol, gap_warnings = compare(prior, sides, spans, objects, p, cp)
+    depts, moves, gaps, new, tol, unseen = compare(prior, sides, spans, objects, p, cp)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = confirmed_spans(prior)
     unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = list(gap_warnings)
+    warnings = [u.warning() for u in unseen]
     if unfilmed:
         warnings.append(
             f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
@@ -300,4 +302,4 @@ def store_changes(
             warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol)  # fmt: skip
+                        tol, tuple(unseen))  # fmt: skip

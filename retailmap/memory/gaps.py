@@ -85,6 +85,24 @@ class Gap:
 
 
 @dataclass(frozen=True, slots=True)
+class UnseenRow:
+    """More than ``max_missing_facings`` confirmed facings in a row the latest run did not see: not judged."""
+
+    side_id: int
+    level: int
+    start_m: float
+    end_m: float
+    facings: int
+
+    def warning(self) -> str:
+        """The report's warning line for it."""
+        return (
+            f"side {self.side_id} level {self.level}: {self.facings} confirmed facings in a row not seen at "
+            f"{self.start_m:.2f}-{self.end_m:.2f} m (occluded or not filmed?); not reported as gaps"
+        )
+
+
+@dataclass(frozen=True, slots=True)
 class GapTolerance:
     """The measured position noise of a run against the confirmed state and the gap tolerance it gives."""
 
@@ -143,7 +161,7 @@ def find_gaps(
     shift: Mapping[int, float],
     depts: Sequence[DepartmentChange],
     params: GapParams,
-) -> tuple[list[Gap], GapTolerance, list[str]]:
+) -> tuple[list[Gap], GapTolerance, list[UnseenRow]]:
     """The gaps of the latest run (``objects``, ``spans``) against ``prior`` (rules in the module notes).
 
     Parameters
@@ -155,8 +173,8 @@ def find_gaps(
 
     Returns
     -------
-    list of Gap, GapTolerance, list of str
-        The gaps, the tolerance used and warnings (long unseen stretches).
+    list of Gap, GapTolerance, list of UnseenRow
+        The gaps, the tolerance used and the long unseen rows of facings (not judged).
     """
     tol = gap_tolerance(prior, matched, shift, params)
     tol_m = tol.tolerance_m
@@ -169,7 +187,7 @@ def find_gaps(
     for s in prior.slots.values():
         rows.setdefault((s.side_id, s.level), []).append(s)
     gaps: list[Gap] = []
-    warnings: list[str] = []
+    unseen: list[UnseenRow] = []
     for (side, level), slots in sorted(rows.items()):
         if side not in extent:
             continue
@@ -201,10 +219,7 @@ def find_gaps(
             if not group:
                 continue
             if len(group) > params.max_missing_facings:
-                warnings.append(
-                    f"side {side} level {level}: {len(group)} confirmed facings in a row not seen at "
-                    f"{group[0].start_m:.2f}-{group[-1].end_m:.2f} m (occluded or not filmed?); not reported as gaps"
-                )
+                unseen.append(UnseenRow(side, level, group[0].start_m, group[-1].end_m, len(group)))
                 continue
             a, b = group[0].start_m + d, group[-1].end_m + d
             # each end needs a product seen next to it, or the row of confirmed facings ends there
@@ -212,4 +227,4 @@ def find_gaps(
             right = group[-1].slot == last or any(o.start_m <= b + params.neighbour_m and o.end_m > b for o in near)
             if left and right:
                 gaps.extend(Gap(s) for s in group)
-    return gaps, tol, warnings
+    return gaps, tol, unseen
