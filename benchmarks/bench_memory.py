@@ -10,10 +10,12 @@ Goals (issue 11): department changes of >= one section precision and recall >= 9
 precision and recall >= 90 %, worst seed; no change reported between two runs of an unchanged store. Prints
 the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
 
-Seeds 21 and 22 were looked at while the gap rules were made (``--tuned-on``); the others are held back and
-reported separately. Every seed also gets the unchanged-store check.
+Seeds 21 and 22 were looked at while the gap and move rules were made (``--tuned-on``); the others are held
+back and reported separately. Every seed also gets the unchanged-store check. Products moved have no goal; they
+are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the report
+missed is diagnosed from the runs (:func:`missed_gaps`).
 
-Usage: ``python benchmarks/bench_memory.py [--seeds 21 22 23 24 25] [--unchanged-seeds ...] [--tuned-on 21 22]
+Usage: ``python benchmarks/bench_memory.py [--seeds 21 ... 29] [--unchanged-seeds ...] [--tuned-on 21 22]
 [--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
 """
 
@@ -167,7 +169,7 @@ def _fmt(v: float | None) -> str:
 def main() -> None:
     """Run every seed, print the table, update RESULTS.md."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[21, 22, 23, 24, 25])
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(range(21, 30)))
     ap.add_argument("--unchanged-seeds", type=int, nargs="*", help="seeds with the unchanged-store check (all)")
     ap.add_argument("--jobs", type=int, default=2, help="seeds processed at once")
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
