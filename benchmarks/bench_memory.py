@@ -244,7 +244,7 @@ def main() -> None:
         f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
         f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
         f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
-        f"from (the replaced product seen there: an exchange; or that place empty); the rest are listed as possible "
+        f"from (the replaced product seen there: an exchange); the rest are listed as possible "
         f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} % "
         f"(held back: {hm_p:.1f} % / {hm_r:.1f} %); all seeds {total('products_moved_true')} true moves, "
         f"{total('products_moved_reported')} confirmed ({total('products_moved_right')} right), "

@@ -9,9 +9,9 @@ metres)::
                       "lost_m", "change_m", "start_position", "end_position"}],
      "summary": {..., "possible_moves"},
      "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position", "probability",
-                         "replaced_product_id", "evidence": "exchange" | "emptied",
+                         "replaced_product_id", "evidence": "exchange",
                          "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
-     "possible_moves": [... the same, "evidence": "none"],
+     "possible_moves": [... the same, "evidence": "emptied" (the place it left is a gap) | "none"],
      "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings"}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
@@ -21,8 +21,8 @@ metres)::
      "warnings": [...]}
 
 ``products_moved`` are the moves the run corroborates where the product came from (the replaced product is
-there now, or the place is empty); ``possible_moves`` are products seen at another product's place without
-that, which are as often misread neighbours as real moves: a hint to check, not a change
+there now: an exchange); ``possible_moves`` are products seen at another product's place without that, which
+are as often misread neighbours as real moves: a hint to check, not a change
 (:mod:`retailmap.memory.changes`).
 
 ``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
@@ -108,8 +108,8 @@ def changes_document(
          "from": None if m.origin is None else _place(m.origin)}
         for m in report.moves
     ]  # fmt: skip
-    moves = [m for m in all_moves if m["evidence"] != "none"]
-    possible = [m for m in all_moves if m["evidence"] == "none"]
+    moves = [m for m in all_moves if m["evidence"] == "exchange"]
+    possible = [m for m in all_moves if m["evidence"] != "exchange"]
     gaps = [
         {**_place(g.slot), "expected_product_id": g.slot.product_id,
          "name": product_names.get(g.slot.product_id, g.slot.product_id), "facings": 1}

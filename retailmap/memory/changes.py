@@ -7,10 +7,11 @@
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
 - **products moved**: a confirmed product slot where the latest run sees another product, which has left
   one of its own confirmed places (it came from there). A move is **confirmed** only when the run corroborates
-  it at the place it left: the replaced product is seen there now (an ``exchange``) or that place is a gap
-  (``emptied``). A product seen at a neighbour's place without that is a **possible** move (evidence ``none``),
-  listed apart and not counted as a change: the recognizer often reads one moved facing as a product of its
-  new neighbours' family, and such reads look exactly like a move;
+  it at the place it left: the replaced product is seen there now (an ``exchange``: two reads that agree). A
+  product seen at another's place without that is a **possible** move (evidence ``emptied`` when the place it
+  left is a gap, else ``none``), listed apart and not counted as a change: the recognizer often reads one
+  moved facing as a product of its new neighbours' family, and such a read looks exactly like a move; a gap
+  does not confirm it, since a facing missed by the latest run is also a (false) gap;
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`);
@@ -50,10 +51,9 @@ class ChangeParams:
         Department stretches gained or lost shorter than this are segmentation jitter, not change (half the
         0.9 m section by default: a change of one whole section is always reported).
     min_move_probability
-        A product seen at another product's confirmed place counts as moved there (into a place that is now
-        empty, or as a possible move without corroboration, then only when the replaced product is not among
-        its likely labels) when recognized with at least this probability; in an exchange (the replaced product
-        seen where it was) ``unsure_probability`` is enough.
+        A product seen at another product's confirmed place is a possible move only when recognized with at
+        least this probability and the replaced product is not among its likely labels; in an exchange (the
+        replaced product seen where it was: a confirmed move) ``unsure_probability`` is enough.
     min_move_m
         Either needs its new place on another side or level than the confirmed place it left, or farther than
         this along the same side and level (metres).
@@ -87,7 +87,7 @@ class ProductMove:
     """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` the slot it left.
 
     ``evidence`` is what the run saw at ``origin``: ``exchange`` (the replaced product), ``emptied`` (a gap) or
-    ``none`` (``origin`` is then its nearest slot not seen with it); only a corroborated move is ``confirmed``.
+    ``none`` (``origin`` is then its nearest slot not seen with it); only an exchange is ``confirmed``.
     """
 
     product_id: str
@@ -98,8 +98,8 @@ class ProductMove:
 
     @property
     def confirmed(self) -> bool:
-        """Whether the run corroborates the move where the product came from."""
-        return self.evidence != "none"
+        """Whether the run corroborates the move where the product came from (an exchange)."""
+        return self.evidence == "exchange"
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,15 +216,13 @@ def compare(
         exchange = [x for x in left if x.slot in matched and matched[x.slot].product_id == s.product_id]
         emptied = [x for x in left if x.slot in empty]
         evidence = "exchange" if exchange else "emptied" if emptied else "none"
-        # an exchange is two reads that agree, each may be unsure; a move into an emptied place rests on one
-        # read and a gap, so it needs a sure read; an uncorroborated one also must not look like the replaced
-        sure = o.probability >= params.min_move_probability
+        # an exchange is two reads that agree, each may be unsure; any other move rests on one read, which
+        # must be sure and must not look like the product it replaced
         likely = {pid for pid, pr in o.probs if pr >= 0.1}
-        if not (
-            (evidence == "exchange" and o.probability >= params.unsure_probability)
-            or (evidence == "emptied" and sure)
-            or (evidence == "none" and sure and s.product_id not in likely)
-        ):
+        if evidence == "exchange":
+            if o.probability < params.unsure_probability:
+                continue
+        elif o.probability < params.min_move_probability or s.product_id in likely:
             continue
         origin = _nearest(exchange or emptied or left, o)
         if origin is not None and _moved_far(origin, o, shift, params.min_move_m):

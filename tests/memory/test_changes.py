@@ -98,7 +98,7 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     }  # fmt: skip
     assert any("side 0 level 0" in w for w in doc["warnings"])
     assert [(u["side_id"], u["level"]) for u in doc["not_seen"]] == [(0, 0)]
-    assert 1.0 - 0.2 <= doc["not_seen"][0]["start_m"] and doc["not_seen"][0]["end_m"] <= 1.8 + 0.2
+    assert doc["not_seen"][0]["start_m"] >= 1.0 - 0.2 and doc["not_seen"][0]["end_m"] <= 1.8 + 0.2
     assert any("not segmented" in w and "5" in w for w in doc["warnings"])
     assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
     assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
