@@ -214,7 +214,10 @@ def render_change_map(
         if m["from"] is not None:
             _dashed(canvas, np.array(m["from"]["position"]), to, POSSIBLE_BGR)
         away = _aisle(by_id[m["side_id"]]) if m["side_id"] in by_id else np.zeros(2)
-        item(to, POSSIBLE_BGR, f"{m['name']}? read {_place_text(m)} (p {m['probability']:.2f})", away)
+        was = "" if m["from"] is None else f", had been {_place_text(m['from'])}"
+        why = " (its old place is empty)" if m["evidence"] == "emptied" else ""
+        text = f"{m['name']}? read instead of {m['replaced_product_id']}, {_place_text(m)}{was}{why}"
+        item(to, POSSIBLE_BGR, text, away)
     if doc["new_products"]:
         panel.append((f"New / unknown products: {len(doc['new_products'])}", None, True))
     for p in doc["new_products"]:
