@@ -247,7 +247,7 @@ def process_run(
     frame_seconds = time.perf_counter() - t_frames
 
     with clock.stage("segmentation"):
-        objects = build_virtual_map(placed, catalog, p.virtual_map)
+        objects = build_virtual_map(placed, catalog, p.virtual_map, face_lengths={s.id: s.face_length for s in sides})
         spans, final = segment_sides(objects, sides, catalog, p.segmentation)
     # coverage from the upload itself: what the usable frames saw of the side each was assigned to
     with clock.stage("coverage"):

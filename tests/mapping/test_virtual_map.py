@@ -87,3 +87,18 @@ def test_objects_on_two_sides_are_never_consolidated():
     dets[-2] = dets[-1]
     objs = build_virtual_map(dets, _cat())
     assert sorted((o.side_id, o.observations) for o in objs) == [(3, 7), (4, 2)]
+
+
+def test_objects_centred_past_the_end_of_their_side_are_dropped():
+    """Detections past a side's end are averaged; an object whose centre stays past the end is not kept."""
+    narrow = [0.0, 1.0]
+    dets = [_det(0, 0.01, narrow), _det(0, -0.02, narrow)]  # centre -0.005: a product at the start, kept
+    dets += [_det(0, 2.03, narrow), _det(0, 2.05, narrow)]  # centre 2.04 on a 2 m face: the next side's product
+    dets += [_det(1, 2.03, narrow), _det(1, 2.05, narrow)]  # the same on a side 3 m long: kept
+    lengths = {0: 2.0, 1: 3.0}
+    kept = build_virtual_map(dets, _cat(), VirtualMapParams(off_face_m=0.01), face_lengths=lengths)
+    assert [(o.side_id, round(o.along_m, 3)) for o in kept] == [(0, -0.005), (1, 2.04)]
+    assert len(build_virtual_map(dets, _cat())) == 3  # no face lengths: nothing dropped
+    assert len(build_virtual_map(dets, _cat(), VirtualMapParams(off_face_m=0.05), face_lengths=lengths)) == 3
+    with pytest.raises(ValueError, match="off_face_m"):
+        VirtualMapParams(off_face_m=-0.1)
