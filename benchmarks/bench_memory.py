@@ -59,13 +59,18 @@ def _cli(*args: str, log: Path) -> None:
         subprocess.run([sys.executable, "-m", "retailmap", *args], check=True, stdout=fh, stderr=subprocess.STDOUT)
 
 
+FRESH_RUNS: list[str] = []  # runs simulated or processed by this invocation (the others were reused)
+
+
 def _store(root: Path, seed: int, config: Path, log: Path, revisit_of: Path | None = None) -> Path:
     if not (root / "upload" / "frames.csv").exists():
+        FRESH_RUNS.append(str(root))
         extra = [] if revisit_of is None else ["--revisit", str(revisit_of)]
         _cli("simulate", "--out", str(root), "--seed", str(seed), "--config", str(config), "--fps", str(FPS),
              "--no-bag", *extra, log=log)  # fmt: skip
     run = root.with_name(root.name + "_run")
     if not (run / "departments.json").exists():
+        FRESH_RUNS.append(str(run))
         _cli("process", str(root / "upload"), "--map", str(root / "map.yaml"), "--catalog",
              str(root / "planogram_db"), "--out", str(run), "--section-width", "0.9", log=log)  # fmt: skip
     return run
@@ -132,6 +137,33 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
     return out
 
 
+def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:
+    """What the shelf really held at each reported gap that is not an emptied facing (a diagnosis, not a score)."""
+    t = json.loads(truth.read_text())
+    emptied, moved = t["changes"]["emptied"], t["changes"]["products_moved"]
+    out = []
+    for g in json.loads((changes / "changes.json").read_text())["gaps"]:
+
+        def here(q: dict[str, Any], g: dict[str, Any] = g) -> bool:
+            half = (float(q["end_m"]) - float(q["start_m"])) / 2
+            d = math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
+            return int(q["level"]) == int(g["level"]) and d <= half + 0.1
+
+        if any(here(e) for e in emptied):
+            continue
+        what = [q["product_id"] for q in t["products"] if here(q)]
+        if any(here(m) for m in moved):
+            why = f"{'/'.join(what) or 'a product'} moved in here, not detected by the latest run"
+        elif g["expected_product_id"] in what:
+            why = "still on the shelf, not detected by the latest run"
+        else:
+            why = f"truth has {'/'.join(what) or 'nothing'} here"
+        out.append(
+            f"{g['expected_product_id']} (run side {g['side_id']} level {g['level']} {g['start_m']:.2f} m): {why}"
+        )
+    return out
+
+
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     """Simulate, process and compare one seed's runs."""
     w = work / f"seed{seed}"
@@ -146,6 +178,7 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     truth = w / "changed" / "truth.json"
     res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], truth, log)}
     res["missed_gaps"] = missed_gaps(truth, w / "changed_changes", base, changed)
+    res["false_gaps"] = false_gaps(truth, w / "changed_changes", changed)
     if unchanged:
         same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
         res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
@@ -237,6 +270,15 @@ def main() -> None:
     same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
     held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
+    span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
+    if args.reuse_changes:
+        timing = "- Change reports reused from --work (not timed)."
+    elif not FRESH_RUNS:
+        timing = "- Every run reused from --work (their timing is in the note above, if given); history adds and "
+        timing += f"change reports {span} per seed."
+    else:
+        timing = f"- Wall time per seed {span} ({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in "
+        timing += "--work are reused, not timed)."
     findings = [
         f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
         f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
@@ -256,15 +298,16 @@ def main() -> None:
         f"{'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
         f"- Gap tolerance from each run's measured position noise (3 x robust sd of matched edge residuals): "
         f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
-        f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
-        f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
+        timing,
     ]
     missed = [(r["seed"], m) for r in rows for m in r["missed_gaps"]]
     if missed:
         findings.append("- Emptied facings not reported, and why (from the runs: `missed_gaps`):")
         findings.extend(f"  - seed {seed}: {m}" for seed, m in missed)
-    if args.reuse_changes:
-        findings[-1] = "- Change reports reused from --work (not timed)."
+    wrong = [(r["seed"], m) for r in rows for m in r["false_gaps"]]
+    if wrong:
+        findings.append("- Gaps reported where no facing was emptied, and what the shelf held (`false_gaps`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in wrong)
     load = os.getloadavg()
     body = "\n".join([
         machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (2 CPUs shared with"
