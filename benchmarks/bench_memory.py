@@ -151,13 +151,18 @@ def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:
 
         if any(here(e) for e in emptied):
             continue
-        what = [q["product_id"] for q in t["products"] if here(q)]
-        if any(here(m) for m in moved):
-            why = f"{'/'.join(what) or 'a product'} moved in here, not detected by the latest run"
-        elif g["expected_product_id"] in what:
+
+        def dist(q: dict[str, Any], g: dict[str, Any] = g) -> float:
+            return math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
+
+        there = [q for q in t["products"] if here(q)]
+        what = min(there, key=dist)["product_id"] if there else None
+        if what is not None and any(here(m) and m["product_id"] == what for m in moved):
+            why = f"{what} moved in here, not detected by the latest run"
+        elif what == g["expected_product_id"]:
             why = "still on the shelf, not detected by the latest run"
         else:
-            why = f"truth has {'/'.join(what) or 'nothing'} here"
+            why = f"truth has {what or 'nothing'} here"
         out.append(
             f"{g['expected_product_id']} (run side {g['side_id']} level {g['level']} {g['start_m']:.2f} m): {why}"
         )
