@@ -43,8 +43,11 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
     colour: the colour residual (:func:`~.appearance.colour_residual`, worst fifth of the template's cells
     after white balance) exceeds ``unknown_colour``. That is a variant of a catalog product's brand (same
     layout and logo, another flavour) that the catalog does not hold; products of other brands rarely gather
-    coherent votes at all. An unknown keeps ``probs`` (the nearest catalog products) and gets label ``None``
-    and confidence v (that a product is there).
+    coherent votes at all. A product too small for a plausible homography (50-110 px: a handful of inliers)
+    has no such residual; its label's template stretched over the vote box is compared instead
+    (``Checked.box_colour``) and the detection is ``unknown`` above ``unknown_box_colour``, a looser bound
+    because the stretched template is misaligned by a few pixels. An unknown keeps ``probs`` (the nearest
+    catalog products) and gets label ``None`` and confidence v (that a product is there).
     """
     h, w = shape[:2]
     verified = params.verify_top > 0
@@ -54,7 +57,7 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
         v = vote_evidence(d.score, params)
         g = geometric_evidence(c.inliers, params) if verified else 1.0
         conf = v * (1.0 + g) / 2.0
-        unknown = params.open_set and verified and np.isfinite(c.colour) and c.colour > params.unknown_colour
+        unknown = params.open_set and verified and _off_colour(c, params)
         x0, y0 = max(0.0, d.x), max(0.0, d.y)
         x1, y1 = min(float(w), d.x + d.w), min(float(h), d.y + d.h)
         if x1 <= x0 or y1 <= y0:
@@ -76,3 +79,10 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
             )
         )
     return out
+
+
+def _off_colour(c: Checked, params: RecognitionParams) -> bool:
+    """Whether the label's template does not have the box's colours (homography residual, else box residual)."""
+    if np.isfinite(c.colour):
+        return bool(c.colour > params.unknown_colour)
+    return bool(np.isfinite(c.box_colour) and c.box_colour > params.unknown_box_colour)

@@ -152,6 +152,11 @@ class RecognitionParams:
     unknown_colour
         With ``open_set``: a verified label whose template's colours differ from the box by more than this
         (chromaticity distance, worst fifth of the cells; :mod:`.appearance`) makes the detection ``unknown``.
+    unknown_box_colour
+        With ``open_set``: the same for a label without a plausible homography (small products), its template
+        stretched over the detection's box. Looser than ``unknown_colour`` (the stretched template is a few
+        pixels off): on the tuning shelf scenes (40 wide shots) the largest box residual of a rightly labelled
+        product was 0.22, brand variants outside the catalog in other colours reach 0.24-0.36.
     """
 
     grid_step_px: int = 5
@@ -196,6 +201,7 @@ class RecognitionParams:
     open_set: bool = False
     unknown_inliers: float = 8.0
     unknown_colour: float = 0.1
+    unknown_box_colour: float = 0.25
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -242,6 +248,7 @@ class RecognitionParams:
         check(0 <= self.min_confidence <= 1, f"min_confidence must be in [0, 1], got {self.min_confidence}")
         check(self.unknown_inliers > 0, f"unknown_inliers must be > 0, got {self.unknown_inliers}")
         check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
+        check(self.unknown_box_colour > 0, f"unknown_box_colour must be > 0, got {self.unknown_box_colour}")
         # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
         # zeros must be refused here rather than exhaust the machine's memory
         for name, limit in _UPPER_BOUNDS.items():

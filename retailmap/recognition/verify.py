@@ -203,6 +203,15 @@ class Checked(NamedTuple):
     """:attr:`Fit.coverage` of the label's best template."""
     colour: float = float("inf")
     """:func:`~.appearance.colour_residual` of the label's best template (``inf``: no plausible homography)."""
+    template_keypoints: int = 0
+    """Sparse keypoints of the label's best template (at the working height; 0: no template fitted)."""
+    runner_up_inliers: int = 0
+    """Most homography inliers of any other candidate class."""
+    vote_prob: float = 0.0
+    """The label's probability from the votes alone, before verification re-weighted it."""
+    box_colour: float = float("inf")
+    """Without a plausible homography: the least :func:`~.appearance.colour_residual` of the label's templates
+    stretched over the detection's box (``inf``: a homography was fitted, or the box is too far out of view)."""
 
 
 def verify(
@@ -281,12 +290,37 @@ def verify_checked(
         top = tuple((k, v / norm) for k, v in ranked)
         label_fit, tl = fits.get(top[0][0], (Fit(0, 0, None), -1))
         x, y, w, h = label_fit.box if label_fit.box is not None else (d.x, d.y, d.w, d.h)
-        residual = float("inf")
+        residual = stretched = float("inf")
+        if chroma is None:
+            chroma = chroma_integral(image)
         if label_fit.hom is not None and tl >= 0:
-            if chroma is None:
-                chroma = chroma_integral(image)
             size = (float(sizes[tl, 0]), float(sizes[tl, 1]))
             residual = colour_residual(chroma, sp.template_colour[tl], size, label_fit.hom)
+        else:
+            stretched = box_residual(chroma, d, np.flatnonzero(sp.template_class == index[top[0][0]]), library)
         new = Detection(x, y, w, h, top[0][0], d.score, top, d.confidence, d.unknown)
-        out.append(Checked(new, label_fit.inliers, len(sel), label_fit.coverage, residual))
+        t_kps = int((sp.template == tl).sum()) if tl >= 0 else 0
+        runner = max((f.inliers for pid, (f, _) in fits.items() if pid != top[0][0]), default=0)
+        vote_p = float(dict(d.probs).get(top[0][0], 0.0))
+        out.append(
+            Checked(new, label_fit.inliers, len(sel), label_fit.coverage, residual, t_kps, runner, vote_p, stretched)
+        )
     return out
+
+
+def box_residual(
+    chroma: NDArray[np.float64], d: Detection, templates: NDArray[np.int64], library: TemplateLibrary
+) -> float:
+    """Least colour residual of the ``templates`` stretched over the box of ``d`` (no homography to map them).
+
+    A product too small for a homography (a few inliers at 50-110 px) can still be told from a brand variant
+    whose colours differ over large areas: a green carton voted for as the red one. Stretching the template
+    over the vote box misaligns it by a few pixels, which the coarse colour grid mostly absorbs.
+    """
+    sp = library.sparse
+    best = float("inf")
+    for t in templates:
+        w, h = float(sp.template_size[t, 0]), float(sp.template_size[t, 1])
+        hom = np.array([[d.w / w, 0.0, d.x], [0.0, d.h / h, d.y], [0.0, 0.0, 1.0]], np.float64)
+        best = min(best, colour_residual(chroma, sp.template_colour[t], (w, h), hom))
+    return best

@@ -12,19 +12,24 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
+from retailmap.recognition.appearance import chroma_integral
+from retailmap.recognition.confidence import assess
 from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.records import Detection
 from retailmap.recognition.scene_score import OpenSetScore
 from retailmap.recognition.scenes import shelf_scene
+from retailmap.recognition.verify import Checked, box_residual
 
 CATALOG = ("Yoggi-Strawberry-Yoghurt", "Tropicana-Apple-Juice", "Arla-Standard-Milk", "Alpro-Fresh-Soy-Milk")
 OUTSIDE = ("Yoggi-Vanilla-Yoghurt",)  # same layout and logo as the catalog's strawberry variant
+GREEN = ("Arla-Medium-Fat-Milk",)  # the catalog's red Arla-Standard-Milk carton in green
 PARAMS = RecognitionParams(**{**PHOTO_PRESET, "descriptors_per_class": 1500, "vocabulary_size": 64})
 
 
 @pytest.fixture(scope="module")
 def setup(shared_data, tmp_path_factory):
     cat = load_catalog(shared_data / "products/grocery_store")
-    faces = {p.id: cv2.imread(str(p.templates[0])) for p in cat.products if p.id in CATALOG + OUTSIDE}
+    faces = {p.id: cv2.imread(str(p.templates[0])) for p in cat.products if p.id in CATALOG + OUTSIDE + GREEN}
     few = dataclasses.replace(cat, products=tuple(p for p in cat.products if p.id in CATALOG))
     return faces, build_library(few, PARAMS, cache_dir=tmp_path_factory.mktemp("cache"))
 
@@ -89,3 +94,40 @@ def test_first_pass_skips_the_half_level_only_for_small_products(setup, caplog):
     assert sum(b.products for b in fast.bands) >= 15 and fast.recall >= full.recall and fast.tp > 0
     assert fast.precision >= full.precision - 0.05
     assert big.recall >= 0.5
+
+
+def test_box_colour_tells_a_small_variant_in_other_colours(setup):
+    """Wide shots (60-110 px, seeds 530-532) of the catalog's red milk carton beside its green variant: the red
+    template stretched over each true box matches the red facings (box residual <= ``unknown_box_colour`` for
+    at least 95 %) and not the green ones (above it for at least 80 %), the separation the open set relies on
+    where products are too small for a homography."""
+    faces, lib = setup
+    red = lib.product_ids.index("Arla-Standard-Milk")
+    templates = np.flatnonzero(lib.sparse.template_class == red)
+    same, other = [], []
+    for seed in (530, 531, 532):
+        scene = shelf_scene(faces, ("Arla-Standard-Milk",), GREEN, "wide", seed, other_share=0.5)
+        chroma = chroma_integral(scene.image)
+        for b in scene.boxes:
+            if b.full:
+                d = Detection(b.x, b.y, b.w, b.h, "Arla-Standard-Milk", 1.0, (("Arla-Standard-Milk", 1.0),))
+                (same if b.in_catalog else other).append(box_residual(chroma, d, templates, lib))
+    bound = PARAMS.unknown_box_colour
+    assert len(same) >= 10 and len(other) >= 10
+    assert np.mean(np.array(same) <= bound) >= 0.95 and np.mean(np.array(other) > bound) >= 0.8
+
+
+def test_assess_uses_the_box_colour_only_without_a_homography():
+    """A label without a plausible homography (``colour`` inf) is unknown when its box residual exceeds
+    ``unknown_box_colour``; with a homography its residual decides and the box residual is not looked at."""
+    d = Detection(10.0, 10.0, 40.0, 80.0, "a", 1.0, (("a", 0.9), ("b", 0.1)))
+    bound = PARAMS.unknown_box_colour
+
+    def one(colour: float, box: float) -> Detection:
+        (out,) = assess([Checked(d, 3, 40, 0.1, colour, box_colour=box)], (200, 200, 3), PARAMS)
+        return out
+
+    assert one(float("inf"), bound + 0.01).unknown and one(float("inf"), bound + 0.01).label is None
+    assert one(float("inf"), bound - 0.01).label == "a" and one(float("inf"), float("inf")).label == "a"
+    assert one(PARAMS.unknown_colour / 2, 1.0).label == "a"
+    assert one(PARAMS.unknown_colour * 2, 0.0).unknown
