@@ -62,6 +62,7 @@ def scenes(faces, split, n):
 def run(name, fn, items):
     per = {k: OpenSetScore() for k in SIZES}
     total = OpenSetScore()
+    unseen = OpenSetScore()
     secs, walls = [], []
     for sc in items:
         t, w = time.process_time(), time.perf_counter()
@@ -70,19 +71,36 @@ def run(name, fn, items):
         walls.append(time.perf_counter() - w)
         per[sc.kind].add(found, sc.boxes)
         total.add(found, sc.boxes)
+        if sc.seed >= 1000 + LOOKED_AT:
+            unseen.add(found, sc.boxes)
     print(
         f"{name}: P {total.precision:.3f} R {total.recall:.3f} median {statistics.median(secs):.2f} CPU s", flush=True
     )
-    return {"name": name, "per": per, "total": total, "secs": secs, "walls": walls}
+    return {"name": name, "per": per, "total": total, "unseen": unseen, "secs": secs, "walls": walls}
 
 
 def pct(x):
     return f"{100 * x:.1f} %"
 
 
+LOOKED_AT = 3
+"""Held-out seeds 1000-1002 of each kind were in the previous run, whose 3 out-of-catalog failures were looked
+at (their crops) before ``unknown_colour_coarse`` was chosen on the tuning scenes; the seeds after are unseen."""
+
+
+def wilson(k, n, z=1.96):
+    """95 % Wilson score interval of a rate k / n."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / (1 + z * z / n)
+    return max(0.0, c - h), min(1.0, c + h)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--scenes", type=int, default=5, help="held-out scenes per kind")
+    ap.add_argument("--scenes", type=int, default=12, help="held-out scenes per kind")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--no-old", action="store_true", help="skip the previous photo preset")
     ap.add_argument("--no-30", action="store_true", help="time the evaluation catalog instead of a 30-product one")
@@ -141,8 +159,8 @@ def main() -> None:
     lines = [
         machine(),
         "",
-        f"Held-out shelf scenes: {len(items)} photos ({args.scenes} per kind, seeds 1000+), products "
-        f"{', '.join(split.held_catalog)} in the catalog and {', '.join(split.held_others)} outside it; the "
+        f"Held-out shelf scenes: {len(items)} photos ({args.scenes} per kind, seeds 1000-{999 + args.scenes}), "
+        f"products {', '.join(split.held_catalog)} in the catalog and {', '.join(split.held_others)} outside it; the "
         f"catalog has {len(cat.products)} products (the tuning half's too). Wide: 640 x 480, 3 shelves of "
         "60-110 px products (~40 boxes); medium: 640 x 480, 120-240 px; close: 800 x 600, 390-470 px. Every "
         "facing is tilted, turned, recoloured and lit differently from its template; the photo gets perspective, "
@@ -163,6 +181,22 @@ def main() -> None:
                 f"{sc.others_labelled} / {sc.others} ({pct(sc.others_labelled_rate)}) | "
                 f"{pct(sc.called_unknown_rate)} | {statistics.median(sec):.2f}, {max(sec):.2f} |"
             )
+    d0 = runs[0]
+    lines += ["", "Open set with the defaults, 95 % Wilson intervals (a rate of a few in 50 is mostly noise):", ""]
+    for label, sc in (
+        ("all held-out scenes", d0["total"]),
+        (f"seeds {1000 + LOOKED_AT}+ only (never looked at)", d0["unseen"]),
+    ):
+        n_cat = sum(b.products for b in sc.bands)
+        k_unk = sum(b.called_unknown for b in sc.bands)
+        lo, hi = wilson(sc.others_labelled, sc.others)
+        ulo, uhi = wilson(k_unk, n_cat)
+        lines.append(
+            f"- {label}: outside catalog labelled {sc.others_labelled} / {sc.others} ({pct(sc.others_labelled_rate)}, "
+            f"{pct(lo)}-{pct(hi)}; goal < 5 %: {'met' if sc.others_labelled_rate < 0.05 else 'NOT met'}), catalog "
+            f"called unknown {k_unk} / {n_cat} ({pct(sc.called_unknown_rate)}, {pct(ulo)}-{pct(uhi)}; goal < 5 %: "
+            f"{'met' if sc.called_unknown_rate < 0.05 else 'NOT met'})"
+        )
     lines += ["", "Per product height band, all held-out scenes (found / products, label accuracy of located):", ""]
     lines.append("| settings | " + " | ".join(f"{int(lo)}-{int(hi)} px" for lo, hi in BANDS_PX) + " |")
     lines.append("|---|" + "---|" * len(BANDS_PX))

@@ -43,10 +43,11 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
     colour: the colour residual (:func:`~.appearance.colour_residual`, worst fifth of the template's cells
     after white balance) exceeds ``unknown_colour``. That is a variant of a catalog product's brand (same
     layout and logo, another flavour) that the catalog does not hold; products of other brands rarely gather
-    coherent votes at all. A product too small for a plausible homography (50-110 px: a handful of inliers)
-    has no such residual; its label's template stretched over the vote box is compared instead
-    (``Checked.box_colour``) and the detection is ``unknown`` above ``unknown_box_colour``, a looser bound
-    because the stretched template is misaligned by a few pixels. An unknown keeps ``probs`` (the nearest
+    coherent votes at all. Where the comparison is coarse the bound is ``unknown_colour_coarse``: a product
+    too small for a plausible homography (a handful of inliers at 50-110 px) has no such residual and its
+    label's template stretched over the vote box is compared instead (``Checked.box_colour``, misaligned by a
+    few pixels), and a homography on a product under ``small_product_px`` high maps cells of 2-4 pixels from
+    few features. An unknown keeps ``probs`` (the nearest
     catalog products) and gets label ``None`` and confidence v (that a product is there).
     """
     h, w = shape[:2]
@@ -84,5 +85,6 @@ def assess(checked: Sequence[Checked], shape: tuple[int, ...], params: Recogniti
 def _off_colour(c: Checked, params: RecognitionParams) -> bool:
     """Whether the label's template does not have the box's colours (homography residual, else box residual)."""
     if np.isfinite(c.colour):
-        return bool(c.colour > params.unknown_colour)
-    return bool(np.isfinite(c.box_colour) and c.box_colour > params.unknown_box_colour)
+        small = c.detection.h < params.small_product_px
+        return bool(c.colour > (params.unknown_colour_coarse if small else params.unknown_colour))
+    return bool(np.isfinite(c.box_colour) and c.box_colour > params.unknown_colour_coarse)

@@ -152,11 +152,17 @@ class RecognitionParams:
     unknown_colour
         With ``open_set``: a verified label whose template's colours differ from the box by more than this
         (chromaticity distance, worst fifth of the cells; :mod:`.appearance`) makes the detection ``unknown``.
-    unknown_box_colour
-        With ``open_set``: the same for a label without a plausible homography (small products), its template
-        stretched over the detection's box. Looser than ``unknown_colour`` (the stretched template is a few
-        pixels off): on the tuning shelf scenes (40 wide shots) the largest box residual of a rightly labelled
-        product was 0.22, brand variants outside the catalog in other colours reach 0.24-0.36.
+    unknown_colour_coarse
+        With ``open_set``: the bound where the colour comparison is coarse, used instead of ``unknown_colour``:
+        a label without a plausible homography, its template stretched over the detection's box, and a
+        product under ``small_product_px`` high, whose homography comes from a handful of features and whose
+        template cells cover 2-4 image pixels. On the tuning shelf scenes (55 wide shots) the largest such
+        residual of a rightly labelled product was 0.23 (0.10-0.16 for 60-80 px products with a homography,
+        which the 0.1 bound called unknown: 3.5 % of the catalog's products), brand variants outside the
+        catalog in other colours reach 0.24-0.36.
+    small_product_px
+        Products whose verified box is lower than this (pixels) are judged with ``unknown_colour_coarse``: the
+        top of the 50-110 px band of wide shelf shots.
     """
 
     grid_step_px: int = 5
@@ -201,7 +207,8 @@ class RecognitionParams:
     open_set: bool = False
     unknown_inliers: float = 8.0
     unknown_colour: float = 0.1
-    unknown_box_colour: float = 0.25
+    unknown_colour_coarse: float = 0.25
+    small_product_px: float = 110.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -248,7 +255,8 @@ class RecognitionParams:
         check(0 <= self.min_confidence <= 1, f"min_confidence must be in [0, 1], got {self.min_confidence}")
         check(self.unknown_inliers > 0, f"unknown_inliers must be > 0, got {self.unknown_inliers}")
         check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
-        check(self.unknown_box_colour > 0, f"unknown_box_colour must be > 0, got {self.unknown_box_colour}")
+        check(self.unknown_colour_coarse > 0, f"unknown_colour_coarse must be > 0, got {self.unknown_colour_coarse}")
+        check(self.small_product_px >= 0, f"small_product_px must be >= 0, got {self.small_product_px}")
         # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
         # zeros must be refused here rather than exhaust the machine's memory
         for name, limit in _UPPER_BOUNDS.items():
@@ -284,9 +292,9 @@ class RecognitionParams:
 
 PHOTO_PRESET = {
     "frame_step_px": 6,
-    "scales": (0.35, 0.5, 0.7, 1.0, 1.4),
+    "scales": (0.28, 0.35, 0.5, 0.7, 1.0, 1.4),
     "rotations_deg": (-15.0, 0.0, 15.0),
-    "descriptors_per_class": 4000,
+    "descriptors_per_class": 4800,
     "threshold": 0.2,
     "verify_top": 3,
     "verify_extra": 1,
@@ -298,16 +306,19 @@ PHOTO_PRESET = {
     "open_set": True,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
-``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: five template heights
-a factor ~1.4 apart (70-280 px for ``template_height_px`` 200) on the image and on the image halved (products up
-to ~560 px), +-15 degree rotations, K_w raised to cover the 15 views; scale-invariant heat (vote weight per
-product descriptor, stamps widening with the view) so that one threshold (0.2) serves every size; sparse
-verification of the top 3 classes of each detection plus the class with most sparse matches in its box,
-inliers weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose
-colours no catalog template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors
-to 0.7x. For time (tuning scenes, 24 products, CPU seconds): the halved image is searched only when the first
-pass found products in its range (wide shots of small products skip it) and the HNSW beam is 24 (48 for robot
-frames): median 2.18 -> 1.57 CPU s per photo, precision unchanged (0.977), recall 0.869 -> 0.859.
+``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: six template heights (56,
+70, 100, 140, 200, 280 px for ``template_height_px`` 200) on the image and on the image halved (products up to ~560
+px), +-15 degree rotations, K_w raised to cover the 18 views (~270 descriptors a view); scale-invariant heat (vote
+weight per product descriptor, stamps widening with the view) so that one threshold (0.2) serves every size; sparse
+verification of the top 3 classes of each detection plus the class with most sparse matches in its box, inliers
+weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose colours no catalog
+template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors to 0.7x. For time (tuning
+scenes, 24 products, CPU seconds): the halved image is searched only when the first pass found products in its range
+(wide shots of small products skip it) and the HNSW beam is 24 (48 for robot frames): median 2.18 -> 1.57 CPU s per
+photo, precision unchanged (0.977), recall 0.869 -> 0.859. The 56 px view (K_w 4000 -> 4800): wide shots missed
+products of 59-65 px, below the 70 px view; on 15 tuning wide shots recall 0.657 -> 0.776 (0.812 with
+``small_product_px``), precision 0.954 -> 0.951, products outside the catalog labelled 3 -> 7 of 167 (each the
+vanilla variant of a catalog yoghurt, same colours).
 Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
 of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are

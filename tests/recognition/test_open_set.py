@@ -98,7 +98,7 @@ def test_first_pass_skips_the_half_level_only_for_small_products(setup, caplog):
 
 def test_box_colour_tells_a_small_variant_in_other_colours(setup):
     """Wide shots (60-110 px, seeds 530-532) of the catalog's red milk carton beside its green variant: the red
-    template stretched over each true box matches the red facings (box residual <= ``unknown_box_colour`` for
+    template stretched over each true box matches the red facings (box residual <= ``unknown_colour_coarse`` for
     at least 95 %) and not the green ones (above it for at least 80 %), the separation the open set relies on
     where products are too small for a homography."""
     faces, lib = setup
@@ -112,16 +112,17 @@ def test_box_colour_tells_a_small_variant_in_other_colours(setup):
             if b.full:
                 d = Detection(b.x, b.y, b.w, b.h, "Arla-Standard-Milk", 1.0, (("Arla-Standard-Milk", 1.0),))
                 (same if b.in_catalog else other).append(box_residual(chroma, d, templates, lib))
-    bound = PARAMS.unknown_box_colour
+    bound = PARAMS.unknown_colour_coarse
     assert len(same) >= 10 and len(other) >= 10
     assert np.mean(np.array(same) <= bound) >= 0.95 and np.mean(np.array(other) > bound) >= 0.8
 
 
 def test_assess_uses_the_box_colour_only_without_a_homography():
     """A label without a plausible homography (``colour`` inf) is unknown when its box residual exceeds
-    ``unknown_box_colour``; with a homography its residual decides and the box residual is not looked at."""
+    ``unknown_colour_coarse``; with a homography its residual decides (against ``unknown_colour``, or the coarse
+    bound for a box under ``small_product_px`` high) and the box residual is not looked at."""
     d = Detection(10.0, 10.0, 40.0, 80.0, "a", 1.0, (("a", 0.9), ("b", 0.1)))
-    bound = PARAMS.unknown_box_colour
+    bound = PARAMS.unknown_colour_coarse
 
     def one(colour: float, box: float) -> Detection:
         (out,) = assess([Checked(d, 3, 40, 0.1, colour, box_colour=box)], (200, 200, 3), PARAMS)
@@ -130,4 +131,8 @@ def test_assess_uses_the_box_colour_only_without_a_homography():
     assert one(float("inf"), bound + 0.01).unknown and one(float("inf"), bound + 0.01).label is None
     assert one(float("inf"), bound - 0.01).label == "a" and one(float("inf"), float("inf")).label == "a"
     assert one(PARAMS.unknown_colour / 2, 1.0).label == "a"
-    assert one(PARAMS.unknown_colour * 2, 0.0).unknown
+    # the box is 80 px high, under small_product_px: its homography residual also gets the coarse bound
+    assert one((PARAMS.unknown_colour + bound) / 2, 0.0).label == "a" and one(bound + 0.01, 0.0).unknown
+    big = dataclasses.replace(PARAMS, small_product_px=50.0)  # now it counts as large: the fine bound
+    (out,) = assess([Checked(d, 30, 40, 0.5, (PARAMS.unknown_colour + bound) / 2)], (200, 200, 3), big)
+    assert out.unknown
