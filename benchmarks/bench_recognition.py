@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import statistics
 import sys
 import time
@@ -130,6 +131,9 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=1, help="use every N-th photo (quick runs)")
     ap.add_argument("--no-write", action="store_true", help="print only, do not update RESULTS.md")
     ap.add_argument("--skip-nbnn", action="store_true", help="skip the (slow) per-class NBNN runs")
+    ap.add_argument(
+        "--iconic-only", action="store_true", help="skip the catalog with the extra training photos (a loaded machine)"
+    )
     ap.add_argument("--findings-only", action="store_true", help="recompute the findings of the table in RESULTS.md")
     args = ap.parse_args()
     if args.findings_only:
@@ -149,7 +153,8 @@ def main() -> None:
     items = photos(args.every)
     iconic = load_catalog(GROCERY)
     runs = []
-    for cname, cat in (("iconic", iconic), ("iconic + extra", with_extra(iconic))):
+    catalogs = [("iconic", iconic)] + ([] if args.iconic_only else [("iconic + extra", with_extra(iconic))])
+    for cname, cat in catalogs:
         for method, backend in (("local_nbnn", "hnsw"), ("nbnn", "exact")):
             if method == "nbnn" and args.skip_nbnn:
                 continue
@@ -178,6 +183,15 @@ def main() -> None:
         "`templates_extra_train` photos with the iconic catalog, then "
         "checked on a tuning quarter of `photos/` (the search: docs/tuning_notes.md; the column without that "
         "quarter is untouched data).",
+    ]
+    skipped = []
+    if args.skip_nbnn:
+        skipped.append("the per-class NBNN rule (`--skip-nbnn`)")
+    if args.iconic_only:
+        skipped.append("the catalog with the extra training photos as templates (`--iconic-only`)")
+    if skipped:
+        lines += ["", f"Not run this time (machine shared, load {os.getloadavg()[0]:.0f}): {' and '.join(skipped)}."]
+    lines += [
         "",
         "| method, catalog | top-1 | top-5 | top-1 without the tuning quarter | s / image (median) |",
         "|---|---|---|---|---|",
