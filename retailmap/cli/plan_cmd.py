@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..config import params_from_config
 from ..geometry import Pose2D
@@ -115,5 +116,7 @@ def run(args: argparse.Namespace) -> int:
     )
     for d in route.dropped_sides:
         print(f"warning: shelf {d.shelf_id} edge {d.edge} not filmed: {d.reason}")
+    for w in route.warnings:
+        print(f"warning: {w}", file=sys.stderr)
     print(f"wrote {json_path}, {yaml_path}" + (f", {args.image}" if args.image else ""))
     return 0

@@ -16,6 +16,7 @@ Schema (map metres, yaw in radians; every float rounded to 0.1 mm, lengths and c
       "path": [[x, y], ...],            the whole drivable polyline, start back to start
       "path_length_m",
       "dropped_sides": [{"shelf_id", "edge", "side_id", "reason"}],   edges not filmed, and why
+      "warnings": [str],                what degraded the plan (absent in older files)
       "seconds"                         planning time
     }
 
@@ -28,7 +29,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, TypedDict, cast
+from typing import TYPE_CHECKING, NotRequired, TypedDict, cast
 
 from ..errors import InputError
 from ..inputs import load_json
@@ -78,6 +79,7 @@ class RouteDocument(TypedDict):
     path: list[list[float]]
     path_length_m: float
     dropped_sides: list[DroppedSideDoc]
+    warnings: NotRequired[list[str]]
     seconds: float
 
 
@@ -115,6 +117,7 @@ def route_document(route: Route) -> RouteDocument:
             {"shelf_id": int(d.shelf_id), "edge": int(d.edge), "side_id": int(d.side_id), "reason": d.reason}
             for d in route.dropped_sides
         ],
+        "warnings": list(route.warnings),
         "seconds": _r(route.seconds, 3),
     }
 

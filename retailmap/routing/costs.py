@@ -176,7 +176,13 @@ class FreeSpaceGraph:
         ValueError
             If the nodes are not connected.
         """
-        _, pred = dijkstra(self._graph, directed=False, indices=source, return_predecessors=True)
+        # Dijkstra settles nodes in distance order, so one stopped at a radius beyond the target gives the
+        # same shortest path; connections are mostly short, so try a radius first and widen it if needed.
+        a, b = self.node_position(np.array([source, target]))
+        limit = 3.0 * float(np.hypot(*(b - a))) + 5.0
+        _, pred = dijkstra(self._graph, directed=False, indices=source, return_predecessors=True, limit=limit)
+        if pred[target] < 0 and target != source:
+            _, pred = dijkstra(self._graph, directed=False, indices=source, return_predecessors=True)
         chain = [target]
         while chain[-1] != source:
             p = int(pred[chain[-1]])

@@ -24,6 +24,7 @@ from ..shelves import ShelfExtraction, ShelfParams, SideResult, extract_shelves,
 from ..shelves.records import Shelf
 from .costs import FreeSpaceGraph, PathParams
 from .drpp import drpp_to_atsp, tour_to_arc_order
+from .graph_budget import fit_graph
 from .route import DroppedSide, Route
 from .solve import solve_atsp
 from .solvers.base import SolverKind, SolverParams
@@ -53,11 +54,20 @@ class PlanParams:
         Waypoint spacing along the connecting paths between sides.
     snap_m
         How far a side end or the start may lie from the drivable graph and still be snapped onto it.
+    setup_share
+        Share of the time limit that shelf extraction and driving distances may take together; the solver
+        gets the rest. Distances projected to take longer are computed on a coarser path graph
+        (:func:`.graph_budget.fit_graph`), with a warning.
+    max_path_resolution_m
+        The coarsest path-graph cell that coarsening may reach (the route's connections get at most about
+        this much longer per turn).
     """
 
     waypoint_spacing_m: float = 0.5
     connection_spacing_m: float = 1.0
     snap_m: float = 0.3
+    setup_share: float = 0.5
+    max_path_resolution_m: float = 0.3
 
     def __post_init__(self) -> None:
         check(
@@ -69,6 +79,11 @@ class PlanParams:
             f"connection_spacing_m must be in [0.01, 100], got {self.connection_spacing_m}",
         )
         check(self.snap_m >= 0, "snap_m must be >= 0")
+        check(0.05 <= self.setup_share <= 0.95, f"setup_share must be in [0.05, 0.95], got {self.setup_share}")
+        check(
+            0.01 <= self.max_path_resolution_m <= 1.0,
+            f"max_path_resolution_m must be in [0.01, 1] m, got {self.max_path_resolution_m}",
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -183,7 +198,17 @@ def plan_route(
         if i.action != "clipped"
     ]
     progress(f"{len(extraction.shelves)} shelves, {len(sides_res.sides)} sides; building free-space graph")
-    graph = FreeSpaceGraph(sides_res.drivable, grid.frame, path_params)
+    limit_s = (solver_params or SolverParams()).time_limit_s
+    fit = fit_graph(
+        sides_res.drivable,
+        grid.frame,
+        path_params or PathParams(),
+        len(sides_res.sides) + 1,
+        budget_s=pp.setup_share * limit_s - (time.perf_counter() - t0),
+        max_resolution_m=pp.max_path_resolution_m,
+    )
+    graph = fit.graph
+    warnings = [] if fit.warning is None else [fit.warning]
     sides = list(sides_res.sides)
     starts = graph.snap(np.array([s.start for s in sides]).reshape(-1, 2), pp.snap_m)
     ends = graph.snap(np.array([s.end for s in sides]).reshape(-1, 2), pp.snap_m)
@@ -218,9 +243,11 @@ def plan_route(
     # The time limit is the whole plan's: what extraction and distances took is no longer the solver's.
     left = params.time_limit_s - (time.perf_counter() - t0) - _TRACE_RESERVE_S
     if left < _MIN_SOLVE_S:
-        log.warning(
-            "%.1f s of the %.1f s time limit used before solving", params.time_limit_s - left, params.time_limit_s
+        warnings.append(
+            f"{params.time_limit_s - left:.1f} s of the {params.time_limit_s:.1f} s time limit used before solving; "
+            f"the solver got {_MIN_SOLVE_S:.0f} s"
         )
+        log.warning("%s", warnings[-1])
     params = dataclasses.replace(params, time_limit_s=max(left, _MIN_SOLVE_S))
     result = solve_atsp(transform.costs, solver=solver, params=params, rng=rng)
     greedy = solve_atsp(transform.costs, solver=SolverKind.GREEDY, params=solver_params)
@@ -244,6 +271,7 @@ def plan_route(
         path=route[2],
         seconds=time.perf_counter() - t0,
         dropped_sides=tuple(dropped),
+        warnings=tuple(warnings) + result.warnings,
     )
     log.info(
         "route on %s: %.2f m (%s, optimal=%s), greedy %.2f m",

@@ -63,6 +63,8 @@ class Route:
         ``(N, 3)`` ``x, y, yaw`` poses along the whole route, spaced for a waypoint follower.
     path
         ``(M, 2)`` the whole drivable polyline in metres, from the start back to the start.
+    warnings
+        What degraded the plan (a coarsened path graph, a solver out of time), one line each.
     """
 
     map_name: str
@@ -78,6 +80,7 @@ class Route:
     path: FloatArray
     seconds: float
     dropped_sides: tuple[DroppedSide, ...] = field(default=())
+    warnings: tuple[str, ...] = field(default=())
 
     @property
     def path_length_m(self) -> float:
