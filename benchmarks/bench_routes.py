@@ -46,7 +46,7 @@ def large_main(write: bool) -> None:
         "large units, 8 x 9 grid": instances.store_params(8, 9),
         "large units, 10 x 12 grid": instances.store_params(10, 12),
     }
-    rows, proven, inside = [], 0, 0
+    rows, proven, inside, notes = [], 0, 0, []
     for name, params in stores.items():
         grid = rasterize(params, layout_units(params), name=name)
         t, cpu0 = time.perf_counter(), _cpu()
@@ -56,6 +56,7 @@ def large_main(write: bool) -> None:
         gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
         proven += r.optimal
         inside += wall <= LARGE_LIMIT_S + OVERSHOOT_S
+        notes += [f"- {name}: {w}." for w in r.warnings]
         rows.append(
             f"| {name} | {len(r.segments)} | {r.cost_m:.2f} | {'' if bound is None else f'{bound:.2f}'} | {gap} | "
             f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | {cpu:.1f} | "
@@ -73,6 +74,8 @@ def large_main(write: bool) -> None:
             "",
             f"- Proven optimal: {proven}/{len(rows)}; plan finished within {LARGE_LIMIT_S:.0f} s + "
             f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}.",
+            "- What the plans degraded to fit the limit (each plan's own warnings):" + ("" if notes else " none."),
+            *notes,
             "",
             "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | CPU s | within limit |",
             "|---|---:|---:|---:|---:|:---:|---|---:|---:|:---:|",
