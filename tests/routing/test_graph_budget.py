@@ -53,14 +53,39 @@ def test_plan_setup_share_is_validated():
         PlanParams(max_path_resolution_m=0.0)
 
 
-def test_plan_over_its_setup_share_coarsens_and_warns():
+def _slow_probe(monkeypatch):
+    """Make every distance matrix project at 1000 s, so the plan's budget is exceeded whatever the load."""
+    from retailmap.routing import graph_budget
+
+    monkeypatch.setattr(graph_budget, "_probe_seconds", lambda graph, n: 1000.0)
+
+
+def test_plan_over_its_setup_share_coarsens_and_warns(monkeypatch):
     """A plan whose distances cannot fit its share of the limit is planned on a coarser graph, with a warning."""
+    _slow_probe(monkeypatch)
     route = plan_route(
         load_map(MODEL),
         solver_params=SolverParams(time_limit_s=4.0),
-        plan_params=PlanParams(setup_share=0.05, max_path_resolution_m=0.2),
+        plan_params=PlanParams(max_path_resolution_m=0.2),
         solver="lkh",
     ).route
     assert any("0.20 m path graph" in w for w in route.warnings), route.warnings
     assert route.seconds < 4.0 + 2.0
     assert len(route.segments) > 0
+
+
+def test_plan_cli_states_the_coarsening_on_stderr_and_in_route_json(tmp_path, capsys, monkeypatch):
+    """`plan` writes what degraded the plan into route.json `warnings` and prints each on stderr."""
+    _slow_probe(monkeypatch)
+    from retailmap.cli import main
+    from retailmap.documents.route import read_route
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[plan]\nmax_path_resolution_m = 0.2\n", encoding="utf-8")
+    out = tmp_path / "r.json"
+    argv = ["plan", str(MODEL), "--out", str(out), "--solver", "lkh", "--time-limit", "4", "--config", str(cfg)]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "warning: driving distances on a 0.20 m path graph" in err
+    doc = read_route(out)
+    assert any("0.20 m path graph" in w for w in doc.get("warnings", []))
