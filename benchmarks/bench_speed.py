@@ -37,18 +37,36 @@ STAGES = (
 )
 
 
-#: Runs its arguments and prints the largest RSS (kB) of any process it waited for, itself excluded.
-_WRAPPER = (
-    "import resource, subprocess, sys; rc = subprocess.run(sys.argv[1:]).returncode; "
-    "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(rc)"
-)
+#: Runs its arguments; prints (JSON, last line of stderr) the largest RSS of any one process it waited for, the
+#: peak of the summed RSS of the whole process tree (sampled every 0.2 s: main process and workers together)
+#: and the CPU seconds (user + system) of every process it waited for.
+_WRAPPER = """
+import json, resource, subprocess, sys, time
+import psutil
+child = subprocess.Popen(sys.argv[1:])
+top = psutil.Process(child.pid)
+peak = 0
+while child.poll() is None:
+    try:
+        procs = [top, *top.children(recursive=True)]
+        peak = max(peak, sum(p.memory_info().rss for p in procs if p.is_running()))
+    except psutil.Error:
+        pass
+    time.sleep(0.2)
+ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+out = {"maxrss_kb": ru.ru_maxrss, "tree_peak_b": peak, "cpu_s": ru.ru_utime + ru.ru_stime}
+print(json.dumps(out), file=sys.stderr)
+sys.exit(child.returncode)
+"""
 
 
-def _run(code: Path, args: list[str], env: dict[str, str]) -> tuple[float, float]:
+def _run(code: Path, args: list[str], env: dict[str, str]) -> dict[str, float]:
     """Run ``python -m retailmap ARGS`` from the code in ``code``.
 
-    Returns the wall seconds and the largest resident set (GB) of one process of the command (the main process
-    or a worker, whichever peaked higher).
+    Returns ``wall_s``; ``peak_gb``, the largest resident set of one process of the command (the main process
+    or a worker, whichever peaked higher); ``total_gb``, the peak of all its processes' resident sets summed
+    (sampled; what the machine must hold); ``cpu_s``, user + system seconds of all its processes (less
+    sensitive to a loaded machine than wall time).
     """
     t = time.perf_counter()
     done = subprocess.run(
@@ -61,7 +79,13 @@ def _run(code: Path, args: list[str], env: dict[str, str]) -> tuple[float, float
     wall = time.perf_counter() - t
     if done.returncode != 0:
         raise RuntimeError(f"retailmap {args[0]} failed ({done.returncode}): {done.stderr.strip()[-400:]}")
-    return wall, int(done.stderr.strip().splitlines()[-1]) / 1e6  # kB -> GB (Linux)
+    got = json.loads(done.stderr.strip().splitlines()[-1])
+    return {
+        "wall_s": wall,
+        "peak_gb": got["maxrss_kb"] / 1e6,  # kB -> GB (Linux)
+        "total_gb": got["tree_peak_b"] / 1e9,
+        "cpu_s": got["cpu_s"],
+    }
 
 
 def _video_seconds(upload: Path) -> float:
@@ -75,13 +99,13 @@ def _video_seconds(upload: Path) -> float:
 def _process(code: Path, store: Path, out: Path, workers: int, env: dict[str, str]) -> dict[str, Any]:
     args = ["process", str(store / "upload"), "--map", str(store / "map.yaml")]
     args += ["--catalog", str(store / "planogram_db"), "--out", str(out), "--truth", str(store / "truth.json")]
-    wall, peak = _run(code, [*args, "--workers", str(workers)], env)
+    ran = _run(code, [*args, "--workers", str(workers)], env)
     rep = json.loads((out / "report.json").read_text(encoding="utf-8"))
     m = rep["metrics"]
     fr = rep["frames"]
     return {
-        "wall_s": wall,
-        "peak_gb": peak,
+        **ran,
+        "workers": workers,
         "used": fr["used"],
         "recognized": fr.get("recognized", fr["used"]),
         "stages": rep.get("stages_s"),
@@ -135,16 +159,19 @@ def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | Non
 def render(rows: list[dict[str, Any]], ref: str, workers: int, load: str) -> str:
     head = (
         "| store | seed | video s | frames used / recognized | old s | new s | old / video | new / video "
-        "| speed-up | length err % old -> new | worst dept % old -> new | classif. % old -> new | peak GB new |"
+        "| speed-up | CPU s old -> new | length err % old -> new | worst dept % old -> new | classif. % old -> new "
+        "| memory GB old -> new |"
     )
-    lines = [head, "|" + "---|" * 13]
+    lines = [head, "|" + "---|" * 14]
     for r in rows:
         o, n = r["old"], r["new"]
         lines.append(
             f"| {r['store']} | {r['seed']} | {r['video_s']:.0f} | {n['used']} / {n['recognized']} | "
             f"{o['wall_s']:.1f} | {n['wall_s']:.1f} | {o['wall_s'] / r['video_s']:.3f} | "
-            f"{n['wall_s'] / r['video_s']:.3f} | {o['wall_s'] / n['wall_s']:.2f}x | {o['len_pct']} -> {n['len_pct']} | "
-            f"{o['dept_pct']} -> {n['dept_pct']} | {o['cls_pct']} -> {n['cls_pct']} | {n['peak_gb']:.2f} |"
+            f"{n['wall_s'] / r['video_s']:.3f} | {o['wall_s'] / n['wall_s']:.2f}x | "
+            f"{o['cpu_s']:.0f} -> {n['cpu_s']:.0f} | {o['len_pct']} -> {n['len_pct']} | "
+            f"{o['dept_pct']} -> {n['dept_pct']} | {o['cls_pct']} -> {n['cls_pct']} | "
+            f"{o['total_gb']:.2f} -> {n['total_gb']:.2f} |"
         )
     stage_head = "| store | seed | wall | " + " | ".join(STAGES) + " |"
     stage_lines = [stage_head, "|" + "---|" * (len(STAGES) + 3)]
@@ -161,7 +188,9 @@ def render(rows: list[dict[str, Any]], ref: str, workers: int, load: str) -> str
             "",
             "Each row: one simulated store processed by the README's `process` command (plus `--truth`), by the "
             "baseline commit and by this code, alternating which runs first; seconds are the whole command's wall "
-            "time with the template library cached.",
+            "time with the template library cached; CPU s is user + system time of all its processes (workers "
+            "included; less sensitive to load than wall time); memory is the peak of the resident sets of all its "
+            "processes summed (sampled every 0.2 s).",
             "",
             *lines,
             "",
@@ -205,8 +234,16 @@ def findings(rows: list[dict[str, Any]]) -> str:
             + f"); against the baseline length error at most {d_len:+.2f} points, classification at worst "
             f"{d_cls:+.2f} points."
         )
-        peak = max(r["new"]["peak_gb"] for r in rs)
-        out.append(f"- {store} store: largest resident set of one process of `process` (new): {peak:.2f} GB.")
+        total = max(r["new"]["total_gb"] for r in rs)
+        total_old = max(r["old"]["total_gb"] for r in rs)
+        cpu = [r["new"]["cpu_s"] / r["video_s"] / r["new"]["workers"] for r in rs]
+        out.append(
+            f"- {store} store memory, all processes of `process` together: worst {total:.2f} GB "
+            f"(baseline {total_old:.2f} GB)"
+            + ((" goal < 4 GB: " + ("met" if total < 4 else "NOT met")) if store == "large" else "")
+            + f"; CPU seconds / (video s x workers), the time / video ratio a quiet machine would reach at best: "
+            f"worst {max(cpu):.3f}."
+        )
     return "\n".join(out)
 
 

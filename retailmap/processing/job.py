@@ -91,7 +91,10 @@ class ProcessParams:
         Detections whose centre lies within this fraction of the recognized image's width of its left or right
         edge are dropped: the product is cut off and its centre unreliable; a neighbouring frame sees it whole.
     workers
-        Worker processes for recognition (1 = in this process).
+        Recognition workers (1 = in this process).
+    pool
+        ``"processes"``: each worker is a process holding its own copy of the template library and its index;
+        ``"threads"``: threads of the main process sharing one copy (memory of one index, not one per worker).
     rescale_tolerance
         A frame whose face depth differs from the shelf offset by more than this fraction is resized by
         depth / offset before recognition, so products show at the library's scale (a far frame's central
@@ -121,6 +124,7 @@ class ProcessParams:
     max_rescale: float = 2.0
     not_filmed_min_m: float = 0.3
     min_views: float = 0.0
+    pool: str = "processes"
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
@@ -129,6 +133,7 @@ class ProcessParams:
         check(self.max_rescale >= 1, "max_rescale must be >= 1")
         check(self.not_filmed_min_m >= 0, "not_filmed_min_m must be >= 0")
         check(0 <= self.min_views <= 100, "min_views must be in [0, 100]")
+        check(self.pool in ("processes", "threads"), f"pool must be 'processes' or 'threads', got {self.pool!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -221,6 +226,7 @@ def process_run(
         params=p.recognition,
         pixels_per_metre=ppm,
         workers=p.process.workers,
+        pool=p.process.pool,
     )
     frames = upload.frames
     admitted = admit_frames(

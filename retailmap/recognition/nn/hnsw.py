@@ -16,6 +16,18 @@ import hnswlib
 import numpy as np
 from numpy.typing import NDArray
 
+#: Threads of one ``knn_query`` (-1: hnswlib's default, every core); see :func:`set_query_threads`.
+_QUERY_THREADS = [-1]
+
+
+def set_query_threads(n: int) -> None:
+    """Set the threads every HNSW query of this process uses (-1: every core, hnswlib's default).
+
+    Recognition workers set 1: each worker process is one core's worth of work already, and every query
+    fanning out over all cores from every worker oversubscribes them.
+    """
+    _QUERY_THREADS[0] = n
+
 
 @dataclass(frozen=True, slots=True)
 class HnswIndex:
@@ -82,5 +94,5 @@ class HnswIndex:
             return np.zeros((len(q), k), np.float32), np.zeros((len(q), k), np.int64)
         if self.ef < k:
             self.index.set_ef(k)
-        idx, dist = self.index.knn_query(q, k=k)
+        idx, dist = self.index.knn_query(q, k=k, num_threads=_QUERY_THREADS[0])
         return np.maximum(dist, 0.0).astype(np.float32), idx.astype(np.int64)
