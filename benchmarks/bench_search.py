@@ -10,8 +10,10 @@ exact nearest one, and the frame's detections against those made with exact sear
 box: recall and precision against exact).
 
 Prints a table and writes section "Search beam and threads on robot frames" of benchmarks/RESULTS.md (unless
-``--no-write``). Usage: ``python benchmarks/bench_search.py STORE [--every 10] [--ef 48 32 24 16]
-[--threads 1 0] [--no-write]`` (threads 0: hnswlib's default, every core).
+``--no-write``). With ``--pca D ...`` the same is measured for libraries whose descriptors are projected onto D
+principal axes (``pca_dims``; recall still against exact search on the full descriptors). Usage:
+``python benchmarks/bench_search.py STORE [--every 10] [--ef 48 32 24 16] [--threads 1 0] [--pca 64 48]
+[--no-write]`` (threads 0: hnswlib's default, every core).
 """
 
 from __future__ import annotations
@@ -89,7 +91,7 @@ def _agreement(exact: list[list[Detection]], got: list[list[Detection]]) -> tupl
     return 100.0 * hit / max(n_e, 1), 100.0 * kept / max(n_g, 1)
 
 
-def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Path) -> dict[str, Any]:
+def bench(store: Path, every: int, efs: list[int], threads: list[int], pcas: list[int], work: Path) -> dict[str, Any]:
     frames = capture(store, every, work)
     catalog = load_catalog(store / "planogram_db")
     base = RecognitionParams()
@@ -107,8 +109,10 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Pat
     exact_params = dataclasses.replace(base, backend=Backend.EXACT)
     exact_dets = [recognize_frame(im, lib, exact_params).detections for _, im in frames]
     rows = []
-    for ef in efs:
-        params = dataclasses.replace(base, hnsw_ef=ef)
+    full = lib
+    for ef, dims in [(ef, 0) for ef in efs] + [(ef, d) for d in pcas for ef in efs]:
+        params = dataclasses.replace(base, hnsw_ef=ef, pca_dims=dims)
+        lib = build_library(catalog, params, pixels_per_metre=ppm) if dims else full
         index = shared_index(lib, params)
         assert isinstance(index, HnswIndex)
         index.index.set_ef(ef)
@@ -118,7 +122,7 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Pat
             cpu, rec_k, rec_1 = [], [], []
             for d, t in zip(descs, truth, strict=True):
                 c0 = time.process_time()
-                _, idx = index.query(d, k)
+                _, idx = index.query(lib.projection.apply(d) if lib.projection else d, k)
                 cpu.append(time.process_time() - c0)
                 rec_k.append(np.mean([len(np.intersect1d(a, b)) / k for a, b in zip(idx, t, strict=True)]))
                 rec_1.append(float(np.mean(idx[:, 0] == t[:, 0])))
@@ -128,6 +132,8 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Pat
             rows.append(
                 {
                     "ef": ef,
+                    "pca": dims,
+                    "kept_variance": lib.projection.kept_variance if lib.projection else 1.0,
                     "threads": th,
                     "cpu_ms": 1000 * statistics.mean(cpu),
                     "recall_k": 100 * statistics.mean(rec_k),
@@ -142,6 +148,7 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Pat
     return {
         "store": store.name,
         "frames": len(frames),
+        "every": every,
         "descriptors": int(np.mean([len(d) for d in descs])),
         "library": len(lib.descriptors),
         "detections": sum(map(len, exact_dets)),
@@ -149,26 +156,31 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], work: Pat
     }
 
 
+def _dims(r: dict[str, Any]) -> str:
+    return f"{r['pca']} ({100 * r['kept_variance']:.0f} %)" if r.get("pca") else "off"
+
+
 def render(res: dict[str, Any], load: str) -> str:
     lines = [
-        "| hnsw_ef | query threads | search CPU ms / frame | recall@k+1 % (worst frame) | recall@1 % "
-        "| detections kept % | detections exact % |",
-        "|---|---|---|---|---|---|---|",
+        "| pca_dims (variance kept) | hnsw_ef | query threads | search CPU ms / frame "
+        "| recall@k+1 % (worst frame) | recall@1 % | detections kept % | detections exact % |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in res["rows"]:
         lines.append(
-            f"| {r['ef']} | {r['threads'] or 'all'} | {r['cpu_ms']:.0f} | "
+            f"| {_dims(r)} | {r['ef']} | {r['threads'] or 'all'} | {r['cpu_ms']:.0f} | "
             f"{r['recall_k']:.1f} ({r['recall_k_worst']:.1f}) "
             f"| {r['recall_1']:.1f} | {r['det_recall']:.1f} | {r['det_precision']:.1f} |"
         )
-    best = min(res["rows"], key=lambda r: r["cpu_ms"])
     ref = next((r for r in res["rows"] if r["ef"] == 48 and r["threads"] == 0), res["rows"][0])
+    good = [r for r in res["rows"] if r["det_recall"] >= 99.0 and r["det_precision"] >= 99.0]
+    best = min(good or res["rows"], key=lambda r: r["cpu_ms"])
     return "\n".join(
         [
             machine() + f" Load average at the start: {load}.",
             "",
-            f"Store `{res['store']}`: {res['frames']} frames (every recognized frame's share, the job's own "
-            f"admission), {res['descriptors']} descriptors a frame on average, library of {res['library']} "
+            f"Store `{res['store']}`: {res['frames']} frames (the job's own "
+            f"admission and scaling), {res['descriptors']} descriptors a frame on average, library of {res['library']} "
             f"descriptors, {res['detections']} detections with exact search. Recall: share of the exact k + 1 "
             "neighbours (or the nearest one) the HNSW search returns; detections kept: exact-search detections "
             "found again (same label, centre within half a box), detections exact: the setting's detections "
@@ -178,7 +190,9 @@ def render(res: dict[str, Any], load: str) -> str:
             "",
             "Findings (computed by the script from the rows above):",
             "",
-            f"- Cheapest setting: hnsw_ef {best['ef']} with {best['threads'] or 'all'} query thread(s), "
+            f"- Cheapest setting that keeps >= 99 % of the exact-search detections (and makes >= 99 % of its own "
+            f"exactly so): pca_dims {_dims(best)}, hnsw_ef {best['ef']} with {best['threads'] or 'all'} "
+            "query thread(s), "
             f"{best['cpu_ms']:.0f} CPU ms a frame against {ref['cpu_ms']:.0f} for hnsw_ef {ref['ef']} on every "
             f"core ({ref['cpu_ms'] / best['cpu_ms']:.2f}x); recall@k+1 {best['recall_k']:.1f} % "
             f"(vs {ref['recall_k']:.1f} %), detections kept {best['det_recall']:.1f} % (vs {ref['det_recall']:.1f} %).",
@@ -192,6 +206,7 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=10, help="keep every n-th recognized frame")
     ap.add_argument("--ef", nargs="+", type=int, default=[48, 32, 24, 16])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 0], help="query threads (0: every core)")
+    ap.add_argument("--pca", nargs="*", type=int, default=[], help="also these pca_dims (each ef)")
     ap.add_argument("--work", type=Path, default=None, help="scratch folder (default: a temporary one)")
     ap.add_argument("--no-write", action="store_true", help="print only, leave RESULTS.md alone")
     a = ap.parse_args()
@@ -199,7 +214,7 @@ def main() -> None:
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        res = bench(a.store, a.every, a.ef, a.threads, a.work or Path(tmp))
+        res = bench(a.store, a.every, a.ef, a.threads, a.pca, a.work or Path(tmp))
     body = render(res, load)
     print(body)
     if not a.no_write:

@@ -16,6 +16,7 @@ import numpy as np
 from ..catalog import Catalog
 from ..errors import CatalogError
 from .params import RecognitionParams
+from .pca import Projection
 from .records import SparseFeatures, TemplateLibrary
 
 #: Environment variable naming the cache folder (set by the CLI's ``--cache DIR``).
@@ -68,6 +69,13 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
     """Write ``lib`` to ``path`` atomically (temporary file, then rename), creating its folder."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
+    arrays: dict[str, Any] = {}
+    if lib.projection is not None:  # a library built with pca_dims
+        arrays = {
+            "pca_mean": lib.projection.mean,
+            "pca_basis": lib.projection.basis,
+            "pca_kept": np.array(lib.projection.kept_variance),
+        }
     np.savez(
         tmp,
         product_ids=np.array(lib.product_ids),
@@ -87,6 +95,7 @@ def save_library(lib: TemplateLibrary, path: Path) -> None:
         sparse_template_size=lib.sparse.template_size,
         sparse_template_colour=lib.sparse.template_colour,
         params=np.array(json.dumps(params_to_dict(lib.params)) if lib.params is not None else ""),
+        **arrays,
     )
     tmp.replace(path)
 
@@ -145,6 +154,11 @@ def _load_library(path: Path, key: str | None) -> TemplateLibrary:
                 z["sparse_template_size"].astype(np.float32).reshape(-1, 2),
                 z["sparse_template_colour"].astype(np.float32),
             )
+        projection = None
+        if "pca_basis" in z:  # a library built with pca_dims
+            projection = Projection(
+                z["pca_mean"].astype(np.float32), z["pca_basis"].astype(np.float32), float(z["pca_kept"])
+            )
         return TemplateLibrary(
             product_ids=tuple(str(s) for s in z["product_ids"]),
             descriptors=z["descriptors"].astype(np.float32),
@@ -159,4 +173,5 @@ def _load_library(path: Path, key: str | None) -> TemplateLibrary:
             sparse=sparse,
             cache_file=path,
             params=params,
+            projection=projection,
         )

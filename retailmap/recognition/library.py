@@ -18,6 +18,7 @@ from ..catalog import Catalog
 from ..errors import CatalogError
 from .cache import cache_path, library_key, load_library, save_library
 from .params import RecognitionParams
+from .pca import fit_projection
 from .records import TemplateLibrary as TemplateLibrary
 from .templates import crop_to_product, template_views
 from .verify import sparse_features
@@ -160,19 +161,29 @@ def _build(
     boxes /= np.maximum(counts, 1)[:, :, None]
     descriptors = np.concatenate([p[0] for p in parts])
     labels = np.concatenate([np.full(len(p[0]), p[3], np.int32) for p in parts])
+    dist = _trained_distance(descriptors, params)  # words of the full descriptors, with or without a projection
+    projection = fit_projection(descriptors, params.pca_dims, params.seed) if params.pca_dims > 0 else None
+    if projection is not None:
+        log.info(
+            "descriptors projected to %d dims (%.1f %% of the variance kept)",
+            projection.dims,
+            100 * projection.kept_variance,
+        )
+        descriptors = projection.apply(descriptors)
     lib = TemplateLibrary(
         product_ids=tuple(p.id for p in catalog.products),
         descriptors=descriptors,
         labels=labels,
         offsets=np.concatenate([p[1] for p in parts]),
         scale_index=np.concatenate([p[2] for p in parts]),
-        dist=_trained_distance(descriptors, params),
+        dist=dist,
         boxes_px=boxes,
         scales=params.scales,
         pixels_per_metre=ppm,
         key=key,
         sparse=sparse_features(crops, params.template_height_px),
         params=params,
+        projection=projection,
     )
     log.info("template library: %d products, %d descriptors", lib.n_classes, len(labels))
     return lib

@@ -136,7 +136,12 @@ def local_nbnn_matches(x: NDArray[np.float32], library: TemplateLibrary, params:
 
 
 def match(x: NDArray[np.float32], library: TemplateLibrary, params: RecognitionParams) -> Matches:
-    """Dispatch to :func:`nbnn_matches` or :func:`local_nbnn_matches` by ``params.method``."""
+    """Dispatch to :func:`nbnn_matches` or :func:`local_nbnn_matches` by ``params.method``.
+
+    Frame descriptors are first projected like the library's when it has a projection (``pca_dims``).
+    """
+    if library.projection is not None and len(x):
+        x = library.projection.apply(x)
     if params.method is Method.NBNN:
         return nbnn_matches(x, library, params)
     return local_nbnn_matches(x, library, params)

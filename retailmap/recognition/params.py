@@ -40,6 +40,7 @@ _UPPER_BOUNDS: dict[str, float] = {
     "hnsw_m": 256,
     "hnsw_ef": 10000,
     "hnsw_ef_construction": 10000,
+    "pca_dims": 1024,
     "vocabulary_size": 65536,
     "descriptors_per_class": 100000,
     "max_detections": 10000,
@@ -100,6 +101,9 @@ class RecognitionParams:
         Neighbours per query for Local NBNN (the (k+1)th is the background distance).
     hnsw_m, hnsw_ef_construction, hnsw_ef
         HNSW graph degree, build and query beam widths.
+    pca_dims
+        Project descriptors onto this many principal axes of the library's descriptors before they are indexed
+        and searched (:mod:`.pca`; 0: off, the full descriptor). Part of the library (its cache key).
     sigma_px
         Standard deviation of the Gaussian vote stamp in frame pixels.
     heat_cell_px
@@ -174,6 +178,7 @@ class RecognitionParams:
     hnsw_m: int = 16
     hnsw_ef_construction: int = 100
     hnsw_ef: int = 48
+    pca_dims: int = 0
     sigma_px: float = 16.0
     heat_cell_px: int = 4
     threshold: float = 40.0
@@ -222,6 +227,7 @@ class RecognitionParams:
         check(self.dist_weight >= 0, f"dist_weight must be >= 0, got {self.dist_weight}")
         check(self.k >= 1, f"k must be >= 1, got {self.k}")
         check(self.hnsw_m >= 2 and self.hnsw_ef >= 1 and self.hnsw_ef_construction >= 1, "bad HNSW parameters")
+        check(self.pca_dims >= 0, f"pca_dims must be >= 0, got {self.pca_dims}")
         check(self.sigma_px > 0, f"sigma_px must be > 0, got {self.sigma_px}")
         check(self.heat_cell_px >= 1, f"heat_cell_px must be >= 1, got {self.heat_cell_px}")
         check(self.threshold >= 0, f"threshold must be >= 0, got {self.threshold}")
@@ -272,6 +278,8 @@ class RecognitionParams:
         key = {f.name: getattr(self, f.name) for f in fields(self) if f.name in names}
         if self.verify_top > 0:  # only then are sparse template features built; old keys stay valid otherwise
             key["sparse_features"] = True
+        if self.pca_dims > 0:  # likewise: keys of libraries without a projection stay valid
+            key["pca_dims"] = self.pca_dims
         return key
 
 

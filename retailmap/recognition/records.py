@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .params import RecognitionParams
+from .pca import Projection
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,7 +116,7 @@ class TemplateLibrary:
     product_ids
         Class ``c`` is ``product_ids[c]``.
     descriptors
-        ``(N, D)`` float32 descriptors (128 SIFT [+ 8 colour]).
+        ``(N, D)`` float32 descriptors (128 SIFT [+ 8 colour]; ``projection.dims`` with a projection).
     labels
         ``(N,)`` int32 class of each descriptor.
     offsets
@@ -153,6 +154,8 @@ class TemplateLibrary:
     """Nearest-neighbour indexes built on demand by :mod:`.nbnn`."""
     params: RecognitionParams | None = field(default=None, compare=False, repr=False)
     """The recognition settings the library was built with (and recognizes with by default)."""
+    projection: Projection | None = field(default=None, compare=False, repr=False)
+    """With ``pca_dims``: ``descriptors`` are projected by it, and frame descriptors must be (:mod:`.nbnn`)."""
 
     @property
     def n_classes(self) -> int:
