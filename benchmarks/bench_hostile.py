@@ -144,15 +144,18 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, float, int, str]:
-    """Start `process --workers 2` and signal it once both workers run.
+def interrupt(world: World, root: Path, how: str, pool: str) -> tuple[str, int | None, float, int, str]:
+    """Start `process --workers 2` with a ``pool`` of workers and signal it once they recognize.
 
-    Returns (how, exit code, seconds to stop, workers left alive, stderr lines).
+    Worker processes are waited for by pid; threads have none, so there the progress bar (the first frame)
+    is waited for. Returns (how and pool, exit code, seconds to stop, worker processes left alive, stderr lines).
     """
-    out = root / f"int_{how}"
+    out = root / f"int_{how}_{pool}"
+    cfg = root / f"pool_{pool}.toml"
+    cfg.write_text(f'[process]\npool = "{pool}"\n', encoding="utf-8")
     argv = ["process", str(world.bundle), "--map", str(world.map), "--catalog", str(world.catalog)]
-    argv += ["--out", str(out), "--workers", "2"]
-    err_path = root / f"int_{how}.err"
+    argv += ["--out", str(out), "--workers", "2", "--config", str(cfg)]
+    err_path = root / f"int_{how}_{pool}.err"
     with err_path.open("w") as err:
         env = dict(os.environ, PYTHONFAULTHANDLER="1")  # a hang is diagnosed by SIGABRT: every thread's stack
         proc = subprocess.Popen(
@@ -167,9 +170,13 @@ def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, floa
         workers: list[int] = []
         t_start = time.monotonic()
         while time.monotonic() - t_start < 300 and proc.poll() is None:
-            workers = [c for c in _children(proc.pid) if b"spawn_main" in Path(f"/proc/{c}/cmdline").read_bytes()]
-            if len(workers) >= 2:
-                break
+            if pool == "threads":
+                if "frames" in err_path.read_text(errors="replace"):
+                    break
+            else:
+                workers = [c for c in _children(proc.pid) if b"spawn_main" in Path(f"/proc/{c}/cmdline").read_bytes()]
+                if len(workers) >= 2:
+                    break
             time.sleep(0.2)
         time.sleep(3.0)  # mid-frame
         t0 = time.monotonic()
@@ -195,7 +202,7 @@ def interrupt(world: World, root: Path, how: str) -> tuple[str, int | None, floa
             if _alive(w):
                 os.kill(w, signal.SIGKILL)
     lines = [ln for ln in err_path.read_text().replace("\r", "\n").splitlines() if ln.strip() and "frames:" not in ln]
-    return how, code, seconds, left, " / ".join(lines)[:80]
+    return f"{how} ({pool})", code, seconds, left, " / ".join(lines)[:80]
 
 
 def map_memory(root: Path, side: int) -> tuple[int, float, float, int | None]:
@@ -232,14 +239,20 @@ def main() -> int:
     try:
         world = make_world(root, args.world, args.real_run)
         rows = run_catalogue(world, root)
-        signals = [interrupt(world, root, how) for how in ("SIGINT to the group", "SIGTERM", "SIGKILL")]
+        signals = [
+            interrupt(world, root, how, pool)
+            for pool in ("threads", "processes")
+            for how in ("SIGINT to the group", "SIGTERM", "SIGKILL")
+        ]
         base = baseline_rss(root)
         maps = [map_memory(root, side) for side in (4000, 10000, 10001)]
     finally:
         shutil.rmtree(root, ignore_errors=True)
 
     want = {"SIGINT to the group": 130, "SIGTERM": 143, "SIGKILL": -9}
-    sig_fail = {how: (code != want[how] or left > 0 or secs > 10) for how, code, secs, left, _ in signals}
+    sig_fail = {
+        how: (code != want[how.split(" (")[0]] or left > 0 or secs > 10) for how, code, secs, left, _ in signals
+    }
     by_class: dict[str, Counter[str]] = {k: Counter() for k in CLASSES}
     for _, klass, failure, *_ in rows:
         by_class[klass]["tried"] += 1

@@ -4,10 +4,10 @@ For each seed the model store is simulated (``retailmap simulate --out S --prese
 and its upload processed with ``retailmap process`` exactly as the README says (plus ``--truth`` so the
 accuracy comes with it), once by this checkout and once by the code of ``--baseline-ref`` (its files from
 ``git archive``, run with the same interpreter), alternating which goes first from seed to seed, so load on a
-shared machine hits both alike. The template library is built into a fresh cache before the timed runs (the
-issue's figures are "with the library cached"). Time is the wall time of the whole ``process`` command, Python
-start included. ``--large SEED`` adds the large store (1,000 products, about 30 minutes of video) once per
-code, with peak memory.
+shared machine hits both alike. The template library and its search index are built into a fresh cache per
+code before the timed runs (the issue's figures are "with the library cached"). Time is the wall time of the
+whole ``process`` command, Python start included; CPU seconds and the memory of all its processes come with it.
+``--large SEED`` adds the large store (1,000 products, about 30 minutes of video) once per code.
 
 Prints a table and writes section "Processing speed (time / video duration)" of benchmarks/RESULTS.md; the
 findings under it are computed from the rows.
@@ -124,22 +124,29 @@ def _checkout(ref: str, root: Path) -> Path:
     return path
 
 
-#: Builds the library ``process`` would build for a store (same scale), so the timed runs find it cached.
+#: Builds the library ``process`` would build for a store (same scale) and its search index, so the timed runs
+#: find both cached.
 _WARM = (
     "import sys; from retailmap.catalog import load_catalog; from retailmap.recognition.library import build_library; "
     "from retailmap.recognition.params import RecognitionParams; from retailmap.shelves import ShelfParams; "
+    "from retailmap.recognition.nbnn import shared_index; "
     "from retailmap.upload.any_upload import read_upload; cam = read_upload(sys.argv[2]).camera; "
-    "build_library(load_catalog(sys.argv[1]), RecognitionParams(), pixels_per_metre=cam.fx / ShelfParams().offset_m)"
+    "p = RecognitionParams(); "
+    "lib = build_library(load_catalog(sys.argv[1]), p, pixels_per_metre=cam.fx / ShelfParams().offset_m); "
+    "shared_index(lib, p)"
 )
 
 
-def _warm_library(store: Path, env: dict[str, str]) -> None:
+def _warm_library(code: Path, store: Path, env: dict[str, str]) -> None:
     args = [sys.executable, "-c", _WARM, str(store / "planogram_db"), str(store / "upload")]
-    subprocess.run(args, env={**env, "PYTHONPATH": str(REPO)}, check=True, capture_output=True)
+    subprocess.run(args, env={**env, "PYTHONPATH": str(code)}, check=True, capture_output=True)
 
 
 def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | None) -> list[dict[str, Any]]:
-    env = {**os.environ, "RETAILMAP_CACHE_DIR": str(work / "cache")}
+    # one cache per code: the cache keeps one library per catalog, so codes whose settings give different
+    # libraries (e.g. pca_dims) would otherwise delete each other's and rebuild it inside the timed runs
+    envs = {name: {**os.environ, "RETAILMAP_CACHE_DIR": str(work / f"cache_{name}")} for name in ("new", "old")}
+    env = envs["new"]
     base = _checkout(ref, work)
     rows = []
     cases = [("model", s) for s in seeds] + ([("large", large)] if large is not None else [])
@@ -147,10 +154,14 @@ def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | Non
         store = work / f"{preset}{seed}"
         if not (store / "truth.json").is_file():
             _run(REPO, ["simulate", "--out", str(store), "--preset", preset, "--seed", str(seed), "--no-bag"], env)
-        _warm_library(store, env)
+        for name, code in (("new", REPO), ("old", base)):
+            _warm_library(code, store, envs[name])
         video = _video_seconds(store / "upload")
         order = [("new", REPO), ("old", base)] if n % 2 == 0 else [("old", base), ("new", REPO)]
-        got = {name: _process(code, store, work / f"run_{name}_{preset}{seed}", workers, env) for name, code in order}
+        got = {
+            name: _process(code, store, work / f"run_{name}_{preset}{seed}", workers, envs[name])
+            for name, code in order
+        }
         rows.append({"store": preset, "seed": seed, "video_s": video, **got})
         print(json.dumps(rows[-1]), flush=True)
     return rows

@@ -94,7 +94,9 @@ class ProcessParams:
         Recognition workers (1 = in this process).
     pool
         ``"processes"``: each worker is a process holding its own copy of the template library and its index;
-        ``"threads"``: threads of the main process sharing one copy (memory of one index, not one per worker).
+        ``"threads"`` (the default): threads of the main process sharing one copy, the memory of one index
+        instead of one per worker, and no worker start-up, library loading or frame pickling (model store seed
+        0 with 2 workers: 0.87x the CPU seconds of processes, same detections; ``benchmarks/RESULTS.md``).
     rescale_tolerance
         A frame whose face depth differs from the shelf offset by more than this fraction is resized by
         depth / offset before recognition, so products show at the library's scale (a far frame's central
@@ -124,7 +126,7 @@ class ProcessParams:
     max_rescale: float = 2.0
     not_filmed_min_m: float = 0.3
     min_views: float = 0.0
-    pool: str = "processes"
+    pool: str = "threads"
 
     def __post_init__(self) -> None:
         check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")

@@ -100,7 +100,12 @@ class RecognitionParams:
     k
         Neighbours per query for Local NBNN (the (k+1)th is the background distance).
     hnsw_m, hnsw_ef_construction, hnsw_ef
-        HNSW graph degree, build and query beam widths.
+        HNSW graph degree, build and query beam widths. ``hnsw_ef`` 16 (48 before) by measurement on robot
+        frames (``benchmarks/bench_search.py``, model store seed 0): the search costs 0.52x the CPU of 48, it
+        finds 83 % of the exact k + 1 neighbours (92 % at 48) and the frames' detections are those of exact
+        search (100 % / 99.6 % of them on two graphs); end to end the accuracy is unchanged on the tuning and
+        held-out stores (docs/design.md section 5, "Search cost"). The search needs ``ef >= k + 1``; a smaller
+        value is raised to it per query.
     pca_dims
         Project descriptors onto this many principal axes of the library's descriptors before they are indexed
         and searched (:mod:`.pca`; 0: off, the full descriptor). Part of the library (its cache key).
@@ -177,7 +182,7 @@ class RecognitionParams:
     k: int = 10
     hnsw_m: int = 16
     hnsw_ef_construction: int = 100
-    hnsw_ef: int = 48
+    hnsw_ef: int = 16
     pca_dims: int = 0
     sigma_px: float = 16.0
     heat_cell_px: int = 4
@@ -307,7 +312,7 @@ verification of the top 3 classes of each detection plus the class with most spa
 inliers weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose
 colours no catalog template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors
 to 0.7x. For time (tuning scenes, 24 products, CPU seconds): the halved image is searched only when the first
-pass found products in its range (wide shots of small products skip it) and the HNSW beam is 24 (48 for robot
+pass found products in its range (wide shots of small products skip it) and the HNSW beam is 24 (then 48 for robot
 frames): median 2.18 -> 1.57 CPU s per photo, precision unchanged (0.977), recall 0.869 -> 0.859.
 Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
