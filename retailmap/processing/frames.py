@@ -4,7 +4,8 @@ The main process reads frames one at a time and hands each to a pool of workers;
 frames are in flight, and results come back in frame order. Workers are either processes that each load the
 template library and its index (``pool="processes"``), or threads of this process that share one copy
 (``pool="threads"``): dense SIFT (OpenCV) and the HNSW search (hnswlib) release the GIL, so threads run them
-in parallel, and a 1,000-product index (~2 GB) is held once instead of once per worker.
+in parallel, and a 1,000-product library and index are held once instead of once per worker (2 workers on the
+large store's catalog: 1.26 GB in all against 3.01 GB; ``benchmarks/bench_pool_memory.py``).
 """
 
 from __future__ import annotations
