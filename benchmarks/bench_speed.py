@@ -69,9 +69,12 @@ def _run(code: Path, args: list[str], env: dict[str, str]) -> dict[str, float]:
     sensitive to a loaded machine than wall time).
     """
     t = time.perf_counter()
+    # cwd = the code's own root: ``python -m`` puts the working folder first on sys.path, so run from another
+    # checkout it would import that checkout's retailmap instead of ``code``'s
     done = subprocess.run(
         [sys.executable, "-c", _WRAPPER, sys.executable, "-m", "retailmap", *args],
         env={**env, "PYTHONPATH": str(code)},
+        cwd=code,
         capture_output=True,
         text=True,
         check=False,
@@ -139,7 +142,7 @@ _WARM = (
 
 def _warm_library(code: Path, store: Path, env: dict[str, str]) -> None:
     args = [sys.executable, "-c", _WARM, str(store / "planogram_db"), str(store / "upload")]
-    subprocess.run(args, env={**env, "PYTHONPATH": str(code)}, check=True, capture_output=True)
+    subprocess.run(args, env={**env, "PYTHONPATH": str(code)}, cwd=code, check=True, capture_output=True)
 
 
 def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | None) -> list[dict[str, Any]]:
@@ -269,7 +272,7 @@ def main() -> None:
     a = ap.parse_args()
     load = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
     with tempfile.TemporaryDirectory() as tmp:
-        work = a.work or Path(tmp)
+        work = (a.work or Path(tmp)).resolve()  # the commands run from each code's own folder
         work.mkdir(parents=True, exist_ok=True)
         rows = bench(a.seeds, a.baseline_ref, a.workers, work, a.large)
     body = render(rows, a.baseline_ref, a.workers, load)
