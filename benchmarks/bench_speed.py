@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -121,6 +122,8 @@ def _process(code: Path, store: Path, out: Path, workers: int, env: dict[str, st
 def _checkout(ref: str, root: Path) -> Path:
     """The files of commit ``ref`` in ``root / "baseline"`` (``git archive``: no worktree metadata to clean up)."""
     path = root / "baseline"
+    if path.exists():  # a --work folder used before: its baseline may be another commit's
+        shutil.rmtree(path)
     path.mkdir()
     tar = subprocess.run(["git", "-C", str(REPO), "archive", ref], check=True, capture_output=True).stdout
     subprocess.run(["tar", "-x", "-C", str(path)], input=tar, check=True)
