@@ -40,6 +40,7 @@ _UPPER_BOUNDS: dict[str, float] = {
     "hnsw_m": 256,
     "hnsw_ef": 10000,
     "hnsw_ef_construction": 10000,
+    "pca_dims": 1024,
     "vocabulary_size": 65536,
     "descriptors_per_class": 100000,
     "max_detections": 10000,
@@ -99,7 +100,15 @@ class RecognitionParams:
     k
         Neighbours per query for Local NBNN (the (k+1)th is the background distance).
     hnsw_m, hnsw_ef_construction, hnsw_ef
-        HNSW graph degree, build and query beam widths.
+        HNSW graph degree, build and query beam widths. ``hnsw_ef`` 16 (48 before) by measurement on robot
+        frames (``benchmarks/bench_search.py``, model store seed 0): the search costs 0.52x the CPU of 48, it
+        finds 83 % of the exact k + 1 neighbours (92 % at 48) and the frames' detections are those of exact
+        search (100 % / 99.6 % of them on two graphs); end to end the accuracy is unchanged on the tuning and
+        held-out stores (docs/design.md section 5, "Search cost"). The search needs ``ef >= k + 1``; a smaller
+        value is raised to it per query.
+    pca_dims
+        Project descriptors onto this many principal axes of the library's descriptors before they are indexed
+        and searched (:mod:`.pca`; 0: off, the full descriptor). Part of the library (its cache key).
     sigma_px
         Standard deviation of the Gaussian vote stamp in frame pixels.
     heat_cell_px
@@ -184,7 +193,8 @@ class RecognitionParams:
     k: int = 10
     hnsw_m: int = 16
     hnsw_ef_construction: int = 100
-    hnsw_ef: int = 48
+    hnsw_ef: int = 16
+    pca_dims: int = 0
     sigma_px: float = 16.0
     heat_cell_px: int = 4
     threshold: float = 40.0
@@ -235,6 +245,7 @@ class RecognitionParams:
         check(self.dist_weight >= 0, f"dist_weight must be >= 0, got {self.dist_weight}")
         check(self.k >= 1, f"k must be >= 1, got {self.k}")
         check(self.hnsw_m >= 2 and self.hnsw_ef >= 1 and self.hnsw_ef_construction >= 1, "bad HNSW parameters")
+        check(self.pca_dims >= 0, f"pca_dims must be >= 0, got {self.pca_dims}")
         check(self.sigma_px > 0, f"sigma_px must be > 0, got {self.sigma_px}")
         check(self.heat_cell_px >= 1, f"heat_cell_px must be >= 1, got {self.heat_cell_px}")
         check(self.threshold >= 0, f"threshold must be >= 0, got {self.threshold}")
@@ -287,6 +298,8 @@ class RecognitionParams:
         key = {f.name: getattr(self, f.name) for f in fields(self) if f.name in names}
         if self.verify_top > 0:  # only then are sparse template features built; old keys stay valid otherwise
             key["sparse_features"] = True
+        if self.pca_dims > 0:  # likewise: keys of libraries without a projection stay valid
+            key["pca_dims"] = self.pca_dims
         return key
 
 
@@ -314,7 +327,7 @@ verification of the top 3 classes of each detection plus the class with most spa
 weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose colours no catalog
 template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors to 0.7x. For time (tuning
 scenes, 24 products, CPU seconds): the halved image is searched only when the first pass found products in its range
-(wide shots of small products skip it) and the HNSW beam is 24 (48 for robot frames): median 2.18 -> 1.57 CPU s per
+(wide shots of small products skip it) and the HNSW beam is 24 (then 48 for robot frames): median 2.18 -> 1.57 CPU s per
 photo, precision unchanged (0.977), recall 0.869 -> 0.859. The 56 px view (K_w 4000 -> 4800): wide shots missed
 products of 59-65 px, below the 70 px view; on 15 tuning wide shots recall 0.657 -> 0.776 (0.812 with
 ``small_product_px``), precision 0.954 -> 0.951, products outside the catalog labelled 3 -> 7 of 167 (each the
