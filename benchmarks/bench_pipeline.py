@@ -30,7 +30,8 @@ from retailmap.documents.truth import read_truth
 from retailmap.mapping.departments import SegmentationParams, segment_sides
 from retailmap.mapping.virtual_map import renumber
 from retailmap.processing.evaluate import evaluate_run
-from retailmap.processing.job import ProcessParams, StageParams, process_run
+from retailmap.processing.job import process_run
+from retailmap.processing.params import ProcessParams, StageParams
 from retailmap.processing.run_files import departments_dict, virtual_map_dict
 from retailmap.sim.params import preset
 from retailmap.sim.run import RunParams, simulate_run

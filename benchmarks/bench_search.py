@@ -36,7 +36,8 @@ from retailmap.catalog import load_catalog
 from retailmap.errors import NothingUsableError
 from retailmap.localization import ScanMatchParams
 from retailmap.processing.frames import FrameResult
-from retailmap.processing.job import ProcessParams, StageParams, process_run
+from retailmap.processing.job import process_run
+from retailmap.processing.params import ProcessParams, StageParams
 from retailmap.recognition.detect import recognize_frame
 from retailmap.recognition.library import build_library
 from retailmap.recognition.nbnn import shared_index

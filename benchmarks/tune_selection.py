@@ -25,7 +25,8 @@ import numpy.typing as npt
 
 import retailmap.processing.job as job
 from retailmap.processing.frames import FrameResult
-from retailmap.processing.job import ProcessParams, StageParams, process_run
+from retailmap.processing.job import process_run
+from retailmap.processing.params import ProcessParams, StageParams
 
 
 def _row(store: Path, views: int, rep: Any) -> dict[str, Any]:

@@ -14,7 +14,8 @@ from pathlib import Path
 
 from .mapping.departments import SegmentationParams
 from .maps import load_map
-from .processing.job import ProcessParams, RunResult, StageParams, process_run
+from .processing.job import RunResult, process_run
+from .processing.params import ProcessParams, StageParams
 from .render import render_shelves, save_image
 from .render.route import render_route
 from .routing.plan import plan_route

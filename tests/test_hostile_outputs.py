@@ -101,7 +101,7 @@ def test_workers_validated_and_capped(capsys):
     """`--workers 0` is a usage error; a count above the cores is capped, saying so on stderr."""
     from retailmap.cli import main
     from retailmap.cli.process_cmd import cap_workers, cpu_count
-    from retailmap.processing.job import ProcessParams
+    from retailmap.processing.params import ProcessParams
 
     assert main(["process", "u", "--map", "m", "--catalog", "c", "--out", "o", "--workers", "0"]) == 2
     assert "--workers" in capsys.readouterr().err

@@ -8,7 +8,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..demo import run_demo
-from ..processing.job import ProcessParams
+from ..processing.params import ProcessParams
 from .args import non_negative_int, positive_int
 from .process_cmd import cap_workers
 

@@ -19,7 +19,8 @@ from ..mapping.departments import SegmentationParams
 from ..mapping.projection import ProjectionParams
 from ..mapping.virtual_map import VirtualMapParams
 from ..out_paths import check_output_dir
-from ..processing.job import ProcessParams, StageParams, process_run
+from ..processing.job import process_run
+from ..processing.params import ProcessParams, StageParams
 from ..recognition.params import RecognitionParams
 from ..shelves.params import ShelfParams
 from ..upload.ingest import IngestParams

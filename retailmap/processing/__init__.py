@@ -6,7 +6,7 @@ recognizes the admitted frames in parallel worker processes, :mod:`~retailmap.pr
 """
 
 from .evaluate import evaluate_run as evaluate_run
-from .job import ProcessParams as ProcessParams
 from .job import RunResult as RunResult
-from .job import StageParams as StageParams
 from .job import process_run as process_run
+from .params import ProcessParams as ProcessParams
+from .params import StageParams as StageParams

@@ -14,47 +14,34 @@ import dataclasses
 import functools
 import logging
 import time
-from collections import Counter
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..catalog import Catalog, load_catalog
-from ..config import check
 from ..documents.report import FrameCounts, ReportInputs, RunReport, StageTimings, write_report
 from ..documents.truth import TruthDocument, read_truth
 from ..errors import CatalogError, NothingUsableError
-from ..localization import ScanMatchParams, correct_track
-from ..mapping.coverage import CoverageParams, CoverageSide, OcclusionGrid, side_coverage
-from ..mapping.departments import SegmentationParams, segment_sides
+from ..localization import correct_track
+from ..mapping.coverage import CoverageSide, OcclusionGrid, side_coverage
+from ..mapping.departments import segment_sides
 from ..mapping.filmed import coverage_entry, coverage_warnings, cut_spans, unfilmed_stretches
-from ..mapping.placement import place_detections
-from ..mapping.projection import ProjectionParams
 from ..mapping.records import DepartmentSpan, SoftObject
-from ..mapping.virtual_map import PlacedDetection, VirtualMapParams, build_virtual_map, renumber
+from ..mapping.virtual_map import build_virtual_map, renumber
 from ..maps import load_map
 from ..recognition.library import build_library
-from ..recognition.params import RecognitionParams
 from ..render import save_image
 from ..render.departments import render_department_map, render_virtual_map
-from ..shelves import ShelfParams, extract_shelves, shelf_sides
+from ..shelves import extract_shelves, shelf_sides
 from ..shelves.records import ShelfSide
 from ..upload.any_upload import read_upload
-from ..upload.ingest import IngestParams
-from ..upload.records import Upload
-from .admission import (
-    RecognizedFrame,
-    SkippedFrame,
-    SparedFrame,
-    admit_frames,
-    recognize_in_order,
-    rescale_frames,
-)
+from .admission import admit_frames, recognize_in_order, rescale_frames
 from .evaluate import evaluate_run
 from .frames import recognize_frames
+from .params import StageParams
+from .placing import FrameProgress, place_frames
 from .run_files import (
     StagedDir,
     departments_dict,
@@ -69,88 +56,8 @@ from .stage_clock import StageClock
 log = logging.getLogger(__name__)
 
 
-#: Called as ``progress(frames_done, frames_total)``.
-FrameProgress = Callable[[int, int], None]
-
-
-#: The :class:`~retailmap.recognition.records.Timings` fields, as named in ``report.json``'s ``stages_s``.
-_RECOGNITION_STAGES = ("sift", "search", "voting", "verification")
-
-
 def _no_progress(done: int, total: int) -> None:
     return None
-
-
-@dataclass(frozen=True, slots=True)
-class ProcessParams:
-    """Settings of the processing job (TOML table ``[process]``; the stages have their own tables).
-
-    Attributes
-    ----------
-    edge_margin_frac
-        Detections whose centre lies within this fraction of the recognized image's width of its left or right
-        edge are dropped: the product is cut off and its centre unreliable; a neighbouring frame sees it whole.
-    workers
-        Recognition workers (1 = in this process).
-    pool
-        ``"processes"``: each worker is a process holding its own copy of the template library and its index;
-        ``"threads"`` (the default): threads of the main process sharing one copy, the memory of one index
-        instead of one per worker, and no worker start-up, library loading or frame pickling (model store seed
-        0 with 2 workers: 0.87x the CPU seconds of processes, same detections; ``benchmarks/RESULTS.md``).
-    rescale_tolerance
-        A frame whose face depth differs from the shelf offset by more than this fraction is resized by
-        depth / offset before recognition, so products show at the library's scale (a far frame's central
-        window is enlarged, a near frame shrunk: :func:`~retailmap.recognition.rescale.to_library_scale`).
-    max_rescale
-        Frames that would need a larger factor (or smaller than its inverse) are skipped as ``off_scale``: too
-        far for the products to be resolved, or too near to be seen whole.
-    not_filmed_min_m
-        Unfilmed stretches of a side at least this long are cut out of its departments and shown as "not
-        filmed"; shorter gaps between views are bridged by the segmentation.
-    min_views
-        Frame selection (:func:`~retailmap.processing.selection.select_frames`): frames are recognized at most
-        1 / ``min_views`` of a frame's shelf footprint apart, so every stretch of a side is in about this many
-        recognized frames; the frames between are spared (used for coverage, not recognized). 0 recognizes
-        every usable frame (the default). Measured on the model store at 4 frames/s
-        (``benchmarks/tune_selection.py``, seeds 0 and 1): 2 recognizes a third of the frames but an object
-        needs two views (the virtual map's ``min_observations``), so products with one missed view drop out
-        (object recall 73-76 %) and on seed 1 the department length error rose from 0.84 % to 6.6 % (worst
-        department 15 %); held out, seeds 3, 5 and 947 went to 5.0 / 13.4 / 7.7 % (worst department 17-40 %);
-        1.5 and 1 are worse. It pays only where products stay in view for more frames (slower drive, higher
-        frame rate).
-    """
-
-    edge_margin_frac: float = 0.08
-    workers: int = 2
-    rescale_tolerance: float = 0.1
-    max_rescale: float = 2.0
-    not_filmed_min_m: float = 0.3
-    min_views: float = 0.0
-    pool: str = "threads"
-
-    def __post_init__(self) -> None:
-        check(0 <= self.edge_margin_frac < 0.5, "edge_margin_frac must be in [0, 0.5)")
-        check(self.workers >= 1, "workers must be >= 1")
-        check(self.rescale_tolerance >= 0, "rescale_tolerance must be >= 0")
-        check(self.max_rescale >= 1, "max_rescale must be >= 1")
-        check(self.not_filmed_min_m >= 0, "not_filmed_min_m must be >= 0")
-        check(0 <= self.min_views <= 100, "min_views must be in [0, 100]")
-        check(self.pool in ("processes", "threads"), f"pool must be 'processes' or 'threads', got {self.pool!r}")
-
-
-@dataclass(frozen=True, slots=True)
-class StageParams:
-    """Every stage's parameters, as one bundle for :func:`process_run`."""
-
-    process: ProcessParams = field(default_factory=ProcessParams)
-    ingest: IngestParams = field(default_factory=IngestParams)
-    shelves: ShelfParams = field(default_factory=ShelfParams)
-    recognition: RecognitionParams = field(default_factory=RecognitionParams)
-    projection: ProjectionParams = field(default_factory=ProjectionParams)
-    virtual_map: VirtualMapParams = field(default_factory=VirtualMapParams)
-    segmentation: SegmentationParams = field(default_factory=SegmentationParams)
-    scan_match: ScanMatchParams = field(default_factory=ScanMatchParams)
-    coverage: CoverageParams = field(default_factory=CoverageParams)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -249,7 +156,7 @@ def process_run(
     )
     scaled = clock.timed(rescale_frames(clock.timed(selected, "admission")), "admission")
     t_frames = time.perf_counter()
-    placed, counts, used_views = _place_frames(
+    placed, counts, used_views = place_frames(
         recognize_in_order(scaled, recognizer), upload, catalog, p, progress, clock
     )
     frame_seconds = time.perf_counter() - t_frames
@@ -325,49 +232,6 @@ def process_run(
         write_report(report, stage / "report.json")
     log.info("processed %s: %d/%d frames used, %d objects", upload_path, counts.used, counts.total, len(final))
     return RunResult(Path(out), tuple(final), tuple(spans), report, tuple(objects), tuple(sides))
-
-
-def _place_frames(
-    records: Iterable[RecognizedFrame | SkippedFrame | SparedFrame],
-    upload: Upload,
-    catalog: Catalog,
-    p: StageParams,
-    progress: FrameProgress,
-    clock: StageClock,
-) -> tuple[list[PlacedDetection], FrameCounts, list[tuple[tuple[float, float, float], int]]]:
-    """Place the detections of every recognized frame on its side; count the frames used, skipped, rescaled.
-
-    Also returns each used frame's pose ``(x, y, yaw)`` and the id of the side it looked at (for coverage).
-    The recognition stages' seconds of every frame and the placement's own go to ``clock``.
-    """
-    index = {prod.id: i for i, prod in enumerate(catalog.products)}
-    placed: list[PlacedDetection] = []
-    used_views: list[tuple[tuple[float, float, float], int]] = []
-    skipped: Counter[str] = Counter()
-    used = rescaled = recognized = 0
-    for rec in records:
-        if isinstance(rec, SkippedFrame):
-            skipped[rec.reason] += 1
-            progress(rec.index + 1, upload.frame_count)
-            continue
-        used += 1
-        if isinstance(rec, SparedFrame):
-            used_views.append(((rec.pose.x, rec.pose.y, rec.pose.yaw), rec.view.side.id))
-            progress(rec.index + 1, upload.frame_count)
-            continue
-        f = rec.frame
-        recognized += 1
-        used_views.append(((f.pose.x, f.pose.y, f.pose.yaw), f.view.side.id))
-        rescaled += f.window.factor != 1.0
-        if rec.timings is not None:
-            for stage, seconds in zip(_RECOGNITION_STAGES, dataclasses.astuple(rec.timings), strict=True):
-                clock.add(stage, seconds)
-        with clock.stage("placement"):
-            dets = f.window.unscale(rec.detections, p.process.edge_margin_frac)
-            placed.extend(place_detections(dets, upload.camera, f.pose, f.view, f.index, index, p.projection))
-        progress(f.index + 1, upload.frame_count)
-    counts = FrameCounts(upload.frame_count, used, dict(sorted(skipped.items())), rescaled, recognized)
-    return placed, counts, used_views
 
 
 def _warnings(counts: FrameCounts, detections: int, catalog: Catalog) -> tuple[str, ...]:

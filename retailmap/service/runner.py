@@ -114,7 +114,8 @@ def read_progress(path: Path) -> Progress:
 
 def process_job(spec: JobSpec) -> JobOutcome:
     """Process one uploaded run into ``spec.run_dir``; never raises for a bad upload (the outcome says why)."""
-    from ..processing.job import ProcessParams, StageParams, process_run  # heavy imports stay in the worker
+    from ..processing.job import process_run  # heavy imports stay in the worker
+    from ..processing.params import ProcessParams, StageParams
 
     last = [0.0]
 

@@ -7,7 +7,8 @@ import shutil
 import pytest
 
 from retailmap.cli import main
-from retailmap.processing.job import ProcessParams, StageParams, process_run
+from retailmap.processing.job import process_run
+from retailmap.processing.params import ProcessParams, StageParams
 
 
 @pytest.fixture(scope="module")
