@@ -207,8 +207,10 @@ def render(args: argparse.Namespace, rows: list[str], per_dep: dict[str, list[di
             "the store's standard section width (`SegmentationParams.section_width_m`, the truth file's "
             "`section_width_m`, off by default), scored the same way.",
             "",
-            f"Peak memory: main process {peak_mb:.0f} MB, largest worker {child_mb:.0f} MB (max RSS). Frames are "
-            "streamed (at most 2 x workers in flight), so memory does not grow with the video's length.",
+            f"Peak memory: main process {peak_mb:.0f} MB"
+            + (f", largest worker process {child_mb:.0f} MB" if child_mb else " (the workers are its threads)")
+            + " (max RSS). Frames are streamed (at most 2 x workers in flight), so memory does not grow with the "
+            "video's length.",
             "",
             findings(rows),
         ]
