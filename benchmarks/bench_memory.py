@@ -10,10 +10,12 @@ Goals (issue 11): department changes of >= one section precision and recall >= 9
 precision and recall >= 90 %, worst seed; no change reported between two runs of an unchanged store. Prints
 the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
 
-Seeds 21 and 22 were looked at while the gap rules were made (``--tuned-on``); the others are held back and
-reported separately. Every seed also gets the unchanged-store check.
+Seeds 21 and 22 were looked at while the gap and move rules were made (``--tuned-on``); the others are held
+back and reported separately. Every seed also gets the unchanged-store check. Products moved have no goal; they
+are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the report
+missed is diagnosed from the runs (:func:`missed_gaps`).
 
-Usage: ``python benchmarks/bench_memory.py [--seeds 21 22 23 24 25] [--unchanged-seeds ...] [--tuned-on 21 22]
+Usage: ``python benchmarks/bench_memory.py [--seeds 21 ... 29] [--unchanged-seeds ...] [--tuned-on 21 22]
 [--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
 """
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -56,13 +59,18 @@ def _cli(*args: str, log: Path) -> None:
         subprocess.run([sys.executable, "-m", "retailmap", *args], check=True, stdout=fh, stderr=subprocess.STDOUT)
 
 
+FRESH_RUNS: list[str] = []  # runs simulated or processed by this invocation (the others were reused)
+
+
 def _store(root: Path, seed: int, config: Path, log: Path, revisit_of: Path | None = None) -> Path:
     if not (root / "upload" / "frames.csv").exists():
+        FRESH_RUNS.append(str(root))
         extra = [] if revisit_of is None else ["--revisit", str(revisit_of)]
         _cli("simulate", "--out", str(root), "--seed", str(seed), "--config", str(config), "--fps", str(FPS),
              "--no-bag", *extra, log=log)  # fmt: skip
     run = root.with_name(root.name + "_run")
     if not (run / "departments.json").exists():
+        FRESH_RUNS.append(str(run))
         _cli("process", str(root / "upload"), "--map", str(root / "map.yaml"), "--catalog",
              str(root / "planogram_db"), "--out", str(run), "--section-width", "0.9", log=log)  # fmt: skip
     return run
@@ -89,6 +97,78 @@ def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: P
             "not_filmed": len(doc["not_filmed"]), "sides": f"{filmed}/{len(run_doc['sides'])}"}  # fmt: skip
 
 
+def _objects_near(run: Path, pos: list[float], level: int, radius: float) -> list[dict[str, Any]]:
+    objs = json.loads((run / "virtual_map.json").read_text())["objects"]
+    return [
+        o for o in objs
+        if int(o["level"]) == level and math.hypot(o["position"][0] - pos[0], o["position"][1] - pos[1]) <= radius
+    ]  # fmt: skip
+
+
+def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[str]:
+    """Why each emptied facing the report missed was missed, read from the runs (a diagnosis, not a score).
+
+    ``base run did not see it``: no object of its product near it in the base run, so it was never confirmed there;
+    ``latest run saw nothing within 0.3 m``: that stretch of its level was hidden in the latest run (the box in
+    front, or not filmed), which the report names in a warning; otherwise ``missed by the gap rules``.
+    """
+    emptied = json.loads(truth.read_text())["changes"]["emptied"]
+    gaps = json.loads((changes / "changes.json").read_text())["gaps"]
+    out = []
+    for e in emptied:
+        half = (float(e["end_m"]) - float(e["start_m"])) / 2
+        found = any(
+            int(g["level"]) == int(e["level"])
+            and math.hypot(g["position"][0] - e["position"][0], g["position"][1] - e["position"][1]) <= half + 0.1
+            for g in gaps
+        )
+        if found:
+            continue
+        seen = [
+            o for o in _objects_near(base, e["position"], int(e["level"]), half + 0.1) if o["label"] == e["product_id"]
+        ]
+        if not seen:
+            why = "base run did not see it"
+        elif not _objects_near(latest, e["position"], int(e["level"]), 0.3):
+            why = "latest run saw nothing within 0.3 m"
+        else:
+            why = "missed by the gap rules"
+        out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
+    return out
+
+
+def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:
+    """What the shelf really held at each reported gap that is not an emptied facing (a diagnosis, not a score)."""
+    t = json.loads(truth.read_text())
+    emptied, moved = t["changes"]["emptied"], t["changes"]["products_moved"]
+    out = []
+    for g in json.loads((changes / "changes.json").read_text())["gaps"]:
+
+        def here(q: dict[str, Any], g: dict[str, Any] = g) -> bool:
+            half = (float(q["end_m"]) - float(q["start_m"])) / 2
+            d = math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
+            return int(q["level"]) == int(g["level"]) and d <= half + 0.1
+
+        if any(here(e) for e in emptied):
+            continue
+
+        def dist(q: dict[str, Any], g: dict[str, Any] = g) -> float:
+            return math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
+
+        there = [q for q in t["products"] if here(q)]
+        what = min(there, key=dist)["product_id"] if there else None
+        if what is not None and any(here(m) and m["product_id"] == what for m in moved):
+            why = f"{what} moved in here, not detected by the latest run"
+        elif what == g["expected_product_id"]:
+            why = "still on the shelf, not detected by the latest run"
+        else:
+            why = f"truth has {what or 'nothing'} here"
+        out.append(
+            f"{g['expected_product_id']} (run side {g['side_id']} level {g['level']} {g['start_m']:.2f} m): {why}"
+        )
+    return out
+
+
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     """Simulate, process and compare one seed's runs."""
     w = work / f"seed{seed}"
@@ -100,12 +180,20 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     t = time.perf_counter()
     base = _store(w / "base", seed, cfg, log)
     changed = _store(w / "changed", seed + 1000, cfg, log, revisit_of=w / "base")
-    res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], w / "changed" / "truth.json", log)}
+    truth = w / "changed" / "truth.json"
+    res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], truth, log)}
+    res["missed_gaps"] = missed_gaps(truth, w / "changed_changes", base, changed)
+    res["false_gaps"] = false_gaps(truth, w / "changed_changes", changed)
     if unchanged:
         same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
         res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
     res["seconds"] = round(time.perf_counter() - t)
     return res
+
+
+def _changes_reported(summary: dict[str, int]) -> int:
+    """Items a change report counts as changes (possible moves are hints, listed apart)."""
+    return sum(v for k, v in summary.items() if k != "possible_moves")
 
 
 def _mm(v: float | None) -> str:
@@ -119,7 +207,7 @@ def _fmt(v: float | None) -> str:
 def main() -> None:
     """Run every seed, print the table, update RESULTS.md."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[21, 22, 23, 24, 25])
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(range(21, 30)))
     ap.add_argument("--unchanged-seeds", type=int, nargs="*", help="seeds with the unchanged-store check (all)")
     ap.add_argument("--jobs", type=int, default=2, help="seeds processed at once")
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
@@ -137,25 +225,28 @@ def main() -> None:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
         "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
-        "| gap precision % | gap recall % | moves precision % / recall % | revisit sides segmented "
+        "| gap precision % | gap recall % | moves true / confirmed + possible | confirmed moves P / R % "
+        "| with possible moves P / R % | revisit sides segmented "
         "| position noise / gap tolerance mm | unchanged store: items reported |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
         same = r.get("unchanged")
-        same_txt = (
-            "-"
-            if same is None
-            else str(sum(same.values()))
-            + ("" if not sum(same.values()) else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
-        )
+        same_txt = "-"
+        if same is not None:
+            n = _changes_reported(same)
+            same_txt = str(n) + ("" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
+            if same.get("possible_moves"):
+                same_txt += f" + {same['possible_moves']} possible move(s)"
         mark = " (tuning)" if r["seed"] in args.tuned_on else ""
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
-            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} | {r['sides']} "
+            f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
+            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} "
+            f"| {_fmt(m['any_move_precision_pct'])} / {_fmt(m['any_move_recall_pct'])} | {r['sides']} "
             f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} |"
         )
 
@@ -174,27 +265,54 @@ def main() -> None:
 
     wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
     hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
-    wm = worst_pair("product_move", rows)
-    same_items = [sum(r["unchanged"].values()) for r in rows if "unchanged" in r]
-    held_same = [sum(r["unchanged"].values()) for r in held if "unchanged" in r]
+    wm_p, wm_r = worst("product_move_precision_pct", rows), worst("product_move_recall_pct", rows)
+    wa_p, wa_r = worst("any_move_precision_pct", rows), worst("any_move_recall_pct", rows)
+    hm_p, hm_r = worst("product_move_precision_pct", held), worst("product_move_recall_pct", held)
+
+    def total(key: str) -> int:
+        return sum(int(r["metrics"][key]) for r in rows)
+
+    same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
+    held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
+    span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
+    if args.reuse_changes:
+        timing = "- Change reports reused from --work (not timed)."
+    elif not FRESH_RUNS:
+        timing = "- Every run reused from --work (their timing is in the note above, if given); history adds and "
+        timing += f"change reports {span} per seed."
+    else:
+        timing = f"- Wall time per seed {span} ({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in "
+        timing += "--work are reused, not timed)."
     findings = [
         f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
         f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
         f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
         f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
-        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %; products moved {wm:.1f} % "
-        "(no goal).",
+        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
+        f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
+        f"from (the replaced product seen there: an exchange); the rest are listed as possible "
+        f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} % "
+        f"(held back: {hm_p:.1f} % / {hm_r:.1f} %); all seeds {total('products_moved_true')} true moves, "
+        f"{total('products_moved_reported')} confirmed ({total('products_moved_right')} right), "
+        f"{total('possible_moves_reported')} possible ({total('possible_moves_right')} right). "
+        f"Counting possible moves too, worst precision {wa_p:.1f} %, recall {wa_r:.1f} %: a possible move is a hint "
+        "to look at, not a fact (the recognizer often reads a moved facing as its new neighbours' family).",
         f"- Unchanged store ({len(same_items)} seed(s), held back {len(held_same)}): {sum(same_items)} items reported "
         f"in total, worst seed {max(same_items, default=0)} (goal 0: "
         f"{'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
         f"- Gap tolerance from each run's measured position noise (3 x robust sd of matched edge residuals): "
         f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
-        f"- Wall time per seed {min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s "
-        f"({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in --work are reused, not timed).",
+        timing,
     ]
-    if args.reuse_changes:
-        findings[-1] = "- Change reports reused from --work (not timed)."
+    missed = [(r["seed"], m) for r in rows for m in r["missed_gaps"]]
+    if missed:
+        findings.append("- Emptied facings not reported, and why (from the runs: `missed_gaps`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in missed)
+    wrong = [(r["seed"], m) for r in rows for m in r["false_gaps"]]
+    if wrong:
+        findings.append("- Gaps reported where no facing was emptied, and what the shelf held (`false_gaps`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in wrong)
     load = os.getloadavg()
     body = "\n".join([
         machine() + f" Load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (2 CPUs shared with"

@@ -10,7 +10,8 @@ from pathlib import Path
 from ..config import params_from_config
 from ..documents.truth import read_truth
 from ..errors import InputError
-from ..memory.change_files import changes_document, render_change_map, write_changes_csv, write_changes_json
+from ..memory.change_files import changes_document, write_changes_csv, write_changes_json
+from ..memory.change_map import render_change_map
 from ..memory.change_metrics import change_metrics
 from ..memory.changes import ChangeParams, store_changes
 from ..memory.confidence import ConfidenceParams
@@ -72,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         f"store {args.store}: run {report.run_seq} vs runs {', '.join(map(str, report.base_seqs))}: "
         f"{s['department_changes']} department changes, {s['products_moved']} products moved, {s['gaps']} gaps, "
         f"{s['new_products']} new/unknown products"
+        + (f" ({s['possible_moves']} possible moves, unconfirmed: check them)" if s["possible_moves"] else "")
     )
     for d in doc["departments"]:
         print(f"  {d['department_name']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-{d['end_m']:.2f} m "

@@ -7,18 +7,31 @@ metres)::
      "summary": {"department_changes", "products_moved", "gaps", "new_products"},
      "departments": [{"kind", "side_id", "department_id", "department_name", "start_m", "end_m", "gained_m",
                       "lost_m", "change_m", "start_position", "end_position"}],
-     "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position",
-                         "replaced_product_id", "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
-     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "facings"}],
+     "summary": {..., "possible_moves"},
+     "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position", "probability",
+                         "replaced_product_id", "evidence": "exchange",
+                         "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
+     "possible_moves": [... the same, "evidence": "emptied" (the place it left is a gap) | "none"],
+     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings"}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
+     "not_seen": [{"side_id", "level", "start_m", "end_m", "facings", "start_position", "end_position"}],
      "gap_tolerance": {"position_noise_m": float | null, "matched_objects", "tolerance_m"},
      "warnings": [...]}
 
+``products_moved`` are the moves the run corroborates where the product came from (the replaced product is
+there now: an exchange); ``possible_moves`` are products seen at another product's place without that, which
+are as often misread neighbours as real moves: a hint to check, not a change
+(:mod:`retailmap.memory.changes`).
+
 ``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
-included): nothing there was compared. ``gap_tolerance`` is the latest run's measured position noise and the
-tolerance gaps were judged with (:mod:`retailmap.memory.gaps`).
+included): nothing there was compared. ``not_seen`` lists rows of confirmed facings on one level the latest
+run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps.
+``gap_tolerance`` is the latest run's measured position noise and the tolerance gaps were judged with
+(:mod:`retailmap.memory.gaps`).
+
+``change_map.png`` is drawn by :mod:`retailmap.memory.change_map`.
 
 ``changes.csv`` has one row per item: ``type, kind, side_id, level, start_m, end_m, x, y, id, detail``.
 """
@@ -30,13 +43,8 @@ import json
 from pathlib import Path
 from typing import Any, TypedDict
 
-import numpy as np
-
-from ..maps import OccupancyGrid
-from ..render.canvas import Canvas, Image, choose_scale
 from .changes import ChangeReport
 from .confidence import Slot
-from .run_docs import SideRecord
 
 VERSION = 1
 GAP_BGR = (0, 0, 230)
@@ -56,9 +64,11 @@ class ChangesDocument(TypedDict):
     summary: dict[str, int]
     departments: list[dict[str, Any]]
     products_moved: list[dict[str, Any]]
+    possible_moves: list[dict[str, Any]]
     gaps: list[dict[str, Any]]
     new_products: list[dict[str, Any]]
     not_filmed: list[dict[str, Any]]
+    not_seen: list[dict[str, Any]]
     gap_tolerance: dict[str, Any]
     warnings: list[str]
 
@@ -91,19 +101,32 @@ def changes_document(
              "start_position": None if side is None else _xy(side.point(c.start_m)),
              "end_position": None if side is None else _xy(side.point(c.end_m))}
         )  # fmt: skip
-    moves = [
+    all_moves = [
         {"product_id": m.product_id, "name": product_names.get(m.product_id, m.product_id), "side_id": m.to.side_id,
          "level": m.to.level, "start_m": _r(m.to.start_m), "end_m": _r(m.to.end_m), "position": _xy(m.to.position),
-         "replaced_product_id": m.replaced_id, "from": None if m.origin is None else _place(m.origin)}
+         "probability": _r(m.to.probability), "replaced_product_id": m.replaced_id, "evidence": m.evidence,
+         "from": None if m.origin is None else _place(m.origin)}
         for m in report.moves
     ]  # fmt: skip
-    gaps = [{**_place(g.slot), "expected_product_id": g.slot.product_id, "facings": 1} for g in report.gaps]
+    moves = [m for m in all_moves if m["evidence"] == "exchange"]
+    possible = [m for m in all_moves if m["evidence"] != "exchange"]
+    gaps = [
+        {**_place(g.slot), "expected_product_id": g.slot.product_id,
+         "name": product_names.get(g.slot.product_id, g.slot.product_id), "facings": 1}
+        for g in report.gaps
+    ]  # fmt: skip
     tol = report.gap_tolerance
     holes = [
         {"side_id": side, "start_m": _r(a), "end_m": _r(b),
          "start_position": None if side not in sides else _xy(sides[side].point(a)),
          "end_position": None if side not in sides else _xy(sides[side].point(b))}
         for side, a, b in report.not_filmed
+    ]  # fmt: skip
+    unseen = [
+        {"side_id": u.side_id, "level": u.level, "start_m": _r(u.start_m), "end_m": _r(u.end_m), "facings": u.facings,
+         "start_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.start_m)),
+         "end_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.end_m))}
+        for u in report.unseen
     ]  # fmt: skip
     new = [
         {"product_id": n.obj.product_id, "name": product_names.get(n.obj.product_id, n.obj.product_id),
@@ -121,12 +144,15 @@ def changes_document(
             "products_moved": len(moves),
             "gaps": len(gaps),
             "new_products": len(new),
+            "possible_moves": len(possible),
         },
         "departments": deps,
         "products_moved": moves,
+        "possible_moves": possible,
         "gaps": gaps,
         "new_products": new,
         "not_filmed": holes,
+        "not_seen": unseen,
         "gap_tolerance": {
             "position_noise_m": None if tol is None or tol.noise_m is None else _r(tol.noise_m),
             "matched_objects": 0 if tol is None else tol.pairs,
@@ -145,13 +171,15 @@ def write_changes_csv(doc: ChangesDocument, path: Path) -> Path:
             x, y = d["start_position"] or ("", "")
             w.writerow(["department", d["kind"], d["side_id"], "", d["start_m"], d["end_m"], x, y, d["department_id"],
                         f"{d['change_m']:+.2f} m (gained {d['gained_m']:.2f}, lost {d['lost_m']:.2f})"])  # fmt: skip
-        for m in doc["products_moved"]:
-            src = m["from"]
-            detail = f"replaced {m['replaced_product_id']}" + (
-                "" if src is None else f"; was on side {src['side_id']} level {src['level']} at {src['start_m']:.2f} m"
-            )
-            w.writerow(["product", "moved", m["side_id"], m["level"], m["start_m"], m["end_m"], *m["position"],
-                        m["product_id"], detail])  # fmt: skip
+        for kind, items in (("moved", doc["products_moved"]), ("possibly_moved", doc["possible_moves"])):
+            for m in items:
+                src = m["from"]
+                detail = f"replaced {m['replaced_product_id']}" + (
+                    "" if src is None
+                    else f"; was on side {src['side_id']} level {src['level']} at {src['start_m']:.2f} m"
+                ) + f"; evidence {m['evidence']}; p = {m['probability']:.2f}"  # fmt: skip
+                w.writerow(["product", kind, m["side_id"], m["level"], m["start_m"], m["end_m"], *m["position"],
+                            m["product_id"], detail])  # fmt: skip
         for g in doc["gaps"]:
             w.writerow(["gap", "out_of_stock", g["side_id"], g["level"], g["start_m"], g["end_m"], *g["position"],
                         g["expected_product_id"], f"{g['facings']} facing(s) empty"])  # fmt: skip
@@ -165,80 +193,3 @@ def write_changes_json(doc: ChangesDocument, path: Path) -> Path:
     """Write ``changes.json``."""
     path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     return path
-
-
-def _aisle(side: SideRecord) -> np.ndarray:
-    d = np.subtract(side.end, side.start)
-    return np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
-
-
-def render_change_map(
-    grid: OccupancyGrid, sides: tuple[SideRecord, ...], doc: ChangesDocument, colours: dict[str, tuple[int, int, int]]
-) -> Image:  # fmt: skip
-    """The store map with every change drawn where it is (legible at a glance).
-
-    Department changes are bands in the department's colour in front of the shelf face, labelled with the
-    department, the kind and the metres; gaps red crosses; moved products purple arrows from where they were;
-    new products orange dots.
-    """
-    canvas = Canvas(grid, choose_scale(grid))
-    by_id = {s.side_id: s for s in sides}
-    for s in sides:
-        canvas.polyline(np.array([s.start, s.end]), SIDE_BGR, thickness=2)
-    texts: dict[int, list[str]] = {}
-    for d in doc["departments"]:
-        side = by_id.get(d["side_id"])
-        if side is None:
-            continue
-        n = _aisle(side)
-        a, b = np.array(side.point(d["start_m"])), np.array(side.point(d["end_m"]))
-        near, far = 0.05, 0.35
-        quad = np.array([a + n * near, b + n * near, b + n * far, a + n * far])
-        colour = colours.get(d["department_id"], (120, 120, 120))
-        canvas.polygon(quad, colour, fill_alpha=0.9 if d["gained_m"] > 0 else 0.0, thickness=3)
-        grown = d["kind"] in ("grown", "shrunk")
-        metres = f"{d['change_m']:+.1f} m" if grown else f"{max(d['lost_m'], d['gained_m']):.1f} m"
-        texts.setdefault(d["side_id"], []).append(f"{d['department_name']} {d['kind']} {metres}")
-    for side_id, lines in texts.items():
-        side = by_id[side_id]
-        mid = np.array(side.point(side.length_m / 2)) + _aisle(side) * 0.75
-        for i, text in enumerate(lines):  # stacked, one line per change, on the aisle side of the shelf
-            canvas.label(mid + np.array([0.0, -0.3 * (i - (len(lines) - 1) / 2)]), text, (0, 0, 0), scale=0.7)
-    for nf in doc["not_filmed"]:
-        side = by_id.get(nf["side_id"])
-        if side is not None:
-            n = _aisle(side)
-            a, b = np.array(side.point(nf["start_m"])), np.array(side.point(nf["end_m"]))
-            canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
-                           fill_alpha=0.6, thickness=1)  # fmt: skip
-    for m in doc["products_moved"]:
-        if m["from"] is not None:
-            canvas.arrow(np.array(m["from"]["position"]), np.array(m["position"]), MOVE_BGR, thickness=2)
-        canvas.polygon(_square(np.array(m["position"]), 0.08), MOVE_BGR, fill_alpha=1.0, thickness=1)
-    for item in doc["new_products"]:
-        canvas.polygon(_square(np.array(item["position"]), 0.06), NEW_BGR, fill_alpha=1.0, thickness=1)
-    for g in doc["gaps"]:
-        c = np.array(g["position"])
-        r = 0.12
-        canvas.polyline(np.array([c - r, c + r]), GAP_BGR, thickness=3)
-        canvas.polyline(np.array([c + np.array([-r, r]), c + np.array([r, -r])]), GAP_BGR, thickness=3)
-    sm = doc["summary"]
-    canvas.legend(
-        [
-            ("department gained (filled) / lost (outline)", (90, 90, 90)),
-            (f"out of stock: {sm['gaps']}", GAP_BGR),
-            (f"product moved (arrow from old place): {sm['products_moved']}", MOVE_BGR),
-            (f"new / unknown product: {sm['new_products']}", NEW_BGR),
-            (f"not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR),
-        ],
-        corner="outside",
-    )
-    canvas.title(
-        f"{doc['store']}: run {doc['run']['seq']} vs confirmed state - {sm['department_changes']} department "
-        f"changes, {sm['gaps']} gaps, {sm['products_moved']} moved"
-    )
-    return canvas.image
-
-
-def _square(c: np.ndarray, r: float) -> np.ndarray:
-    return np.asarray(c + np.array([[-r, -r], [r, -r], [r, r], [-r, r]]), dtype=np.float64)

@@ -6,11 +6,18 @@
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
 - **products moved**: a confirmed product slot where the latest run sees another product, which has left
-  one of its own confirmed places (it came from there);
+  one of its own confirmed places (it came from there). A move is **confirmed** only when the run corroborates
+  it at the place it left: the replaced product is seen there now (an ``exchange``: two reads that agree). A
+  product seen at another's place without that is a **possible** move (evidence ``emptied`` when the place it
+  left is a gap, else ``none``), listed apart and not counted as a change: the recognizer often reads one
+  moved facing as a product of its new neighbours' family, and such a read looks exactly like a move; a gap
+  does not confirm it, since a facing missed by the latest run is also a (false) gap;
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`);
-- **new products**: objects of a product the store never held, or recognized too unsurely to name;
+- **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
+  the stretch their confirmed slots cover on that side: a place no run saw before is not compared, like a
+  stretch not filmed), or recognized too unsurely to name;
 - **not filmed**: stretches of confirmed departments the latest run did not segment (a side it did not film,
   or a stretch ``process`` cut out as unfilmed); nothing there is compared, and each is named in a warning.
 
@@ -21,14 +28,15 @@ from __future__ import annotations
 
 import math
 import sqlite3
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..config import check
 from ..errors import InputError
-from .confidence import ConfidenceParams, Slot, StoreState, match_objects, physical_objects, side_offsets
+from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
-from .gaps import Gap, GapParams, GapTolerance, _in_changed, find_gaps
+from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
+from .matching import match_objects, physical_objects, side_offsets
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .state import replay_state, run_ids, run_records, store_sides
 
@@ -43,49 +51,55 @@ class ChangeParams:
         Department stretches gained or lost shorter than this are segmentation jitter, not change (half the
         0.9 m section by default: a change of one whole section is always reported).
     min_move_probability
-        A product seen at another product's confirmed place counts as moved there only when recognized with
-        at least this probability (and the replaced product is not among its likely labels).
+        A product seen at another product's confirmed place is a possible move only when recognized with at
+        least this probability and the replaced product is not among its likely labels; in an exchange (the
+        replaced product seen where it was: a confirmed move) ``unsure_probability`` is enough.
     min_move_m
-        ... and when its new place is on another side or level than the confirmed place it left, or farther
-        than this along the same side and level (metres).
+        Either needs its new place on another side or level than the confirmed place it left, or farther than
+        this along the same side and level (metres).
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
-    noise_sigmas, min_tolerance_m, min_noise_pairs, edge_margin_m, max_missing_facings, neighbour_m
-        When an unseen confirmed facing is a gap: see :class:`retailmap.memory.gaps.GapParams`.
+    gaps
+        When an unseen confirmed facing is a gap (sub-table ``[changes.gaps]``):
+        :class:`retailmap.memory.gaps.GapParams`.
     """
 
     min_department_change_m: float = 0.45
     min_move_probability: float = 0.5
     min_move_m: float = 0.3
     unsure_probability: float = 0.2
-    noise_sigmas: float = 3.0
-    min_tolerance_m: float = 0.01
-    min_noise_pairs: int = 10
-    edge_margin_m: float = 0.05
-    max_missing_facings: int = 2
-    neighbour_m: float = 0.3
+    gaps: GapParams = field(default_factory=GapParams)
 
     def __post_init__(self) -> None:
         check(self.min_department_change_m > 0, "min_department_change_m must be > 0")
         check(0 <= self.min_move_probability <= 1, "min_move_probability must be in [0, 1]")
         check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
-        self.gap_params()  # validates the gap fields
+        check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
 
-    def gap_params(self) -> GapParams:
-        """The gap rules' fields as :class:`~retailmap.memory.gaps.GapParams`."""
-        return GapParams(self.noise_sigmas, self.min_tolerance_m, self.min_noise_pairs, self.edge_margin_m,
-                         self.max_missing_facings, self.neighbour_m)  # fmt: skip
+
+#: What the latest run saw at the place a moved product left (:class:`ProductMove`).
+MOVE_EVIDENCE = ("exchange", "emptied", "none")
 
 
 @dataclass(frozen=True, slots=True)
 class ProductMove:
-    """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` its nearest old slot."""
+    """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` the slot it left.
+
+    ``evidence`` is what the run saw at ``origin``: ``exchange`` (the replaced product), ``emptied`` (a gap) or
+    ``none`` (``origin`` is then its nearest slot not seen with it); only an exchange is ``confirmed``.
+    """
 
     product_id: str
     to: ObjectRecord
     replaced_id: str
     origin: Slot | None
+    evidence: str = "none"
+
+    @property
+    def confirmed(self) -> bool:
+        """Whether the run corroborates the move where the product came from (an exchange)."""
+        return self.evidence == "exchange"
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,13 +120,14 @@ class ChangeReport:
     base_seqs: tuple[int, ...]
     sides: tuple[SideRecord, ...]
     departments: tuple[DepartmentChange, ...]
-    moves: tuple[ProductMove, ...]
+    moves: tuple[ProductMove, ...]  # confirmed and possible (``ProductMove.confirmed``)
     gaps: tuple[Gap, ...]
     new_products: tuple[NewProduct, ...]
     unfilmed_sides: tuple[int, ...]
     warnings: tuple[str, ...]
     not_filmed: tuple[tuple[int, float, float], ...] = ()
     gap_tolerance: GapTolerance | None = None
+    unseen: tuple[UnseenRow, ...] = ()
 
 
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
@@ -162,13 +177,14 @@ def compare(
     objects: tuple[ObjectRecord, ...],
     params: ChangeParams,
     confidence: ConfidenceParams,
-) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[str]]:
+) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow]]:
     """Compare one run with a confirmed state (the rules of the module notes).
 
     Returns
     -------
     tuple
-        Department changes, products moved, gaps, new products, the gap tolerance used and warnings.
+        Department changes, products moved, gaps, new products, the gap tolerance used and the rows of
+        confirmed facings not seen (not judged).
     """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
@@ -181,6 +197,8 @@ def compare(
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
+    gaps, tol, unseen = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    empty = {g.slot.slot for g in gaps}
     moves: list[ProductMove] = []
 
     def still_there(x: Slot) -> bool:
@@ -192,28 +210,43 @@ def compare(
         centre = (o.start_m + o.end_m) / 2
         if o.product_id == s.product_id or _in_changed(o.side_id, centre, depts):
             continue
-        likely = {pid for pid, pr in o.probs if pr >= 0.1}
-        if o.probability < params.min_move_probability or s.product_id in likely:
-            continue
-        # moved from where the store had it and no longer has it; a product still seen at all its places
-        # has not moved (this object is a misrecognized neighbour)
+        # the places the store had this product and where the run does not see it now; a product still seen
+        # at all its places has not moved (this object is a misrecognized neighbour)
         left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]
-        origin = _nearest(left, o)
+        exchange = [x for x in left if x.slot in matched and matched[x.slot].product_id == s.product_id]
+        emptied = [x for x in left if x.slot in empty]
+        evidence = "exchange" if exchange else "emptied" if emptied else "none"
+        # an exchange is two reads that agree, each may be unsure; any other move rests on one read, which
+        # must be sure and must not look like the product it replaced
+        likely = {pid for pid, pr in o.probs if pr >= 0.1}
+        if evidence == "exchange":
+            if o.probability < params.unsure_probability:
+                continue
+        elif o.probability < params.min_move_probability or s.product_id in likely:
+            continue
+        origin = _nearest(exchange or emptied or left, o)
         if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
-            moves.append(ProductMove(o.product_id, o, s.product_id, origin))
-    gaps, tol, warnings = find_gaps(prior, spans, objects, matched, shift, depts, params.gap_params())
+            moves.append(ProductMove(o.product_id, o, s.product_id, origin, evidence))
     used = {o.object_id for o in matched.values()}
+    known: dict[int, tuple[float, float]] = {}  # per side, the stretch the confirmed slots cover (run frame)
+    for x in prior.slots.values():
+        a, b = known.get(x.side_id, (math.inf, -math.inf))
+        d = shift.get(x.side_id, 0.0)
+        known[x.side_id] = (min(a, x.start_m + d), max(b, x.end_m + d))
     new: list[NewProduct] = []
     for o in objects:
+        centre = (o.start_m + o.end_m) / 2
+        lo, hi = known.get(o.side_id, (math.inf, -math.inf))
         if o.probability < params.unsure_probability:
             new.append(NewProduct(o, "unsure"))
         elif (
             o.product_id not in by_product
             and o.object_id not in used
-            and not _in_changed(o.side_id, (o.start_m + o.end_m) / 2, depts)
+            and lo <= centre <= hi
+            and not _in_changed(o.side_id, centre, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, tol, warnings
+    return depts, moves, gaps, new, tol, unseen
 
 
 def store_changes(
@@ -250,12 +283,12 @@ def store_changes(
         for o in objects
     )  # fmt: skip
     sides = store_sides(conn, sid)
-    depts, moves, gaps, new, tol, gap_warnings = compare(prior, sides, spans, objects, p, cp)
+    depts, moves, gaps, new, tol, unseen = compare(prior, sides, spans, objects, p, cp)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = confirmed_spans(prior)
     unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = list(gap_warnings)
+    warnings = [u.warning() for u in unseen]
     if unfilmed:
         warnings.append(
             f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
@@ -267,4 +300,4 @@ def store_changes(
             warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol)  # fmt: skip
+                        tol, tuple(unseen))  # fmt: skip

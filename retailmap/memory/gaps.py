@@ -6,7 +6,7 @@ A confirmed product slot is a **gap** when the latest run
    cuts stretches it did not film out of the spans) and inside the stretch its objects on that side cover, at
    least ``edge_margin_m`` from either end; a stretch not filmed is never a gap;
 2. sees no object of the slot's product there (none matched to it by
-   :func:`~retailmap.memory.confidence.match_objects`, and no unmatched one within half its width plus
+   :func:`~retailmap.memory.matching.match_objects`, and no unmatched one within half its width plus
    ``tol`` of its centre: the same facing seen farther off than the match allows), and its
    place is empty: objects of any product on that side and level leave at least ``width - 2 tol`` of the
    slot's interval free (shifted by the run's shift along the side);
@@ -41,7 +41,7 @@ from .run_docs import ObjectRecord, SpanRecord
 
 @dataclass(frozen=True, slots=True)
 class GapParams:
-    """When an unseen confirmed facing is a gap (TOML table ``[changes]``, fields shared with ``ChangeParams``).
+    """When an unseen confirmed facing is a gap (TOML sub-table ``[changes.gaps]``: ``ChangeParams.gaps``).
 
     Attributes
     ----------
@@ -82,6 +82,24 @@ class Gap:
     """An empty facing: the confirmed ``slot`` (its product expected there) not seen by the latest run."""
 
     slot: Slot
+
+
+@dataclass(frozen=True, slots=True)
+class UnseenRow:
+    """More than ``max_missing_facings`` confirmed facings in a row the latest run did not see: not judged."""
+
+    side_id: int
+    level: int
+    start_m: float
+    end_m: float
+    facings: int
+
+    def warning(self) -> str:
+        """The report's warning line for it."""
+        return (
+            f"side {self.side_id} level {self.level}: {self.facings} confirmed facings in a row not seen at "
+            f"{self.start_m:.2f}-{self.end_m:.2f} m (occluded or not filmed?); not reported as gaps"
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,7 +161,7 @@ def find_gaps(
     shift: Mapping[int, float],
     depts: Sequence[DepartmentChange],
     params: GapParams,
-) -> tuple[list[Gap], GapTolerance, list[str]]:
+) -> tuple[list[Gap], GapTolerance, list[UnseenRow]]:
     """The gaps of the latest run (``objects``, ``spans``) against ``prior`` (rules in the module notes).
 
     Parameters
@@ -155,8 +173,8 @@ def find_gaps(
 
     Returns
     -------
-    list of Gap, GapTolerance, list of str
-        The gaps, the tolerance used and warnings (long unseen stretches).
+    list of Gap, GapTolerance, list of UnseenRow
+        The gaps, the tolerance used and the long unseen rows of facings (not judged).
     """
     tol = gap_tolerance(prior, matched, shift, params)
     tol_m = tol.tolerance_m
@@ -169,7 +187,7 @@ def find_gaps(
     for s in prior.slots.values():
         rows.setdefault((s.side_id, s.level), []).append(s)
     gaps: list[Gap] = []
-    warnings: list[str] = []
+    unseen: list[UnseenRow] = []
     for (side, level), slots in sorted(rows.items()):
         if side not in extent:
             continue
@@ -201,10 +219,7 @@ def find_gaps(
             if not group:
                 continue
             if len(group) > params.max_missing_facings:
-                warnings.append(
-                    f"side {side} level {level}: {len(group)} confirmed facings in a row not seen at "
-                    f"{group[0].start_m:.2f}-{group[-1].end_m:.2f} m (occluded or not filmed?); not reported as gaps"
-                )
+                unseen.append(UnseenRow(side, level, group[0].start_m, group[-1].end_m, len(group)))
                 continue
             a, b = group[0].start_m + d, group[-1].end_m + d
             # each end needs a product seen next to it, or the row of confirmed facings ends there
@@ -212,4 +227,4 @@ def find_gaps(
             right = group[-1].slot == last or any(o.start_m <= b + params.neighbour_m and o.end_m > b for o in near)
             if left and right:
                 gaps.extend(Gap(s) for s in group)
-    return gaps, tol, warnings
+    return gaps, tol, unseen

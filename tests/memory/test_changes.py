@@ -11,10 +11,13 @@ import cv2
 import pytest
 
 from retailmap.cli import main
+from retailmap.config import params_from_config
 from retailmap.documents.truth import dumps_truth
+from retailmap.errors import ConfigError
 from retailmap.memory.changes import ChangeParams, compare
 from retailmap.memory.confidence import ConfidenceParams, StoreState, fold_run
 from retailmap.memory.diff import department_changes
+from retailmap.memory.gaps import GapParams
 from retailmap.memory.run_docs import read_run
 from retailmap.sim.revisit import RevisitParams, revisit_store
 from retailmap.sim.truth import truth_document
@@ -71,6 +74,7 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
     assert m["gaps_true"] == 4 and m["gap_precision_pct"] == 100.0 and m["gap_recall_pct"] == 100.0
     assert m["product_move_precision_pct"] == 100.0 and m["product_move_recall_pct"] == 100.0
     doc = json.loads((out / "changes.json").read_text())
+    assert {mv["evidence"] for mv in doc["products_moved"]} == {"exchange"} and doc["possible_moves"] == []
     assert doc["version"] == 1 and doc["compared_with_runs"] == [1] and doc["run"]["seq"] == 2
     rows = (out / "changes.csv").read_text().splitlines()
     assert len(rows) == 1 + sum(doc["summary"].values())
@@ -89,8 +93,12 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
         assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
     doc = json.loads((out / "changes.json").read_text())
-    assert doc["summary"] == {"department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0}
+    assert doc["summary"] == {
+        "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0
+    }  # fmt: skip
     assert any("side 0 level 0" in w for w in doc["warnings"])
+    assert [(u["side_id"], u["level"]) for u in doc["not_seen"]] == [(0, 0)]
+    assert doc["not_seen"][0]["start_m"] >= 1.0 - 0.2 and doc["not_seen"][0]["end_m"] <= 1.8 + 0.2
     assert any("not segmented" in w and "5" in w for w in doc["warnings"])
     assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
     assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
@@ -143,3 +151,119 @@ def test_gap_tolerance_follows_measured_noise(store0: dict[str, Any], tmp_path: 
     assert [(g.slot.side_id, g.slot.level, g.slot.product_id) for g in gaps] == [
         (q["side_id"], q["level"], q["product_id"])
     ]
+
+
+def test_gap_rules_are_one_sub_table_of_changes(tmp_path: Path) -> None:
+    """[changes.gaps] sets the gap rules held by ChangeParams (one loader, one copy of the fields); a gap key left in
+    [changes] is refused with the table it belongs in, a bad value in the sub-table is refused by name."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[changes]\nmin_move_m = 0.5\n\n[changes.gaps]\nnoise_sigmas = 4.0\nmax_missing_facings = 3\n")
+    p = params_from_config(ChangeParams, cfg, "changes")
+    assert p.min_move_m == 0.5
+    assert p.gaps == GapParams(noise_sigmas=4.0, max_missing_facings=3)
+    assert params_from_config(ChangeParams, None, "changes").gaps == GapParams()
+    cfg.write_text("[changes]\nnoise_sigmas = 4.0\n")
+    with pytest.raises(ConfigError, match="'noise_sigmas' belongs in its sub-table 'gaps'"):
+        params_from_config(ChangeParams, cfg, "changes")
+    cfg.write_text("[changes.gaps]\nmax_missing_facings = 0\n")
+    with pytest.raises(ConfigError, match=r"\[changes\].*max_missing_facings must be >= 1"):
+        params_from_config(ChangeParams, cfg, "changes")
+    cfg.write_text("[changes]\ngaps = 3\n")
+    with pytest.raises(ConfigError, match="'gaps' must be a sub-table"):
+        params_from_config(ChangeParams, cfg, "changes")
+
+
+def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: Path) -> None:
+    """One facing read (p = 0.9) as a product X seen at all its other places but one on a side the run did not
+    film is a possible move (evidence ``none``), not a move; reading the replaced product at that place of X as
+    well (an exchange) makes both confirmed moves."""
+    truth = store0["truth"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    j = 0
+    skipped, x = truth["products"][j]["side_id"], truth["products"][j]["product_id"]
+    i = next(i for i, q in enumerate(truth["products"]) if q["side_id"] != skipped and q["product_id"] != x)
+    y = truth["products"][i]["product_id"]
+    misread = json.loads(json.dumps(truth))
+    misread["products"][i]["product_id"] = x
+    swapped = json.loads(json.dumps(misread))
+    swapped["products"][j]["product_id"] = y
+    for name, latest, skip in (("misread", misread, (skipped,)), ("swapped", swapped, ())):
+        db, out = tmp_path / f"{name}.db", tmp_path / name
+        for k, (doc_in, sk) in enumerate([(truth, ()), (latest, skip)]):
+            run = write_synthetic_run(doc_in, tmp_path / f"{name}{k}", seed=k, skip_sides=sk, **kw)  # type: ignore[arg-type]
+            assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+        assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+        doc = json.loads((out / "changes.json").read_text())
+        moved = [(m["product_id"], m["replaced_product_id"], m["evidence"]) for m in doc["products_moved"]]
+        possible = [(m["product_id"], m["replaced_product_id"], m["evidence"]) for m in doc["possible_moves"]]
+        if name == "misread":
+            assert moved == [] and possible == [(x, y, "none")]
+            assert doc["summary"]["products_moved"] == 0 and doc["summary"]["possible_moves"] == 1
+            assert doc["possible_moves"][0]["from"]["side_id"] == skipped
+        else:
+            assert sorted(moved) == sorted([(x, y, "exchange"), (y, x, "exchange")]) and possible == []
+        csv_kinds = [r.split(",")[1] for r in (out / "changes.csv").read_text().splitlines()[1:]]
+        assert csv_kinds.count("possibly_moved") == len(possible) and csv_kinds.count("moved") == len(moved)
+
+
+def test_change_map_groups_a_swap_into_one_stretch() -> None:
+    """Two departments exchanging one stretch are one numbered item ("B replaces A"); a separate removal elsewhere
+    on the side is its own item; exchanged products are one pair."""
+    from retailmap.memory.change_map import _group_text, _pairs, department_groups
+
+    def dep(name: str, kind: str, a: float, b: float, gained: float, lost: float) -> dict[str, Any]:
+        return {"kind": kind, "side_id": 2, "department_id": name, "department_name": name, "start_m": a,
+                "end_m": b, "gained_m": gained, "lost_m": lost, "change_m": gained - lost}  # fmt: skip
+
+    doc: Any = {"departments": [dep("A", "shrunk", 0.9, 1.8, 0, 0.9), dep("B", "grown", 0.9, 1.8, 0.9, 0),
+                                dep("C", "removed", 2.7, 3.6, 0, 0.9)]}  # fmt: skip
+    groups = department_groups(doc)
+    assert [(g["start_m"], [d["department_id"] for d in g["gained"]], [d["department_id"] for d in g["lost"]])
+            for g in groups] == [(0.9, ["B"], ["A"]), (2.7, [], ["C"])]  # fmt: skip
+    assert _group_text(groups[0]) == "side 2, 0.9-1.8 m: B (+0.9 m) replaces A (-0.9 m)"
+    moves = [{"product_id": "x", "replaced_product_id": "y"}, {"product_id": "z", "replaced_product_id": "w"},
+             {"product_id": "y", "replaced_product_id": "x"}]  # fmt: skip
+    assert [(m["product_id"], None if o is None else o["product_id"]) for m, o in _pairs(moves)] == [
+        ("x", "y"), ("z", None)
+    ]  # fmt: skip
+
+
+def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any], tmp_path: Path) -> None:
+    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side); where
+    that run's film of the side started later (its first facings) nothing is compared, so it is not reported."""
+    truth = store0["truth"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    side = truth["products"][0]["side_id"]
+    row = sorted((q for q in truth["products"] if q["side_id"] == side and q["level"] == 0), key=lambda q: q["start_m"])
+    first, mid = row[0], row[len(row) // 2]
+    pid = first["product_id"]
+    latest = json.loads(json.dumps(truth))
+    for q in latest["products"]:
+        if (q["side_id"], q["level"], q["start_m"]) == (side, 0, mid["start_m"]):
+            q["product_id"] = pid
+    base = json.loads(json.dumps(truth))
+    base["products"] = [
+        q for q in base["products"]
+        if q["product_id"] != pid
+        and not (q["side_id"] == side and q["start_m"] < first["end_m"])
+        and not (q["side_id"] == side and q["level"] == 0 and q["start_m"] == mid["start_m"])
+    ]  # fmt: skip
+    cover: dict[int, tuple[float, float]] = {}
+    for q in base["products"]:
+        a, b = cover.get(q["side_id"], (math.inf, -math.inf))
+        cover[q["side_id"]] = (min(a, q["start_m"]), max(b, q["end_m"]))
+    held = {q["product_id"] for q in base["products"]}
+    expected = {
+        (q["side_id"], q["level"], round(q["start_m"], 4)) for q in latest["products"]
+        if q["product_id"] not in held
+        and cover[q["side_id"]][0] <= (q["start_m"] + q["end_m"]) / 2 <= cover[q["side_id"]][1]
+    }  # fmt: skip
+    assert (side, 0, round(mid["start_m"], 4)) in expected and (side, 0, round(first["start_m"], 4)) not in expected
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    for k, doc_in in enumerate([base, latest]):
+        run = write_synthetic_run(doc_in, tmp_path / f"r{k}", seed=k, **kw)  # type: ignore[arg-type]
+        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+    doc = json.loads((out / "changes.json").read_text())
+    assert {n["reason"] for n in doc["new_products"]} <= {"new_to_store"}
+    assert {(n["side_id"], n["level"], round(n["start_m"], 4)) for n in doc["new_products"]} == expected
