@@ -200,7 +200,8 @@ def main() -> None:
     t_start = time.perf_counter()
     both = [DEFAULT_FLOOR, 0.0]
     n = args.frames
-    hn = dict(backend="hnsw", ef=48, recall=False)
+    ef = RecognitionParams().hnsw_ef  # the default query beam; ef=24 at 8 px shown beside it
+    hn = dict(backend="hnsw", ef=ef, recall=False)
     d = RecognitionParams().frame_step_px  # the default frame mesh; 5 px (the paper's) shown beside it
     configs: list[dict[str, Any]] = [
         dict(store_name="model", subset=0, step=d, **{**hn, "recall": True}, floors=both, n_frames=n),
@@ -214,7 +215,7 @@ def main() -> None:
             subset=0,
             step=d,
             backend="exact",
-            ef=48,
+            ef=ef,
             recall=False,
             floors=[DEFAULT_FLOOR],
             n_frames=max(2, n // 2),
@@ -235,11 +236,12 @@ def main() -> None:
     load_end = os.getloadavg()
     minutes = (time.perf_counter() - t_start) / 60
     by = {(r["store"], r["step"], r["backend"], r["floor"]): r for r in results}
-    m_on, m_off = by[("model", d, "hnsw ef=48", DEFAULT_FLOOR)], by[("model", d, "hnsw ef=48", 0.0)]
-    s_on = by[("large subset", d, "hnsw ef=48", DEFAULT_FLOOR)]
-    l_on, l_off = by[("large", d, "hnsw ef=48", DEFAULT_FLOOR)], by[("large", d, "hnsw ef=48", 0.0)]
-    m5, l5 = by[("model", 5, "hnsw ef=48", DEFAULT_FLOOR)], by[("large", 5, "hnsw ef=48", DEFAULT_FLOOR)]
-    m8 = by[("model", 8, "hnsw ef=48", DEFAULT_FLOOR)]
+    hn_name = f"hnsw ef={ef}"
+    m_on, m_off = by[("model", d, hn_name, DEFAULT_FLOOR)], by[("model", d, hn_name, 0.0)]
+    s_on = by[("large subset", d, hn_name, DEFAULT_FLOOR)]
+    l_on, l_off = by[("large", d, hn_name, DEFAULT_FLOOR)], by[("large", d, hn_name, 0.0)]
+    m5, l5 = by[("model", 5, hn_name, DEFAULT_FLOOR)], by[("large", 5, hn_name, DEFAULT_FLOOR)]
+    m8 = by[("model", 8, hn_name, DEFAULT_FLOOR)]
     quality = ("precision", "recall", "accuracy")
     same = "the same" if all(a[q] == b[q] for a, b in ((m_on, m_off), (l_on, l_off)) for q in quality) else "changed"
     ratio = l_on["descriptors"] / m_on["descriptors"]
