@@ -41,6 +41,13 @@ def _aisle(side: SideRecord) -> np.ndarray:
     return np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
 
 
+def _band(side: SideRecord, start_m: float, end_m: float, depth_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(4, 2)`` map quad of a side's stretch drawn ``depth_m`` deep into the aisle, and the aisle normal."""
+    n = _aisle(side)
+    a, b = np.array(side.point(start_m)), np.array(side.point(end_m))
+    return np.array([a + n * 0.05, b + n * 0.05, b + n * depth_m, a + n * depth_m]), n
+
+
 def department_groups(doc: ChangesDocument) -> list[dict[str, Any]]:
     """Department changes that overlap on one side, as one item each: ``side_id, start_m, end_m, gained, lost``.
 
@@ -156,10 +163,8 @@ def render_change_map(
     for nf in doc["not_filmed"]:
         side = by_id.get(nf["side_id"])
         if side is not None:
-            n = _aisle(side)
-            a, b = np.array(side.point(nf["start_m"])), np.array(side.point(nf["end_m"]))
-            canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
-                           fill_alpha=0.6, thickness=1)  # fmt: skip
+            quad, _ = _band(side, nf["start_m"], nf["end_m"], 0.2)
+            canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.6, thickness=1)
     groups = department_groups(doc)
     if groups:
         panel.append((f"Departments changed: {len(groups)} stretch(es)", None, True))
@@ -167,16 +172,14 @@ def render_change_map(
         side = by_id.get(g["side_id"])
         if side is None:
             continue
-        n = _aisle(side)
-        a, b = np.array(side.point(g["start_m"])), np.array(side.point(g["end_m"]))
-        quad = np.array([a + n * 0.05, b + n * 0.05, b + n * 0.35, a + n * 0.35])
+        quad, n = _band(side, g["start_m"], g["end_m"], 0.35)
         grey = (120, 120, 120)
         fill = colours.get(g["gained"][0]["department_id"], grey) if g["gained"] else None
         edge = colours.get(g["lost"][0]["department_id"], grey) if g["lost"] else fill or grey
         if fill is not None:
             canvas.polygon(quad, fill, fill_alpha=0.9, thickness=0)
         canvas.polygon(quad, edge, thickness=4)
-        item((a + b) / 2 + n * 0.35, fill or edge, _group_text(g), n, beside_m=0.12)
+        item((quad[2] + quad[3]) / 2, fill or edge, _group_text(g), n, beside_m=0.12)
     if doc["gaps"]:
         panel.append((f"Out of stock: {len(doc['gaps'])} facing(s)", None, True))
     for gap in doc["gaps"]:
@@ -236,12 +239,10 @@ def render_change_map(
         side = by_id.get(u["side_id"])
         if side is None:
             continue
-        n = _aisle(side)
-        a, b = np.array(side.point(u["start_m"])), np.array(side.point(u["end_m"]))
-        canvas.polygon(np.array([a + n * 0.05, b + n * 0.05, b + n * 0.2, a + n * 0.2]), NOT_FILMED_BGR,
-                       fill_alpha=0.35, thickness=1)  # fmt: skip
+        quad, n = _band(side, u["start_m"], u["end_m"], 0.2)
+        canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.35, thickness=1)
         text = f"side {u['side_id']} level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: {u['facings']} facings"
-        item((a + b) / 2 + n * 0.2, NOT_FILMED_BGR, text, n, beside_m=0.12)
+        item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, text, n, beside_m=0.12)
     if not panel:
         panel.append(("No change against the confirmed state", None, True))
     if len(panel) > MAX_PANEL_LINES:
