@@ -6,6 +6,8 @@ descriptors that match everything; they are masked out by a local contrast test 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -60,6 +62,18 @@ def grid_positions(shape: tuple[int, ...], step: int, border: float) -> NDArray[
     xs, ys = axis(cols), axis(rows)
     gx, gy = np.meshgrid(xs, ys)
     return np.stack([gx.ravel(), gy.ravel()], axis=1).astype(np.float32)
+
+
+@lru_cache(maxsize=64)
+def _mesh(rows: int, cols: int, step: int, patch_px: float) -> tuple[NDArray[np.float32], tuple[cv2.KeyPoint, ...]]:
+    """The mesh of an image size and its OpenCV keypoints, made once per size (frames of a run share one).
+
+    Making ~8,000 ``cv2.KeyPoint`` objects in a Python loop costs about 5 ms a frame, a tenth of describing them.
+    """
+    positions = grid_positions((rows, cols), step, border=patch_px / 2.0)
+    positions.setflags(write=False)
+    size = patch_px / _WINDOW_PER_SIZE
+    return positions, tuple(cv2.KeyPoint(float(x), float(y), size, 0.0) for x, y in positions)
 
 
 def contrast_mask(
@@ -119,18 +133,21 @@ def dense_sift(
     Orientation is fixed at 0: products on a shelf stand upright, and dense matching relies on the mesh
     rather than on per-keypoint normalization. Descriptors that come out all zero are dropped.
     """
-    if positions is None:
-        positions = grid_positions(gray.shape, step, border=patch_px / 2.0)
-    if min_contrast > 0:
-        positions = positions[contrast_mask(gray, positions, patch_px, min_contrast)]
-    if len(positions) == 0:
-        return np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32)
     size = patch_px / _WINDOW_PER_SIZE
-    kps = [cv2.KeyPoint(float(x), float(y), size, 0.0) for x, y in positions]
+    if positions is None:
+        positions, mesh_kps = _mesh(gray.shape[0], gray.shape[1], step, float(patch_px))
+        keep = contrast_mask(gray, positions, patch_px, min_contrast) if min_contrast > 0 else None
+        kps = list(mesh_kps) if keep is None else [mesh_kps[i] for i in np.flatnonzero(keep)]
+    else:
+        if min_contrast > 0:
+            positions = positions[contrast_mask(gray, positions, patch_px, min_contrast)]
+        kps = [cv2.KeyPoint(float(x), float(y), size, 0.0) for x, y in positions]
+    if not kps:
+        return np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32)
     kps_out, desc = _sift().compute(gray, kps)
     if desc is None or len(kps_out) == 0:
         return np.zeros((0, 2), np.float32), np.zeros((0, 128), np.float32)
-    pos = np.array([kp.pt for kp in kps_out], np.float32).reshape(-1, 2)
+    pos = np.asarray(cv2.KeyPoint.convert(kps_out), np.float32).reshape(-1, 2)
     desc = desc.astype(np.float32)
     if root:
         # RootSIFT (Arandjelovic & Zisserman 2012): L2 of sqrt(L1-normalized) = Hellinger kernel on histograms.

@@ -47,3 +47,18 @@ def test_rootsift_unit_norm_and_colour_dims():
     red[:] = (0, 0, 255)
     c = colour_features(red, np.array([[16, 16]], np.float32), 16, 1.0)
     assert c.shape == (1, 8) and c[0, 0] > 0.3  # a* is strongly positive for red
+
+
+def test_cached_mesh_describes_like_explicit_positions():
+    """The mesh path (keypoints made once per image size) gives the descriptors of the same positions passed in,
+    on a second frame of that size too (the cached keypoints are not changed by describing)."""
+    rng = np.random.default_rng(2)
+    for _ in range(2):
+        img = rng.integers(0, 255, (90, 70)).astype(np.uint8)
+        img[:, :30] = 128  # a flat stretch the contrast mask drops
+        pos, desc = dense_sift(img, step=6, patch_px=24, min_contrast=6, root=True)
+        mesh = grid_positions(img.shape, 6, border=12)
+        ref_pos, ref_desc = dense_sift(img, step=6, patch_px=24, min_contrast=6, positions=mesh, root=True)
+        assert 0 < len(pos) < len(mesh)
+        np.testing.assert_array_equal(pos, ref_pos)
+        np.testing.assert_array_equal(desc, ref_desc)
