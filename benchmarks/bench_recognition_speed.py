@@ -82,7 +82,10 @@ def run_size(
 ) -> list[dict[str, Any]]:
     store = generate_store(preset(store_name), SEED)
     camera = CameraModel()
-    base = RecognitionParams(frame_step_px=step, backend=backend, hnsw_ef=ef)
+    d = RecognitionParams()  # the threshold goes with the mesh density (RecognitionParams.threshold)
+    base = RecognitionParams(
+        frame_step_px=step, threshold=d.threshold * (d.frame_step_px / step) ** 2, backend=backend, hnsw_ef=ef
+    )
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
         catalog = load_catalog(write_store(store, Path(tmp) / "store").catalog)
@@ -148,7 +151,9 @@ def run_size(
         )
     if recall:
         p = base
-        _, x = describe(frames[0][0], p.frame_step_px, p.patch_px, p.min_contrast, p.colour_weight, root=p.root_sift)
+        _, x = describe(
+            frames[0][0], p.frame_step_px, p.patch_px, p.frame_min_contrast, p.colour_weight, root=p.root_sift
+        )
         _, exact = ExactIndex.build(lib.descriptors).query(x, p.k + 1)
         _, approx = shared_index(lib, dataclasses.replace(p, backend="hnsw")).query(x, p.k + 1)
         rows[0]["recall_at_1"] = float((exact[:, 0] == approx[:, 0]).mean())

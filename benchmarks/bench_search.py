@@ -101,7 +101,9 @@ def bench(store: Path, every: int, efs: list[int], threads: list[int], pcas: lis
     from retailmap.recognition.dense_sift import describe
 
     descs = [
-        describe(im, base.frame_step_px, base.patch_px, base.min_contrast, base.colour_weight, root=base.root_sift)[1]
+        describe(
+            im, base.frame_step_px, base.patch_px, base.frame_min_contrast, base.colour_weight, root=base.root_sift
+        )[1]
         for _, im in frames
     ]
     k = base.k + 1

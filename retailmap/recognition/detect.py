@@ -74,7 +74,12 @@ def recognize_frame(
         t0 = time.perf_counter()
         img = image if f == 1.0 else _resized(image, f)
         pos, desc = describe(
-            img, params.frame_step_px, params.patch_px, params.min_contrast, params.colour_weight, root=params.root_sift
+            img,
+            params.frame_step_px,
+            params.patch_px,
+            params.frame_min_contrast,
+            params.colour_weight,
+            root=params.root_sift,
         )
         t1 = time.perf_counter()
         matches = match(desc, library, params)

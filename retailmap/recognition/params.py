@@ -66,12 +66,22 @@ class RecognitionParams:
         a brand's variants share; a step coprime to ``grid_step_px`` (gcd 1) visits every offset within a few
         descriptors of each product. At 1,000 products label accuracy went 0.84 -> 0.98 (0.85-1.00 depending
         on a 0-4 px image shift at step 5, 0.98-1.00 at step 6), model store 0.86-0.99 -> 1.00, and frames are
-        ~1.4x faster (benchmarks/RESULTS.md, "Accuracy at 1,000 products").
+        ~1.4x faster (benchmarks/RESULTS.md, "Accuracy at 1,000 products"). 7 (coprime to 5 as well) since
+        issue 15: 0.74x the frame descriptors, 0.78x the recognition CPU per frame, with ``threshold`` scaled by
+        (6 / 7)^2 to the sparser votes; model-store accuracy unchanged on tuning and held-out stores
+        (docs/design.md section 5, "Frame descriptors that carry nothing").
     patch_px
         Width of one SIFT descriptor window (4 x 4 bins) in pixels.
     min_contrast
         Patches whose grey-level standard deviation (0-255) is below this carry no texture (white template
-        margins, blank shelf backs) and are not described.
+        margins, blank shelf backs) and are not described. Applies to templates (part of the library).
+    frame_min_contrast
+        The same test on frames (robot frames and photos), not part of the library: a frame patch is described
+        only when its grey-level standard deviation reaches this. Set from the sensor noise, not tuned: 8-bit
+        video carries noise of sigma ~2-4.5 grey levels (read noise 2 plus shot noise, 4.3 at a bright 235;
+        the simulator's camera model), and a patch of standard deviation s holds signal sqrt(s^2 - sigma^2);
+        10 keeps patches whose texture is at least twice the noise at the brightest level. See docs/design.md
+        section 5, "Frame descriptors that carry nothing".
     colour_weight
         Weight of the 8 chroma features appended to each SIFT descriptor (0: grey SIFT only).
     root_sift
@@ -114,7 +124,9 @@ class RecognitionParams:
     heat_cell_px
         Side of one heat-map cell in frame pixels (votes are accumulated on this coarser grid).
     threshold
-        Epsilon: a heat-map maximum above it becomes a detection (units: summed vote weight).
+        Epsilon: a heat-map maximum above it becomes a detection (units: summed vote weight). The heat of a
+        product grows with the number of frame descriptors on it, 1 / ``frame_step_px``^2, so the threshold goes
+        with the mesh: 40 at the 6 px mesh, 40 (6 / 7)^2 = 29.4 at the default 7 px.
     vote_floor
         Classes whose summed vote weight in a frame is below ``vote_floor x threshold`` get no heat map (a
         class's heat never exceeds its summed vote weight, so with a floor < 1 they cannot make a detection;
@@ -175,9 +187,10 @@ class RecognitionParams:
     """
 
     grid_step_px: int = 5
-    frame_step_px: int = 6
+    frame_step_px: int = 7
     patch_px: float = 24.0
     min_contrast: float = 6.0
+    frame_min_contrast: float = 10.0
     colour_weight: float = 1.0
     root_sift: bool = True
     white_level: int = 235
@@ -197,7 +210,7 @@ class RecognitionParams:
     pca_dims: int = 0
     sigma_px: float = 16.0
     heat_cell_px: int = 4
-    threshold: float = 40.0
+    threshold: float = 29.4
     vote_floor: float = 0.25
     overlap: float = 0.6
     top_k: int = 5
@@ -231,6 +244,7 @@ class RecognitionParams:
         check(self.frame_step_px >= 1, f"frame_step_px must be >= 1, got {self.frame_step_px}")
         check(self.patch_px >= 4, f"patch_px must be >= 4, got {self.patch_px}")
         check(self.min_contrast >= 0, f"min_contrast must be >= 0, got {self.min_contrast}")
+        check(self.frame_min_contrast >= 0, f"frame_min_contrast must be >= 0, got {self.frame_min_contrast}")
         check(self.colour_weight >= 0, f"colour_weight must be >= 0, got {self.colour_weight}")
         check(0 < self.white_level <= 255, f"white_level must be in (0, 255], got {self.white_level}")
         check(self.template_height_px >= 8, f"template_height_px must be >= 8, got {self.template_height_px}")
@@ -317,6 +331,7 @@ PHOTO_PRESET = {
     "pyramid_first_pass": True,
     "hnsw_ef": 24,
     "open_set": True,
+    "frame_min_contrast": 6.0,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
 ``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: six template heights (56,

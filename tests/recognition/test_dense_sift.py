@@ -62,3 +62,23 @@ def test_cached_mesh_describes_like_explicit_positions():
         assert 0 < len(pos) < len(mesh)
         np.testing.assert_array_equal(pos, ref_pos)
         np.testing.assert_array_equal(desc, ref_desc)
+
+
+def test_frame_contrast_floor_drops_sensor_noise_keeps_texture():
+    """At the default frame_min_contrast, a flat patch under the brightest sensor noise (read 2 + shot 0.25
+    sqrt(235): sigma 4.3 grey levels, the simulator's camera) is never described, nor texture as weak as the
+    noise; texture of three times the noise is."""
+    from retailmap.recognition.params import RecognitionParams
+
+    p = RecognitionParams()
+    rng = np.random.default_rng(3)
+    sigma = float(np.sqrt(2.0**2 + 0.25**2 * 235))
+    noise = sigma * rng.standard_normal((240, 320))
+    flat = np.clip(235 + noise, 0, 255).astype(np.uint8)
+    assert len(dense_sift(flat, p.frame_step_px, p.patch_px, p.frame_min_contrast)[0]) == 0
+    cells = np.kron(rng.integers(0, 2, (30, 40)), np.ones((8, 8)))  # 0 / 1 squares: standard deviation 1/2
+    for signal, share in ((1.0, (0.0, 0.1)), (3.0, (0.9, 1.0))):
+        img = np.clip(180 + 2 * signal * sigma * cells + noise, 0, 255).astype(np.uint8)
+        kept = len(dense_sift(img, p.frame_step_px, p.patch_px, p.frame_min_contrast)[0])
+        every = len(dense_sift(img, p.frame_step_px, p.patch_px, 0.0)[0])
+        assert share[0] <= kept / every <= share[1], (signal, kept, every)

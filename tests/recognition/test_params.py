@@ -38,3 +38,16 @@ def test_default_frame_and_template_meshes_do_not_alias():
     """
     p = RecognitionParams()
     assert math.gcd(p.frame_step_px, p.grid_step_px) == 1
+
+
+def test_threshold_goes_with_the_frame_mesh_density():
+    """A product's heat grows as 1 / step^2: the default threshold is 40 at the 6 px mesh scaled to the default."""
+    p = RecognitionParams()
+    assert p.threshold == pytest.approx(40.0 * (6 / p.frame_step_px) ** 2, rel=0.01)
+
+
+def test_frame_min_contrast_is_per_frame_and_checked():
+    """The frame contrast test does not shape the library (no cache rebuild) and must be >= 0."""
+    assert RecognitionParams(frame_min_contrast=0.0).library_key() == RecognitionParams().library_key()
+    with pytest.raises(ConfigError, match="frame_min_contrast"):
+        RecognitionParams(frame_min_contrast=-1.0)
