@@ -148,6 +148,17 @@ def _warm_library(code: Path, store: Path, env: dict[str, str]) -> None:
     subprocess.run(args, env={**env, "PYTHONPATH": str(code)}, cwd=code, check=True, capture_output=True)
 
 
+def _load() -> str:
+    return "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+
+
+def _head() -> str:
+    """This checkout's commit (short), ``+dirty`` when its tracked files differ from it."""
+    rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", str(REPO), "diff", "--quiet", "HEAD"]).returncode != 0
+    return rev.stdout.strip() + ("+dirty" if dirty else "")
+
+
 def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | None) -> list[dict[str, Any]]:
     # one cache per code: the cache keeps one library per catalog, so codes whose settings give different
     # libraries (e.g. pca_dims) would otherwise delete each other's and rebuild it inside the timed runs
@@ -168,7 +179,8 @@ def bench(seeds: list[int], ref: str, workers: int, work: Path, large: int | Non
             name: _process(code, store, work / f"run_{name}_{preset}{seed}", workers, envs[name])
             for name, code in order
         }
-        rows.append({"store": preset, "seed": seed, "video_s": video, **got})
+        when = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "load": _load(), "code": _head()}
+        rows.append({"store": preset, "seed": seed, "video_s": video, **got, "measured": {**when, "ref": ref}})
         print(json.dumps(rows[-1]), flush=True)
     return rows
 
@@ -199,9 +211,17 @@ def render(rows: list[dict[str, Any]], ref: str, workers: int, load: str) -> str
             + " | ".join(f"{st.get(k, 0):.1f}" for k in STAGES)
             + " |"
         )
+    other = [r for r in rows if r.get("measured", {}).get("code") not in (None, _head())]
+    notes = [
+        f"Row {r['store']} seed {r['seed']} comes from an earlier run (`--rows-from`): code `{m['code']}` beside "
+        f"baseline `{m['ref']}`, {m['date']}, load average {m['load']} when it finished."
+        for r in other
+        for m in [r["measured"]]
+    ]
     return "\n".join(
         [
             machine() + f" Load average at the start: {load}. Baseline: `{ref}`; {workers} workers.",
+            *(["", *notes] if notes else []),
             "",
             "Each row: one simulated store processed by the README's `process` command (plus `--truth`), by the "
             "baseline commit and by this code, alternating which runs first; seconds are the whole command's wall "
@@ -266,18 +286,28 @@ def findings(rows: list[dict[str, Any]]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 3, 5])
+    ap.add_argument("--seeds", nargs="*", type=int, default=[0, 3, 5])
     ap.add_argument("--baseline-ref", default="main")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--large", type=int, help="also the large store of this seed (about 30 min per code)")
     ap.add_argument("--work", type=Path, help="folder for the stores and runs (default: a temporary one)")
     ap.add_argument("--no-write", action="store_true", help="print only, leave RESULTS.md alone")
+    ap.add_argument("--rows-out", type=Path, help="also save the rows measured here (JSON lines)")
+    ap.add_argument(
+        "--rows-from", type=Path, nargs="*", default=[], help="add rows an earlier run saved with --rows-out"
+    )
     a = ap.parse_args()
-    load = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+    load = _load()
     with tempfile.TemporaryDirectory() as tmp:
         work = (a.work or Path(tmp)).resolve()  # the commands run from each code's own folder
         work.mkdir(parents=True, exist_ok=True)
         rows = bench(a.seeds, a.baseline_ref, a.workers, work, a.large)
+    if a.rows_out:
+        a.rows_out.write_text("".join(json.dumps(r) + "\n" for r in rows), encoding="utf-8")
+    for path in a.rows_from:  # e.g. the large store, too long to run beside the model store on a quiet machine
+        rows += [json.loads(ln) for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip()]
+    if not rows:
+        sys.exit("bench_speed: no rows (give --seeds, --large or --rows-from)")
     body = render(rows, a.baseline_ref, a.workers, load)
     print(body)
     if not a.no_write:
