@@ -97,7 +97,7 @@ def bench(store: Path, every: int, work: Path) -> dict[str, Any]:
 
 def render(res: dict[str, Any], load: str) -> str:
     lines = [
-        f"{machine()}; load average at start {load}. Store `{res['store']}`: {res['frames']} frames (every "
+        f"{machine()} Load average at start {load}. Store `{res['store']}`: {res['frames']} frames (every "
         f"{res['every']}th the job recognizes, at its scale), one thread, thread CPU per frame.",
         "",
         "| frame setting | descriptors / frame | share | SIFT ms | search ms | voting ms | CPU vs before "
