@@ -1,7 +1,8 @@
 """Product recognition accuracy on real photos (Grocery Store Dataset, 31 packaged classes).
 
-Whole-image classification: the label of the strongest detection (or of the strongest class when nothing
-passes the threshold); top-5 from the strongest detection's probabilities, then the class heat maxima.
+Whole-image classification (``rank_classes``): the label of the strongest detection (when nothing passes the
+threshold, the classes with most vote weight over the image, verified on the whole image); top-5 from the
+strongest detection's probabilities, then the class heat maxima.
 Runs the voting recognizer (Local NBNN, NBNN) with the iconic templates alone and with the two extra
 training photos per class added as templates, and the sparse SIFT + RANSAC baseline, in one run.
 
@@ -162,7 +163,7 @@ def main() -> None:
             lib = build_library(cat, params)
 
             def rank(img, lib=lib, params=params):
-                return rank_classes(recognize_frame(img, lib, params), lib)
+                return rank_classes(recognize_frame(img, lib, params), lib, img, params)
 
             runs.append(evaluate(f"{method} ({backend}), {cname}", rank, items))
         base = build_baseline(cat)
@@ -174,7 +175,8 @@ def main() -> None:
         machine(),
         "",
         f"Real photos: `products/grocery_store/photos`, {n} photos of 31 classes (chance 3 %). Whole-image label =",
-        "strongest detection.",
+        "strongest detection; without one, the classes with most vote weight over the image verified on the whole",
+        "image (`rank_classes`: the photo shows one product).",
         "",
         f"Voting parameters (both catalogs, `PHOTO_PRESET`): scales={p.scales}, rotations_deg={p.rotations_deg}, "
         f"K_w={p.descriptors_per_class}, sigma={p.sigma_px} px, colour_weight={p.colour_weight}, patch "

@@ -24,11 +24,14 @@ log = logging.getLogger(__name__)
 
 
 class Recognition(NamedTuple):
-    """Everything :func:`recognize_frame` computes: detections, stage timings and the heat maps."""
+    """Everything :func:`recognize_frame` computes: detections, stage timings, heat maps and vote totals."""
 
     detections: list[Detection]
     timings: Timings
     maps: HeatMaps
+    votes: NDArray[np.float64] | None = None
+    """``(C,)`` summed vote weight per library class over the whole image and every pyramid level (the
+    image-level Local NBNN score, :func:`rank_classes`); ``None`` from callers that built the record by hand."""
 
 
 def recognize_frame(
@@ -67,6 +70,7 @@ def recognize_frame(
     found: list[Detection] = []
     first_maps: HeatMaps | None = None
     n_desc = n_match = 0
+    votes = np.zeros(library.n_classes, np.float64)
     for f in params.pyramid:
         if found and params.pyramid_first_pass and f < params.pyramid[0] and not _reaches(found, library, f):
             log.debug("pyramid level %.2f skipped: the first pass found only products below its range", f)
@@ -78,9 +82,10 @@ def recognize_frame(
         )
         t1 = time.perf_counter()
         matches = match(desc, library, params)
+        votes += np.bincount(library.labels[matches.neighbour], matches.weight, minlength=library.n_classes)
         t2 = time.perf_counter()
         maps = heat_maps(pos, matches, library, img.shape, params)
-        level = detections(maps, library, params)
+        level = detections(maps, library, params, f)
         if f != 1.0:
             level = [dataclasses.replace(d, x=d.x / f, y=d.y / f, w=d.w / f, h=d.h / f) for d in level]
         found.extend(level)
@@ -105,7 +110,7 @@ def recognize_frame(
     )
     if first_maps is None:  # RecognitionParams refuses an empty pyramid; a hand-built one must not pass silently
         raise ConfigError(f"pyramid must hold at least one image scale, got {params.pyramid}")
-    return Recognition(found, timings, first_maps)
+    return Recognition(found, timings, first_maps, votes)
 
 
 def _reaches(found: list[Detection], library: TemplateLibrary, f: float) -> bool:
@@ -158,13 +163,43 @@ def recognize(
     return recognize_frame(image, library, params).detections
 
 
-def rank_classes(result: Recognition, library: TemplateLibrary) -> list[str]:
+def rank_classes(
+    result: Recognition,
+    library: TemplateLibrary,
+    image: NDArray[np.uint8] | None = None,
+    params: RecognitionParams | None = None,
+) -> list[str]:
     """Rank every product for whole-image classification: the best detection's classes, then the rest.
 
-    The strongest detection's top-k come first in probability order; the remaining products follow by
-    their heat-map maximum over the whole image (products without votes last, in catalog order).
+    The strongest detection's top-k come first in probability order. Without a detection, when the ``image``
+    is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo is taken to show
+    one product that fills it: the top-k products by vote weight over the whole image come first, re-weighted
+    by their homography inliers on the whole image. The remaining products follow by their heat-map maximum
+    (products without votes last, in catalog order).
+
+    Notes
+    -----
+    A product that fills the frame or is cut by its edges (a close-up photo of one product) often makes no
+    detection: its votes spread over a box larger than the image, so the scale-invariant heat (vote weight
+    per descriptor of a product-sized box) stays below the threshold, and the heat maximum favours whatever
+    small view gathered a few coherent votes. The image is then one box: its candidates are the classes by
+    summed vote weight (the Local NBNN image classifier, McCann & Lowe 2012), re-weighted by homography
+    inliers as a detection's are (:func:`~.verify.verify_checked`, no margin). On the Grocery Store tuning
+    quarter (100 photos) 22 photos had no detection: 13 were right by the heat maximum, 10 by the vote sums
+    alone, 17 verified (benchmarks/RESULTS.md, "Product recognition").
     """
     ranked: list[str] = [pid for pid, _ in result.detections[0].probs] if result.detections else []
+    p = settings(library, params)
+    if not result.detections and image is not None and p.verify_top > 0 and result.votes is not None:
+        top = np.argsort(-result.votes, kind="stable")[: p.top_k]
+        top = top[result.votes[top] > 0]
+        if len(top):
+            share = result.votes[top] / result.votes[top].sum()
+            probs = tuple((library.product_ids[int(c)], float(v)) for c, v in zip(top, share, strict=True))
+            h, w = image.shape[:2]
+            whole = Detection(0.0, 0.0, float(w), float(h), probs[0][0], 0.0, probs)
+            checked = verify_checked(image, [whole], library, dataclasses.replace(p, verify_margin=0.0))
+            ranked = [pid for pid, _ in checked[0].detection.probs]
     seen = set(ranked)
     if len(result.maps.classes):
         peak = result.maps.class_heat().reshape(len(result.maps.classes), -1).max(axis=1)

@@ -172,6 +172,13 @@ class RecognitionParams:
     small_product_px
         Products whose verified box is lower than this (pixels) are judged with ``unknown_colour_coarse``: the
         top of the 50-110 px band of wide shelf shots.
+    threshold_small_px
+        With ``scale_invariant``: a heat maximum whose winning view is h < this many pixels high needs only
+        ``threshold`` x h / ``threshold_small_px`` (0: one threshold for every size). A product 20-25 px wide
+        (60-70 px high cartons in a wide shot) holds few descriptors whose 24 px window lies inside it, so its
+        vote weight per descriptor is lower than a larger product's: on 8 tuning wide shots the missed products
+        were 58-70 px high with heat 0.03-0.22 at threshold 0.2. With 110 px: recall 0.754 -> 0.813, precision
+        0.939 -> 0.932, products outside the catalog labelled 3 -> 6 of 94 (benchmarks/RESULTS.md).
     """
 
     grid_step_px: int = 5
@@ -219,6 +226,7 @@ class RecognitionParams:
     unknown_colour: float = 0.1
     unknown_colour_coarse: float = 0.25
     small_product_px: float = 110.0
+    threshold_small_px: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -268,6 +276,7 @@ class RecognitionParams:
         check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
         check(self.unknown_colour_coarse > 0, f"unknown_colour_coarse must be > 0, got {self.unknown_colour_coarse}")
         check(self.small_product_px >= 0, f"small_product_px must be >= 0, got {self.small_product_px}")
+        check(self.threshold_small_px >= 0, f"threshold_small_px must be >= 0, got {self.threshold_small_px}")
         # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
         # zeros must be refused here rather than exhaust the machine's memory
         for name, limit in _UPPER_BOUNDS.items():
@@ -317,6 +326,7 @@ PHOTO_PRESET = {
     "pyramid_first_pass": True,
     "hnsw_ef": 24,
     "open_set": True,
+    "threshold_small_px": 110.0,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
 ``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: six template heights (56,

@@ -139,13 +139,21 @@ def _kept_classes(
     return classes, lut[cls]
 
 
-def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionParams) -> list[Detection]:
+def detections(
+    maps: HeatMaps, library: TemplateLibrary, params: RecognitionParams, level: float = 1.0
+) -> list[Detection]:
     """Turn heat-map maxima above ``params.threshold`` into soft detections.
+
+    ``level`` is the factor the photo was resized by (a pyramid level): view heights are divided by it to give
+    the product's height in the photo for ``threshold_small_px``.
 
     Notes
     -----
-    The maxima are taken on M(x) = max_S H_S(x). Going from the strongest down, a maximum whose centre lies
-    within ``overlap`` x the box of an accepted detection (on both axes) is the same object and is dropped;
+    The maxima are taken on M(x) = max_S H_S(x); a maximum is a candidate when it reaches ``threshold`` or,
+    with ``scale_invariant`` and ``threshold_small_px`` > 0, ``threshold`` x min(1, h / ``threshold_small_px``)
+    for the height h of its winning view (:class:`~.params.RecognitionParams`). Going from the strongest down, a
+    maximum whose centre lies within ``overlap`` x the box of an accepted detection (on both axes) is the same
+    object and is dropped;
     so overlapping evidence for different classes ends as ONE object. Its probabilities are
     p_S proportional to max of H_S within one sigma of the maximum, over every class, keeping the top-k and
     renormalizing them to sum to 1.
@@ -155,7 +163,10 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
     ch = maps.class_heat()
     best = ch.max(axis=0)
     r = max(1, round(params.sigma_px / maps.cell))
-    peaks = (best == maximum_filter(best, size=2 * r + 1, mode="constant")) & (best >= params.threshold)
+    ramp = params.threshold_small_px if params.scale_invariant else 0.0
+    ramp *= level  # compare view heights in this level's pixels
+    lowest = params.threshold * _ramp(float(library.boxes_px[:, :, 1].min()), ramp) if ramp > 0 else params.threshold
+    peaks = (best == maximum_filter(best, size=2 * r + 1, mode="constant")) & (best >= lowest)
     rows, cols = np.nonzero(peaks)
     order = np.argsort(-best[rows, cols], kind="stable")
     out: list[Detection] = []
@@ -166,6 +177,8 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
         c = int(maps.classes[a])
         si = int(np.argmax(maps.heat[a, :, rr, cc]))
         w, h = (float(v) for v in library.boxes_px[c, si])
+        if ramp > 0 and best[rr, cc] < params.threshold * _ramp(h, ramp):
+            continue  # a small view's peak below its share of the threshold: not a detection, suppresses nothing
         x, y = _refine(best, rr, cc, maps.cell)
         if any(
             abs(x - ax) < params.overlap * max(w, aw) and abs(y - ay) < params.overlap * max(h, ah)
@@ -182,6 +195,11 @@ def detections(maps: HeatMaps, library: TemplateLibrary, params: RecognitionPara
         if len(out) >= params.max_detections:
             break
     return out
+
+
+def _ramp(h: float, ramp_px: float) -> float:
+    """Share of the threshold a view ``h`` pixels high must reach: ``min(1, h / ramp_px)``."""
+    return min(1.0, h / ramp_px) if h > 0 else 1.0
 
 
 def _refine(m: NDArray[np.float32], r: int, c: int, cell: int) -> tuple[float, float]:

@@ -1,13 +1,14 @@
-"""recognize's own checks: an empty image pyramid is a ConfigError, never a bare assert."""
+"""recognize's own checks (an empty image pyramid is a ConfigError) and whole-image ranking without detections."""
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from retailmap.errors import ConfigError
-from retailmap.recognition import recognize
+from retailmap.recognition import rank_classes, recognize, recognize_frame
 
-from .synth import PARAMS, canvas
+from .synth import PARAMS, canvas, face_at_scale, paste
 
 
 def test_empty_pyramid_is_refused(synth_library):
@@ -18,3 +19,25 @@ def test_empty_pyramid_is_refused(synth_library):
     object.__setattr__(forced, "pyramid", ())
     with pytest.raises(ConfigError, match="at least one image scale"):
         recognize(canvas(), synth_library, forced)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_no_detection_ranks_by_whole_image_votes(synth_library, seed):
+    """With every detection held back (threshold out of reach) the votes summed over the image name the product.
+
+    ``Recognition.votes`` sums every match; the whole-image verification needs sparse features (none here), so
+    the ranking keeps to the heat maxima, led by the same product; a detection, when there is one, comes first.
+    """
+    img = paste(canvas(), face_at_scale(seed), (160, 120))
+    strict = dataclasses.replace(PARAMS, threshold=1e9, vote_floor=0.0)  # every class keeps its heat map
+    res = recognize_frame(img, synth_library, strict)
+    assert res.detections == []
+    assert res.votes is not None and res.votes.shape == (synth_library.n_classes,)
+    want = synth_library.product_ids.index(f"p{seed}")
+    assert int(np.argmax(res.votes)) == want
+    ranked = rank_classes(res, synth_library)
+    assert ranked[0] == f"p{seed}"
+    assert sorted(ranked) == sorted(synth_library.product_ids)
+    assert rank_classes(res, synth_library, img, strict) == ranked  # no sparse features: nothing to verify
+    normal = recognize_frame(img, synth_library, PARAMS)
+    assert normal.detections and rank_classes(normal, synth_library)[0] == normal.detections[0].probs[0][0]

@@ -30,7 +30,8 @@ def test_most_real_photos_right(shared_data, grocery_library):
     right = 0
     for cls in CLASSES:
         for path in sorted((shared_data / "products/grocery_store/photos" / cls).glob("*.jpg"))[:2]:
-            ranked = rank_classes(recognize_frame(cv2.imread(str(path)), grocery_library, PARAMS), grocery_library)
+            img = cv2.imread(str(path))
+            ranked = rank_classes(recognize_frame(img, grocery_library, PARAMS), grocery_library, img, PARAMS)
             right += ranked[0] == cls
             assert sorted(ranked) == sorted(CLASSES)
     assert right >= 8

@@ -7,7 +7,7 @@ from retailmap.recognition import recognize, recognize_frame
 from retailmap.recognition.library import TemplateLibrary
 from retailmap.recognition.nbnn import Matches
 from retailmap.recognition.params import RecognitionParams
-from retailmap.recognition.voting import detections, heat_maps
+from retailmap.recognition.voting import HeatMaps, detections, heat_maps
 
 from .synth import PARAMS, canvas, face_at_scale, paste
 
@@ -154,3 +154,22 @@ def test_no_votes_no_maps():
     empty = Matches(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.float32))
     maps = heat_maps(np.zeros((0, 2), np.float32), empty, lib, (100, 100), params)
     assert maps.heat.shape == (0, 1, 25, 25) and detections(maps, lib, params) == []
+
+
+def test_small_views_need_their_share_of_the_threshold():
+    """With ``threshold_small_px`` a peak of a view h px high needs threshold x h / threshold_small_px.
+
+    Only for photos (``scale_invariant``): robot frames keep one threshold. At a pyramid level f the view's
+    height in the photo is h / f, so a level 0.5 asks the full threshold of the same 40 px view.
+    """
+    lib = _tiny_library(1)  # one view, 40 px high
+    heat = np.zeros((1, 1, 25, 25), np.float32)
+    heat[0, 0, 12, 12] = 0.7
+    maps = HeatMaps(np.array([0]), heat, 4)
+    photo = RecognitionParams(threshold=1.0, scale_invariant=True, threshold_small_px=80.0)  # 40 px: needs 0.5
+    found = detections(maps, lib, photo)
+    assert len(found) == 1 and found[0].score == pytest.approx(0.7)
+    assert detections(maps, lib, dataclasses.replace(photo, threshold_small_px=0.0)) == []
+    assert detections(maps, lib, dataclasses.replace(photo, scale_invariant=False)) == []
+    assert detections(maps, lib, photo, level=0.5) == []  # 40 px at level 0.5: an 80 px product
+    assert detections(maps, lib, dataclasses.replace(photo, threshold_small_px=56.0)) == []  # needs 0.714 > 0.7
