@@ -171,10 +171,11 @@ def rank_classes(
 ) -> list[str]:
     """Rank every product for whole-image classification: the best detection's classes, then the rest.
 
-    The strongest detection's top-k come first in probability order. Without a detection, when the ``image``
-    is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo is taken to show
-    one product that fills it: the top-k products by vote weight over the whole image come first, re-weighted
-    by their homography inliers on the whole image. The remaining products follow by their heat-map maximum
+    The strongest detection's top-k come first in probability order; only detections that reach ``threshold``
+    count (a small view admitted by ``threshold_small_px`` is not a product filling the photo). Without one,
+    when the ``image`` is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo
+    is taken to show one product that fills it: the top-k products by vote weight over the whole image come
+    first, re-weighted by their homography inliers on the whole image. The remaining products follow by their heat-map maximum
     (products without votes last, in catalog order).
 
     Notes
@@ -186,11 +187,14 @@ def rank_classes(
     summed vote weight (the Local NBNN image classifier, McCann & Lowe 2012), re-weighted by homography
     inliers as a detection's are (:func:`~.verify.verify_checked`, no margin). On the Grocery Store tuning
     quarter (100 photos) 22 photos had no detection: 13 were right by the heat maximum, 10 by the vote sums
-    alone, 17 verified (benchmarks/RESULTS.md, "Product recognition").
+    alone, 17 verified; with ``threshold_small_px`` 2 of them had only a small ghost detection (a 56 px view on
+    a part of the product), hence only detections at the full threshold count (benchmarks/RESULTS.md,
+    "Product recognition").
     """
-    ranked: list[str] = [pid for pid, _ in result.detections[0].probs] if result.detections else []
     p = settings(library, params)
-    if not result.detections and image is not None and p.verify_top > 0 and result.votes is not None:
+    strong = [d for d in result.detections if d.score >= p.threshold]  # a small view's lowered share: not one
+    ranked: list[str] = [pid for pid, _ in strong[0].probs] if strong else []
+    if not strong and image is not None and p.verify_top > 0 and result.votes is not None:
         top = np.argsort(-result.votes, kind="stable")[: p.top_k]
         top = top[result.votes[top] > 0]
         if len(top):

@@ -177,8 +177,9 @@ class RecognitionParams:
         ``threshold`` x h / ``threshold_small_px`` (0: one threshold for every size). A product 20-25 px wide
         (60-70 px high cartons in a wide shot) holds few descriptors whose 24 px window lies inside it, so its
         vote weight per descriptor is lower than a larger product's: on 8 tuning wide shots the missed products
-        were 58-70 px high with heat 0.03-0.22 at threshold 0.2. With 110 px: recall 0.754 -> 0.813, precision
-        0.939 -> 0.932, products outside the catalog labelled 3 -> 6 of 94 (benchmarks/RESULTS.md).
+        were 58-70 px high with heat 0.03-0.22 at threshold 0.2. On 12 tuning wide shots (offline, one capture
+        at threshold 0.1) 110 px gave recall 0.803 -> 0.853, precision 0.944 -> 0.940, products outside the
+        catalog labelled 7 -> 10 of 145; 90 px 0.837 / 0.944 / 8; 140 px 0.862 / 0.923 / 16.
     """
 
     grid_step_px: int = 5
@@ -341,7 +342,9 @@ scenes, 24 products, CPU seconds): the halved image is searched only when the fi
 photo, precision unchanged (0.977), recall 0.869 -> 0.859. The 56 px view (K_w 4000 -> 4800): wide shots missed
 products of 59-65 px, below the 70 px view; on 15 tuning wide shots recall 0.657 -> 0.776 (0.812 with
 ``small_product_px``), precision 0.954 -> 0.951, products outside the catalog labelled 3 -> 7 of 167 (each the
-vanilla variant of a catalog yoghurt, same colours).
+vanilla variant of a catalog yoghurt, same colours). ``threshold_small_px`` 110: views under 110 px need
+threshold x h / 110 (12 tuning wide shots, offline from one capture: recall 0.803 -> 0.853, precision 0.944 ->
+0.940, outside the catalog labelled 7 -> 10 of 145; medium and close shots unchanged).
 Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
 of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are

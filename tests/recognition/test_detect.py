@@ -41,3 +41,17 @@ def test_no_detection_ranks_by_whole_image_votes(synth_library, seed):
     assert rank_classes(res, synth_library, img, strict) == ranked  # no sparse features: nothing to verify
     normal = recognize_frame(img, synth_library, PARAMS)
     assert normal.detections and rank_classes(normal, synth_library)[0] == normal.detections[0].probs[0][0]
+
+
+def test_detections_below_the_threshold_do_not_name_the_photo(synth_library):
+    """A detection under ``threshold`` (a small view admitted by ``threshold_small_px``) is not the photo's label.
+
+    The whole-image ranking treats it as if nothing had been detected: the ranking equals the one without it.
+    """
+    img = paste(canvas(), face_at_scale(2), (160, 120))
+    res = recognize_frame(img, synth_library, dataclasses.replace(PARAMS, vote_floor=0.0))
+    assert res.detections
+    ghost = dataclasses.replace(res.detections[0], score=0.5 * PARAMS.threshold, probs=(("p3", 1.0),))
+    weak = res._replace(detections=[ghost])
+    assert rank_classes(weak, synth_library) == rank_classes(res._replace(detections=[]), synth_library)
+    assert rank_classes(weak, synth_library)[0] == "p2"
