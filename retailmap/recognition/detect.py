@@ -175,8 +175,8 @@ def rank_classes(
     count (a small view admitted by ``threshold_small_px`` is not a product filling the photo). Without one,
     when the ``image`` is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo
     is taken to show one product that fills it: the top-k products by vote weight over the whole image come
-    first, re-weighted by their homography inliers on the whole image. The remaining products follow by their heat-map maximum
-    (products without votes last, in catalog order).
+    first, re-weighted by their homography inliers on the whole image. The remaining products follow by their
+    heat-map maximum (products without votes last, in catalog order).
 
     Notes
     -----
