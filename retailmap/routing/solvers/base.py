@@ -51,6 +51,9 @@ class SolverParams:
         Give the exact solver an LKH tour as its first upper bound (it then often only has to prove it).
     max_cut_rounds
         Most LP cut rounds before the exact solver switches to the MIP phase.
+    portfolio_min_n
+        From this many ATSP vertices on, on a machine with two or more cores, the exact solver's MIP phase runs
+        a second copy (HiGHS presolve on) in a worker process and stops at the first proof; ``0`` = never.
     """
 
     time_limit_s: float = 60.0
@@ -58,12 +61,14 @@ class SolverParams:
     lkh_max_trials: int | None = None
     seed_exact_with_lkh: bool = True
     max_cut_rounds: int = 200
+    portfolio_min_n: int = 40
 
     def __post_init__(self) -> None:
         check(self.time_limit_s > 0, f"time_limit_s {self.time_limit_s} must be > 0")
         check(self.lkh_runs >= 1, f"lkh_runs {self.lkh_runs} must be >= 1")
         check(self.lkh_max_trials is None or self.lkh_max_trials >= 1, "lkh_max_trials must be >= 1 or None")
         check(self.max_cut_rounds >= 0, f"max_cut_rounds {self.max_cut_rounds} must be >= 0")
+        check(self.portfolio_min_n >= 0, f"portfolio_min_n {self.portfolio_min_n} must be >= 0")
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -1,0 +1,120 @@
+"""Two copies of the exact solver's MIP rounds side by side on two cores; the first proof ends both.
+
+HiGHS's branch-and-bound runs on one thread (with ``threads = 2`` its second thread got 0.5 of 15 CPU s on the
+``large`` preset, measured), so the second core is used by a second, differently configured copy of the
+rounds (:class:`~.mip_rounds.MipConfig`: presolve on) in a worker process. Their running times differ by
+instance (presolve helps p43, hurts P80-10-1.0), so the pair finishes with the faster one. The worker dies
+with its parent (:func:`retailmap.workers.worker_pool`) and is killed as soon as the parent is done.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import time
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...workers import terminate_pool, worker_pool
+from .base import Clock
+from .mip_rounds import Best, MipConfig, mip_rounds
+
+__all__ = ["available_cores", "portfolio_rounds"]
+
+log = logging.getLogger(__name__)
+
+_GRACE_S = 0.5  # how long the parent waits past the deadline for the worker's last bound
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _job(
+    costs: NDArray[np.int64],
+    lp_value: float,
+    rc: NDArray[np.float64],
+    cut_masks: list[NDArray[np.bool_]],
+    tour: NDArray[np.int64],
+    seconds: float,
+    config: MipConfig,
+) -> tuple[int, NDArray[np.int64] | None]:
+    """The worker's copy of the rounds: its bound and best tour (returned early only when it proved)."""
+    best = Best(costs)
+    best.offer(tour)
+    mip_rounds(costs, lp_value, rc, cut_masks, best, time.monotonic() + seconds, config=config)
+    return best.bound, best.tour
+
+
+def _merge(best: Best, future: Future[tuple[int, NDArray[np.int64] | None]], timeout: float) -> None:
+    """Take the worker's tour and bound into ``best`` if it answered within ``timeout`` seconds."""
+    try:
+        bound, tour = future.result(timeout=timeout)
+    except FutureTimeout:
+        return
+    except Exception as exc:  # a worker that broke costs the proof its second copy, not the answer
+        log.warning("exact: the second MIP copy failed (%s); kept this process's result", exc)
+        return
+    if tour is not None:
+        best.offer(tour)
+    best.raise_bound(min(bound, best.cost if best.cost is not None else bound))
+
+
+def _proven_elsewhere(future: Future[tuple[int, NDArray[np.int64] | None]], best: Best) -> bool:
+    if not future.done() or future.exception() is not None:
+        return False
+    bound, tour = future.result()
+    return tour is not None and bound >= int(best.costs[tour, np.roll(tour, -1)].sum())
+
+
+def portfolio_rounds(
+    costs: NDArray[np.int64],
+    lp_value: float,
+    rc: NDArray[np.float64],
+    cut_masks: list[NDArray[np.bool_]],
+    best: Best,
+    deadline: float,
+    clock: Clock = time.monotonic,
+) -> None:
+    """Run :func:`~.mip_rounds.mip_rounds` here (presolve off) and in a worker (presolve on); stop at the first proof.
+
+    Falls back to this process alone when no worker can be started (e.g. inside a daemonic process).
+    The answer is as valid as either copy's: both bounds are bounds of the same ATSP, both tours are tours,
+    so the larger bound and the cheaper tour are kept.
+    """
+    if best.tour is None or multiprocessing.current_process().daemon:
+        mip_rounds(costs, lp_value, rc, cut_masks, best, deadline, clock)
+        return
+    with worker_pool(1) as pool:
+        future = _submit(pool, costs, lp_value, rc, cut_masks, best.tour, deadline - clock())
+        if future is None:
+            mip_rounds(costs, lp_value, rc, cut_masks, best, deadline, clock)
+            return
+        mip_rounds(costs, lp_value, rc, cut_masks, best, deadline, clock, stop=lambda: _proven_elsewhere(future, best))
+        _merge(best, future, 0.0 if best.proven else max(0.0, deadline - clock()) + _GRACE_S)
+        log.debug("exact: MIP portfolio done, %s", "worker first" if future.done() else "this process first")
+        terminate_pool(pool)
+
+
+def _submit(
+    pool: ProcessPoolExecutor,
+    costs: NDArray[np.int64],
+    lp_value: float,
+    rc: NDArray[np.float64],
+    cut_masks: list[NDArray[np.bool_]],
+    tour: NDArray[np.int64],
+    seconds: float,
+) -> Future[tuple[int, NDArray[np.int64] | None]] | None:
+    try:
+        return pool.submit(_job, costs, lp_value, rc, cut_masks, tour, seconds, MipConfig(presolve=True))
+    except (OSError, RuntimeError) as exc:  # pragma: no cover - no process could be started
+        log.warning("exact: no worker for the second MIP copy (%s); one copy only", exc)
+        return None

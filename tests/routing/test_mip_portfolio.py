@@ -1,0 +1,84 @@
+"""The exact solver's MIP rounds in two configurations and the two-copy portfolio that stops at the first proof."""
+
+from __future__ import annotations
+
+import logging
+import time
+from concurrent.futures import Future
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from retailmap.routing import SolverParams, read_atsp, solve_atsp
+from retailmap.routing.solvers import exact, greedy, lkh
+from retailmap.routing.solvers.arc_model import ArcModel
+from retailmap.routing.solvers.base import make_problem
+from retailmap.routing.solvers.mip_portfolio import _merge, _proven_elsewhere, available_cores
+from retailmap.routing.solvers.mip_rounds import Best, MipConfig, mip_rounds
+from retailmap.routing.transforms import stsp_to_atsp_tour, tour_cost
+
+RY48P_OPTIMUM = 14422  # TSPLIB; its LP bound is below it, so the proof needs the MIP rounds
+
+
+def _after_lp(shared_data: Path) -> tuple[np.ndarray, float, np.ndarray, list[np.ndarray], Best]:
+    """ry48p after the exact solver's LP phase and its LKH tour: what the MIP rounds start from."""
+    costs = read_atsp(shared_data / "tsplib" / "ry48p.atsp").costs
+    best = Best(costs)
+    first = greedy.nearest_neighbour_tour(costs)
+    best.offer(first)
+    model = ArcModel.build(costs, *exact._core(costs, first))
+    lp_value = exact._lp_phase(model, best, SolverParams(), time.monotonic() + 60.0, time.monotonic)
+    assert lp_value is not None and lp_value < RY48P_OPTIMUM
+    seeded = lkh.solve(make_problem(costs), SolverParams(time_limit_s=30.0), rng=np.random.default_rng(0))
+    best.offer(stsp_to_atsp_tour(seeded.tour, costs.shape[0]))
+    return costs, lp_value, model.reduced_costs(), [c.mask for c in model.cuts], best
+
+
+@pytest.mark.parametrize("presolve", [False, True], ids=["presolve off", "presolve on"])
+def test_each_copy_of_the_rounds_proves_the_optimum(shared_data: Path, presolve: bool) -> None:
+    """Both configurations the portfolio runs prove ry48p's published optimum on their own."""
+    costs, lp_value, rc, masks, best = _after_lp(shared_data)
+    mip_rounds(costs, lp_value, rc, masks, best, time.monotonic() + 120.0, config=MipConfig(presolve=presolve))
+    assert best.proven and best.cost == best.bound == RY48P_OPTIMUM
+    assert best.tour is not None and tour_cost(costs, best.tour) == RY48P_OPTIMUM
+
+
+def test_a_proof_elsewhere_stops_the_rounds_here(shared_data: Path) -> None:
+    """With ``stop`` true from the start no round runs; the other copy's proof is then merged in."""
+    costs, lp_value, rc, masks, best = _after_lp(shared_data)
+    bound_before, tour = best.bound, best.tour
+    assert tour is not None and not best.proven
+    mip_rounds(costs, lp_value, rc, masks, best, time.monotonic() + 120.0, stop=lambda: True)
+    assert best.bound == bound_before and not best.proven
+    done: Future[tuple[int, np.ndarray | None]] = Future()
+    done.set_result((int(tour_cost(costs, tour)), tour))
+    assert _proven_elsewhere(done, best)
+    _merge(best, done, 0.0)
+    assert best.proven and best.bound == tour_cost(costs, tour)
+
+
+def test_a_broken_worker_leaves_this_process_answer(caplog: pytest.LogCaptureFixture) -> None:
+    """A worker that raised neither stops the rounds here nor changes the tour or the bound; it is logged."""
+    costs = np.array([[0, 1, 5], [5, 0, 1], [1, 5, 0]], dtype=np.int64)
+    best = Best(costs)
+    best.offer(np.array([0, 1, 2]))
+    best.raise_bound(2.0)
+    broken: Future[tuple[int, np.ndarray | None]] = Future()
+    broken.set_exception(RuntimeError("worker died"))
+    assert not _proven_elsewhere(broken, best)
+    with caplog.at_level(logging.WARNING):
+        _merge(best, broken, 0.0)
+    assert best.cost == 3 and best.bound == 2
+    assert "second MIP copy failed" in caplog.text
+
+
+@pytest.mark.skipif(available_cores() < 2, reason="the portfolio needs two cores")
+def test_the_portfolio_proves_the_optimum(shared_data: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """Through solve_atsp with the portfolio on (a worker process), ry48p ends proven at its optimum."""
+    costs = read_atsp(shared_data / "tsplib" / "ry48p.atsp").costs
+    with caplog.at_level(logging.DEBUG, logger="retailmap.routing.solvers.mip_portfolio"):
+        result = solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=120.0, portfolio_min_n=2), rng=0)
+    assert "MIP portfolio done" in caplog.text
+    assert result.optimal and result.cost == result.lower_bound == RY48P_OPTIMUM
+    assert tour_cost(costs, result.tour) == RY48P_OPTIMUM
