@@ -38,14 +38,20 @@ def _cpu() -> float:
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def large_main(write: bool) -> None:
-    """Plan the large preset and two bigger unit grids under a 60 s limit and report proofs and wall time."""
+def large_main(write: bool, only: str | None = None) -> None:
+    """Plan the large preset and two bigger unit grids under a 60 s limit and report proofs and wall time.
+
+    ``only`` keeps the stores whose name contains it (a smoke run; nothing is written then).
+    """
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     stores = {
         "large preset": preset("large"),
         "large units, 8 x 9 grid": instances.store_params(8, 9),
         "large units, 10 x 12 grid": instances.store_params(10, 12),
     }
+    if only is not None:
+        stores = {k: v for k, v in stores.items() if only in k}
+        write = False
     rows, proven, inside, notes = [], 0, 0, []
     for name, params in stores.items():
         grid = rasterize(params, layout_units(params), name=name)
@@ -100,9 +106,10 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--large", action="store_true", help="the real-store-scale stores instead")
+    ap.add_argument("--only", help="with --large: the stores whose name contains this (a smoke run, writes nothing)")
     args = ap.parse_args()
     if args.large:
-        large_main(not args.no_write)
+        large_main(not args.no_write, args.only)
         return
     rows = []
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())

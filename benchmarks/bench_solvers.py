@@ -6,6 +6,7 @@ Targets: every TSPLIB instance proven optimal in under 30 s (rbg323 included), e
 
     PYTHONPATH=. python benchmarks/bench_solvers.py [--repeats 3] [--time-limit 60] [--no-write]
     PYTHONPATH=. python benchmarks/bench_solvers.py --scale [--no-write]
+    PYTHONPATH=. python benchmarks/bench_solvers.py --repeats 1 --only p43 P80-10-1.0   (a smoke run, writes nothing)
 
 ``--scale`` instead solves bigger instances with the default solver ``auto`` under the issue's time limits and
 writes the section ``## ATSP and DRPP at scale``: rbg323 and stacker-crane ATSPs of the rbg family's structure
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import tempfile
 import time
@@ -46,6 +48,7 @@ class Row:
     bound: int | None
     optimal: bool
     seconds: float
+    cpu: float
     lkh_cost: int
     lkh_seconds: float
     greedy_cost: int
@@ -55,23 +58,34 @@ def _table(path: Path, sep: str | None) -> list[list[str]]:
     return [line.split(sep) for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its finished children (LKH, the exact solver's second MIP copy)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _solve_all(costs: np.ndarray, offset: int, repeats: int, time_limit: float) -> tuple:
+    cpu0 = _cpu()
     runs = [
         solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=time_limit), rng=0) for _ in range(repeats)
     ]
+    cpu = (_cpu() - cpu0) / repeats
     exact = runs[-1]
     lkh = solve_atsp(costs, solver="lkh", params=SolverParams(time_limit_s=time_limit), rng=0)
     greedy = solve_atsp(costs, solver="greedy")
     bound = None if exact.lower_bound is None else exact.lower_bound + offset
     seconds = statistics.median(r.seconds for r in runs)
-    return exact, bound, seconds, lkh, greedy
+    return exact, bound, seconds, cpu, lkh, greedy
 
 
-def run(repeats: int, time_limit: float) -> list[Row]:
+def run(repeats: int, time_limit: float, only: set[str] | None = None) -> list[Row]:
     rows = []
     for name, _, opt in _table(DATA / "tsplib" / "OPTIMA.txt", None):
+        if only is not None and name not in only:
+            continue
         inst = read_atsp(DATA / "tsplib" / f"{name}.atsp")
-        exact, bound, seconds, lkh, greedy = _solve_all(inst.costs, 0, repeats, time_limit)
+        exact, bound, seconds, cpu, lkh, greedy = _solve_all(inst.costs, 0, repeats, time_limit)
         rows.append(
             Row(
                 "ATSP",
@@ -82,6 +96,7 @@ def run(repeats: int, time_limit: float) -> list[Row]:
                 bound,
                 exact.optimal,
                 seconds,
+                cpu,
                 lkh.cost,
                 lkh.seconds,
                 greedy.cost,
@@ -89,11 +104,14 @@ def run(repeats: int, time_limit: float) -> list[Row]:
         )
         print(_line(rows[-1]), flush=True)
     for name, _, _, opt in _table(DATA / "drpp" / "OPTIMA.tsv", "\t"):
+        if only is not None and name not in only:
+            continue
         inst = read_drpp(DATA / "drpp" / name)
         start = time.monotonic()
         transform, paths = campos_to_atsp(inst)
         prep = time.monotonic() - start
-        exact, bound, seconds, lkh, greedy = _solve_all(transform.costs, transform.required_total, repeats, time_limit)
+        offset = transform.required_total
+        exact, bound, seconds, cpu, lkh, greedy = _solve_all(transform.costs, offset, repeats, time_limit)
         walk = expand_walk(inst, paths, tour_to_arc_order(transform, exact.tour))
         if walk.cost != transform.route_cost(exact.cost):
             raise RuntimeError(f"{name}: expanded walk costs {walk.cost}, the tour {transform.route_cost(exact.cost)}")
@@ -107,6 +125,7 @@ def run(repeats: int, time_limit: float) -> list[Row]:
                 bound,
                 exact.optimal,
                 seconds + prep,
+                cpu,
                 transform.route_cost(lkh.cost),
                 lkh.seconds,
                 transform.route_cost(greedy.cost),
@@ -117,8 +136,9 @@ def run(repeats: int, time_limit: float) -> list[Row]:
 
 
 HEADER = (
-    "| kind | instance | n | optimum | exact cost | bound | optimal? | exact s | lkh cost | lkh s | greedy cost |\n"
-    "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|"
+    "| kind | instance | n | optimum | exact cost | bound | optimal? | exact s | exact CPU s | lkh cost | lkh s | "
+    "greedy cost |\n"
+    "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|---:|"
 )
 
 
@@ -126,27 +146,44 @@ def _line(r: Row) -> str:
     ok = "yes" if r.optimal and r.cost == r.optimum else "**NO**"
     return (
         f"| {r.kind} | {r.name} | {r.n} | {r.optimum} | {r.cost} | {r.bound} | {ok} | {r.seconds:.2f} | "
-        f"{r.lkh_cost} | {r.lkh_seconds:.2f} | {r.greedy_cost} |"
+        f"{r.cpu:.2f} | {r.lkh_cost} | {r.lkh_seconds:.2f} | {r.greedy_cost} |"
     )
 
 
-def report(rows: list[Row], repeats: int) -> str:
+def _speed_lines(atsp: list[Row], drpp: list[Row]) -> list[str]:
+    """The findings on time, for the kinds that were run (a smoke run with ``--only`` may lack one)."""
+    out = []
+    if atsp:
+        out.append(
+            f"- TSPLIB exact: max {max(r.seconds for r in atsp):.2f} s (target < 30 s), median "
+            f"{statistics.median(r.seconds for r in atsp):.2f} s; rbg323 "
+            f"{next((r.seconds for r in atsp if r.name == 'rbg323'), float('nan')):.2f} s; CPU max "
+            f"{max(r.cpu for r in atsp):.2f} s ({max(atsp, key=lambda r: r.cpu).name})."
+        )
+    if drpp:
+        out.append(
+            f"- DRPP P80 exact: max {max(r.seconds for r in drpp):.2f} s (target < 10 s), median "
+            f"{statistics.median(r.seconds for r in drpp):.2f} s; CPU max {max(r.cpu for r in drpp):.2f} s "
+            f"({max(drpp, key=lambda r: r.cpu).name})."
+        )
+    return out
+
+
+def report(rows: list[Row], repeats: int, load: str) -> str:
     atsp = [r for r in rows if r.kind == "ATSP"]
     drpp = [r for r in rows if r.kind == "DRPP"]
     all_ok = all(r.optimal and r.cost == r.optimum for r in rows)
     lkh_opt = sum(r.lkh_cost == r.optimum for r in rows)
     gap = [100.0 * (r.greedy_cost - r.optimum) / r.optimum for r in rows if r.optimum]
     lines = [
-        machine() + f" Exact seconds = median of {repeats} runs (DRPP: + shortest paths).",
+        machine() + f" Load average at the start: {load}. Exact seconds = median of {repeats} runs (DRPP: + "
+        "shortest paths); exact CPU s = CPU seconds per run of this process and its children (LKH; from 40 vertices "
+        "on, the second MIP copy in a worker process), the figure that does not depend on the machine's load.",
         "Every instance goes ATSP -> 3-node STSP -> solver -> decode -> verify; DRPP costs are total closed-route "
         "costs (required arcs included), DRPP n = ATSP vertices = required arcs.",
         "",
         f"- All {len(rows)} instances proven optimal at the published optimum: {'yes' if all_ok else 'NO'}.",
-        f"- TSPLIB exact: max {max(r.seconds for r in atsp):.2f} s (target < 30 s), median "
-        f"{statistics.median(r.seconds for r in atsp):.2f} s; rbg323 "
-        f"{next(r.seconds for r in atsp if r.name == 'rbg323'):.2f} s.",
-        f"- DRPP P80 exact: max {max(r.seconds for r in drpp):.2f} s (target < 10 s), median "
-        f"{statistics.median(r.seconds for r in drpp):.2f} s.",
+        *_speed_lines(atsp, drpp),
         f"- LKH (1 run, no proof) hit the optimum on {lkh_opt}/{len(rows)}; greedy (nearest unvisited) is "
         f"{statistics.median(gap):.1f} % above the optimum (median).",
         "",
@@ -170,13 +207,14 @@ class ScaleRow:
     bound: int | None
     optimal: bool
     wall: float
+    cpu: float
     limit: float
 
     def line(self) -> str:
         gap = "" if self.bound is None or self.cost == 0 else f"{100.0 * (self.cost - self.bound) / self.cost:.3f}"
         return (
             f"| {self.kind} | {self.name} | {self.n} | {self.cost} | {self.bound} | {gap} | "
-            f"{'yes' if self.optimal else '**no**'} | {self.wall:.1f} | {self.limit:.0f} | "
+            f"{'yes' if self.optimal else '**no**'} | {self.wall:.1f} | {self.cpu:.1f} | {self.limit:.0f} | "
             f"{'yes' if self.within else '**NO**'} |"
         )
 
@@ -190,14 +228,15 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
     atsp = [("rbg323 (TSPLIB)", read_atsp(DATA / "tsplib" / "rbg323.atsp").costs)]
     atsp += [(f"stacker-crane n={n} seed 0", instances.stacker_crane_atsp(n, 0)) for n in (358, 403, 443)]
     for name, costs in atsp:
-        t = time.monotonic()
+        t, cpu = time.monotonic(), _cpu()
         r = solve_atsp(costs, params=SolverParams(time_limit_s=30.0), rng=0)
-        rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, time.monotonic() - t, 30))
+        wall, cpu = time.monotonic() - t, _cpu() - cpu
+        rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, wall, cpu, 30))
         print(rows[-1].line(), flush=True)
     for v in (160, 200, 240):
         for seed in (0, 1):
             path = instances.campos_drpp(tmp / f"C{v}-{seed}", v, v // 8, seed, parallel=seed == 1)
-            t = time.monotonic()
+            t, cpu = time.monotonic(), _cpu()
             inst = read_drpp(path)
             transform, paths = campos_to_atsp(inst)
             left = 60.0 - (time.monotonic() - t)
@@ -206,7 +245,8 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
             bound = None if r.lower_bound is None else transform.route_cost(r.lower_bound)
             name = f"Campos-style V={v} seed {seed}" + (" (parallel arcs)" if seed == 1 else "")
             n = transform.costs.shape[0]
-            rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, time.monotonic() - t, 60))
+            wall, cpu = time.monotonic() - t, _cpu() - cpu
+            rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, wall, cpu, 60))
             print(rows[-1].line(), flush=True)
     return rows
 
@@ -218,14 +258,15 @@ def scale_report(rows: list[ScaleRow], load: str) -> str:
     return "\n".join(
         [
             machine() + f" Load average at the start: {load}. Solver `auto` (exact on the whole budget).",
-            "Wall s = the whole solve: transform and LKH included; DRPP also reading the file and shortest paths.",
+            "Wall s = the whole solve: transform and LKH included; DRPP also reading the file and shortest paths. "
+            "CPU s = this process and its children (LKH, the second MIP copy) over the same span.",
             "",
             f"- Proven optimal: {proven}/{len(rows)}; within the limit + {OVERSHOOT_S:.0f} s: {inside}/{len(rows)}; "
             f"slowest relative to its limit: {worst.name}, {worst.wall:.1f} s of {worst.limit:.0f} s.",
             "- Stacker-crane instances stand in for rbg358/403/443 (same family structure, not those instances).",
             "",
-            "| kind | instance | n | cost | bound | gap % | proven | wall s | limit s | within |",
-            "|---|---|---:|---:|---:|---:|:---:|---:|---:|:---:|",
+            "| kind | instance | n | cost | bound | gap % | proven | wall s | CPU s | limit s | within |",
+            "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|:---:|",
             *(r.line() for r in rows),
             "",
         ]
@@ -238,9 +279,10 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--scale", action="store_true", help="the generated at-scale instances instead")
+    ap.add_argument("--only", nargs="+", help="these shared instances only (a smoke run; implies --no-write)")
     args = ap.parse_args()
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     if args.scale:
-        load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
         with tempfile.TemporaryDirectory() as tmp:
             text = scale_report(_scale_rows(Path(tmp)), load)
         print(text)
@@ -248,11 +290,11 @@ def main() -> None:
             write_section(SCALE_SECTION, text)
         return
     print(HEADER)
-    rows = run(args.repeats, args.time_limit)
-    text = report(rows, args.repeats)
+    rows = run(args.repeats, args.time_limit, None if args.only is None else set(args.only))
+    text = report(rows, args.repeats, load)
     print()
     print(text)
-    if not args.no_write:
+    if not args.no_write and args.only is None:
         write_section(SECTION, text)
 
 
