@@ -49,6 +49,7 @@ class Row:
     optimal: bool
     seconds: float
     cpu: float
+    own_cpu: float
     lkh_cost: int
     lkh_seconds: float
     greedy_cost: int
@@ -60,23 +61,28 @@ def _table(path: Path, sep: str | None) -> list[list[str]]:
 
 def _cpu() -> float:
     """CPU seconds of this process and its finished children (LKH, the exact solver's second MIP copy)."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    return _own_cpu() + kids.ru_utime + kids.ru_stime
+
+
+def _own_cpu() -> float:
+    """CPU seconds of this process alone: about the wall time of its solves on an idle machine."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
 
 
 def _solve_all(costs: np.ndarray, offset: int, repeats: int, time_limit: float) -> tuple:
-    cpu0 = _cpu()
+    cpu0, own0 = _cpu(), _own_cpu()
     runs = [
         solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=time_limit), rng=0) for _ in range(repeats)
     ]
-    cpu = (_cpu() - cpu0) / repeats
+    cpu, own = (_cpu() - cpu0) / repeats, (_own_cpu() - own0) / repeats
     exact = runs[-1]
     lkh = solve_atsp(costs, solver="lkh", params=SolverParams(time_limit_s=time_limit), rng=0)
     greedy = solve_atsp(costs, solver="greedy")
     bound = None if exact.lower_bound is None else exact.lower_bound + offset
     seconds = statistics.median(r.seconds for r in runs)
-    return exact, bound, seconds, cpu, lkh, greedy
+    return exact, bound, seconds, (cpu, own), lkh, greedy
 
 
 def run(repeats: int, time_limit: float, only: set[str] | None = None) -> list[Row]:
@@ -96,7 +102,7 @@ def run(repeats: int, time_limit: float, only: set[str] | None = None) -> list[R
                 bound,
                 exact.optimal,
                 seconds,
-                cpu,
+                *cpu,
                 lkh.cost,
                 lkh.seconds,
                 greedy.cost,
@@ -125,7 +131,7 @@ def run(repeats: int, time_limit: float, only: set[str] | None = None) -> list[R
                 bound,
                 exact.optimal,
                 seconds + prep,
-                cpu,
+                *cpu,
                 transform.route_cost(lkh.cost),
                 lkh.seconds,
                 transform.route_cost(greedy.cost),
@@ -136,9 +142,10 @@ def run(repeats: int, time_limit: float, only: set[str] | None = None) -> list[R
 
 
 HEADER = (
-    "| kind | instance | n | optimum | exact cost | bound | optimal? | exact s | exact CPU s | lkh cost | lkh s | "
+    "| kind | instance | n | optimum | exact cost | bound | optimal? | exact s | exact CPU s | own CPU s | lkh cost | "
+    "lkh s | "
     "greedy cost |\n"
-    "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|---:|"
+    "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|---:|---:|"
 )
 
 
@@ -146,7 +153,7 @@ def _line(r: Row) -> str:
     ok = "yes" if r.optimal and r.cost == r.optimum else "**NO**"
     return (
         f"| {r.kind} | {r.name} | {r.n} | {r.optimum} | {r.cost} | {r.bound} | {ok} | {r.seconds:.2f} | "
-        f"{r.cpu:.2f} | {r.lkh_cost} | {r.lkh_seconds:.2f} | {r.greedy_cost} |"
+        f"{r.cpu:.2f} | {r.own_cpu:.2f} | {r.lkh_cost} | {r.lkh_seconds:.2f} | {r.greedy_cost} |"
     )
 
 
@@ -157,14 +164,14 @@ def _speed_lines(atsp: list[Row], drpp: list[Row]) -> list[str]:
         out.append(
             f"- TSPLIB exact: max {max(r.seconds for r in atsp):.2f} s (target < 30 s), median "
             f"{statistics.median(r.seconds for r in atsp):.2f} s; rbg323 "
-            f"{next((r.seconds for r in atsp if r.name == 'rbg323'), float('nan')):.2f} s; CPU max "
-            f"{max(r.cpu for r in atsp):.2f} s ({max(atsp, key=lambda r: r.cpu).name})."
+            f"{next((r.seconds for r in atsp if r.name == 'rbg323'), float('nan')):.2f} s; own CPU max "
+            f"{max(r.own_cpu for r in atsp):.2f} s ({max(atsp, key=lambda r: r.own_cpu).name})."
         )
     if drpp:
         out.append(
             f"- DRPP P80 exact: max {max(r.seconds for r in drpp):.2f} s (target < 10 s), median "
-            f"{statistics.median(r.seconds for r in drpp):.2f} s; CPU max {max(r.cpu for r in drpp):.2f} s "
-            f"({max(drpp, key=lambda r: r.cpu).name})."
+            f"{statistics.median(r.seconds for r in drpp):.2f} s; own CPU max {max(r.own_cpu for r in drpp):.2f} s "
+            f"({max(drpp, key=lambda r: r.own_cpu).name})."
         )
     return out
 
@@ -178,7 +185,9 @@ def report(rows: list[Row], repeats: int, load: str) -> str:
     lines = [
         machine() + f" Load average at the start: {load}. Exact seconds = median of {repeats} runs (DRPP: + "
         "shortest paths); exact CPU s = CPU seconds per run of this process and its children (LKH; from 40 vertices "
-        "on, the second MIP copy in a worker process), the figure that does not depend on the machine's load.",
+        "on, the second MIP copy in a worker process); own CPU s = this process alone, which works from start to "
+        "proof, so about the exact seconds of an idle 2-core machine (plus LKH's part). Both do not depend on the "
+        "machine's load.",
         "Every instance goes ATSP -> 3-node STSP -> solver -> decode -> verify; DRPP costs are total closed-route "
         "costs (required arcs included), DRPP n = ATSP vertices = required arcs.",
         "",
@@ -208,14 +217,15 @@ class ScaleRow:
     optimal: bool
     wall: float
     cpu: float
+    own_cpu: float
     limit: float
 
     def line(self) -> str:
         gap = "" if self.bound is None or self.cost == 0 else f"{100.0 * (self.cost - self.bound) / self.cost:.3f}"
         return (
             f"| {self.kind} | {self.name} | {self.n} | {self.cost} | {self.bound} | {gap} | "
-            f"{'yes' if self.optimal else '**no**'} | {self.wall:.1f} | {self.cpu:.1f} | {self.limit:.0f} | "
-            f"{'yes' if self.within else '**NO**'} |"
+            f"{'yes' if self.optimal else '**no**'} | {self.wall:.1f} | {self.cpu:.1f} | {self.own_cpu:.1f} | "
+            f"{self.limit:.0f} | {'yes' if self.within else '**NO**'} |"
         )
 
     @property
@@ -228,15 +238,15 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
     atsp = [("rbg323 (TSPLIB)", read_atsp(DATA / "tsplib" / "rbg323.atsp").costs)]
     atsp += [(f"stacker-crane n={n} seed 0", instances.stacker_crane_atsp(n, 0)) for n in (358, 403, 443)]
     for name, costs in atsp:
-        t, cpu = time.monotonic(), _cpu()
+        t, cpu, own = time.monotonic(), _cpu(), _own_cpu()
         r = solve_atsp(costs, params=SolverParams(time_limit_s=30.0), rng=0)
-        wall, cpu = time.monotonic() - t, _cpu() - cpu
-        rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, wall, cpu, 30))
+        wall, cpu, own = time.monotonic() - t, _cpu() - cpu, _own_cpu() - own
+        rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, wall, cpu, own, 30))
         print(rows[-1].line(), flush=True)
     for v in (160, 200, 240):
         for seed in (0, 1):
             path = instances.campos_drpp(tmp / f"C{v}-{seed}", v, v // 8, seed, parallel=seed == 1)
-            t, cpu = time.monotonic(), _cpu()
+            t, cpu, own = time.monotonic(), _cpu(), _own_cpu()
             inst = read_drpp(path)
             transform, paths = campos_to_atsp(inst)
             left = 60.0 - (time.monotonic() - t)
@@ -245,8 +255,8 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
             bound = None if r.lower_bound is None else transform.route_cost(r.lower_bound)
             name = f"Campos-style V={v} seed {seed}" + (" (parallel arcs)" if seed == 1 else "")
             n = transform.costs.shape[0]
-            wall, cpu = time.monotonic() - t, _cpu() - cpu
-            rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, wall, cpu, 60))
+            wall, cpu, own = time.monotonic() - t, _cpu() - cpu, _own_cpu() - own
+            rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, wall, cpu, own, 60))
             print(rows[-1].line(), flush=True)
     return rows
 
@@ -259,14 +269,15 @@ def scale_report(rows: list[ScaleRow], load: str) -> str:
         [
             machine() + f" Load average at the start: {load}. Solver `auto` (exact on the whole budget).",
             "Wall s = the whole solve: transform and LKH included; DRPP also reading the file and shortest paths. "
-            "CPU s = this process and its children (LKH, the second MIP copy) over the same span.",
+            "CPU s = this process and its children (LKH, the second MIP copy) over the same span; own CPU s = this "
+            "process alone.",
             "",
             f"- Proven optimal: {proven}/{len(rows)}; within the limit + {OVERSHOOT_S:.0f} s: {inside}/{len(rows)}; "
             f"slowest relative to its limit: {worst.name}, {worst.wall:.1f} s of {worst.limit:.0f} s.",
             "- Stacker-crane instances stand in for rbg358/403/443 (same family structure, not those instances).",
             "",
-            "| kind | instance | n | cost | bound | gap % | proven | wall s | CPU s | limit s | within |",
-            "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|:---:|",
+            "| kind | instance | n | cost | bound | gap % | proven | wall s | CPU s | own CPU s | limit s | within |",
+            "|---|---|---:|---:|---:|---:|:---:|---:|---:|---:|---:|:---:|",
             *(r.line() for r in rows),
             "",
         ]
