@@ -33,9 +33,13 @@ OVERSHOOT_S = 2.0  # stated: tracing the path after the solve may end this much 
 
 
 def _cpu() -> float:
-    own = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    return _own_cpu() + kids.ru_utime + kids.ru_stime
+
+
+def _own_cpu() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
 
 
 def large_main(write: bool, only: str | None = None) -> None:
@@ -55,9 +59,9 @@ def large_main(write: bool, only: str | None = None) -> None:
     rows, proven, inside, notes = [], 0, 0, []
     for name, params in stores.items():
         grid = rasterize(params, layout_units(params), name=name)
-        t, cpu0 = time.perf_counter(), _cpu()
+        t, cpu0, own0 = time.perf_counter(), _cpu(), _own_cpu()
         r = plan_route(grid, solver_params=SolverParams(time_limit_s=LARGE_LIMIT_S)).route
-        wall, cpu = time.perf_counter() - t, _cpu() - cpu0
+        wall, cpu, own = time.perf_counter() - t, _cpu() - cpu0, _own_cpu() - own0
         bound = r.lower_bound_m
         gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
         proven += r.optimal
@@ -65,7 +69,7 @@ def large_main(write: bool, only: str | None = None) -> None:
         notes += [f"- {name}: {w}." for w in r.warnings]
         rows.append(
             f"| {name} | {len(r.segments)} | {r.cost_m:.2f} | {'' if bound is None else f'{bound:.2f}'} | {gap} | "
-            f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | {cpu:.1f} | "
+            f"{'yes' if r.optimal else '**no**'} | {r.solver} | {wall:.1f} | {cpu:.1f} | {own:.1f} | "
             f"{'yes' if wall <= LARGE_LIMIT_S + OVERSHOOT_S else '**NO**'} |"
         )
         print(rows[-1], flush=True)
@@ -75,16 +79,19 @@ def large_main(write: bool, only: str | None = None) -> None:
             "",
             f"Solver `auto`, `--time-limit {LARGE_LIMIT_S:.0f}` for the whole plan (extraction and distances "
             "included). The bigger grids are the `large` preset's units in more rows and columns "
-            "(`benchmarks/instances.py`). CPU s = this process and its LKH children: what the plan costs on an "
-            "idle machine, where wall time on a loaded one is longer and leaves the solver less of the limit.",
+            "(`benchmarks/instances.py`). CPU s = this process and its children (LKH; the exact solver's second MIP "
+            "copy, which runs beside this process on the second core): what the plan costs, where wall time on a "
+            "loaded machine is longer and leaves the solver less of the limit; own CPU s = this process alone, "
+            "busy from start to end, so about the wall time of an idle 2-core machine.",
             "",
             f"- Proven optimal: {proven}/{len(rows)}; plan finished within {LARGE_LIMIT_S:.0f} s + "
             f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}.",
             "- What the plans degraded to fit the limit (each plan's own warnings):" + ("" if notes else " none."),
             *notes,
             "",
-            "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | CPU s | within limit |",
-            "|---|---:|---:|---:|---:|:---:|---|---:|---:|:---:|",
+            "| store | sides | route m | bound m | gap % | proven | solver | plan wall s | CPU s | own CPU s | "
+            "within limit |",
+            "|---|---:|---:|---:|---:|:---:|---|---:|---:|---:|:---:|",
             *rows,
         ]
     )
