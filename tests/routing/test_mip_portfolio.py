@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import time
 from concurrent.futures import Future
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from retailmap.errors import ConfigError
 from retailmap.routing import SolverParams, read_atsp, solve_atsp
 from retailmap.routing.solvers import exact, greedy, lkh
 from retailmap.routing.solvers.arc_model import ArcModel
@@ -19,6 +21,9 @@ from retailmap.routing.solvers.mip_rounds import Best, MipConfig, mip_rounds
 from retailmap.routing.transforms import stsp_to_atsp_tour, tour_cost
 
 RY48P_OPTIMUM = 14422  # TSPLIB; its LP bound is below it, so the proof needs the MIP rounds
+P43_OPTIMUM = 5620
+# stated: the wait for the worker's last bound (0.5 s), killing it, and LKH's child on a loaded machine
+PORTFOLIO_OVERSHOOT_S = 2.5
 
 
 def _after_lp(shared_data: Path) -> tuple[np.ndarray, float, np.ndarray, list[np.ndarray], Best]:
@@ -82,3 +87,24 @@ def test_the_portfolio_proves_the_optimum(shared_data: Path, caplog: pytest.LogC
     assert "MIP portfolio done" in caplog.text
     assert result.optimal and result.cost == result.lower_bound == RY48P_OPTIMUM
     assert tour_cost(costs, result.tour) == RY48P_OPTIMUM
+
+
+@pytest.mark.skipif(available_cores() < 2, reason="the portfolio needs two cores")
+def test_the_portfolio_keeps_the_time_limit_and_leaves_no_worker(
+    shared_data: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Stopped by the limit in its MIP phase (p43 needs 3-7 CPU s): ends in time, bound valid, no worker left."""
+    costs = read_atsp(shared_data / "tsplib" / "p43.atsp").costs
+    start = time.monotonic()
+    with caplog.at_level(logging.DEBUG, logger="retailmap.routing.solvers.mip_portfolio"):
+        result = solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=1.5, portfolio_min_n=2), rng=0)
+    assert time.monotonic() - start < 1.5 + PORTFOLIO_OVERSHOOT_S
+    assert "MIP portfolio done" in caplog.text
+    assert result.lower_bound is not None and result.lower_bound <= P43_OPTIMUM <= result.cost
+    assert multiprocessing.active_children() == []
+
+
+def test_portfolio_min_n_is_validated() -> None:
+    """A negative threshold is refused like every other solver parameter."""
+    with pytest.raises(ConfigError, match="portfolio_min_n"):
+        SolverParams(portfolio_min_n=-1)
