@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import logging
 import multiprocessing
+import os
+import signal
 import time
 from concurrent.futures import Future
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -14,6 +17,7 @@ import pytest
 from retailmap.errors import ConfigError
 from retailmap.routing import SolverParams, read_atsp, solve_atsp
 from retailmap.routing.solvers import exact, greedy, lkh
+from retailmap.routing.solvers import mip_rounds as mip_rounds_module
 from retailmap.routing.solvers.arc_model import ArcModel
 from retailmap.routing.solvers.base import make_problem
 from retailmap.routing.solvers.mip_portfolio import _merge, _proven_elsewhere, available_cores
@@ -108,3 +112,26 @@ def test_portfolio_min_n_is_validated() -> None:
     """A negative threshold is refused like every other solver parameter."""
     with pytest.raises(ConfigError, match="portfolio_min_n"):
         SolverParams(portfolio_min_n=-1)
+
+
+def test_ctrl_c_during_a_mip_round_is_raised_not_swallowed(shared_data: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """SIGINT arriving while HiGHS runs a callback ends the solve with KeyboardInterrupt (HiGHS would swallow it).
+
+    The signal is sent from inside the first integer-solution callback, the moment that lost it before.
+    """
+    costs = read_atsp(shared_data / "tsplib" / "p43.atsp").costs
+    original = mip_rounds_module._Harvest.on_solution
+    sent: list[bool] = []
+
+    def on_solution(self: Any, event: Any) -> None:
+        if not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+        original(self, event)
+
+    monkeypatch.setattr(mip_rounds_module._Harvest, "on_solution", on_solution)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=60.0, portfolio_min_n=0), rng=0)
+    assert sent and time.monotonic() - start < 30.0
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

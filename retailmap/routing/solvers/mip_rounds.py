@@ -7,10 +7,13 @@ two differently configured copies side by side (:mod:`.mip_portfolio`) and stops
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -103,11 +106,18 @@ def _with_unions(masks: list[NDArray[np.bool_]]) -> list[NDArray[np.bool_]]:
 
 
 class _Harvest:
-    """MIP callbacks: every integer solution found on the way is offered, its subtours kept as cuts; and a stop."""
+    """MIP callbacks: integer solutions offered and their subtours kept as cuts; a stop; signals carried out.
+
+    HiGHS swallows an exception raised while one of its callbacks runs Python code and goes on (or returns as
+    if interrupted), so a ``KeyboardInterrupt`` or the CLI's SIGTERM exception must not be raised there:
+    :func:`_signals_held` records SIGINT / SIGTERM instead, the interrupt callback stops the solve, and the
+    signal is raised again once HiGHS has returned.
+    """
 
     def __init__(self, mip: ArcModel, best: Best, stop: Callable[[], bool] | None) -> None:
         self.mip, self.best, self.stop = mip, best, stop
         self.masks: list[NDArray[np.bool_]] = []
+        self.signals: list[int] = []
 
     def on_solution(self, event: Any) -> None:
         x = np.asarray(event.data_out.mip_solution, dtype=np.float64)
@@ -116,8 +126,29 @@ class _Harvest:
             self.masks.extend(np.isin(np.arange(self.mip.n), c) for c in cycles)
 
     def on_interrupt(self, event: Any) -> None:
-        if self.stop is not None and self.stop():
+        if self.signals or (self.stop is not None and self.stop()):
             event.interrupt()
+
+
+@contextlib.contextmanager
+def _signals_held(harvest: _Harvest) -> Iterator[None]:
+    """While HiGHS runs, record SIGINT / SIGTERM in ``harvest.signals``; afterwards deliver them as usual."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        previous = signal.getsignal(sig)
+        if previous not in (signal.SIG_IGN, None):
+            held[sig] = signal.signal(sig, lambda signum, _frame: harvest.signals.append(signum))
+    try:
+        yield
+    finally:
+        for sig, previous in held.items():
+            signal.signal(sig, previous)
+        for signum in dict.fromkeys(harvest.signals):
+            harvest.signals.clear()
+            signal.raise_signal(signum)  # the handler it was meant for runs now, outside HiGHS
 
 
 def _build_mip(
@@ -183,12 +214,12 @@ def mip_rounds(
     h = mip.highs
     harvest = _Harvest(mip, best, stop)
     h.cbMipSolution += harvest.on_solution
-    if stop is not None:
-        h.cbMipInterrupt += harvest.on_interrupt
+    h.cbMipInterrupt += harvest.on_interrupt
     while clock() < deadline and not best.proven and not (stop is not None and stop()):
         h.setOptionValue("objective_bound", best.cost - 0.5)
         harvest.masks = []
-        finished, x = run(h, deadline - clock(), mip=True)
+        with _signals_held(harvest):
+            finished, x = run(h, deadline - clock(), mip=True)
         status = h.getModelStatus()
         if status == highspy.HighsModelStatus.kInfeasible:
             best.raise_bound(best.cost)  # no tour below the incumbent among the arcs left: it is optimal
