@@ -51,7 +51,7 @@ class FacingCheck:
     department_id: str
 
 
-def _place(row: PlanogramRow, sides: Sequence[SideRecord]) -> tuple[SideRecord, float, float] | None:
+def place_row(row: PlanogramRow, sides: Sequence[SideRecord]) -> tuple[SideRecord, float, float] | None:
     """The run side a planogram row lies on and its interval along it."""
     if row.ends is None:
         side = next((s for s in sides if s.side_id == row.side_id), None)
@@ -90,7 +90,7 @@ def check_compliance(
     meta: dict[int, tuple[str, SideRecord]] = {}
     warnings: list[str] = []
     for row in rows:
-        got = _place(row, sides)
+        got = place_row(row, sides)
         if got is None:
             warnings.append(
                 f"planogram row side {row.side_id} {row.start_m:.2f}-{row.end_m:.2f} m lies on no side of the run"

@@ -4,19 +4,23 @@
 metres)::
 
     {"version": 1, "store": NAME, "run": {"seq", "run_id"}, "compared_with_runs": [seq, ...],
-     "summary": {"department_changes", "products_moved", "gaps", "new_products"},
+     "summary": {"department_changes", "products_moved", "gaps", "new_products", "possible_moves",
+                 "not_seen_facings"},
      "departments": [{"kind", "side_id", "department_id", "department_name", "start_m", "end_m", "gained_m",
                       "lost_m", "change_m", "start_position", "end_position"}],
-     "summary": {..., "possible_moves"},
      "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position", "probability",
                          "replaced_product_id", "evidence": "exchange",
                          "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
      "possible_moves": [... the same, "evidence": "emptied" (the place it left is a gap) | "none"],
-     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings"}],
+     "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings",
+               "basis": "confirmed" | "planogram", "evidence": {"frames_in_view", "clear_views", "edge_fraction",
+               "verdict"} | null}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
-     "not_seen": [{"side_id", "level", "start_m", "end_m", "facings", "start_position", "end_position"}],
+     "not_seen": [{"side_id", "level", "start_m", "end_m", "facings", "start_position", "end_position"}
+                  + for a single facing {"position", "expected_product_id", "name", "basis", "reason",
+                  "evidence"}],
      "gap_tolerance": {"position_noise_m": float | null, "matched_objects", "tolerance_m"},
      "warnings": [...]}
 
@@ -27,7 +31,11 @@ are as often misread neighbours as real moves: a hint to check, not a change
 
 ``not_filmed`` lists the stretches of confirmed departments the latest run did not film (whole sides
 included): nothing there was compared. ``not_seen`` lists rows of confirmed facings on one level the latest
-run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps.
+run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps; and single
+candidate gaps the run's frames did not show empty (``reason`` ``stocked``: packaging seen there, ``hidden``:
+no clear view, ``no_frames``: the upload is gone; :mod:`retailmap.memory.gap_evidence`): check them.
+``gaps`` are the facings the frames showed empty, ``basis`` ``confirmed`` (a slot earlier runs confirmed) or
+``planogram`` (planned there, never confirmed).
 ``gap_tolerance`` is the latest run's measured position noise and the tolerance gaps were judged with
 (:mod:`retailmap.memory.gaps`).
 
@@ -45,6 +53,7 @@ from typing import Any, TypedDict
 
 from .changes import ChangeReport
 from .confidence import Slot
+from .shelf_view import FacingView
 
 VERSION = 1
 GAP_BGR = (0, 0, 230)
@@ -86,6 +95,14 @@ def _place(s: Slot) -> dict[str, Any]:
             "position": _xy(s.position)}  # fmt: skip
 
 
+def _view(v: FacingView | None) -> dict[str, Any] | None:
+    """What the run's frames showed of a facing (:class:`~retailmap.memory.shelf_view.FacingView`)."""
+    if v is None:
+        return None
+    ef = None if v.edge_fraction is None else round(v.edge_fraction, 4)
+    return {"frames_in_view": v.in_view, "clear_views": v.clear, "edge_fraction": ef, "verdict": v.verdict}
+
+
 def changes_document(
     report: ChangeReport, department_names: dict[str, str], product_names: dict[str, str]
 ) -> ChangesDocument:
@@ -112,7 +129,8 @@ def changes_document(
     possible = [m for m in all_moves if m["evidence"] != "exchange"]
     gaps = [
         {**_place(g.slot), "expected_product_id": g.slot.product_id,
-         "name": product_names.get(g.slot.product_id, g.slot.product_id), "facings": 1}
+         "name": product_names.get(g.slot.product_id, g.slot.product_id), "facings": 1, "basis": g.basis,
+         "evidence": _view(g.view)}
         for g in report.gaps
     ]  # fmt: skip
     tol = report.gap_tolerance
@@ -128,6 +146,17 @@ def changes_document(
          "end_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.end_m))}
         for u in report.unseen
     ]  # fmt: skip
+    for n in report.not_seen:
+        side = sides.get(n.slot.side_id)
+        unseen.append(
+            {"side_id": n.slot.side_id, "level": n.slot.level, "start_m": _r(n.slot.start_m),
+             "end_m": _r(n.slot.end_m), "facings": 1,
+             "start_position": None if side is None else _xy(side.point(n.slot.start_m)),
+             "end_position": None if side is None else _xy(side.point(n.slot.end_m)),
+             "position": _xy(n.slot.position), "expected_product_id": n.slot.product_id,
+             "name": product_names.get(n.slot.product_id, n.slot.product_id), "basis": n.basis,
+             "reason": n.reason, "evidence": _view(n.view)}
+        )  # fmt: skip
     new = [
         {"product_id": n.obj.product_id, "name": product_names.get(n.obj.product_id, n.obj.product_id),
          "reason": n.reason, "probability": _r(n.obj.probability), "side_id": n.obj.side_id, "level": n.obj.level,
@@ -145,6 +174,7 @@ def changes_document(
             "gaps": len(gaps),
             "new_products": len(new),
             "possible_moves": len(possible),
+            "not_seen_facings": len(report.not_seen),
         },
         "departments": deps,
         "products_moved": moves,
@@ -183,6 +213,13 @@ def write_changes_csv(doc: ChangesDocument, path: Path) -> Path:
         for g in doc["gaps"]:
             w.writerow(["gap", "out_of_stock", g["side_id"], g["level"], g["start_m"], g["end_m"], *g["position"],
                         g["expected_product_id"], f"{g['facings']} facing(s) empty"])  # fmt: skip
+        for u in doc["not_seen"]:
+            if "reason" in u:  # a facing (rows of facings not seen are warnings)
+                ev = u["evidence"] or {}
+                w.writerow(["not_seen", u["reason"], u["side_id"], u["level"], u["start_m"], u["end_m"],
+                            *u["position"], u["expected_product_id"],
+                            f"{u['basis']}; clear views {ev.get('clear_views', 0)}, edge share "
+                            f"{ev.get('edge_fraction')}: check it"])  # fmt: skip
         for n in doc["new_products"]:
             w.writerow(["product", n["reason"], n["side_id"], n["level"], n["start_m"], n["end_m"], *n["position"],
                         n["product_id"], f"p = {n['probability']:.2f}"])  # fmt: skip

@@ -103,6 +103,11 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
     gaps_true = ch["emptied"]
     g_right = sum(any(_close(g["position"], t, g["level"]) for t in gaps_true) for g in doc["gaps"])
     g_found = sum(any(_close(g["position"], t, g["level"]) for g in doc["gaps"]) for t in gaps_true)
+    facings = [u for u in doc["not_seen"] if "reason" in u]
+    missed = [t for t in gaps_true if not any(_close(g["position"], t, g["level"]) for g in doc["gaps"])]
+    # true gaps the report missed but listed to check, by why the frames did not show them empty
+    listed = {r: sum(any(u["reason"] == r and _close(u["position"], t, u["level"]) for u in facings) for t in missed)
+              for r in ("stocked", "hidden", "no_frames")}  # fmt: skip
     mv_true = ch["products_moved"]
 
     def mv_match(m: dict[str, Any], t: dict[str, Any]) -> bool:
@@ -124,6 +129,9 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
         "gaps_true": len(gaps_true),
         "gap_precision_pct": _pct(g_right, len(doc["gaps"])),
         "gap_recall_pct": _pct(g_found, len(gaps_true)),
+        "not_seen_facings_reported": len(facings),
+        "true_gaps_listed_hidden": listed["hidden"] + listed["no_frames"],
+        "true_gaps_listed_stocked": listed["stocked"],
         "products_moved_reported": len(doc["products_moved"]),
         "products_moved_true": len(mv_true),
         "products_moved_right": n_right(confirmed),

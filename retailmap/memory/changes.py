@@ -26,18 +26,29 @@ The report is a :class:`ChangeReport`; :mod:`retailmap.memory.change_files` writ
 
 from __future__ import annotations
 
+import logging
 import math
 import sqlite3
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
+from ..catalog import load_catalog
+from ..compliance import place_row
 from ..config import check
-from ..errors import InputError
+from ..errors import InputError, RetailmapError
+from ..inputs import load_json
+from ..mapping.projection import ProjectionParams
+from ..planogram import PlanogramRow, read_planogram
 from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
+from .gap_evidence import NotSeen, judge_candidates, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
+from .shelf_view import ViewParams, open_run_views
 from .state import replay_state, run_ids, run_records, store_sides
 
 
@@ -60,8 +71,14 @@ class ChangeParams:
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
     gaps
-        When an unseen confirmed facing is a gap (sub-table ``[changes.gaps]``):
+        When an unseen confirmed facing is a gap candidate (sub-table ``[changes.gaps]``):
         :class:`retailmap.memory.gaps.GapParams`.
+    views
+        How a candidate is looked at in the run's frames (sub-table ``[changes.views]``):
+        :class:`retailmap.memory.shelf_view.ViewParams`.
+    shelf_levels_m
+        ``(z_min, z_max)`` of each shelf level; empty: the ones ``process`` places objects with
+        (``[projection] shelf_levels_m``' default).
     """
 
     min_department_change_m: float = 0.45
@@ -69,6 +86,8 @@ class ChangeParams:
     min_move_m: float = 0.3
     unsure_probability: float = 0.2
     gaps: GapParams = field(default_factory=GapParams)
+    views: ViewParams = field(default_factory=ViewParams)
+    shelf_levels_m: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         check(self.min_department_change_m > 0, "min_department_change_m must be > 0")
@@ -76,7 +95,15 @@ class ChangeParams:
         check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
         check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
+        check(isinstance(self.views, ViewParams), "views must be a ViewParams ([changes.views] table)")
+        check(all(len(lv) == 2 and lv[0] < lv[1] for lv in self.shelf_levels_m), "shelf levels need z_min < z_max")
+        object.__setattr__(self, "shelf_levels_m", tuple(tuple(map(float, lv)) for lv in self.shelf_levels_m))
 
+
+log = logging.getLogger(__name__)
+
+#: Judges gap candidates ``(slot, basis)`` given the run's shift per side and the gap tolerance.
+Look = Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[NotSeen]]]
 
 #: What the latest run saw at the place a moved product left (:class:`ProductMove`).
 MOVE_EVIDENCE = ("exchange", "emptied", "none")
@@ -128,6 +155,7 @@ class ChangeReport:
     not_filmed: tuple[tuple[int, float, float], ...] = ()
     gap_tolerance: GapTolerance | None = None
     unseen: tuple[UnseenRow, ...] = ()
+    not_seen: tuple[NotSeen, ...] = ()
 
 
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
@@ -177,14 +205,29 @@ def compare(
     objects: tuple[ObjectRecord, ...],
     params: ChangeParams,
     confidence: ConfidenceParams,
-) -> tuple[list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow]]:
+    plan: Sequence[tuple[PlanogramRow, SideRecord, float, float]] = (),
+    look: Look | None = None,
+) -> tuple[
+    list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow],
+    list[NotSeen],
+]:  # fmt: skip
     """Compare one run with a confirmed state (the rules of the module notes).
+
+    Parameters
+    ----------
+    plan
+        The planogram's rows placed on the run's sides (row, side, start_m, end_m): planned facings no run
+        confirmed are gap candidates too.
+    look
+        Judges the gap candidates by the run's frames (:func:`retailmap.memory.gap_evidence.judge_candidates`
+        with its inputs bound): called with the candidates ``(slot, basis)``, the run's shift per side and
+        the gap tolerance. None: every candidate is a gap (no frames looked at; for unit tests of the rules).
 
     Returns
     -------
     tuple
-        Department changes, products moved, gaps, new products, the gap tolerance used and the rows of
-        confirmed facings not seen (not judged).
+        Department changes, products moved, gaps, new products, the gap tolerance used, the rows of
+        confirmed facings not seen (not judged) and the candidates the frames did not show empty.
     """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
@@ -198,6 +241,14 @@ def compare(
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
     gaps, tol, unseen = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    cands = [(g.slot, "confirmed") for g in gaps]
+    planned = planogram_candidates(plan, prior, spans, objects, shift, depts, tol.tolerance_m)
+    cands += [(f, "planogram") for f in planned]
+    not_seen: list[NotSeen] = []
+    if look is None:
+        gaps = [Gap(s, b) for s, b in cands]
+    else:
+        gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
     moves: list[ProductMove] = []
 
@@ -246,7 +297,7 @@ def compare(
             and not _in_changed(o.side_id, centre, depts)
         ):
             new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, tol, unseen
+    return depts, moves, gaps, new, tol, unseen, not_seen
 
 
 def store_changes(
@@ -283,12 +334,36 @@ def store_changes(
         for o in objects
     )  # fmt: skip
     sides = store_sides(conn, sid)
-    depts, moves, gaps, new, tol, unseen = compare(prior, sides, spans, objects, p, cp)
+    run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
+    inputs = _run_inputs(run_dir)
+    plan, heights, notes = _plan_and_heights(inputs.get("catalog"), sides)
+    frames = open_run_views(run_dir, inputs.get("upload"))
+    if isinstance(frames, str):
+        notes.append(f"gaps not verified in the run's frames ({frames}): every candidate is listed as not seen")
+    levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
+
+    def look(cands: list[tuple[Slot, str]], shift: Mapping[int, float], tol_m: float) -> tuple[Any, Any]:
+        return judge_candidates(cands, sides, shift, tol_m, levels, heights,
+                                None if isinstance(frames, str) else frames, p.views)  # fmt: skip
+
+    if not p.views.verify:
+        notes = [n for n in notes if "not verified" not in n]
+        notes.append("gaps not verified in the run's frames ([changes.views] verify = false): detections only")
+    depts, moves, gaps, new, tol, unseen, not_seen = compare(
+        prior, sides, spans, objects, p, cp, plan, look if p.views.verify else None
+    )
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = confirmed_spans(prior)
     unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = [u.warning() for u in unseen]
+    warnings = [*notes, *(u.warning() for u in unseen)]
+    if not_seen:
+        why = {r: sum(1 for n in not_seen if n.reason == r) for r in ("stocked", "hidden", "no_frames")}
+        warnings.append(
+            f"{len(not_seen)} facing(s) not recognized but not shown empty by the frames, not reported as gaps "
+            f"(check them): {why['stocked']} with packaging seen there, {why['hidden']} hidden or not seen whole"
+            + (f", {why['no_frames']} not verifiable" if why["no_frames"] else "")
+        )
     if unfilmed:
         warnings.append(
             f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
@@ -300,4 +375,45 @@ def store_changes(
             warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol, tuple(unseen))  # fmt: skip
+                        tol, tuple(unseen), tuple(not_seen))  # fmt: skip
+
+
+def _run_inputs(run_dir: Path) -> dict[str, Path]:
+    """The upload and catalog a run was processed from (``report.json`` ``inputs``), where they still are."""
+    report = run_dir / "report.json"
+    doc: Any = load_json(report) if report.exists() else {}
+    out = {}
+    for key in ("upload", "catalog"):
+        value = (doc.get("inputs") or {}).get(key) if isinstance(doc, dict) else None
+        if value:
+            cands = [Path(value), run_dir / value, run_dir.parent / value]
+            out[key] = next((c for c in cands if c.exists()), Path(value))
+    return out
+
+
+def _plan_and_heights(
+    catalog: Path | None, sides: Sequence[SideRecord]
+) -> tuple[list[tuple[PlanogramRow, SideRecord, float, float]], dict[str, float], list[str]]:
+    """The planogram beside the run's catalog (``planogram.csv``) placed on the sides, product heights, notes."""
+    if catalog is None or not catalog.exists():
+        return [], {}, [f"catalog {catalog} not found: no planogram, facings looked at up to their level's top"]
+    notes: list[str] = []
+    try:
+        heights = {q.id: q.height_m for q in load_catalog(catalog, verify_images=False).products}
+    except RetailmapError as exc:
+        heights = {}
+        notes.append(f"catalog not readable ({exc}): facings looked at up to their level's top")
+    plan_file = catalog / "planogram.csv"
+    if not plan_file.exists():
+        return [], heights, notes
+    try:
+        rows = read_planogram(plan_file)
+    except RetailmapError as exc:
+        return [], heights, [*notes, f"planogram not used ({exc})"]
+    plan = []
+    for row in rows:
+        got = place_row(row, sides)
+        if got is not None:
+            plan.append((row, *got))
+    log.info("planogram %s: %d of %d rows placed on the store's sides", plan_file, len(plan), len(rows))
+    return plan, heights, notes

@@ -1,6 +1,7 @@
-"""Gaps (out of stock): confirmed facings that the latest run filmed and found empty.
+"""Gap candidates (out of stock): confirmed facings that the latest run filmed and did not see.
 
-A confirmed product slot is a **gap** when the latest run
+A confirmed product slot is a **candidate gap** (a gap once the run's frames show it empty:
+:mod:`retailmap.memory.gap_evidence`) when the latest run
 
 1. filmed its place: the slot's centre lies in a department span the run segmented on that side (``process``
    cuts stretches it did not film out of the spans) and inside the stretch its objects on that side cover, at
@@ -37,6 +38,7 @@ from ..config import check
 from .confidence import Slot, StoreState, filmed_intervals
 from .diff import DepartmentChange
 from .run_docs import ObjectRecord, SpanRecord
+from .shelf_view import FacingView
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,9 +81,16 @@ class GapParams:
 
 @dataclass(frozen=True, slots=True)
 class Gap:
-    """An empty facing: the confirmed ``slot`` (its product expected there) not seen by the latest run."""
+    """An empty facing: ``slot`` (its product expected there) not seen by the latest run.
+
+    ``basis`` is ``confirmed`` (a slot of the confirmed state) or ``planogram`` (a planned facing no run
+    confirmed; its interval is in the latest run's frame); ``view`` what the run's frames showed there
+    (:mod:`retailmap.memory.gap_evidence`; None for a candidate not looked at).
+    """
 
     slot: Slot
+    basis: str = "confirmed"
+    view: FacingView | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -86,3 +86,10 @@ def write_synthetic_run(
     report = {"inputs": {"map": str(map_path), "catalog": str(catalog_path)}, "frames": {"used": 100}}
     (out / "report.json").write_text(json.dumps(report, indent=1))
     return out
+
+
+def detections_only(tmp: Path) -> Path:
+    """A ``--config`` file for ``changes`` on synthetic runs (no upload to look at): gaps on detections alone."""
+    cfg = tmp / "detections_only.toml"
+    cfg.write_text("[changes.views]\nverify = false\n")
+    return cfg

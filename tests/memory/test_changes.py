@@ -22,7 +22,7 @@ from retailmap.memory.run_docs import read_run
 from retailmap.sim.revisit import RevisitParams, revisit_store
 from retailmap.sim.truth import truth_document
 
-from .synth import write_synthetic_run
+from .synth import detections_only, write_synthetic_run
 
 
 def _truth(store: Any, changes: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -67,7 +67,7 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
     for r in (r1, r2):
         assert main(["history", "add", str(r), "--db", str(db), "--store", "s"]) == 0
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out), "--truth",
-                 str(tmp_path / "truth2.json")]) == 0  # fmt: skip
+                 str(tmp_path / "truth2.json"), "--config", str(detections_only(tmp_path))]) == 0  # fmt: skip
     m = json.loads((out / "metrics.json").read_text())
     assert m["department_changes_true"] >= 4
     assert m["department_change_precision_pct"] == 100.0 and m["department_change_recall_pct"] == 100.0
@@ -94,7 +94,8 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
     doc = json.loads((out / "changes.json").read_text())
     assert doc["summary"] == {
-        "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0
+        "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0,
+        "not_seen_facings": 0,
     }  # fmt: skip
     assert any("side 0 level 0" in w for w in doc["warnings"])
     assert [(u["side_id"], u["level"]) for u in doc["not_seen"]] == [(0, 0)]
@@ -104,8 +105,10 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
 
 
-def test_single_missed_facing_is_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
-    """One confirmed facing unseen among seen neighbours is reported as a gap, at its side, level and place."""
+def test_single_missed_facing_without_frames_is_listed_not_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
+    """One confirmed facing unseen among seen neighbours is a gap candidate; the run has no upload to show it
+    empty, so it is listed in ``not_seen`` (reason ``no_frames``) at its side, level and place, with a warning,
+    and no gap is reported."""
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
     db, out = tmp_path / "s.db", tmp_path / "changes"
     q = store0["truth"]["products"][10]
@@ -114,18 +117,22 @@ def test_single_missed_facing_is_a_gap(store0: dict[str, Any], tmp_path: Path) -
         run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
         assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
     assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
-    gaps = json.loads((out / "changes.json").read_text())["gaps"]
-    assert [(g["side_id"], g["level"], g["expected_product_id"]) for g in gaps] == [
-        (q["side_id"], q["level"], q["product_id"])
+    doc = json.loads((out / "changes.json").read_text())
+    assert doc["gaps"] == []
+    facings = [u for u in doc["not_seen"] if "reason" in u]
+    assert [(u["side_id"], u["level"], u["expected_product_id"], u["reason"]) for u in facings] == [
+        (q["side_id"], q["level"], q["product_id"], "no_frames")
     ]
-    assert abs(gaps[0]["position"][0] - q["position"][0]) + abs(gaps[0]["position"][1] - q["position"][1]) < 1e-3
+    assert abs(facings[0]["position"][0] - q["position"][0]) + abs(facings[0]["position"][1] - q["position"][1]) < 1e-3
+    assert any("not verified in the run's frames" in w for w in doc["warnings"])
+    assert "not_seen,no_frames" in (out / "changes.csv").read_text()
 
 
 def _compare(base: Path, latest: Path) -> tuple[list[Any], Any]:
     """Fold ``base`` into an empty state and compare ``latest`` with it (the library path of ``changes``)."""
     r0, r1 = read_run(base), read_run(latest)
     state, _ = fold_run(StoreState(), 1, r0.sides, r0.spans, r0.objects)
-    _d, _m, gaps, _n, tol, _w = compare(state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams())
+    _d, _m, gaps, _n, tol, _w, _u = compare(state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams())
     return gaps, tol
 
 

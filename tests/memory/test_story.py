@@ -11,7 +11,7 @@ import pytest
 
 from retailmap.cli import main
 
-from .synth import write_synthetic_run
+from .synth import detections_only, write_synthetic_run
 
 SMALL = """[store]
 floor_width_m = 8.0
@@ -49,8 +49,10 @@ def _story(tmp: Path, *, process: bool) -> dict[str, Path]:
         assert main(["history", "add", str(run), "--db", str(db), "--store", "small"]) == 0
         runs.append(run)
     out = tmp / "changes"
+    # synthetic runs have no frames to show a gap empty: the fast story judges gaps on the detections alone
+    verify = [] if process else ["--config", str(detections_only(tmp))]
     assert main(["changes", "--db", str(db), "--store", "small", "--out", str(out), "--truth",
-                 str(d2 / "truth.json")]) == 0  # fmt: skip
+                 str(d2 / "truth.json"), *verify]) == 0  # fmt: skip
     emptied = json.loads((d2 / "truth.json").read_text())["changes"]["emptied"][0]["product_id"]
     assert main(["find", emptied, "--db", str(db), "--store", "small", "--json", str(tmp / "find.json")]) == 0
     comp = tmp / "compliance"

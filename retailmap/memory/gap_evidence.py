@@ -1,0 +1,149 @@
+"""Gaps need evidence: the latest run's frames must show the shelf back where a facing should be.
+
+:func:`~retailmap.memory.gaps.find_gaps` names the **candidates**: confirmed facings the latest run filmed
+and did not recognize. Facings the planogram lists but no earlier run confirmed (a facing at a side's end the
+base run missed) are candidates too (:func:`planogram_candidates`), judged against the plan: the store is
+meant to hold them, so an empty one is out of stock. Every candidate is then looked at in the run's own frames
+(:mod:`retailmap.memory.shelf_view`):
+
+- ``empty`` (seen clear in enough frames, the plain shelf back showing): a **gap**;
+- ``stocked`` (seen clear, printed packaging there that the run did not recognize) or ``not_seen`` (hidden
+  behind something at laser height, or never whole in a frame): a :class:`NotSeen` item, listed to check and
+  never a gap. Without the run's upload nothing can be verified: every candidate is ``not_seen`` (reason
+  ``no_frames``) and the report warns.
+
+The facing looked at is the candidate's interval shortened by the run's gap tolerance at both ends, from the
+level's floor up to the product's height (catalog; packs stand on the shelf), so the rectangle holds only the
+product's own place.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from ..planogram import PlanogramRow
+from ..upload.records import PoseTrack, Upload
+from .confidence import Slot, StoreState
+from .diff import DepartmentChange
+from .gaps import Gap, _covered, _in_changed, _in_spans
+from .run_docs import ObjectRecord, SideRecord, SpanRecord
+from .shelf_view import Facing, FacingView, ViewParams, look_at_facings
+
+#: Why a candidate is not a gap (:class:`NotSeen`).
+NOT_SEEN_REASONS = ("stocked", "hidden", "no_frames")
+
+
+@dataclass(frozen=True, slots=True)
+class NotSeen:
+    """A candidate gap the run's frames do not show empty: ``reason`` in :data:`NOT_SEEN_REASONS`.
+
+    ``slot`` is the facing (a confirmed slot, or for ``basis`` ``planogram`` a slot made from the plan's row,
+    number -1); ``view`` what the frames showed (None without frames).
+    """
+
+    slot: Slot
+    basis: str
+    reason: str
+    view: FacingView | None
+
+
+def plan_slot(row: PlanogramRow, k: int, side: SideRecord, start_m: float, end_m: float) -> Slot:
+    """Facing ``k`` of a planogram row placed on ``side`` at ``[start_m, end_m]`` (its row's interval) as a slot."""
+    w = (end_m - start_m) / row.facings
+    a, b = start_m + k * w, start_m + (k + 1) * w
+    return Slot(-1, side.side_id, row.level, a, b, side.point((a + b) / 2), row.product_id, 0, 0.0, -1)
+
+
+def planogram_candidates(
+    plan: Sequence[tuple[PlanogramRow, SideRecord, float, float]],
+    prior: StoreState,
+    spans: Sequence[SpanRecord],
+    objects: Sequence[ObjectRecord],
+    shift: Mapping[int, float],
+    depts: Sequence[DepartmentChange],
+    tol_m: float,
+) -> list[Slot]:
+    """Planned facings no earlier run confirmed where the latest run sees nothing (module notes).
+
+    ``plan`` holds each planogram row with the run side it lies on and its interval there. A planned facing
+    is a candidate when its centre lies in a department span the run segmented, outside changed department
+    stretches, no confirmed slot on its level overlaps half of it, no object of its product is within half its
+    width plus ``tol_m`` of its centre, and objects leave at least ``width - 2 tol_m`` (and half) of it free.
+    """
+    near: dict[tuple[int, int], list[ObjectRecord]] = {}
+    for o in objects:
+        near.setdefault((o.side_id, o.level), []).append(o)
+    confirmed: dict[tuple[int, int], list[tuple[float, float]]] = {}
+    for s in prior.slots.values():
+        d = shift.get(s.side_id, 0.0)
+        confirmed.setdefault((s.side_id, s.level), []).append((s.start_m + d, s.end_m + d))
+    out = []
+    for row, side, start, end in plan:
+        for k in range(row.facings):
+            f = plan_slot(row, k, side, start, end)
+            a, b, key = f.start_m, f.end_m, (f.side_id, f.level)
+            width, centre = b - a, (a + b) / 2
+            if not _in_spans(f.side_id, centre, spans) or _in_changed(f.side_id, centre, depts):
+                continue
+            if any(min(b, y) - max(a, x) > width / 2 for x, y in confirmed.get(key, [])):
+                continue  # a confirmed slot holds it: judged as one
+            objs = near.get(key, [])
+            if any(o.product_id == f.product_id and abs((o.start_m + o.end_m) / 2 - centre) <= width / 2 + tol_m
+                   for o in objs):  # fmt: skip
+                continue
+            if width - _covered(a, b, objs) >= max(width - 2 * tol_m, width / 2):
+                out.append(f)
+    return out
+
+
+def judge_candidates(
+    candidates: Sequence[tuple[Slot, str]],
+    sides: Sequence[SideRecord],
+    shift: Mapping[int, float],
+    tol_m: float,
+    levels: Sequence[tuple[float, float]],
+    heights: Mapping[str, float],
+    frames: tuple[Upload, PoseTrack] | None,
+    params: ViewParams,
+) -> tuple[list[Gap], list[NotSeen]]:
+    """Split candidate facings (slot, basis) into gaps and :class:`NotSeen` items by the run's frames.
+
+    Parameters
+    ----------
+    candidates
+        ``(slot, basis)``: a confirmed slot (``confirmed``: its interval in the confirmed frame, ``shift``
+        applies) or a planned facing (``planogram``: already in the run's frame).
+    levels
+        ``(z_min, z_max)`` per shelf level (metres above the floor).
+    heights
+        Product heights (metres); a product not listed fills its level.
+    frames
+        ``(upload, poses)`` from :func:`retailmap.memory.shelf_view.open_run_views`, or None (no frames).
+    """
+    by_id = {s.side_id: s for s in sides}
+    facings: list[Facing] = []
+    for i, (s, basis) in enumerate(candidates):
+        side = by_id.get(s.side_id)
+        if side is None or not 0 <= s.level < len(levels):
+            continue
+        d = shift.get(s.side_id, 0.0) if basis == "confirmed" else 0.0
+        z0, z1 = levels[s.level]
+        top = min(z1, z0 + heights.get(s.product_id, math.inf))
+        facings.append(Facing(i, side, s.start_m + d + tol_m, s.end_m + d - tol_m, z0, top))
+    views: dict[int, FacingView] = {}
+    if frames is not None:
+        upload, poses = frames
+        views = look_at_facings(upload, poses, facings, params)
+    gaps: list[Gap] = []
+    unseen: list[NotSeen] = []
+    for i, (s, basis) in enumerate(candidates):
+        v = views.get(i)
+        if v is not None and v.verdict == "empty":
+            gaps.append(Gap(s, basis, v))
+        elif v is None:
+            unseen.append(NotSeen(s, basis, "no_frames" if frames is None else "hidden", None))
+        else:
+            unseen.append(NotSeen(s, basis, "stocked" if v.verdict == "stocked" else "hidden", v))
+    return gaps, unseen
