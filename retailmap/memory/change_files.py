@@ -140,7 +140,7 @@ def changes_document(
          "end_position": None if side not in sides else _xy(sides[side].point(b))}
         for side, a, b in report.not_filmed
     ]  # fmt: skip
-    unseen = [
+    unseen: list[dict[str, Any]] = [
         {"side_id": u.side_id, "level": u.level, "start_m": _r(u.start_m), "end_m": _r(u.end_m), "facings": u.facings,
          "start_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.start_m)),
          "end_position": None if u.side_id not in sides else _xy(sides[u.side_id].point(u.end_m))}
