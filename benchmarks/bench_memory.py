@@ -35,6 +35,10 @@ from typing import Any
 
 from _results import machine, write_section
 
+from retailmap.memory.shelf_view import ViewParams
+
+VIEWS = ViewParams()
+
 FPS = 2.0
 SMALL_STORE = """[store]
 floor_width_m = 8.0
@@ -113,7 +117,9 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
     front, or not filmed), which the report names in a warning; otherwise ``missed by the gap rules``.
     """
     emptied = json.loads(truth.read_text())["changes"]["emptied"]
-    gaps = json.loads((changes / "changes.json").read_text())["gaps"]
+    doc = json.loads((changes / "changes.json").read_text())
+    gaps = doc["gaps"]
+    listed = [u for u in doc["not_seen"] if "reason" in u]
     out = []
     for e in emptied:
         half = (float(e["end_m"]) - float(e["start_m"])) / 2
@@ -123,6 +129,19 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
             for g in gaps
         )
         if found:
+            continue
+        check = [
+            u for u in listed
+            if int(u["level"]) == int(e["level"])
+            and math.hypot(u["position"][0] - e["position"][0], u["position"][1] - e["position"][1]) <= half + 0.1
+        ]  # fmt: skip
+        if check:
+            ev = check[0]["evidence"] or {}
+            what = {"hidden": "hidden from the camera (clear views", "stocked": "print seen there (edge share",
+                    "no_frames": "no frames to look at ("}[check[0]["reason"]]  # fmt: skip
+            val = ev.get("clear_views", 0) if check[0]["reason"] == "hidden" else ev.get("edge_fraction")
+            out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): "
+                       f"listed not seen, {what} {val}, in view {ev.get('frames_in_view', 0)})")  # fmt: skip
             continue
         seen = [
             o for o in _objects_near(base, e["position"], int(e["level"]), half + 0.1) if o["label"] == e["product_id"]
@@ -192,8 +211,8 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
 
 
 def _changes_reported(summary: dict[str, int]) -> int:
-    """Items a change report counts as changes (possible moves are hints, listed apart)."""
-    return sum(v for k, v in summary.items() if k != "possible_moves")
+    """Items a change report counts as changes (possible moves and facings not seen are hints, listed apart)."""
+    return sum(v for k, v in summary.items() if k not in ("possible_moves", "not_seen_facings"))
 
 
 def _mm(v: float | None) -> str:
@@ -225,10 +244,11 @@ def main() -> None:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
         "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
-        "| gap precision % | gap recall % | moves true / confirmed + possible | confirmed moves P / R % "
+        "| gap precision % | gap recall % | true gaps listed not seen: hidden / print seen | facings listed to check "
+        "| moves true / confirmed + possible | confirmed moves P / R % "
         "| with possible moves P / R % | revisit sides segmented "
-        "| position noise / gap tolerance mm | unchanged store: items reported |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| position noise / gap tolerance mm | unchanged store: items reported | unchanged store: facings to check |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
@@ -239,15 +259,18 @@ def main() -> None:
             same_txt = str(n) + ("" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
             if same.get("possible_moves"):
                 same_txt += f" + {same['possible_moves']} possible move(s)"
+        same_check = "-" if same is None else str(same.get("not_seen_facings", 0))
         mark = " (tuning)" if r["seed"] in args.tuned_on else ""
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
+            f"| {m['true_gaps_listed_hidden']} / {m['true_gaps_listed_stocked']} | {m['not_seen_facings_reported']} "
             f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
             f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} "
             f"| {_fmt(m['any_move_precision_pct'])} / {_fmt(m['any_move_recall_pct'])} | {r['sides']} "
-            f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} |"
+            f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} "
+            f"| {same_check} |"
         )
 
     def worst(key: str, only: list[dict[str, Any]]) -> float:
@@ -273,6 +296,7 @@ def main() -> None:
         return sum(int(r["metrics"][key]) for r in rows)
 
     same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
+    same_check_n = [int(r["unchanged"].get("not_seen_facings", 0)) for r in rows if "unchanged" in r]
     held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
@@ -290,6 +314,13 @@ def main() -> None:
         f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
         f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
         f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
+        f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
+        f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
+        "of the facing's pixels on print edges); candidates they do not show empty are "
+        f"listed as not seen (to check), never as gaps. True gaps listed not seen instead: "
+        f"{total('true_gaps_listed_hidden')} hidden from the camera, {total('true_gaps_listed_stocked')} with print "
+        f"seen there, of {total('gaps_true')}; they count as missed in the recall above. Facings listed to check: "
+        f"{total('not_seen_facings_reported')} on the revisits, {sum(same_check_n)} on the unchanged stores.",
         f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
         f"from (the replaced product seen there: an exchange); the rest are listed as possible "
         f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} % "
@@ -320,7 +351,8 @@ def main() -> None:
         "",
         "Small store (3 units, 11 sides, 6 departments, 64 products, box + glass), runs filmed at "
         f"{FPS:g} frames/s and processed with `--section-width 0.9`; the revisit changes: 1 department swap, 1 resize "
-        "by one section, 2 product exchanges, 4 facings emptied. `python benchmarks/bench_memory.py`."
+        "by one section, 2 product exchanges, 4 facings emptied; DIR1's planogram is the plan. "
+        "`python benchmarks/bench_memory.py`."
         + (f" {args.note}" if args.note else ""),
         "",
         *lines,
