@@ -248,6 +248,9 @@ def compare(
     if look is None:
         gaps = [Gap(s, b) for s, b in cands]
     else:
+        # with the frames to look at, a long row not seen is judged facing by facing (the box makes it hidden)
+        cands += [(x, "confirmed") for u in unseen for x in u.slots]
+        unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
     moves: list[ProductMove] = []

@@ -8,9 +8,13 @@ meant to hold them, so an empty one is out of stock. Every candidate is then loo
 
 - ``empty`` (seen clear in enough frames, the plain shelf back showing): a **gap**;
 - ``stocked`` (seen clear, printed packaging there that the run did not recognize) or ``not_seen`` (hidden
-  behind something at laser height, or never whole in a frame): a :class:`NotSeen` item, listed to check and
-  never a gap. Without the run's upload nothing can be verified: every candidate is ``not_seen`` (reason
-  ``no_frames``) and the report warns.
+  behind something at laser height, or never whole in a frame): for a confirmed facing a :class:`NotSeen`
+  item, listed to check and never a gap; a planned facing no run confirmed is then not listed at all
+  (nothing is known to have changed there). Without the run's upload nothing can be verified: every
+  confirmed candidate is ``not_seen`` (reason ``no_frames``) and the report warns.
+
+Confirmed facings in rows too long to judge on detections alone
+(:class:`~retailmap.memory.gaps.UnseenRow`: the box in front of a level) are candidates too, each looked at.
 
 The facing looked at is the candidate's interval shortened by the run's gap tolerance at both ends, from the
 level's floor up to the product's height (catalog; packs stand on the shelf), so the rectangle holds only the
@@ -142,6 +146,8 @@ def judge_candidates(
         v = views.get(i)
         if v is not None and v.verdict == "empty":
             gaps.append(Gap(s, basis, v))
+        elif basis == "planogram":
+            continue  # never confirmed by a run and not shown empty: nothing is known to have changed there
         elif v is None:
             unseen.append(NotSeen(s, basis, "no_frames" if frames is None else "hidden", None))
         else:

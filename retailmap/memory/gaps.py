@@ -95,13 +95,18 @@ class Gap:
 
 @dataclass(frozen=True, slots=True)
 class UnseenRow:
-    """More than ``max_missing_facings`` confirmed facings in a row the latest run did not see: not judged."""
+    """More than ``max_missing_facings`` confirmed facings in a row the latest run did not see (``slots``).
+
+    On detections alone they are not judged (a warning); when the run's frames are looked at, each of them is
+    a candidate like any other (:mod:`retailmap.memory.gap_evidence`): the box in front makes them hidden.
+    """
 
     side_id: int
     level: int
     start_m: float
     end_m: float
     facings: int
+    slots: tuple[Slot, ...] = ()
 
     def warning(self) -> str:
         """The report's warning line for it."""
@@ -228,7 +233,7 @@ def find_gaps(
             if not group:
                 continue
             if len(group) > params.max_missing_facings:
-                unseen.append(UnseenRow(side, level, group[0].start_m, group[-1].end_m, len(group)))
+                unseen.append(UnseenRow(side, level, group[0].start_m, group[-1].end_m, len(group), tuple(group)))
                 continue
             a, b = group[0].start_m + d, group[-1].end_m + d
             # each end needs a product seen next to it, or the row of confirmed facings ends there

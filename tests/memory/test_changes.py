@@ -85,13 +85,15 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
 def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path) -> None:
     """Runs of an unchanged store, each side shifted by up to 8 cm (about a facing), one with a stretch hidden
     by the box and one side not filmed: no change is reported; the hidden stretch and the unfilmed side are
-    warnings."""
+    warnings. With the frames to look at (here: none, the runs are synthetic) the hidden row's facings are
+    judged one by one: each listed as not seen, none a gap."""
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.08}
     db, out = tmp_path / "s.db", tmp_path / "changes"
     for i, extra in enumerate([{}, {}, {"occlude": (0, 0, 1.0, 1.8), "skip_sides": (5,)}]):
         run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
         assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
-    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out), "--config",
+                 str(detections_only(tmp_path))]) == 0  # fmt: skip
     doc = json.loads((out / "changes.json").read_text())
     assert doc["summary"] == {
         "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0,
@@ -103,6 +105,12 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     assert any("not segmented" in w and "5" in w for w in doc["warnings"])
     assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
     assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(tmp_path / "looked")]) == 0
+    looked = json.loads((tmp_path / "looked" / "changes.json").read_text())
+    assert looked["gaps"] == [] and looked["summary"]["gaps"] == 0
+    facings = [u for u in looked["not_seen"] if "reason" in u]
+    assert len(facings) == doc["not_seen"][0]["facings"] == looked["summary"]["not_seen_facings"]
+    assert {(u["side_id"], u["level"], u["reason"]) for u in facings} == {(0, 0, "no_frames")}
 
 
 def test_single_missed_facing_without_frames_is_listed_not_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
