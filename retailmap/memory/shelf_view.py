@@ -24,9 +24,10 @@ Notes
 -----
 Frames are placed with the poses the run was processed with (``RUN_DIR/poses.csv``: scan-matched), so the
 rectangle lands within the run's position noise (millimetres) of the facing; the inset keeps neighbours'
-edges out of it. The edge share is a property of the printed surface at the library's viewing distance, not
-of a tuned scene: a pack's print has edges on 10-40 % of its pixels, a painted panel under sensor noise on
-well under 1 % once blurred.
+edges out of it. The edge share is a property of the printed surface at about the shelf offset, not of a
+tuned scene: print (text, logos, borders) puts 15-55 % of a pack's pixels on edges, a painted or perforated
+back panel under sensor noise under 5 % once blurred (measured on the simulator's tuning store, seed 21: 223
+packs at least 15 %, 33 of 37 bare stretches under 5 %; the rest were slivers beside uprights).
 """
 
 from __future__ import annotations
