@@ -234,14 +234,16 @@ def render_change_map(
         panel.append((f"Not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR, True))
     hidden = doc.get("not_seen", [])
     if hidden:
-        panel.append((f"Filmed but not seen (box in front?), not compared: {len(hidden)}", None, True))
+        panel.append((f"Not seen (box in front?) or not shown empty, check: {len(hidden)}", None, True))
     for u in hidden:
         side = by_id.get(u["side_id"])
         if side is None:
             continue
         quad, n = _band(side, u["start_m"], u["end_m"], 0.2)
         canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.35, thickness=1)
-        text = f"side {u['side_id']} level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: {u['facings']} facings"
+        text = f"side {u['side_id']} level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: " + (
+            f"{u['name']} ({u['reason']})" if "reason" in u else f"{u['facings']} facings"
+        )
         item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, text, n, beside_m=0.12)
     if not panel:
         panel.append(("No change against the confirmed state", None, True))
