@@ -34,16 +34,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..catalog import load_catalog
-from ..compliance import place_row
 from ..config import check
-from ..errors import InputError, RetailmapError
-from ..inputs import load_json
+from ..errors import InputError
 from ..mapping.projection import ProjectionParams
-from ..planogram import PlanogramRow, read_planogram
+from ..planogram import PlanogramRow
 from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
-from .gap_evidence import NotSeen, judge_candidates, planogram_candidates
+from .gap_evidence import NotSeen, judge_candidates, plan_and_heights, planogram_candidates, run_inputs
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
@@ -338,8 +335,8 @@ def store_changes(
     )  # fmt: skip
     sides = store_sides(conn, sid)
     run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
-    inputs = _run_inputs(run_dir)
-    plan, heights, notes = _plan_and_heights(inputs.get("catalog"), sides)
+    inputs = run_inputs(run_dir)
+    plan, heights, notes = plan_and_heights(inputs.get("catalog"), sides)
     frames = open_run_views(run_dir, inputs.get("upload"))
     if isinstance(frames, str):
         notes.append(f"gaps not verified in the run's frames ({frames}): every candidate is listed as not seen")
@@ -379,44 +376,3 @@ def store_changes(
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
                         tol, tuple(unseen), tuple(not_seen))  # fmt: skip
-
-
-def _run_inputs(run_dir: Path) -> dict[str, Path]:
-    """The upload and catalog a run was processed from (``report.json`` ``inputs``), where they still are."""
-    report = run_dir / "report.json"
-    doc: Any = load_json(report) if report.exists() else {}
-    out = {}
-    for key in ("upload", "catalog"):
-        value = (doc.get("inputs") or {}).get(key) if isinstance(doc, dict) else None
-        if value:
-            cands = [Path(value), run_dir / value, run_dir.parent / value]
-            out[key] = next((c for c in cands if c.exists()), Path(value))
-    return out
-
-
-def _plan_and_heights(
-    catalog: Path | None, sides: Sequence[SideRecord]
-) -> tuple[list[tuple[PlanogramRow, SideRecord, float, float]], dict[str, float], list[str]]:
-    """The planogram beside the run's catalog (``planogram.csv``) placed on the sides, product heights, notes."""
-    if catalog is None or not catalog.exists():
-        return [], {}, [f"catalog {catalog} not found: no planogram, facings looked at up to their level's top"]
-    notes: list[str] = []
-    try:
-        heights = {q.id: q.height_m for q in load_catalog(catalog, verify_images=False).products}
-    except RetailmapError as exc:
-        heights = {}
-        notes.append(f"catalog not readable ({exc}): facings looked at up to their level's top")
-    plan_file = catalog / "planogram.csv"
-    if not plan_file.exists():
-        return [], heights, notes
-    try:
-        rows = read_planogram(plan_file)
-    except RetailmapError as exc:
-        return [], heights, [*notes, f"planogram not used ({exc})"]
-    plan = []
-    for row in rows:
-        got = place_row(row, sides)
-        if got is not None:
-            plan.append((row, *got))
-    log.info("planogram %s: %d of %d rows placed on the store's sides", plan_file, len(plan), len(rows))
-    return plan, heights, notes

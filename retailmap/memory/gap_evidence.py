@@ -23,17 +23,26 @@ product's own place.
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
-from ..planogram import PlanogramRow
+from ..catalog import load_catalog
+from ..compliance import place_row
+from ..errors import RetailmapError
+from ..inputs import load_json
+from ..planogram import PlanogramRow, read_planogram
 from ..upload.records import PoseTrack, Upload
 from .confidence import Slot, StoreState
 from .diff import DepartmentChange
 from .gaps import Gap, _covered, _in_changed, _in_spans
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import Facing, FacingView, ViewParams, look_at_facings
+
+log = logging.getLogger(__name__)
 
 #: Why a candidate is not a gap (:class:`NotSeen`).
 NOT_SEEN_REASONS = ("stocked", "hidden", "no_frames")
@@ -153,3 +162,44 @@ def judge_candidates(
         else:
             unseen.append(NotSeen(s, basis, "stocked" if v.verdict == "stocked" else "hidden", v))
     return gaps, unseen
+
+
+def run_inputs(run_dir: Path) -> dict[str, Path]:
+    """The upload and catalog a run was processed from (``report.json`` ``inputs``), where they still are."""
+    report = run_dir / "report.json"
+    doc: Any = load_json(report) if report.exists() else {}
+    out = {}
+    for key in ("upload", "catalog"):
+        value = (doc.get("inputs") or {}).get(key) if isinstance(doc, dict) else None
+        if value:
+            cands = [Path(value), run_dir / value, run_dir.parent / value]
+            out[key] = next((c for c in cands if c.exists()), Path(value))
+    return out
+
+
+def plan_and_heights(
+    catalog: Path | None, sides: Sequence[SideRecord]
+) -> tuple[list[tuple[PlanogramRow, SideRecord, float, float]], dict[str, float], list[str]]:
+    """The planogram beside the run's catalog (``planogram.csv``) placed on the sides, product heights, notes."""
+    if catalog is None or not catalog.exists():
+        return [], {}, [f"catalog {catalog} not found: no planogram, facings looked at up to their level's top"]
+    notes: list[str] = []
+    try:
+        heights = {q.id: q.height_m for q in load_catalog(catalog, verify_images=False).products}
+    except RetailmapError as exc:
+        heights = {}
+        notes.append(f"catalog not readable ({exc}): facings looked at up to their level's top")
+    plan_file = catalog / "planogram.csv"
+    if not plan_file.exists():
+        return [], heights, notes
+    try:
+        rows = read_planogram(plan_file)
+    except RetailmapError as exc:
+        return [], heights, [*notes, f"planogram not used ({exc})"]
+    plan = []
+    for row in rows:
+        got = place_row(row, sides)
+        if got is not None:
+            plan.append((row, *got))
+    log.info("planogram %s: %d of %d rows placed on the store's sides", plan_file, len(plan), len(rows))
+    return plan, heights, notes
