@@ -32,7 +32,6 @@ import sqlite3
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from ..config import check
 from ..errors import InputError
@@ -40,12 +39,12 @@ from ..mapping.projection import ProjectionParams
 from ..planogram import PlanogramRow
 from .confidence import ConfidenceParams, Slot, StoreState
 from .diff import DepartmentChange, department_changes, subtract
-from .gap_evidence import NotSeen, judge_candidates, plan_and_heights, planogram_candidates, run_inputs
+from .gap_evidence import NotSeen, planogram_candidates, run_evidence
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
-from .shelf_view import ViewParams, open_run_views
+from .shelf_view import ViewParams
 from .state import replay_state, run_ids, run_records, store_sides
 
 
@@ -335,23 +334,9 @@ def store_changes(
     )  # fmt: skip
     sides = store_sides(conn, sid)
     run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
-    inputs = run_inputs(run_dir)
-    plan, heights, notes = plan_and_heights(inputs.get("catalog"), sides)
-    frames = open_run_views(run_dir, inputs.get("upload"))
-    if isinstance(frames, str):
-        notes.append(f"gaps not verified in the run's frames ({frames}): every candidate is listed as not seen")
     levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
-
-    def look(cands: list[tuple[Slot, str]], shift: Mapping[int, float], tol_m: float) -> tuple[Any, Any]:
-        return judge_candidates(cands, sides, shift, tol_m, levels, heights,
-                                None if isinstance(frames, str) else frames, p.views)  # fmt: skip
-
-    if not p.views.verify:
-        notes = [n for n in notes if "not verified" not in n]
-        notes.append("gaps not verified in the run's frames ([changes.views] verify = false): detections only")
-    depts, moves, gaps, new, tol, unseen, not_seen = compare(
-        prior, sides, spans, objects, p, cp, plan, look if p.views.verify else None
-    )
+    plan, look, notes = run_evidence(run_dir, sides, levels, p.views)
+    depts, moves, gaps, new, tol, unseen, not_seen = compare(prior, sides, spans, objects, p, cp, plan, look)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = confirmed_spans(prior)

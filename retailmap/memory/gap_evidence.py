@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,7 +40,7 @@ from .confidence import Slot, StoreState
 from .diff import DepartmentChange
 from .gaps import Gap, _covered, _in_changed, _in_spans
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
-from .shelf_view import Facing, FacingView, ViewParams, look_at_facings
+from .shelf_view import Facing, FacingView, ViewParams, look_at_facings, open_run_views
 
 log = logging.getLogger(__name__)
 
@@ -203,3 +203,33 @@ def plan_and_heights(
             plan.append((row, *got))
     log.info("planogram %s: %d of %d rows placed on the store's sides", plan_file, len(plan), len(rows))
     return plan, heights, notes
+
+
+def run_evidence(
+    run_dir: Path, sides: Sequence[SideRecord], levels: Sequence[tuple[float, float]], views: ViewParams
+) -> tuple[
+    list[tuple[PlanogramRow, SideRecord, float, float]],
+    Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[NotSeen]]] | None,
+    list[str],
+]:  # fmt: skip
+    """What a recorded run offers to judge gap candidates: the placed planogram, the judge, notes for the report.
+
+    The judge is None with ``views.verify`` false (gaps on detections alone); without the run's upload it
+    lists every confirmed candidate as ``no_frames``.
+    """
+    inputs = run_inputs(run_dir)
+    plan, heights, notes = plan_and_heights(inputs.get("catalog"), sides)
+    if not views.verify:
+        notes.append("gaps not verified in the run's frames ([changes.views] verify = false): detections only")
+        return plan, None, notes
+    frames = open_run_views(run_dir, inputs.get("upload"))
+    if isinstance(frames, str):
+        notes.append(f"gaps not verified in the run's frames ({frames}): every candidate is listed as not seen")
+    seen = None if isinstance(frames, str) else frames
+
+    def look(
+        cands: list[tuple[Slot, str]], shift: Mapping[int, float], tol_m: float
+    ) -> tuple[list[Gap], list[NotSeen]]:
+        return judge_candidates(cands, sides, shift, tol_m, levels, heights, seen, views)
+
+    return plan, look, notes
