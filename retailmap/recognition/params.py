@@ -184,6 +184,14 @@ class RecognitionParams:
     small_product_px
         Products whose verified box is lower than this (pixels) are judged with ``unknown_colour_coarse``: the
         top of the 50-110 px band of wide shelf shots.
+    threshold_small_px
+        With ``scale_invariant``: a heat maximum whose winning view is h < this many pixels high needs only
+        ``threshold`` x h / ``threshold_small_px`` (0: one threshold for every size). A product 20-25 px wide
+        (60-70 px high cartons in a wide shot) holds few descriptors whose 24 px window lies inside it, so its
+        vote weight per descriptor is lower than a larger product's: on 8 tuning wide shots the missed products
+        were 58-70 px high with heat 0.03-0.22 at threshold 0.2. On 12 tuning wide shots (offline, one capture
+        at threshold 0.1) 110 px gave recall 0.803 -> 0.853, precision 0.944 -> 0.940, products outside the
+        catalog labelled 7 -> 10 of 145; 90 px 0.837 / 0.944 / 8; 140 px 0.862 / 0.923 / 16.
     """
 
     grid_step_px: int = 5
@@ -232,6 +240,7 @@ class RecognitionParams:
     unknown_colour: float = 0.1
     unknown_colour_coarse: float = 0.25
     small_product_px: float = 110.0
+    threshold_small_px: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))
@@ -282,6 +291,7 @@ class RecognitionParams:
         check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
         check(self.unknown_colour_coarse > 0, f"unknown_colour_coarse must be > 0, got {self.unknown_colour_coarse}")
         check(self.small_product_px >= 0, f"small_product_px must be >= 0, got {self.small_product_px}")
+        check(self.threshold_small_px >= 0, f"threshold_small_px must be >= 0, got {self.threshold_small_px}")
         # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
         # zeros must be refused here rather than exhaust the machine's memory
         for name, limit in _UPPER_BOUNDS.items():
@@ -331,6 +341,7 @@ PHOTO_PRESET = {
     "pyramid_first_pass": True,
     "hnsw_ef": 24,
     "open_set": True,
+    "threshold_small_px": 110.0,
     "frame_min_contrast": 6.0,
 }
 """Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
@@ -346,7 +357,9 @@ scenes, 24 products, CPU seconds): the halved image is searched only when the fi
 photo, precision unchanged (0.977), recall 0.869 -> 0.859. The 56 px view (K_w 4000 -> 4800): wide shots missed
 products of 59-65 px, below the 70 px view; on 15 tuning wide shots recall 0.657 -> 0.776 (0.812 with
 ``small_product_px``), precision 0.954 -> 0.951, products outside the catalog labelled 3 -> 7 of 167 (each the
-vanilla variant of a catalog yoghurt, same colours).
+vanilla variant of a catalog yoghurt, same colours). ``threshold_small_px`` 110: views under 110 px need
+threshold x h / 110 (12 tuning wide shots, offline from one capture: recall 0.803 -> 0.853, precision 0.944 ->
+0.940, outside the catalog labelled 7 -> 10 of 145; medium and close shots unchanged).
 Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
 of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are
