@@ -5,13 +5,7 @@
 
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
-- **products moved**: a confirmed product slot where the latest run sees another product, which has left
-  one of its own confirmed places (it came from there). A move is **confirmed** only when the run corroborates
-  it at the place it left: the replaced product is seen there now (an ``exchange``: two reads that agree). A
-  product seen at another's place without that is a **possible** move (evidence ``emptied`` when the place it
-  left is a gap, else ``none``), listed apart and not counted as a change: the recognizer often reads one
-  moved facing as a product of its new neighbours' family, and such a read looks exactly like a move; a gap
-  does not confirm it, since a facing missed by the latest run is also a (false) gap;
+- **products moved**: confirmed and possible moves (:mod:`retailmap.memory.moves`);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`);
@@ -43,6 +37,7 @@ from .gap_evidence import NotSeen, planogram_candidates, run_evidence
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
+from .moves import ProductMove, find_moves
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import ViewParams
 from .state import replay_state, run_ids, run_records, store_sides
@@ -101,29 +96,6 @@ log = logging.getLogger(__name__)
 #: Judges gap candidates ``(slot, basis)`` given the run's shift per side and the gap tolerance.
 Look = Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[NotSeen]]]
 
-#: What the latest run saw at the place a moved product left (:class:`ProductMove`).
-MOVE_EVIDENCE = ("exchange", "emptied", "none")
-
-
-@dataclass(frozen=True, slots=True)
-class ProductMove:
-    """``product_id`` now at ``to`` (where the store had ``replaced_id``); ``origin`` the slot it left.
-
-    ``evidence`` is what the run saw at ``origin``: ``exchange`` (the replaced product), ``emptied`` (a gap) or
-    ``none`` (``origin`` is then its nearest slot not seen with it); only an exchange is ``confirmed``.
-    """
-
-    product_id: str
-    to: ObjectRecord
-    replaced_id: str
-    origin: Slot | None
-    evidence: str = "none"
-
-    @property
-    def confirmed(self) -> bool:
-        """Whether the run corroborates the move where the product came from (an exchange)."""
-        return self.evidence == "exchange"
-
 
 @dataclass(frozen=True, slots=True)
 class NewProduct:
@@ -177,21 +149,6 @@ def not_filmed_stretches(
             if b - a >= min_m:
                 out.append((side, a, b))
     return out
-
-
-def _nearest(slots: list[Slot], o: ObjectRecord) -> Slot | None:
-    def dist(s: Slot) -> float:
-        return math.hypot(s.position[0] - o.position[0], s.position[1] - o.position[1])
-
-    return min(slots, key=dist) if slots else None
-
-
-def _moved_far(origin: Slot, to: ObjectRecord, shift: dict[int, float], min_m: float) -> bool:
-    """Whether ``to`` is another place than ``origin``: another side or level, or over ``min_m`` along it."""
-    if (origin.side_id, origin.level) != (to.side_id, to.level):
-        return True
-    along = (to.start_m + to.end_m) / 2 - shift.get(to.side_id, 0.0) - (origin.start_m + origin.end_m) / 2
-    return abs(along) > min_m
 
 
 def compare(
@@ -249,34 +206,16 @@ def compare(
         unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
-    moves: list[ProductMove] = []
-
-    def still_there(x: Slot) -> bool:
-        seen = matched.get(x.slot)
-        return seen is not None and seen.product_id == x.product_id
-
-    for sid, o in sorted(matched.items()):
-        s = prior.slots[sid]
-        centre = (o.start_m + o.end_m) / 2
-        if o.product_id == s.product_id or _in_changed(o.side_id, centre, depts):
-            continue
-        # the places the store had this product and where the run does not see it now; a product still seen
-        # at all its places has not moved (this object is a misrecognized neighbour)
-        left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]
-        exchange = [x for x in left if x.slot in matched and matched[x.slot].product_id == s.product_id]
-        emptied = [x for x in left if x.slot in empty]
-        evidence = "exchange" if exchange else "emptied" if emptied else "none"
-        # an exchange is two reads that agree, each may be unsure; any other move rests on one read, which
-        # must be sure and must not look like the product it replaced
-        likely = {pid for pid, pr in o.probs if pr >= 0.1}
-        if evidence == "exchange":
-            if o.probability < params.unsure_probability:
-                continue
-        elif o.probability < params.min_move_probability or s.product_id in likely:
-            continue
-        origin = _nearest(exchange or emptied or left, o)
-        if origin is not None and _moved_far(origin, o, shift, params.min_move_m):
-            moves.append(ProductMove(o.product_id, o, s.product_id, origin, evidence))
+    moves = find_moves(
+        prior,
+        matched,
+        shift,
+        depts,
+        empty,
+        unsure_probability=params.unsure_probability,
+        min_move_probability=params.min_move_probability,
+        min_move_m=params.min_move_m,
+    )
     used = {o.object_id for o in matched.values()}
     known: dict[int, tuple[float, float]] = {}  # per side, the stretch the confirmed slots cover (run frame)
     for x in prior.slots.values():
