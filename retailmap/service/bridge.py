@@ -8,6 +8,7 @@ The service registers each store it serves with the map and catalog its runs are
 from __future__ import annotations
 
 import sqlite3
+import threading
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -108,14 +109,27 @@ def record_run(conn: sqlite3.Connection, store: str, run_dir: Path) -> str:
     return str(result.run_id)
 
 
+#: Change reports already made, by (database file, store, the store's run ids): a report looks at the latest
+#: run's frames (tens of seconds), and it only changes when a run is recorded, which changes the key.
+_CHANGES: dict[tuple[str, str, tuple[int, ...]], dict[str, Any]] = {}
+_CHANGES_LOCK = threading.Lock()
+_CHANGES_KEPT = 16
+
+
 def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:
-    """The change report of the store's latest run (the ``changes.json`` document)."""
+    """The change report of the store's latest run (the ``changes.json`` document), made once per run."""
     from ..memory.change_files import changes_document
     from ..memory.changes import store_changes
     from ..memory.history import store_id
+    from ..memory.state import run_ids
 
-    report = store_changes(conn, store)
     sid = store_id(conn, store)
+    db_file = str(conn.execute("PRAGMA database_list").fetchone()[2])
+    key = (db_file, store, tuple(run_ids(conn, sid)) if sid is not None else ())
+    with _CHANGES_LOCK:
+        if key in _CHANGES:
+            return _CHANGES[key]
+    report = store_changes(conn, store)
     departments = {
         str(r[0]): str(r[1])
         for r in conn.execute("SELECT department_id, name FROM departments WHERE store_id = ?", (sid,))
@@ -123,7 +137,12 @@ def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:
     products = {
         str(r[0]): str(r[1]) for r in conn.execute("SELECT product_id, name FROM products WHERE store_id = ?", (sid,))
     }
-    return dict(changes_document(report, departments, products))
+    doc = dict(changes_document(report, departments, products))
+    with _CHANGES_LOCK:
+        while len(_CHANGES) >= _CHANGES_KEPT:
+            del _CHANGES[next(iter(_CHANGES))]  # the oldest made
+        _CHANGES[key] = doc
+    return doc
 
 
 def find(conn: sqlite3.Connection, store: str, query: str, scale: int) -> dict[str, Any]:
