@@ -6,11 +6,24 @@ import datetime as _dt
 import os
 import platform
 import re
+import resource
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "RESULTS.md"
 SHARED = Path(os.environ.get("RETAILMAP_SHARED_DATA", REPO.parent / "shared" / "data"))
+
+
+def cpu_s() -> float:
+    """CPU seconds of this process and its finished children (LKH, the exact solver's second MIP copy)."""
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own_cpu_s() + kids.ru_utime + kids.ru_stime
+
+
+def own_cpu_s() -> float:
+    """CPU seconds of this process alone: about the wall time of its solves on an idle machine."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
 
 
 def machine() -> str:

@@ -13,12 +13,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import statistics
 import time
 
 import instances
-from _results import REPO, SHARED, machine, write_section
+from _results import REPO, SHARED, cpu_s, machine, own_cpu_s, write_section
 
 from retailmap.maps import load_map
 from retailmap.render import save_image
@@ -30,16 +29,6 @@ from retailmap.sim.layout import layout_units, rasterize
 
 LARGE_LIMIT_S = 60.0
 OVERSHOOT_S = 2.0  # stated: tracing the path after the solve may end this much after the limit
-
-
-def _cpu() -> float:
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return _own_cpu() + kids.ru_utime + kids.ru_stime
-
-
-def _own_cpu() -> float:
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    return own.ru_utime + own.ru_stime
 
 
 def large_main(write: bool, only: str | None = None) -> None:
@@ -59,9 +48,9 @@ def large_main(write: bool, only: str | None = None) -> None:
     rows, proven, inside, notes = [], 0, 0, []
     for name, params in stores.items():
         grid = rasterize(params, layout_units(params), name=name)
-        t, cpu0, own0 = time.perf_counter(), _cpu(), _own_cpu()
+        t, cpu0, own0 = time.perf_counter(), cpu_s(), own_cpu_s()
         r = plan_route(grid, solver_params=SolverParams(time_limit_s=LARGE_LIMIT_S)).route
-        wall, cpu, own = time.perf_counter() - t, _cpu() - cpu0, _own_cpu() - own0
+        wall, cpu, own = time.perf_counter() - t, cpu_s() - cpu0, own_cpu_s() - own0
         bound = r.lower_bound_m
         gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
         proven += r.optimal

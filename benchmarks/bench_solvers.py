@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import statistics
 import tempfile
 import time
@@ -28,7 +27,7 @@ from pathlib import Path
 
 import instances
 import numpy as np
-from _results import machine, write_section
+from _results import cpu_s, machine, own_cpu_s, write_section
 
 from retailmap.routing import SolverParams, read_atsp, read_drpp, solve_atsp, tour_to_arc_order
 from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
@@ -59,24 +58,12 @@ def _table(path: Path, sep: str | None) -> list[list[str]]:
     return [line.split(sep) for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
 
 
-def _cpu() -> float:
-    """CPU seconds of this process and its finished children (LKH, the exact solver's second MIP copy)."""
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return _own_cpu() + kids.ru_utime + kids.ru_stime
-
-
-def _own_cpu() -> float:
-    """CPU seconds of this process alone: about the wall time of its solves on an idle machine."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    return own.ru_utime + own.ru_stime
-
-
 def _solve_all(costs: np.ndarray, offset: int, repeats: int, time_limit: float) -> tuple:
-    cpu0, own0 = _cpu(), _own_cpu()
+    cpu0, own0 = cpu_s(), own_cpu_s()
     runs = [
         solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=time_limit), rng=0) for _ in range(repeats)
     ]
-    cpu, own = (_cpu() - cpu0) / repeats, (_own_cpu() - own0) / repeats
+    cpu, own = (cpu_s() - cpu0) / repeats, (own_cpu_s() - own0) / repeats
     exact = runs[-1]
     lkh = solve_atsp(costs, solver="lkh", params=SolverParams(time_limit_s=time_limit), rng=0)
     greedy = solve_atsp(costs, solver="greedy")
@@ -238,15 +225,15 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
     atsp = [("rbg323 (TSPLIB)", read_atsp(DATA / "tsplib" / "rbg323.atsp").costs)]
     atsp += [(f"stacker-crane n={n} seed 0", instances.stacker_crane_atsp(n, 0)) for n in (358, 403, 443)]
     for name, costs in atsp:
-        t, cpu, own = time.monotonic(), _cpu(), _own_cpu()
+        t, cpu, own = time.monotonic(), cpu_s(), own_cpu_s()
         r = solve_atsp(costs, params=SolverParams(time_limit_s=30.0), rng=0)
-        wall, cpu, own = time.monotonic() - t, _cpu() - cpu, _own_cpu() - own
+        wall, cpu, own = time.monotonic() - t, cpu_s() - cpu, own_cpu_s() - own
         rows.append(ScaleRow("ATSP", name, costs.shape[0], r.cost, r.lower_bound, r.optimal, wall, cpu, own, 30))
         print(rows[-1].line(), flush=True)
     for v in (160, 200, 240):
         for seed in (0, 1):
             path = instances.campos_drpp(tmp / f"C{v}-{seed}", v, v // 8, seed, parallel=seed == 1)
-            t, cpu, own = time.monotonic(), _cpu(), _own_cpu()
+            t, cpu, own = time.monotonic(), cpu_s(), own_cpu_s()
             inst = read_drpp(path)
             transform, paths = campos_to_atsp(inst)
             left = 60.0 - (time.monotonic() - t)
@@ -255,7 +242,7 @@ def _scale_rows(tmp: Path) -> list[ScaleRow]:
             bound = None if r.lower_bound is None else transform.route_cost(r.lower_bound)
             name = f"Campos-style V={v} seed {seed}" + (" (parallel arcs)" if seed == 1 else "")
             n = transform.costs.shape[0]
-            wall, cpu, own = time.monotonic() - t, _cpu() - cpu, _own_cpu() - own
+            wall, cpu, own = time.monotonic() - t, cpu_s() - cpu, own_cpu_s() - own
             rows.append(ScaleRow("DRPP", name, n, walk.cost, bound, r.optimal, wall, cpu, own, 60))
             print(rows[-1].line(), flush=True)
     return rows
