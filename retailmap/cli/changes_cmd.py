@@ -13,7 +13,8 @@ from ..errors import InputError
 from ..memory.change_files import changes_document, write_changes_csv, write_changes_json
 from ..memory.change_map import render_change_map
 from ..memory.change_metrics import change_metrics
-from ..memory.changes import ChangeParams, store_changes
+from ..memory.change_report import store_changes
+from ..memory.changes import ChangeParams
 from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map

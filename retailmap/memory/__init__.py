@@ -7,7 +7,8 @@
 ``confidence``    Algorithm 2 counters per department stretch and product slot (``matching``: which run object is
                   which slot); ``state`` stores / replays them
 ``diff``          department changes between two labellings (moved, grown, shrunk, added, removed)
-``changes``       the latest run against the confirmed state (``gaps``: the out-of-stock rules); ``change_files`` /
+``changes``       the rules: a run against a confirmed state (``gaps``: out of stock, ``moves``); ``change_report``:
+                  a recorded store's report; ``change_files`` /
                   ``change_metrics`` its outputs
 ``find``          fuzzy product search and the free-space drive to the product
 

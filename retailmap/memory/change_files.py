@@ -51,7 +51,7 @@ import json
 from pathlib import Path
 from typing import Any, TypedDict
 
-from .changes import ChangeReport
+from .change_report import ChangeReport
 from .confidence import Slot
 from .shelf_view import FacingView
 

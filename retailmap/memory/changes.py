@@ -1,46 +1,38 @@
-"""What changed in a store: its latest run against the confirmed state of the runs before it.
+"""The rules of a change report: one run compared with a confirmed state.
 
-:func:`store_changes` rebuilds the confirmed state from every run but the latest (the same fold as
-``history add``), then compares:
+:func:`compare` takes the confirmed state of the earlier runs and the latest run's spans and objects:
 
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
 - **products moved**: confirmed and possible moves (:mod:`retailmap.memory.moves`);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
-  (:mod:`retailmap.memory.gaps`);
+  (:mod:`retailmap.memory.gaps`), judged by the run's frames (:mod:`retailmap.memory.gap_evidence`);
 - **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
   the stretch their confirmed slots cover on that side: a place no run saw before is not compared, like a
-  stretch not filmed), or recognized too unsurely to name;
-- **not filmed**: stretches of confirmed departments the latest run did not segment (a side it did not film,
-  or a stretch ``process`` cut out as unfilmed); nothing there is compared, and each is named in a warning.
+  stretch not filmed), or recognized too unsurely to name.
 
-The report is a :class:`ChangeReport`; :mod:`retailmap.memory.change_files` writes it.
+:func:`retailmap.memory.change_report.store_changes` reads a recorded store from the database, calls it and
+adds what was not compared (stretches not filmed) to the :class:`~retailmap.memory.change_report.ChangeReport`.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import sqlite3
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from ..config import check
-from ..errors import InputError
-from ..mapping.projection import ProjectionParams
 from ..planogram import PlanogramRow
 from .confidence import ConfidenceParams, Slot, StoreState
-from .diff import DepartmentChange, department_changes, subtract
-from .gap_evidence import NotSeen, planogram_candidates, run_evidence
+from .diff import DepartmentChange, department_changes
+from .gap_evidence import NotSeen, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
-from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
 from .moves import ProductMove, find_moves
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import ViewParams
-from .state import replay_state, run_ids, run_records, store_sides
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,27 +97,6 @@ class NewProduct:
     reason: str
 
 
-@dataclass(frozen=True, slots=True, eq=False)
-class ChangeReport:
-    """The changes of store ``store``'s latest run (``run_seq``) against runs ``base_seqs``."""
-
-    store: str
-    run_id: int
-    run_seq: int
-    base_seqs: tuple[int, ...]
-    sides: tuple[SideRecord, ...]
-    departments: tuple[DepartmentChange, ...]
-    moves: tuple[ProductMove, ...]  # confirmed and possible (``ProductMove.confirmed``)
-    gaps: tuple[Gap, ...]
-    new_products: tuple[NewProduct, ...]
-    unfilmed_sides: tuple[int, ...]
-    warnings: tuple[str, ...]
-    not_filmed: tuple[tuple[int, float, float], ...] = ()
-    gap_tolerance: GapTolerance | None = None
-    unseen: tuple[UnseenRow, ...] = ()
-    not_seen: tuple[NotSeen, ...] = ()
-
-
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
     """The confirmed stretches merged into department spans, per side."""
     out: dict[int, list[tuple[str, float, float]]] = {}
@@ -135,19 +106,6 @@ def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float
             spans[-1] = (s.department_id, spans[-1][1], s.end_m)
         else:
             spans.append((s.department_id, s.start_m, s.end_m))
-    return out
-
-
-def not_filmed_stretches(
-    confirmed: dict[int, list[tuple[str, float, float]]], spans: tuple[SpanRecord, ...], min_m: float
-) -> list[tuple[int, float, float]]:
-    """``(side, start_m, end_m)`` of confirmed departments the latest run's spans leave out (``>= min_m``)."""
-    out = []
-    for side, items in sorted(confirmed.items()):
-        cover = [(sp.start_m, sp.end_m) for sp in spans if sp.side_id == side]
-        for a, b in subtract([(a, b) for _d, a, b in items], cover):
-            if b - a >= min_m:
-                out.append((side, a, b))
     return out
 
 
@@ -236,67 +194,3 @@ def compare(
         ):
             new.append(NewProduct(o, "new_to_store"))
     return depts, moves, gaps, new, tol, unseen, not_seen
-
-
-def store_changes(
-    conn: sqlite3.Connection,
-    store: str,
-    params: ChangeParams | None = None,
-    confidence: ConfidenceParams | None = None,
-) -> ChangeReport:
-    """The changes of a store's latest run against the confirmed state of its earlier runs.
-
-    Raises
-    ------
-    InputError
-        If the store is unknown or has fewer than two runs.
-    """
-    p = params or ChangeParams()
-    cp = confidence or ConfidenceParams()
-    sid = store_id(conn, store)
-    if sid is None:
-        raise InputError(f"store {store!r} is not in the database")
-    runs = run_ids(conn, sid)
-    if len(runs) < 2:
-        raise InputError(f"store {store!r} has {len(runs)} run(s); a change report needs at least two")
-    prior = replay_state(conn, sid, runs[:-1], cp)
-    spans, objects = run_records(conn, runs[-1])
-    probs: dict[int, list[tuple[str, float]]] = {}
-    for r in conn.execute(
-        "SELECT object_id, product_id, probability FROM run_object_probs WHERE run_id = ?", (runs[-1],)
-    ):
-        probs.setdefault(int(r[0]), []).append((r[1], float(r[2])))
-    objects = tuple(
-        ObjectRecord(o.object_id, o.side_id, o.level, o.start_m, o.end_m, o.position, o.product_id, o.probability,
-                     o.observations, tuple(probs.get(o.object_id, ())))
-        for o in objects
-    )  # fmt: skip
-    sides = store_sides(conn, sid)
-    run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
-    levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
-    plan, look, notes = run_evidence(run_dir, sides, levels, p.views)
-    depts, moves, gaps, new, tol, unseen, not_seen = compare(prior, sides, spans, objects, p, cp, plan, look)
-    seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
-    segmented = {s.side_id for s in spans}
-    had = confirmed_spans(prior)
-    unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = [*notes, *(u.warning() for u in unseen)]
-    if not_seen:
-        why = {r: sum(1 for n in not_seen if n.reason == r) for r in ("stocked", "hidden", "no_frames")}
-        warnings.append(
-            f"{len(not_seen)} facing(s) not recognized but not shown empty by the frames, not reported as gaps "
-            f"(check them): {why['stocked']} with packaging seen there, {why['hidden']} hidden or not seen whole"
-            + (f", {why['no_frames']} not verifiable" if why["no_frames"] else "")
-        )
-    if unfilmed:
-        warnings.append(
-            f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
-            f"(not filmed, not compared): {', '.join(map(str, unfilmed))}"
-        )
-    holes = not_filmed_stretches(had, spans, p.min_department_change_m)
-    for side, a, b in holes:
-        if side not in unfilmed:
-            warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
-    return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
-                        tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol, tuple(unseen), tuple(not_seen))  # fmt: skip

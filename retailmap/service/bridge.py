@@ -119,7 +119,7 @@ _CHANGES_KEPT = 16
 def changes(conn: sqlite3.Connection, store: str) -> dict[str, Any]:
     """The change report of the store's latest run (the ``changes.json`` document), made once per run."""
     from ..memory.change_files import changes_document
-    from ..memory.changes import store_changes
+    from ..memory.change_report import store_changes
     from ..memory.history import store_id
     from ..memory.state import run_ids
 

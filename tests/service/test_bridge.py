@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from retailmap.memory import change_files, history, state
-from retailmap.memory import changes as memchanges
+from retailmap.memory import change_report as memchanges
 from retailmap.memory.db import open_db
 from retailmap.service import bridge
 
