@@ -9,11 +9,17 @@ and gathers the :class:`ChangeReport` with its warnings:
 - sides with confirmed departments the latest run did not segment, and stretches of them it did not film
   (:func:`not_filmed_stretches`): nothing there is compared.
 
+The gap verdicts are kept in the database with the run (:mod:`retailmap.memory.facing_views`):
+:func:`judge_new_run`, called by ``history add``, makes the new run's report once so its candidates are looked
+at in its frames then; a later report reads the verdicts and decodes no video (unless other parameters or
+another prior state ask about other facings, which are looked at and stored in turn).
+
 :mod:`retailmap.memory.change_files` writes the report.
 """
 
 from __future__ import annotations
 
+import logging
 import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,12 +29,15 @@ from ..mapping.projection import ProjectionParams
 from .changes import ChangeParams, NewProduct, compare, confirmed_spans
 from .confidence import ConfidenceParams
 from .diff import DepartmentChange, subtract
+from .facing_views import StoredViews
 from .gap_evidence import NotSeen, run_evidence
 from .gaps import Gap, GapTolerance, UnseenRow
 from .history import store_id
 from .moves import ProductMove
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .state import replay_state, run_ids, run_records, store_sides
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -50,6 +59,7 @@ class ChangeReport:
     gap_tolerance: GapTolerance | None = None
     unseen: tuple[UnseenRow, ...] = ()
     not_seen: tuple[NotSeen, ...] = ()
+    facings_looked_at: int = 0  # gap candidates looked at in the frames (the others' verdicts were stored)
 
 
 def not_filmed_stretches(
@@ -101,7 +111,8 @@ def store_changes(
     sides = store_sides(conn, sid)
     run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
     levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
-    plan, look, notes = run_evidence(run_dir, sides, levels, p.views)
+    stored = StoredViews(conn, runs[-1], p.views) if p.views.verify else None
+    plan, look, notes = run_evidence(run_dir, sides, levels, p.views, stored)
     depts, moves, gaps, new, tol, unseen, not_seen = compare(prior, sides, spans, objects, p, cp, plan, look)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
@@ -126,4 +137,26 @@ def store_changes(
             warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol, tuple(unseen), tuple(not_seen))  # fmt: skip
+                        tol, tuple(unseen), tuple(not_seen),
+                        0 if stored is None else stored.looked_at)  # fmt: skip
+
+
+def judge_new_run(
+    conn: sqlite3.Connection,
+    store: str,
+    params: ChangeParams | None = None,
+    confidence: ConfidenceParams | None = None,
+) -> ChangeReport | None:
+    """Make the change report of a store's latest run once, so its gap verdicts are stored (``history add``).
+
+    The report looks at its gap candidates in the run's frames and keeps what it saw
+    (:mod:`retailmap.memory.facing_views`); ``changes`` then reads the verdicts instead of decoding the video.
+    Returns the report, or None when the store has fewer than two runs (nothing to compare yet).
+    """
+    sid = store_id(conn, store)
+    if sid is None or len(run_ids(conn, sid)) < 2:
+        return None
+    report = store_changes(conn, store, params, confidence)
+    log.info("store %s: run %d's change report made, %d facing(s) looked at in its frames", store, report.run_seq,
+             report.facings_looked_at)  # fmt: skip
+    return report

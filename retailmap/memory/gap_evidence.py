@@ -38,6 +38,7 @@ from ..planogram import PlanogramRow, read_planogram
 from ..upload.records import PoseTrack, Upload
 from .confidence import Slot, StoreState
 from .diff import DepartmentChange
+from .facing_views import StoredViews
 from .gaps import Gap, _covered, _in_changed, _in_spans
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import Facing, FacingView, ViewParams, look_at_facings, open_run_views
@@ -120,6 +121,7 @@ def judge_candidates(
     heights: Mapping[str, float],
     frames: tuple[Upload, PoseTrack] | None,
     params: ViewParams,
+    stored: StoredViews | None = None,
 ) -> tuple[list[Gap], list[NotSeen]]:
     """Split candidate facings (slot, basis) into gaps and :class:`NotSeen` items by the run's frames.
 
@@ -134,7 +136,42 @@ def judge_candidates(
         Product heights (metres); a product not listed fills its level.
     frames
         ``(upload, poses)`` from :func:`retailmap.memory.shelf_view.open_run_views`, or None (no frames).
+    stored
+        The run's stored views (:class:`retailmap.memory.facing_views.StoredViews`): facings found there are
+        not looked at again, the others are looked at in ``frames`` and stored.
     """
+    return judge_facings(
+        candidates, sides, shift, tol_m, levels, heights, lambda: frames, params, stored or _NoStore(params)
+    )
+
+
+class _NoStore:
+    """Views looked at in the frames every time (the :class:`StoredViews` interface, nothing kept)."""
+
+    def __init__(self, params: ViewParams) -> None:
+        self.params = params
+
+    def views(
+        self, facings: Sequence[Facing], frames: Callable[[], tuple[Upload, PoseTrack] | None]
+    ) -> tuple[dict[int, FacingView], bool]:
+        opened = frames() if facings else None
+        if opened is None:
+            return {}, not facings
+        return look_at_facings(opened[0], opened[1], facings, self.params), True
+
+
+def judge_facings(
+    candidates: Sequence[tuple[Slot, str]],
+    sides: Sequence[SideRecord],
+    shift: Mapping[int, float],
+    tol_m: float,
+    levels: Sequence[tuple[float, float]],
+    heights: Mapping[str, float],
+    frames: Callable[[], tuple[Upload, PoseTrack] | None],
+    params: ViewParams,
+    stored: StoredViews | _NoStore,
+) -> tuple[list[Gap], list[NotSeen]]:
+    """:func:`judge_candidates` with the frames opened by ``frames()`` only when a facing is not in ``stored``."""
     by_id = {s.side_id: s for s in sides}
     facings: list[Facing] = []
     for i, (s, basis) in enumerate(candidates):
@@ -145,10 +182,7 @@ def judge_candidates(
         z0, z1 = levels[s.level]
         top = min(z1, z0 + heights.get(s.product_id, math.inf))
         facings.append(Facing(i, side, s.start_m + d + tol_m, s.end_m + d - tol_m, z0, top))
-    views: dict[int, FacingView] = {}
-    if frames is not None:
-        upload, poses = frames
-        views = look_at_facings(upload, poses, facings, params)
+    views, complete = stored.views(facings, frames)
     gaps: list[Gap] = []
     unseen: list[NotSeen] = []
     for i, (s, basis) in enumerate(candidates):
@@ -158,7 +192,7 @@ def judge_candidates(
         elif basis == "planogram":
             continue  # never confirmed by a run and not shown empty: nothing is known to have changed there
         elif v is None:
-            unseen.append(NotSeen(s, basis, "no_frames" if frames is None else "hidden", None))
+            unseen.append(NotSeen(s, basis, "hidden" if complete else "no_frames", None))
         else:
             unseen.append(NotSeen(s, basis, "stocked" if v.verdict == "stocked" else "hidden", v))
     return gaps, unseen
@@ -206,7 +240,11 @@ def plan_and_heights(
 
 
 def run_evidence(
-    run_dir: Path, sides: Sequence[SideRecord], levels: Sequence[tuple[float, float]], views: ViewParams
+    run_dir: Path,
+    sides: Sequence[SideRecord],
+    levels: Sequence[tuple[float, float]],
+    views: ViewParams,
+    stored: StoredViews | None = None,
 ) -> tuple[
     list[tuple[PlanogramRow, SideRecord, float, float]],
     Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[NotSeen]]] | None,
@@ -214,22 +252,29 @@ def run_evidence(
 ]:  # fmt: skip
     """What a recorded run offers to judge gap candidates: the placed planogram, the judge, notes for the report.
 
-    The judge is None with ``views.verify`` false (gaps on detections alone); without the run's upload it
-    lists every confirmed candidate as ``no_frames``.
+    The judge is None with ``views.verify`` false (gaps on detections alone). It takes the facings' views from
+    ``stored`` where it has them and opens the run's upload only for the others (then stored); without the
+    upload those are listed as ``no_frames`` and a note (appended to the returned list when the judge runs)
+    says so.
     """
     inputs = run_inputs(run_dir)
     plan, heights, notes = plan_and_heights(inputs.get("catalog"), sides)
     if not views.verify:
         notes.append("gaps not verified in the run's frames ([changes.views] verify = false): detections only")
         return plan, None, notes
-    frames = open_run_views(run_dir, inputs.get("upload"))
-    if isinstance(frames, str):
-        notes.append(f"gaps not verified in the run's frames ({frames}): every candidate is listed as not seen")
-    seen = None if isinstance(frames, str) else frames
+    opened: list[tuple[Upload, PoseTrack] | None] = []
+
+    def frames() -> tuple[Upload, PoseTrack] | None:
+        if not opened:
+            got = open_run_views(run_dir, inputs.get("upload"))
+            if isinstance(got, str):
+                notes.append(f"gaps not verified in the run's frames ({got}): every candidate is listed as not seen")
+            opened.append(None if isinstance(got, str) else got)
+        return opened[0]
 
     def look(
         cands: list[tuple[Slot, str]], shift: Mapping[int, float], tol_m: float
     ) -> tuple[list[Gap], list[NotSeen]]:
-        return judge_candidates(cands, sides, shift, tol_m, levels, heights, seen, views)
+        return judge_facings(cands, sides, shift, tol_m, levels, heights, frames, views, stored or _NoStore(views))
 
     return plan, look, notes

@@ -7,6 +7,7 @@ The service registers each store it serves with the map and catalog its runs are
 
 from __future__ import annotations
 
+import logging
 import sqlite3
 import threading
 from functools import lru_cache
@@ -19,6 +20,8 @@ from ..errors import InputError
 from ..maps import OccupancyGrid, load_map
 from ..render.canvas import Canvas
 from . import jobs
+
+log = logging.getLogger(__name__)
 
 
 def prepare(db_path: Path) -> None:
@@ -99,14 +102,56 @@ def map_png(conn: sqlite3.Connection, store: str, scale: int) -> bytes:
 
 
 def record_run(conn: sqlite3.Connection, store: str, run_dir: Path) -> str:
-    """Add a processed RUN_DIR to the store's memory; returns the memory's run id (idempotent)."""
+    """Add a processed RUN_DIR to the store's memory; returns the memory's run id (idempotent).
+
+    A run newly added is then judged in a background thread (:func:`_judge`): its gap verdicts are stored, so
+    the change report the store page asks for decodes no video.
+    """
     from ..catalog import load_catalog
     from ..memory.history import add_run
     from ..memory.run_docs import read_run
 
     map_yaml, catalog_dir = store_inputs(conn, store)
     result = add_run(conn, read_run(run_dir), store, load_map(map_yaml), load_catalog(catalog_dir, verify_images=False))
+    if result.added:
+        db_file = str(conn.execute("PRAGMA database_list").fetchone()[2])
+        thread = threading.Thread(target=_judge, args=(db_file, store), name=f"judge-{store}", daemon=True)
+        with _JUDGING_LOCK:
+            _JUDGING[:] = [t for t in _JUDGING if t.is_alive()]
+            _JUDGING.append(thread)
+        thread.start()
     return str(result.run_id)
+
+
+#: Threads judging newly recorded runs' gap candidates in their frames (:func:`_judge`).
+_JUDGING: list[threading.Thread] = []
+_JUDGING_LOCK = threading.Lock()
+
+
+def _judge(db_file: str, store: str) -> None:
+    """Make the store's latest change report once so the run's gap verdicts are stored (tens of seconds).
+
+    In its own thread and connection, so the dispatcher goes on recording and starting jobs meanwhile; a
+    store page asked for before it ends makes the report itself (the verdicts are stored once either way).
+    """
+    from ..memory.change_report import judge_new_run
+
+    try:
+        conn = connect(Path(db_file))
+        try:
+            judge_new_run(conn, store)
+        finally:
+            conn.close()
+    except Exception as exc:  # a head start only: the store page judges the run itself if this failed
+        log.warning("store %s: gap verdicts of the new run not stored (%s: %s)", store, type(exc).__name__, exc)
+
+
+def wait_judging(timeout_s: float | None = None) -> None:
+    """Wait for the runs being judged (:func:`_judge`) to be done (tests)."""
+    with _JUDGING_LOCK:
+        threads = list(_JUDGING)
+    for t in threads:
+        t.join(timeout_s)
 
 
 #: Change reports already made, by (database file, store, the store's run ids): a report looks at the latest

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from retailmap.cli import main
+from retailmap.memory.db import connect, write_transaction
 
 from .synth import detections_only, write_synthetic_run
 
@@ -89,5 +90,16 @@ def test_story_fast(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_story_processed(tmp_path: Path) -> None:
-    """The story with the simulated uploads processed (minutes): the issue's goals on one seed."""
-    _check(_story(tmp_path, process=True), 95.0, 90.0)
+    """The story with the simulated uploads processed (minutes): the issue's goals on one seed. ``history add``
+    stored the revisit's gap verdicts; with them deleted, ``changes`` looks at the frames again and writes the
+    same report."""
+    paths = _story(tmp_path, process=True)
+    _check(paths, 95.0, 90.0)
+    with connect(tmp_path / "store.db") as conn:
+        assert conn.execute("SELECT COUNT(*) FROM run_facing_views").fetchone()[0] > 0
+        with write_transaction(conn):
+            conn.execute("DELETE FROM run_facing_views")
+    again = tmp_path / "changes_from_frames"
+    assert main(["changes", "--db", str(tmp_path / "store.db"), "--store", "small", "--out", str(again)]) == 0
+    for name in ("changes.json", "changes.csv", "change_map.png"):
+        assert (again / name).read_bytes() == (paths["changes"] / name).read_bytes(), name
