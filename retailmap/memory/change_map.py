@@ -10,7 +10,9 @@ sentences and every mark can be looked up:
 - out of stock: a red cross; a confirmed move: an arrow from the old place (an exchange of two products is one
   double-headed line and one number); a possible move (not confirmed): a thin grey dashed arrow and a number
   in the panel's "check" list; a new or unknown product: a hollow teal circle; not filmed: a dark band; filmed
-  but not seen (a row of facings hidden, e.g. by the box): a light dark band and a number.
+  but not seen (a row of facings hidden, e.g. by the box, or a facing not shown empty): a light dark band and
+  a number, one for all such items of a side within half a metre of each other (:func:`not_seen_groups`:
+  the facings are listed under the number), so a short side with several to check is not a heap of labels.
 """
 
 from __future__ import annotations
@@ -77,6 +79,31 @@ def department_groups(doc: ChangesDocument) -> list[dict[str, Any]]:
                 }
             )
     return out
+
+
+def not_seen_groups(items: Sequence[dict[str, Any]], join_m: float = 0.5) -> list[dict[str, Any]]:
+    """``not_seen`` items of one side lying within ``join_m`` of each other, as one mark each.
+
+    Returns ``side_id, start_m, end_m, items`` per group (items by level, then start): a short side with
+    several facings to check gets one band and one number on the map, the facings listed under it.
+    """
+    out: list[dict[str, Any]] = []
+    for u in sorted(items, key=lambda u: (u["side_id"], u["start_m"], u["end_m"])):
+        g = out[-1] if out else None
+        if g is not None and g["side_id"] == u["side_id"] and u["start_m"] <= g["end_m"] + join_m:
+            g["end_m"] = max(g["end_m"], u["end_m"])
+            g["items"].append(u)
+        else:
+            out.append({"side_id": u["side_id"], "start_m": u["start_m"], "end_m": u["end_m"], "items": [u]})
+    for g in out:
+        g["items"].sort(key=lambda u: (u["level"], u["start_m"]))
+    return out
+
+
+def _not_seen_text(u: dict[str, Any]) -> str:
+    return f"level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: " + (
+        f"{u['name']} ({u['reason']})" if "reason" in u else f"{u['facings']} facings"
+    )
 
 
 def _group_text(g: dict[str, Any]) -> str:
@@ -165,6 +192,10 @@ def render_change_map(
         if side is not None:
             quad, _ = _band(side, nf["start_m"], nf["end_m"], 0.2)
             canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.6, thickness=1)
+    hidden = doc.get("not_seen", [])
+    unseen = [(g, by_id[g["side_id"]]) for g in not_seen_groups(hidden) if g["side_id"] in by_id]
+    for g, side in unseen:  # drawn under the other marks (a gap's cross on the same stretch stays whole)
+        canvas.polygon(_band(side, g["start_m"], g["end_m"], 0.2)[0], NOT_FILMED_BGR, fill_alpha=0.35, thickness=1)
     groups = department_groups(doc)
     if groups:
         panel.append((f"Departments changed: {len(groups)} stretch(es)", None, True))
@@ -232,19 +263,17 @@ def render_change_map(
         item(np.array(p["position"]), NEW_BGR, f"{what}, {_place_text(p)}", away)
     if doc["not_filmed"]:
         panel.append((f"Not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR, True))
-    hidden = doc.get("not_seen", [])
     if hidden:
         panel.append((f"Not seen (box in front?) or not shown empty, check: {len(hidden)}", None, True))
-    for u in hidden:
-        side = by_id.get(u["side_id"])
-        if side is None:
+    for grp, side in unseen:
+        quad, n = _band(side, grp["start_m"], grp["end_m"], 0.2)
+        texts = [_not_seen_text(u) for u in grp["items"]]
+        if len(texts) == 1:
+            item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, f"side {grp['side_id']} {texts[0]}", n, beside_m=0.12)
             continue
-        quad, n = _band(side, u["start_m"], u["end_m"], 0.2)
-        canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.35, thickness=1)
-        text = f"side {u['side_id']} level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: " + (
-            f"{u['name']} ({u['reason']})" if "reason" in u else f"{u['facings']} facings"
-        )
-        item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, text, n, beside_m=0.12)
+        head = f"side {grp['side_id']}, {grp['start_m']:.2f}-{grp['end_m']:.2f} m: {len(texts)} to check"
+        item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, head, n, beside_m=0.12)
+        panel.extend((f"      {t}", None, False) for t in texts)  # under its number, one mark on the map
     if not panel:
         panel.append(("No change against the confirmed state", None, True))
     if len(panel) > MAX_PANEL_LINES:

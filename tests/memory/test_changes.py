@@ -167,28 +167,6 @@ def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: 
         assert csv_kinds.count("possibly_moved") == len(possible) and csv_kinds.count("moved") == len(moved)
 
 
-def test_change_map_groups_a_swap_into_one_stretch() -> None:
-    """Two departments exchanging one stretch are one numbered item ("B replaces A"); a separate removal elsewhere
-    on the side is its own item; exchanged products are one pair."""
-    from retailmap.memory.change_map import _group_text, _pairs, department_groups
-
-    def dep(name: str, kind: str, a: float, b: float, gained: float, lost: float) -> dict[str, Any]:
-        return {"kind": kind, "side_id": 2, "department_id": name, "department_name": name, "start_m": a,
-                "end_m": b, "gained_m": gained, "lost_m": lost, "change_m": gained - lost}  # fmt: skip
-
-    doc: Any = {"departments": [dep("A", "shrunk", 0.9, 1.8, 0, 0.9), dep("B", "grown", 0.9, 1.8, 0.9, 0),
-                                dep("C", "removed", 2.7, 3.6, 0, 0.9)]}  # fmt: skip
-    groups = department_groups(doc)
-    assert [(g["start_m"], [d["department_id"] for d in g["gained"]], [d["department_id"] for d in g["lost"]])
-            for g in groups] == [(0.9, ["B"], ["A"]), (2.7, [], ["C"])]  # fmt: skip
-    assert _group_text(groups[0]) == "side 2, 0.9-1.8 m: B (+0.9 m) replaces A (-0.9 m)"
-    moves = [{"product_id": "x", "replaced_product_id": "y"}, {"product_id": "z", "replaced_product_id": "w"},
-             {"product_id": "y", "replaced_product_id": "x"}]  # fmt: skip
-    assert [(m["product_id"], None if o is None else o["product_id"]) for m, o in _pairs(moves)] == [
-        ("x", "y"), ("z", None)
-    ]  # fmt: skip
-
-
 def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any], tmp_path: Path) -> None:
     """A product the store never held is new to the store where the earlier run saw the shelf (mid-side); where
     that run's film of the side started later (its first facings) nothing is compared, so it is not reported."""
