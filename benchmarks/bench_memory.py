@@ -11,12 +11,16 @@ precision and recall >= 90 %, worst seed; no change reported between two runs of
 the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
 
 Seeds 21 and 22 were looked at while the gap and move rules were made (``--tuned-on``); the others are held
-back and reported separately. Every seed also gets the unchanged-store check. Products moved have no goal; they
-are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the report
-missed is diagnosed from the runs (:func:`missed_gaps`).
+back and reported separately, and ``--fresh`` seeds (never looked at before this scoring) apart again, with the
+worst of held back and fresh together. Every seed also gets the unchanged-store check. Products moved have no
+goal; they are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the
+report missed (:func:`missed_gaps`), gap reported where none was emptied (:func:`false_gaps`), department change
+reported wrong or missed (:func:`department_misses`) and item reported on an unchanged store
+(:func:`unchanged_items`) is diagnosed from the runs.
 
 Usage: ``python benchmarks/bench_memory.py [--seeds 21 ... 29] [--unchanged-seeds ...] [--tuned-on 21 22]
-[--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
+[--fresh ...] [--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when
+run again).
 """
 
 from __future__ import annotations
@@ -148,6 +152,8 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
         ]
         if not seen:
             why = "base run did not see it"
+            blind = _blind_at(base, e["position"])
+            why += f": {blind}" if blind else ""
         elif not _objects_near(latest, e["position"], int(e["level"]), 0.3):
             why = "latest run saw nothing within 0.3 m"
         else:
@@ -188,6 +194,121 @@ def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:
     return out
 
 
+def _base_gaps(base_run: Path) -> dict[int, str]:
+    """Per run side, what the base run left unconfirmed there: no department at all, or stretches not filmed."""
+    out = {}
+    for sd in json.loads((base_run / "departments.json").read_text())["sides"]:
+        holes = ", ".join(f"{h['start_m']:.2f}-{h['end_m']:.2f} m" for h in sd.get("not_filmed", []))
+        if not sd["departments"]:
+            out[sd["side_id"]] = (
+                f"the base run segmented nothing on side {sd['side_id']} ({sd['length_m']:.2f} m, "
+                f"filmed {100 * sd['filmed_fraction']:.0f} %): no confirmed department there"
+            )
+        elif holes:
+            out[sd["side_id"]] = (
+                f"the base run filmed {100 * sd['filmed_fraction']:.0f} % of side {sd['side_id']} "
+                f"(not {holes}): nothing confirmed there"
+            )
+    return out
+
+
+def _blind_at(base_run: Path, position: list[float], side_id: int | None = None) -> str | None:
+    """What the base run left unconfirmed at a map position (on run side ``side_id``, else the nearest side):
+    its side segmented nothing, or that stretch was not filmed."""
+    best: tuple[float, dict[str, Any], float] | None = None
+    for sd in json.loads((base_run / "departments.json").read_text())["sides"]:
+        if side_id is not None and sd["side_id"] != side_id:
+            continue
+        (ax, ay), (bx, by) = sd["face_start"], sd["face_end"]
+        length = math.hypot(bx - ax, by - ay)
+        ux, uy = (bx - ax) / length, (by - ay) / length
+        along = (position[0] - ax) * ux + (position[1] - ay) * uy
+        off = abs((position[0] - ax) * uy - (position[1] - ay) * ux)
+        if off <= 0.35 and -0.05 <= along <= length + 0.05 and (best is None or off < best[0]):
+            best = (off, sd, along)
+    if best is None:
+        return None
+    _off, sd, along = best
+    if not sd["departments"]:
+        return _base_gaps(base_run)[sd["side_id"]]
+    if any(h["start_m"] - 0.05 <= along <= h["end_m"] + 0.05 for h in sd.get("not_filmed", [])):
+        return f"at {along:.2f} m along side {sd['side_id']}, {_base_gaps(base_run)[sd['side_id']]}"
+    return None
+
+
+def department_misses(truth: Path, changes: Path, base_run: Path, latest: Path) -> list[str]:
+    """Why each wrong or missed department change happened, read from the runs (a diagnosis, not a score).
+
+    A report is wrong when no true change of its department on its face overlaps it; a true change is missed
+    when no right report overlaps it. Each names what the base run left unconfirmed on that side, if anything.
+    """
+    from retailmap.memory.change_metrics import _truth_face
+    from retailmap.memory.run_docs import read_run
+
+    t = json.loads(truth.read_text())
+    true_deps = t["changes"]["departments"]
+    sides = read_run(latest).sides
+    placed = {s.side_id: m for s in sides if (m := _truth_face(s, t["sides"])) is not None}
+    blind = _base_gaps(base_run)
+    out, hit = [], set()
+    for d in json.loads((changes / "changes.json").read_text())["departments"]:
+        m = placed.get(d["side_id"])
+        if m is None:
+            continue
+        face, s0, s1 = m
+        length = next(s.length_m for s in sides if s.side_id == d["side_id"])
+        a, b = sorted((s0 + (s1 - s0) / length * d["start_m"], s0 + (s1 - s0) / length * d["end_m"]))
+        hits = [
+            i
+            for i, q in enumerate(true_deps)
+            if q["side_id"] == face["id"]
+            and q["department_id"] == d["department_id"]
+            and min(b, q["end_m"]) - max(a, q["start_m"]) > 0.1
+        ]
+        hit.update(hits)
+        if not hits:
+            why = blind.get(d["side_id"], "the base and latest runs segmented it differently")
+            out.append(
+                f"reported {d['department_id']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-"
+                f"{d['end_m']:.2f} m, no such change: {why}"
+            )
+    for i, q in enumerate(true_deps):
+        if i in hit:
+            continue
+        run_sides = [sid for sid, (f, _a, _b) in placed.items() if f["id"] == q["side_id"]]
+        why = "; ".join(blind[sid] for sid in run_sides if sid in blind) or "missed by the department rules"
+        out.append(
+            f"missed {q['department_id']} {q['kind']} (truth side {q['side_id']} {q['start_m']:.2f}-"
+            f"{q['end_m']:.2f} m, run side {', '.join(map(str, run_sides)) or '?'}): {why}"
+        )
+    return out
+
+
+def unchanged_items(changes: Path, base_run: Path) -> list[str]:
+    """Each item reported on an unchanged store, with what the base run left unconfirmed there (if anything)."""
+    doc = json.loads((changes / "changes.json").read_text())
+    blind = _base_gaps(base_run)
+    base_labels = {o["label"] for o in json.loads((base_run / "virtual_map.json").read_text())["objects"]}
+    out = []
+    for d in doc["departments"]:
+        why = blind.get(d["side_id"], "the base and latest runs segmented it differently")
+        out.append(
+            f"{d['department_id']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-{d['end_m']:.2f} m: {why}"
+        )
+    for key in ("gaps", "products_moved", "new_products"):
+        for x in doc[key]:
+            what = x.get("product_id") or x.get("expected_product_id")
+            why = _blind_at(base_run, x["position"], x["side_id"])
+            if why is None and key == "new_products" and what not in base_labels:
+                why = f"the base run recognized no {what} anywhere, so the store never held it"
+            out.append(
+                f"{key[:-1].replace('_', ' ')} {what} on side {x['side_id']} level {x['level']} {x['start_m']:.2f} m"
+                + (f" ({x['reason']})" if "reason" in x else "")
+                + (f": {why}" if why else "")
+            )
+    return out
+
+
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     """Simulate, process and compare one seed's runs."""
     w = work / f"seed{seed}"
@@ -203,9 +324,11 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], truth, log)}
     res["missed_gaps"] = missed_gaps(truth, w / "changed_changes", base, changed)
     res["false_gaps"] = false_gaps(truth, w / "changed_changes", changed)
+    res["department_misses"] = department_misses(truth, w / "changed_changes", base, changed)
     if unchanged:
         same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
         res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
+        res["unchanged_items"] = unchanged_items(w / "same_changes", base)
     res["seconds"] = round(time.perf_counter() - t)
     return res
 
@@ -232,6 +355,7 @@ def main() -> None:
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
     ap.add_argument("--tuned-on", type=int, nargs="*", default=[21, 22], help="seeds looked at while tuning")
+    ap.add_argument("--fresh", type=int, nargs="*", default=[], help="seeds never looked at before this scoring")
     ap.add_argument("--reuse-changes", action="store_true", help="reuse change reports already in --work")
     ap.add_argument("--note", default="", help="a sentence on where the runs in --work came from (in the section)")
     args = ap.parse_args()
@@ -260,7 +384,7 @@ def main() -> None:
             if same.get("possible_moves"):
                 same_txt += f" + {same['possible_moves']} possible move(s)"
         same_check = "-" if same is None else str(same.get("not_seen_facings", 0))
-        mark = " (tuning)" if r["seed"] in args.tuned_on else ""
+        mark = " (tuning)" if r["seed"] in args.tuned_on else " (fresh)" if r["seed"] in args.fresh else ""
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
@@ -277,8 +401,10 @@ def main() -> None:
         vals = [r["metrics"][key] for r in only if r["metrics"][key] is not None]
         return min(vals) if vals else float("nan")
 
-    held = [r for r in rows if r["seed"] not in args.tuned_on]
+    held = [r for r in rows if r["seed"] not in args.tuned_on and r["seed"] not in args.fresh]
     tuned = [r for r in rows if r["seed"] in args.tuned_on]
+    fresh = [r for r in rows if r["seed"] in args.fresh]
+    untuned = held + fresh
 
     def worst_pair(prefix: str, only: list[dict[str, Any]]) -> float:
         return min(worst(f"{prefix}_precision_pct", only), worst(f"{prefix}_recall_pct", only))
@@ -288,6 +414,8 @@ def main() -> None:
 
     wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
     hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
+    fd, fg = worst_pair("department_change", fresh), worst_pair("gap", fresh)
+    ud, ug = worst_pair("department_change", untuned), worst_pair("gap", untuned)
     wm_p, wm_r = worst("product_move_precision_pct", rows), worst("product_move_recall_pct", rows)
     wa_p, wa_r = worst("any_move_precision_pct", rows), worst("any_move_recall_pct", rows)
     hm_p, hm_r = worst("product_move_precision_pct", held), worst("product_move_recall_pct", held)
@@ -298,6 +426,7 @@ def main() -> None:
     same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
     same_check_n = [int(r["unchanged"].get("not_seen_facings", 0)) for r in rows if "unchanged" in r]
     held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
+    fresh_same = [_changes_reported(r["unchanged"]) for r in fresh if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
     if args.reuse_changes:
@@ -308,11 +437,25 @@ def main() -> None:
     else:
         timing = f"- Wall time per seed {span} ({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in "
         timing += "--work are reused, not timed)."
+
+    def goal(v: float, target: float) -> str:
+        return f"{v:.1f} % (goal {target:g} %: {'met' if v >= target else 'NOT met'})"
+
     findings = [
-        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
+        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules); fresh, never "
+        f"looked at before this scoring: {seeds(fresh)}.",
         f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
-        f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
-        f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
+        f"{goal(hd, 95)}, gaps (>= one facing) {goal(hg, 90)}.",
+    ]
+    if fresh:
+        findings += [
+            f"- Fresh seeds, worst of precision and recall: department changes {goal(fd, 95)}, gaps {goal(fg, 90)}; "
+            f"unchanged stores {sum(fresh_same)} items reported, worst seed {max(fresh_same, default=0)} "
+            f"(goal 0: {'met' if fresh_same and sum(fresh_same) == 0 else 'NOT met'}).",
+            f"- Held back and fresh together ({len(untuned)} seeds), worst: department changes {goal(ud, 95)}, "
+            f"gaps {goal(ug, 90)}.",
+        ]
+    findings += [
         f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
         f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
         f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
@@ -336,6 +479,14 @@ def main() -> None:
         f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
         timing,
     ]
+    dept = [(r["seed"], m) for r in rows for m in r["department_misses"]]
+    if dept:
+        findings.append("- Department changes reported wrong or missed, and why (from the runs: `department_misses`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in dept)
+    same_why = [(r["seed"], m) for r in rows for m in r.get("unchanged_items", [])]
+    if same_why:
+        findings.append("- Items reported on the unchanged stores, and why (`unchanged_items`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in same_why)
     missed = [(r["seed"], m) for r in rows for m in r["missed_gaps"]]
     if missed:
         findings.append("- Emptied facings not reported, and why (from the runs: `missed_gaps`):")
