@@ -49,14 +49,14 @@ def shared_index(library: TemplateLibrary, params: RecognitionParams) -> NNIndex
 def _cached_shared_index(library: TemplateLibrary, params: RecognitionParams) -> NNIndex:
     """Build the shared index, or read/write an HNSW graph beside the library's cache file.
 
-    Saving the graph also makes repeated runs identical: a multi-threaded HNSW build is not deterministic.
-    The file name carries a format generation (``hnsw2``): graphs saved before saving was atomic may be
-    damaged beyond detection, so they are never read.
+    The file name carries a generation (``hnsw3``): graphs saved before saving was atomic (``hnsw1``) may be
+    damaged beyond detection, and graphs built on several threads (``hnsw2``) differ from build to build, so
+    neither is read; the graph is built again, on one thread, and is then the same on every machine.
     """
     if params.backend is not Backend.HNSW or library.cache_file is None:
         return build_index(library.descriptors, params)
     path = library.cache_file.with_name(
-        f"{library.cache_file.stem}.hnsw2-m{params.hnsw_m}-c{params.hnsw_ef_construction}.bin"
+        f"{library.cache_file.stem}.hnsw3-m{params.hnsw_m}-c{params.hnsw_ef_construction}.bin"
     )
     n, dim = library.descriptors.shape
     if path.exists():

@@ -68,7 +68,7 @@ def test_hnsw_graph_cached_beside_library(tmp_path):
     cache.mkdir()
     a = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
     ia = shared_index(a, PARAMS)
-    assert len(list(cache.glob("*.hnsw2-*.bin"))) == 1  # the graph format generation is in the name
+    assert len(list(cache.glob("*.hnsw3-*.bin"))) == 1  # the graph format generation is in the name
     assert not list(cache.glob("*.tmp"))
     b = build_library(cat, PARAMS, pixels_per_metre=PPM, cache_dir=cache)
     ib = shared_index(b, PARAMS)

@@ -61,3 +61,13 @@ def test_hnsw_save_is_atomic(tmp_path):
         HnswIndex(Broken(), 300, 48).save(other)
     assert not other.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.bin"]
+
+
+def test_hnsw_build_is_deterministic():
+    """Two default builds over the same descriptors give the same neighbours for every query ("same seed, same
+    output"); a multi-threaded build would not promise this."""
+    x, q = _data(n=4000, q=500, d=16, seed=5)
+    a = build_index(x, RecognitionParams(backend="hnsw", hnsw_ef=8)).query(q, 2)
+    b = build_index(x, RecognitionParams(backend="hnsw", hnsw_ef=8)).query(q, 2)
+    np.testing.assert_array_equal(a[1], b[1])
+    np.testing.assert_array_equal(a[0], b[0])

@@ -46,9 +46,18 @@ class HnswIndex:
         ef_construction: int = 100,
         ef: int = 48,
         seed: int = 0,
-        threads: int = -1,
+        threads: int = 1,
     ) -> HnswIndex:
-        """Index ``(N, D)`` float32 ``descriptors``; ``m`` graph degree, ``ef_*`` beam widths."""
+        """Index ``(N, D)`` float32 ``descriptors``; ``m`` graph degree, ``ef_*`` beam widths.
+
+        Notes
+        -----
+        The graph is built on one thread by default: hnswlib inserts points in whatever order its threads reach
+        them, so a multi-threaded build gives a different graph (and a few different nearest neighbours, hence
+        labels) every time, and "same seed, same output" would not hold across machines or cache rebuilds. One
+        thread costs about 1.4x the wall time of two (3.6 s against 2.5 s for 50,000 descriptors), once per
+        catalog: the shared graph is cached beside the library.
+        """
         x = np.ascontiguousarray(descriptors, dtype=np.float32)
         index = hnswlib.Index(space="l2", dim=x.shape[1])
         index.init_index(max_elements=max(1, len(x)), ef_construction=ef_construction, M=m, random_seed=seed)
