@@ -113,6 +113,37 @@ def _objects_near(run: Path, pos: list[float], level: int, radius: float) -> lis
     ]  # fmt: skip
 
 
+def _outside_extent(base_obj: dict[str, Any], latest: Path) -> str | None:
+    """Whether a facing (the base run's object of it) lies outside, or within the gap rules' edge margin of, the
+    stretch the latest run's objects cover on its side: such a facing is never a gap candidate."""
+    from retailmap.memory.gaps import GapParams
+
+    side = int(base_obj["side_id"])
+    objs = [o for o in json.loads((latest / "virtual_map.json").read_text())["objects"] if int(o["side_id"]) == side]
+    if not objs:
+        return None
+    lo, hi = min(o["start_m"] for o in objs), max(o["end_m"] for o in objs)
+    centre, margin = (base_obj["start_m"] + base_obj["end_m"]) / 2, GapParams().edge_margin_m
+    length = next(
+        sd["length_m"] for sd in json.loads((latest / "departments.json").read_text())["sides"] if sd["side_id"] == side
+    )
+    where = f"its centre {centre:.2f} m along run side {side} ({length:.2f} m long)"
+    if not lo + margin <= centre <= hi - margin:
+        return (
+            f"not a candidate: {where} is not {margin:g} m inside the stretch the latest run's objects cover there "
+            f"({lo:.2f}-{hi:.2f} m): the last facing of a side, once empty, shortens that stretch"
+        )
+    level = [o for o in objs if int(o["level"]) == int(base_obj["level"])]
+    lv_lo, lv_hi = min(o["start_m"] for o in level), max(o["end_m"] for o in level)
+    if centre > lv_hi or centre < lv_lo:
+        return (
+            f"dropped, not listed: {where}; the latest run saw nothing on level {base_obj['level']} beyond it "
+            f"(its objects there cover {lv_lo:.2f}-{lv_hi:.2f} m), so the facing has no product seen next to it "
+            "on that side and the facings past it lie outside the stretch judged"
+        )
+    return None
+
+
 def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[str]:
     """Why each emptied facing the report missed was missed, read from the runs (a diagnosis, not a score).
 
@@ -157,7 +188,10 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
         elif not _objects_near(latest, e["position"], int(e["level"]), 0.3):
             why = "latest run saw nothing within 0.3 m"
         else:
-            why = "missed by the gap rules"
+            here = min(
+                seen, key=lambda o: math.hypot(o["position"][0] - e["position"][0], o["position"][1] - e["position"][1])
+            )
+            why = _outside_extent(here, latest) or "missed by the gap rules"
         out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
     return out
 
