@@ -29,7 +29,7 @@ from _results import SHARED, machine, read_section, refreshed, table, without_fi
 from retailmap.catalog import Catalog, load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
 from retailmap.recognition.baseline import build_baseline, rank_baseline
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 
 GROCERY = SHARED / "products" / "grocery_store"
 

@@ -28,7 +28,7 @@ from _results import SHARED, machine, write_section
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize_frame
 from retailmap.recognition.baseline import build_baseline, recognize_baseline
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 from retailmap.recognition.scene_score import BANDS_PX, OpenSetScore
 from retailmap.recognition.scenes import shelf_scene, split_products
 from retailmap.render.detections import draw_detections

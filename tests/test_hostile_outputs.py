@@ -127,7 +127,7 @@ def test_one_loader_for_every_command(tmp_path):
     assert solver_params(argparse.Namespace(config=cfg, time_limit=None)).time_limit_s == 7.0
     assert solver_params(argparse.Namespace(config=cfg, time_limit=9.0)).time_limit_s == 9.0  # the command line wins
     rec = params_from_args(argparse.Namespace(config=cfg, pixels_per_metre=None))
-    from retailmap.recognition.params import PHOTO_PRESET
+    from retailmap.recognition.photo_preset import PHOTO_PRESET
 
     assert rec.k == 3 and rec.scales == tuple(PHOTO_PRESET["scales"])  # the unknown-scale preset, then the file
     assert store_params(argparse.Namespace(config=cfg, preset="model")).unit_rows == 1

@@ -13,7 +13,7 @@ from ..config import params_from_config, params_from_table
 from ..errors import InputError
 from ..recognition import RecognitionParams, build_library
 from ..recognition.cache import CACHE_ENV
-from ..recognition.params import PHOTO_PRESET
+from ..recognition.photo_preset import PHOTO_PRESET
 from .args import positive_float
 
 

@@ -12,7 +12,11 @@ from dataclasses import dataclass, fields
 from enum import StrEnum
 from typing import Any
 
-from ..config import check
+from .param_checks import check_params
+from .photo_preset import PHOTO_PRESET
+
+__all__ = ["PHOTO_PRESET", "Backend", "Method", "RecognitionParams"]
+"""``PHOTO_PRESET`` lives in :mod:`.photo_preset`; it is re-exported here, where it used to be defined."""
 
 
 class Method(StrEnum):
@@ -29,26 +33,6 @@ class Backend(StrEnum):
 
     EXACT = "exact"
     HNSW = "hnsw"
-
-
-#: Largest accepted value of the fields that size an allocation (see ``__post_init__``).
-_UPPER_BOUNDS: dict[str, float] = {
-    "template_height_px": 2000,
-    "patch_px": 256,
-    "sigma_px": 1000,
-    "k": 1000,
-    "hnsw_m": 256,
-    "hnsw_ef": 10000,
-    "hnsw_ef_construction": 10000,
-    "pca_dims": 1024,
-    "vocabulary_size": 65536,
-    "descriptors_per_class": 100000,
-    "max_detections": 10000,
-    "top_k": 1000,
-    "verify_top": 100,
-    "verify_extra": 100,
-    "verify_neighbours": 1000,
-}
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,21 +161,15 @@ class RecognitionParams:
         With ``open_set``: the bound where the colour comparison is coarse, used instead of ``unknown_colour``:
         a label without a plausible homography, its template stretched over the detection's box, and a
         product under ``small_product_px`` high, whose homography comes from a handful of features and whose
-        template cells cover 2-4 image pixels. On the tuning shelf scenes (55 wide shots) the largest such
-        residual of a rightly labelled product was 0.23 (0.10-0.16 for 60-80 px products with a homography,
-        which the 0.1 bound called unknown: 3.5 % of the catalog's products), brand variants outside the
-        catalog in other colours reach 0.24-0.36.
+        template cells cover 2-4 image pixels (how 0.25 was chosen: :mod:`.photo_preset`).
     small_product_px
         Products whose verified box is lower than this (pixels) are judged with ``unknown_colour_coarse``: the
         top of the 50-110 px band of wide shelf shots.
     threshold_small_px
         With ``scale_invariant``: a heat maximum whose winning view is h < this many pixels high needs only
         ``threshold`` x h / ``threshold_small_px`` (0: one threshold for every size). A product 20-25 px wide
-        (60-70 px high cartons in a wide shot) holds few descriptors whose 24 px window lies inside it, so its
-        vote weight per descriptor is lower than a larger product's: on 8 tuning wide shots the missed products
-        were 58-70 px high with heat 0.03-0.22 at threshold 0.2. On 12 tuning wide shots (offline, one capture
-        at threshold 0.1) 110 px gave recall 0.803 -> 0.853, precision 0.944 -> 0.940, products outside the
-        catalog labelled 7 -> 10 of 145; 90 px 0.837 / 0.944 / 8; 140 px 0.862 / 0.923 / 16.
+        holds few descriptors whose 24 px window lies inside it, so its vote weight per descriptor is lower than
+        a larger product's (the measurements: :mod:`.photo_preset`).
     """
 
     grid_step_px: int = 5
@@ -249,57 +227,7 @@ class RecognitionParams:
         object.__setattr__(self, "rotations_deg", tuple(float(r) for r in self.rotations_deg))
         object.__setattr__(self, "aspects", tuple(float(a) for a in self.aspects))
         object.__setattr__(self, "pyramid", tuple(float(f) for f in self.pyramid))
-        check(self.grid_step_px >= 1, f"grid_step_px must be >= 1, got {self.grid_step_px}")
-        check(self.frame_step_px >= 1, f"frame_step_px must be >= 1, got {self.frame_step_px}")
-        check(self.patch_px >= 4, f"patch_px must be >= 4, got {self.patch_px}")
-        check(self.min_contrast >= 0, f"min_contrast must be >= 0, got {self.min_contrast}")
-        check(self.frame_min_contrast >= 0, f"frame_min_contrast must be >= 0, got {self.frame_min_contrast}")
-        check(self.colour_weight >= 0, f"colour_weight must be >= 0, got {self.colour_weight}")
-        check(0 < self.white_level <= 255, f"white_level must be in (0, 255], got {self.white_level}")
-        check(self.template_height_px >= 8, f"template_height_px must be >= 8, got {self.template_height_px}")
-        check(len(self.scales) > 0 and all(s > 0 for s in self.scales), f"scales must be > 0, got {self.scales}")
-        check(len(self.rotations_deg) > 0, "rotations_deg must not be empty")
-        check(
-            len(self.aspects) > 0 and all(0 < a <= 1 for a in self.aspects),
-            f"aspects must be in (0, 1], got {self.aspects}",
-        )
-        check(self.descriptors_per_class >= 1, "descriptors_per_class must be >= 1")
-        check(self.vocabulary_size >= 2, f"vocabulary_size must be >= 2, got {self.vocabulary_size}")
-        check(self.dist_weight >= 0, f"dist_weight must be >= 0, got {self.dist_weight}")
-        check(self.k >= 1, f"k must be >= 1, got {self.k}")
-        check(self.hnsw_m >= 2 and self.hnsw_ef >= 1 and self.hnsw_ef_construction >= 1, "bad HNSW parameters")
-        check(self.pca_dims >= 0, f"pca_dims must be >= 0, got {self.pca_dims}")
-        check(self.sigma_px > 0, f"sigma_px must be > 0, got {self.sigma_px}")
-        check(self.heat_cell_px >= 1, f"heat_cell_px must be >= 1, got {self.heat_cell_px}")
-        check(self.threshold >= 0, f"threshold must be >= 0, got {self.threshold}")
-        check(0 <= self.vote_floor < 1, f"vote_floor must be in [0, 1), got {self.vote_floor}")
-        check(0 < self.overlap <= 2, f"overlap must be in (0, 2], got {self.overlap}")
-        check(self.top_k >= 1 and self.max_detections >= 1, "top_k and max_detections must be >= 1")
-        check(self.verify_top >= 0, f"verify_top must be >= 0, got {self.verify_top}")
-        check(self.verify_extra >= 0, f"verify_extra must be >= 0, got {self.verify_extra}")
-        check(self.verify_neighbours >= 2, f"verify_neighbours must be >= 2, got {self.verify_neighbours}")
-        check(self.verify_power > 0, f"verify_power must be > 0, got {self.verify_power}")
-        check(0 < self.verify_ratio < 1, f"verify_ratio must be in (0, 1), got {self.verify_ratio}")
-        check(self.verify_ransac_px > 0, f"verify_ransac_px must be > 0, got {self.verify_ransac_px}")
-        check(self.verify_margin >= 0, f"verify_margin must be >= 0, got {self.verify_margin}")
-        check(
-            len(self.pyramid) > 0 and all(0 < f <= 4 for f in self.pyramid),
-            f"pyramid must be in (0, 4], got {self.pyramid}",
-        )
-        check(0 <= self.min_confidence <= 1, f"min_confidence must be in [0, 1], got {self.min_confidence}")
-        check(self.unknown_inliers > 0, f"unknown_inliers must be > 0, got {self.unknown_inliers}")
-        check(self.unknown_colour > 0, f"unknown_colour must be > 0, got {self.unknown_colour}")
-        check(self.unknown_colour_coarse > 0, f"unknown_colour_coarse must be > 0, got {self.unknown_colour_coarse}")
-        check(self.small_product_px >= 0, f"small_product_px must be >= 0, got {self.small_product_px}")
-        check(self.threshold_small_px >= 0, f"threshold_small_px must be >= 0, got {self.threshold_small_px}")
-        # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
-        # zeros must be refused here rather than exhaust the machine's memory
-        for name, limit in _UPPER_BOUNDS.items():
-            value = getattr(self, name)
-            check(value <= limit, f"{name} must be <= {limit}, got {value}")
-        views = len(self.scales) * len(self.rotations_deg) * len(self.aspects)
-        check(views <= 64, f"scales x rotations_deg x aspects must give <= 64 template views, got {views}")
-        check(max(self.scales) <= 8, f"scales must be <= 8, got {self.scales}")
+        check_params(self)
 
     def library_key(self) -> dict[str, Any]:
         """Return the fields that shape the template library (the cache key), as plain values."""
@@ -325,42 +253,3 @@ class RecognitionParams:
         if self.pca_dims > 0:  # likewise: keys of libraries without a projection stay valid
             key["pca_dims"] = self.pca_dims
         return key
-
-
-PHOTO_PRESET = {
-    "frame_step_px": 6,
-    "scales": (0.28, 0.35, 0.5, 0.7, 1.0, 1.4),
-    "rotations_deg": (-15.0, 0.0, 15.0),
-    "descriptors_per_class": 4800,
-    "threshold": 0.2,
-    "verify_top": 3,
-    "verify_extra": 1,
-    "verify_power": 2.0,
-    "scale_invariant": True,
-    "pyramid": (1.0, 0.5),
-    "pyramid_first_pass": True,
-    "hnsw_ef": 24,
-    "open_set": True,
-    "threshold_small_px": 110.0,
-    "frame_min_contrast": 6.0,
-}
-"""Overrides for photos of unknown scale and pose (``pixels_per_metre=None``), the defaults of ``recognize`` and
-``catalog build`` without ``--pixels-per-metre``. Products 50-600 px high in one photo: six template heights (56,
-70, 100, 140, 200, 280 px for ``template_height_px`` 200) on the image and on the image halved (products up to ~560
-px), +-15 degree rotations, K_w raised to cover the 18 views (~270 descriptors a view); scale-invariant heat (vote
-weight per product descriptor, stamps widening with the view) so that one threshold (0.2) serves every size; sparse
-verification of the top 3 classes of each detection plus the class with most sparse matches in its box, inliers
-weighted (1 + n)^2 on templates normalized to one working height; open set (a brand variant whose colours no catalog
-template has is ``unknown``). The 6 px frame mesh (5 before) cuts the frame descriptors to 0.7x. For time (tuning
-scenes, 24 products, CPU seconds): the halved image is searched only when the first pass found products in its range
-(wide shots of small products skip it) and the HNSW beam is 24 (then 48 for robot frames): median 2.18 -> 1.57 CPU s per
-photo, precision unchanged (0.977), recall 0.869 -> 0.859. The 56 px view (K_w 4000 -> 4800): wide shots missed
-products of 59-65 px, below the 70 px view; on 15 tuning wide shots recall 0.657 -> 0.776 (0.812 with
-``small_product_px``), precision 0.954 -> 0.951, products outside the catalog labelled 3 -> 7 of 167 (each the
-vanilla variant of a catalog yoghurt, same colours). ``threshold_small_px`` 110: views under 110 px need
-threshold x h / 110 (12 tuning wide shots, offline from one capture: recall 0.803 -> 0.853, precision 0.944 ->
-0.940, outside the catalog labelled 7 -> 10 of 145; medium and close shots unchanged).
-Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
-seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
-of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are
-already ~99.9 % right (rendered frames) and it would cost a sparse SIFT pass per detection."""

@@ -14,7 +14,7 @@ from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
 from retailmap.recognition.appearance import chroma_integral
 from retailmap.recognition.confidence import assess
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 from retailmap.recognition.records import Detection
 from retailmap.recognition.scene_score import OpenSetScore
 from retailmap.recognition.scenes import shelf_scene

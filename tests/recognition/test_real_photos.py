@@ -5,7 +5,7 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, rank_classes, recognize_frame
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 
 CLASSES = (
     "Bravo-Apple-Juice",

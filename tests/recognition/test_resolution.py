@@ -8,7 +8,7 @@ import pytest
 
 from retailmap.catalog import load_catalog
 from retailmap.recognition import RecognitionParams, build_library, recognize
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 from retailmap.recognition.scenes import shelf_scene
 
 # Two brand families (Arla milks, Tropicana juices) where a resolution bias would pull labels to one variant.

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from retailmap.recognition import Detection, build_library
-from retailmap.recognition.params import PHOTO_PRESET
+from retailmap.recognition.photo_preset import PHOTO_PRESET
 from retailmap.recognition.verify import verify
 
 from .synth import PARAMS, PPM, face_at_scale
