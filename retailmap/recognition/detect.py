@@ -179,9 +179,9 @@ def rank_classes(
     The strongest detection's top-k come first in probability order; only detections that reach ``threshold``
     count (a small view admitted by ``threshold_small_px`` is not a product filling the photo). Without one,
     when the ``image`` is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo
-    is taken to show one product that fills it: the top-k products by vote weight over the whole image come
-    first, re-weighted by their homography inliers on the whole image. The remaining products follow by their
-    heat-map maximum (products without votes last, in catalog order).
+    is taken to show one product that fills it: of the top-k products by vote weight over the whole image,
+    re-weighted by their homography inliers on the whole image, the winner comes first. The remaining products
+    follow by their heat-map maximum (products without votes last, in catalog order).
 
     Notes
     -----
@@ -194,7 +194,11 @@ def rank_classes(
     quarter (100 photos) 22 photos had no detection: 13 were right by the heat maximum, 10 by the vote sums
     alone, 17 verified; with ``threshold_small_px`` 2 of them had only a small ghost detection (a 56 px view on
     a part of the product), hence only detections at the full threshold count (benchmarks/RESULTS.md,
-    "Product recognition").
+    "Product recognition"). Only the verified winner is taken from the vote sums: their runners-up are the
+    classes that gather votes on any photo (a vanilla yoghurt's plain white and blue), where the heat maxima
+    rank the product's near variants. On 169 Grocery Store photos of the 12 classes whose top-5 changed, the
+    verified top-5 kept the product in the top 5 for 152, the winner followed by the heat maxima for 164
+    (top-1 138 both; 159 before the whole-image verification).
     """
     p = settings(library, params)
     strong = [d for d in result.detections if d.score >= p.threshold]  # a small view's lowered share: not one
@@ -208,7 +212,7 @@ def rank_classes(
             h, w = image.shape[:2]
             whole = Detection(0.0, 0.0, float(w), float(h), probs[0][0], 0.0, probs)
             checked = verify_checked(image, [whole], library, dataclasses.replace(p, verify_margin=0.0))
-            ranked = [pid for pid, _ in checked[0].detection.probs]
+            ranked = [checked[0].detection.probs[0][0]]  # the verified winner; the rest by heat (see Notes)
     seen = set(ranked)
     if len(result.maps.classes):
         peak = result.maps.class_heat().reshape(len(result.maps.classes), -1).max(axis=1)

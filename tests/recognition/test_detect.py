@@ -2,13 +2,14 @@
 
 import dataclasses
 
+import cv2
 import numpy as np
 import pytest
 
 from retailmap.errors import ConfigError
-from retailmap.recognition import rank_classes, recognize, recognize_frame
+from retailmap.recognition import build_library, rank_classes, recognize, recognize_frame
 
-from .synth import PARAMS, canvas, face_at_scale, paste
+from .synth import PARAMS, PPM, canvas, face_at_scale, paste
 
 
 def test_empty_pyramid_is_refused(synth_library):
@@ -55,3 +56,21 @@ def test_detections_below_the_threshold_do_not_name_the_photo(synth_library):
     weak = res._replace(detections=[ghost])
     assert rank_classes(weak, synth_library) == rank_classes(res._replace(detections=[]), synth_library)
     assert rank_classes(weak, synth_library)[0] == "p2"
+
+
+def test_whole_image_verification_names_the_winner_and_the_heat_ranks_the_rest(synth_catalog):
+    """Without a detection the verified vote-sum winner leads; the runners-up follow the heat maxima, not the
+    vote sums (classes that gather votes on any photo would push a product's near variants out of the top 5)."""
+    lib = build_library(synth_catalog, dataclasses.replace(PARAMS, verify_top=3), pixels_per_metre=PPM, cache=False)
+    face = cv2.resize(face_at_scale(3), None, fx=2.0, fy=2.0, interpolation=cv2.INTER_LINEAR)
+    img = paste(canvas((360, 320)), face, (160, 180))
+    p = dataclasses.replace(lib.params, threshold=1e9, vote_floor=0.0)
+    res = recognize_frame(img, lib, p)
+    assert res.detections == [] and res.votes is not None
+    heat = rank_classes(res, lib)  # no image: no whole-image verification, the heat maxima alone
+    others = [c for c in heat if c != "p3"]
+    votes = np.zeros(lib.n_classes)  # the vote sums rank the other classes against the heat, p3 last
+    for rank, pid in enumerate([*reversed(others), "p3"]):
+        votes[lib.product_ids.index(pid)] = 10.0 - rank
+    ranked = rank_classes(res._replace(votes=votes), lib, img, p)
+    assert ranked == ["p3", *others]
