@@ -3,8 +3,9 @@
 Seeded shelf scenes (``retailmap.recognition.scenes``) composite the Grocery Store iconic images on shelves
 with photo effects. Products are split in halves (``split_products``): the tuning half's scenes (seeds 0-99)
 were the only ones looked at while choosing settings; this script reports the held-out half's scenes (seeds
-1000+, other products) with the shipped defaults for photos (``PHOTO_PRESET``), the previous photo preset and
-the sparse SIFT + RANSAC baseline side by side, then times a 30-product catalog.
+1000+, other products) with the shipped defaults for photos (``PHOTO_PRESET``), the same without the enlarged
+pyramid level for shelves of small products, the previous photo preset and the sparse SIFT + RANSAC baseline side
+by side, then times a 30-product catalog.
 
     python benchmarks/bench_recognition_shelves.py [--scenes N] [--no-write] [--no-old]
 """
@@ -49,6 +50,11 @@ OLD = {
     "verify_extra": 1,
     "verify_power": 2.0,
 }
+
+
+# The defaults before the enlarged pyramid level for shelves of small products (this session's change).
+PREVIOUS_PYRAMID = tuple(f for f in PHOTO_PRESET["pyramid"] if f <= 1.0)
+WITHOUT_ENLARGED = RecognitionParams(**{**PHOTO_PRESET, "pyramid": PREVIOUS_PYRAMID})
 
 
 def scenes(faces, split, n):
@@ -113,6 +119,8 @@ def main() -> None:
     warm = shelf_scene(faces, split.held_catalog, split.held_others, "medium", 999)
     runs = []
     configs = [("defaults (PHOTO_PRESET)", RecognitionParams(**PHOTO_PRESET))]
+    if not args.no_old:  # the same library: only the per-photo pyramid differs
+        configs.append((f"defaults without the enlarged level (pyramid {PREVIOUS_PYRAMID})", WITHOUT_ENLARGED))
     if not args.no_old:
         configs.append(("previous photo preset", RecognitionParams(**OLD)))
     names = {p.id: p.name.replace("-", " ") for p in cat.products}
@@ -127,8 +135,8 @@ def main() -> None:
 
         timings = []
 
-        def fn(img, lib=lib, timings=timings):
-            r = recognize_frame(img, lib)
+        def fn(img, lib=lib, timings=timings, params=params):
+            r = recognize_frame(img, lib, params)
             timings.append(r.timings)
             return r.detections
 
@@ -138,9 +146,10 @@ def main() -> None:
 
     # Time with a 30-product catalog (all but one product) on the wide and medium 640 x 480 scenes.
     cat30 = cat if args.no_30 else dataclasses.replace(full, products=full.products[:30])
-    t30, w30, stages = [], [], []
+    t30, w30, stages, kinds30 = [], [], [], []
     if args.no_30:  # the defaults' run above already timed these photos
         t30 = [t for t, it in zip(runs[0]["secs"], items, strict=True) if it.kind != "close"]
+        kinds30 = [it.kind for it in items if it.kind != "close"]
         w30 = [t for t, it in zip(runs[0]["walls"], items, strict=True) if it.kind != "close"]
         stages = [t for t, it in zip(runs[0]["timings"], items, strict=True) if it.kind != "close"]
     else:
@@ -154,6 +163,7 @@ def main() -> None:
             t30.append(time.process_time() - t)
             w30.append(time.perf_counter() - w)
             stages.append(r.timings)
+            kinds30.append(sc.kind)
     load = os.getloadavg()
 
     lines = [
@@ -207,6 +217,8 @@ def main() -> None:
             cells.append(f"{b.found} / {b.products} ({pct(b.found / b.products if b.products else 1)}), acc {pct(acc)}")
         lines.append(f"| {r['name']} | " + " | ".join(cells) + " |")
     med = statistics.median(t30)
+    wide30 = [t for t, k in zip(t30, kinds30, strict=True) if k == "wide"]
+    med30 = [t for t, k in zip(t30, kinds30, strict=True) if k == "medium"]
     st = {k: statistics.median(getattr(s, k) for s in stages) for k in ("sift", "search", "voting", "verify")}
     share = {k: v / max(sum(st.values()), 1e-9) for k, v in st.items()}
     verdict = "met" if med <= GOAL_S else "NOT met"
@@ -214,7 +226,9 @@ def main() -> None:
         "",
         f"Time with a {len(cat30.products)}-product catalog, {len(t30)} photos of 640 x 480 (wide + medium), "
         f"defaults, one process: CPU time (all threads, `time.process_time`) median {med:.2f} s, max "
-        f"{max(t30):.2f} s: goal <= {GOAL_S:g} s median {verdict}. Share of the stages (wall clock): dense SIFT "
+        f"{max(t30):.2f} s: goal <= {GOAL_S:g} s median {verdict}; wide shots alone (the enlarged level) median "
+        f"{statistics.median(wide30):.2f} s, max {max(wide30):.2f} s, medium shots median "
+        f"{statistics.median(med30):.2f} s. Share of the stages (wall clock): dense SIFT "
         f"{pct(share['sift'])}, search {pct(share['search'])}, voting {pct(share['voting'])}, verification "
         f"{pct(share['verify'])}. Wall clock median {statistics.median(w30):.2f} s at load average "
         f"{load[0]:.1f} / {load[1]:.1f} on {os.cpu_count()} CPUs (shared machine, run niced: wall time there "

@@ -59,7 +59,8 @@ def recognize_frame(
     -----
     Each level f of ``params.pyramid`` recognizes the image resized by f (dense SIFT, matching, voting); with
     ``pyramid_first_pass`` a later, smaller level runs only when the first level found nothing or found a
-    product at least as high as the smallest one that level sees (a first-pass scale estimate); the
+    product at least as high as the smallest one that level sees, and a larger level (f > the first) only when
+    the first level found a shelf of small products (:func:`_small_shelf`; a first-pass scale estimate); the
     detections of all levels, mapped back to image pixels, are merged strongest first (a detection centred
     within ``overlap`` x the box of a stronger one is dropped). Verification then runs once on the full image,
     and :func:`~.confidence.assess` sets each detection's confidence, marks unknown products, clips the boxes
@@ -71,9 +72,18 @@ def recognize_frame(
     first_maps: HeatMaps | None = None
     n_desc = n_match = 0
     votes = np.zeros(library.n_classes, np.float64)
+    first: list[Detection] | None = None
     for f in params.pyramid:
         if found and params.pyramid_first_pass and f < params.pyramid[0] and not _reaches(found, library, f):
             log.debug("pyramid level %.2f skipped: the first pass found only products below its range", f)
+            continue
+        if (
+            first is not None
+            and params.pyramid_first_pass
+            and f > params.pyramid[0]
+            and not _small_shelf(first, params)
+        ):
+            log.debug("pyramid level %.2f skipped: the first pass found no shelf of small products", f)
             continue
         t0 = time.perf_counter()
         img = image if f == 1.0 else _resized(image, f)
@@ -94,6 +104,7 @@ def recognize_frame(
         if f != 1.0:
             level = [dataclasses.replace(d, x=d.x / f, y=d.y / f, w=d.w / f, h=d.h / f) for d in level]
         found.extend(level)
+        first = list(found) if first is None else first
         first_maps = first_maps or maps
         sift, search, voting = sift + t1 - t0, search + t2 - t1, voting + time.perf_counter() - t2
         n_desc, n_match = n_desc + len(desc), n_match + len(matches.weight)
@@ -126,6 +137,16 @@ def _reaches(found: list[Detection], library: TemplateLibrary, f: float) -> bool
     """
     smallest = float(library.boxes_px[:, :, 1].min(axis=1).min()) if library.boxes_px.size else 0.0
     return any(d.h >= smallest / f for d in found)
+
+
+def _small_shelf(first: list[Detection], params: RecognitionParams) -> bool:
+    """Whether the first pass found a shelf of small products: an enlarged pyramid level is worth its cost.
+
+    At least ``small_shelf_detections`` detections reach the full ``threshold`` and their median height is under
+    ``small_shelf_px``: a shelf's products share a scale band, so the photo is a wide shot of small products.
+    """
+    h = [d.h for d in first if d.score >= params.threshold]
+    return len(h) >= max(1, params.small_shelf_detections) and float(np.median(h)) < params.small_shelf_px
 
 
 def settings(library: TemplateLibrary, params: RecognitionParams | None) -> RecognitionParams:

@@ -74,6 +74,8 @@ def check_params(p: RecognitionParams) -> None:
     check(p.unknown_colour_coarse > 0, f"unknown_colour_coarse must be > 0, got {p.unknown_colour_coarse}")
     check(p.small_product_px >= 0, f"small_product_px must be >= 0, got {p.small_product_px}")
     check(p.threshold_small_px >= 0, f"threshold_small_px must be >= 0, got {p.threshold_small_px}")
+    check(p.small_shelf_px >= 0, f"small_shelf_px must be >= 0, got {p.small_shelf_px}")
+    check(p.small_shelf_detections >= 1, f"small_shelf_detections must be >= 1, got {p.small_shelf_detections}")
     # upper bounds: each of these sizes an allocation (an image, a kernel, a search), so a typo of a few
     # zeros must be refused here rather than exhaust the machine's memory
     for name, limit in UPPER_BOUNDS.items():

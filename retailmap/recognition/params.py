@@ -145,8 +145,10 @@ class RecognitionParams:
         Factors the image is resized by before recognition (1.0: as is); detections of every level are merged.
         0.5 brings products larger than the library's largest view into its range at a quarter of the cost.
     pyramid_first_pass
-        Run the levels after the first only when the first level's detections reach into their size range (or
-        there are none): a shelf's products share a scale band, so a wide shot of small products skips them.
+        Run the levels after the first only when the first level's detections say they help (a shelf's products
+        share a scale band): a smaller level when a detection reaches into its size range (or there is none), so
+        a wide shot of small products skips it; a larger level only for a shelf of small products (see
+        ``small_shelf_px``), so close and medium shots skip it.
     min_confidence
         Detections whose :attr:`~.records.Detection.confidence` is below this are dropped (:mod:`.confidence`).
     open_set
@@ -165,6 +167,9 @@ class RecognitionParams:
     small_product_px
         Products whose verified box is lower than this (pixels) are judged with ``unknown_colour_coarse``: the
         top of the 50-110 px band of wide shelf shots.
+    small_shelf_px, small_shelf_detections
+        A first pass whose detections at the full ``threshold`` number at least ``small_shelf_detections`` and
+        have a median height under ``small_shelf_px`` found a shelf of small products (``pyramid_first_pass``).
     threshold_small_px
         With ``scale_invariant``: a heat maximum whose winning view is h < this many pixels high needs only
         ``threshold`` x h / ``threshold_small_px`` (0: one threshold for every size). A product 20-25 px wide
@@ -219,6 +224,8 @@ class RecognitionParams:
     unknown_colour_coarse: float = 0.25
     small_product_px: float = 110.0
     threshold_small_px: float = 0.0
+    small_shelf_px: float = 100.0
+    small_shelf_detections: int = 3
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", Method(self.method))

@@ -145,7 +145,8 @@ def detections(
     """Turn heat-map maxima above ``params.threshold`` into soft detections.
 
     ``level`` is the factor the photo was resized by (a pyramid level): view heights are divided by it to give
-    the product's height in the photo for ``threshold_small_px``.
+    the product's height in the photo for ``threshold_small_px``; an enlarged level (``level`` > 1) takes the
+    full ``threshold`` for every view.
 
     Notes
     -----
@@ -163,8 +164,9 @@ def detections(
     ch = maps.class_heat()
     best = ch.max(axis=0)
     r = max(1, round(params.sigma_px / maps.cell))
-    ramp = params.threshold_small_px if params.scale_invariant else 0.0
-    ramp *= level  # compare view heights in this level's pixels
+    # compare view heights in this level's pixels; an enlarged level (> 1) gets no ramp: it shows small products
+    # larger than their descriptor windows, which is what the ramp makes up for at the photo's own scale
+    ramp = params.threshold_small_px * level if params.scale_invariant and level <= 1.0 else 0.0
     lowest = params.threshold * _ramp(float(library.boxes_px[:, :, 1].min()), ramp) if ramp > 0 else params.threshold
     peaks = (best == maximum_filter(best, size=2 * r + 1, mode="constant")) & (best >= lowest)
     rows, cols = np.nonzero(peaks)

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from retailmap.errors import ConfigError
-from retailmap.recognition import build_library, rank_classes, recognize, recognize_frame
+from retailmap.recognition import Detection, build_library, rank_classes, recognize, recognize_frame
+from retailmap.recognition.detect import _small_shelf
+from retailmap.recognition.params import RecognitionParams
 
 from .synth import PARAMS, PPM, canvas, face_at_scale, paste
 
@@ -74,3 +76,42 @@ def test_whole_image_verification_names_the_winner_and_the_heat_ranks_the_rest(s
         votes[lib.product_ids.index(pid)] = 10.0 - rank
     ranked = rank_classes(res._replace(votes=votes), lib, img, p)
     assert ranked == ["p3", *others]
+
+
+def _det(h: float, score: float) -> Detection:
+    return Detection(0.0, 0.0, h / 3, h, "p1", score, (("p1", 1.0),))
+
+
+def test_a_shelf_of_small_products_is_three_full_threshold_detections_under_the_small_height():
+    """The first-pass estimate behind an enlarged level: enough detections at the full threshold, median height
+    under ``small_shelf_px``; detections admitted only by the small-view share do not count."""
+    p = RecognitionParams(threshold=0.2, small_shelf_px=100.0, small_shelf_detections=3)
+    assert _small_shelf([_det(60, 0.3), _det(70, 0.3), _det(100, 0.3)], p)
+    assert not _small_shelf([_det(70, 0.3), _det(100, 0.3), _det(100, 0.3)], p)  # median 100: 120 px products
+    assert not _small_shelf([_det(60, 0.3), _det(70, 0.3)], p)  # two products: not a shelf
+    assert not _small_shelf([_det(60, 0.3), _det(70, 0.3), _det(60, 0.1)], p)  # one below the threshold
+    assert not _small_shelf([_det(60, 0.3), _det(200, 0.3), _det(300, 0.3)], p)  # a medium / close shot
+    assert not _small_shelf([], p)
+
+
+def test_an_enlarged_level_is_skipped_for_a_large_product(synth_library, monkeypatch):
+    """With the first pass on, a level above the first runs only for a shelf of small products: a single large
+    product is described once (the first level alone), and the level runs when the estimate says so."""
+    import retailmap.recognition.detect as detect
+
+    calls: list[tuple[int, ...]] = []
+    real = detect.describe
+
+    def counted(img, *args, **kwargs):
+        calls.append(img.shape)
+        return real(img, *args, **kwargs)
+
+    monkeypatch.setattr(detect, "describe", counted)
+    img = paste(canvas(), face_at_scale(2), (160, 120))
+    two = dataclasses.replace(PARAMS, pyramid_first_pass=True, pyramid=(1.0, 1.5))
+    found = recognize_frame(img, synth_library, two).detections
+    assert found and found[0].h > PARAMS.small_shelf_px and calls == [img.shape]
+    monkeypatch.setattr(detect, "_small_shelf", lambda first, params: True)
+    recognize_frame(img, synth_library, two)
+    assert calls[1:] == [img.shape, (360, 480, 3)]  # the first level, then the image enlarged 1.5x
+    assert RecognitionParams().pyramid == (1.0,)  # robot frames: one level

@@ -76,7 +76,7 @@ def test_boxes_fit_products_and_confidence_ranks(setup):
 def test_first_pass_skips_the_half_level_only_for_small_products(setup, caplog):
     """A wide shot of 60-110 px products skips the image-halved level and finds as many products as without
     the first pass (few with this test's small library); a close shot of 390-470 px products runs it (they
-    exceed the library's largest view)."""
+    exceed the library's largest view) and skips the enlarged level (no shelf of small products)."""
     faces, lib = setup
     on = dataclasses.replace(PARAMS, pyramid_first_pass=True)
     off = dataclasses.replace(PARAMS, pyramid_first_pass=False)
@@ -85,12 +85,12 @@ def test_first_pass_skips_the_half_level_only_for_small_products(setup, caplog):
     with caplog.at_level(logging.DEBUG, logger="retailmap.recognition.detect"):
         fast, full = OpenSetScore(), OpenSetScore()
         fast.add(recognize(wide.image, lib, on), wide.boxes)
-        assert "skipped" in caplog.text
+        assert "level 0.50 skipped" in caplog.text
         full.add(recognize(wide.image, lib, off), wide.boxes)
         caplog.clear()
         big = OpenSetScore()
         big.add(recognize(close.image, lib, on), close.boxes)
-        assert "skipped" not in caplog.text
+        assert "level 0.50 skipped" not in caplog.text and "level 1.50 skipped" in caplog.text
     assert sum(b.products for b in fast.bands) >= 15 and fast.recall >= full.recall and fast.tp > 0
     assert fast.precision >= full.precision - 0.05
     assert big.recall >= 0.5

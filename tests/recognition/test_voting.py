@@ -173,3 +173,20 @@ def test_small_views_need_their_share_of_the_threshold():
     assert detections(maps, lib, dataclasses.replace(photo, scale_invariant=False)) == []
     assert detections(maps, lib, photo, level=0.5) == []  # 40 px at level 0.5: an 80 px product
     assert detections(maps, lib, dataclasses.replace(photo, threshold_small_px=56.0)) == []  # needs 0.714 > 0.7
+
+
+def test_an_enlarged_level_asks_every_view_the_full_threshold():
+    """At a pyramid level f > 1 (a shelf of small products enlarged) no view gets the small-view share.
+
+    The share makes up for products narrower than a descriptor window at the photo's scale; enlarged, they are
+    not, and the share there admitted mostly products outside the catalog (tuning wide shots).
+    """
+    lib = _tiny_library(1)  # one view, 40 px high
+    heat = np.zeros((1, 1, 25, 25), np.float32)
+    heat[0, 0, 12, 12] = 0.7
+    maps = HeatMaps(np.array([0]), heat, 4)
+    photo = RecognitionParams(threshold=1.0, scale_invariant=True, threshold_small_px=80.0)
+    assert len(detections(maps, lib, photo, level=1.0)) == 1  # 40 px at the photo's scale: needs 0.5
+    assert detections(maps, lib, photo, level=1.5) == []  # enlarged: needs the full 1.0
+    heat[0, 0, 12, 12] = 1.2
+    assert len(detections(maps, lib, photo, level=1.5)) == 1
