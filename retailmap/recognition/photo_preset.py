@@ -55,14 +55,13 @@ threshold x h / 110 (12 tuning wide shots, offline from one capture: recall 0.80
 (pyramid level 1.5), searched only for a shelf of small products (the first pass found at least 3 products at the
 full threshold, median height under 100 px: 18 of 28 tuning wide shots, the others' median is the 100 px view, no
 medium shot; under 110 px took 5 of 24 medium shots, 0.959 -> 0.950 precision there, no recall gained) and at the
-full threshold for every view: 60-70 px
-cartons are 20-25 px wide, narrower than a 24 px descriptor window at the photo's scale, and hold the descriptors
-of the 70-100 px views when enlarged. On 28 further tuning wide shots (seeds 12-39; the 12 above gave 0.853 where
-the held-out scenes gave 0.799) recall 0.815 -> 0.874, precision 0.927 -> 0.929, products outside the catalog
-labelled 13 -> 16 of 302 (each the vanilla variant of a catalog yoghurt), median 0.93 -> 1.74 CPU s per wide shot
-(every one enlarged; 0.877 / 0.928 / 17 of 302);
-with the ramp at the enlarged level too, recall 0.904 but 41 of 302 outside the catalog labelled; level 1.3
-instead of 1.5: 0.872 / 0.930 / 15 of 302, 1.70 CPU s.
+full threshold for every view: 60-70 px cartons are 20-25 px wide, narrower than a 24 px descriptor window at the
+photo's scale, and hold the descriptors of the 70-100 px views when enlarged. On 28 further tuning wide shots (seeds
+12-39; the 12 above gave 0.853 where the held-out scenes gave 0.799) recall 0.815 -> 0.874, precision 0.927 ->
+0.929, products outside the catalog labelled 13 -> 16 of 302 (each the vanilla variant of a catalog yoghurt), median
+0.93 -> 1.74 CPU s per wide shot (every one enlarged; 0.877 / 0.928 / 17 of 302); with the ramp at the enlarged
+level too, recall 0.904 but 41 of 302 outside the catalog labelled; level 1.3 instead of 1.5: 0.872 / 0.930 / 15 of
+302, 1.70 CPU s.
 Chosen on the tuning half of the shelf scenes (``scenes.split_products``,
 seeds 0-99) and, for the earlier fields, on the grocery ``templates_extra_train`` photos and a tuning quarter
 of the test photos (benchmarks/RESULTS.md). Robot frames (known scale) keep verification off: their labels are
