@@ -35,13 +35,21 @@ def _wall_labels(
         x, y, w, h = (int(v) for v in stats[k, :4])
         if k in walls or w * h < min_cells:
             continue
-        sub = labels[y : y + h, x : x + w] == k
-        holes = ~border_connected(~sub) & ~sub
-        free = grid.free[y : y + h, x : x + w]
-        encloses = holes.any() and free[holes].sum() >= min_cells
-        if encloses or (w * h >= 10 * min_cells and _encloses_with_door(sub, free, 10 * min_cells)):
+        if _encloses_floor(labels[y : y + h, x : x + w] == k, grid.free[y : y + h, x : x + w], min_cells):
             walls.add(k)
     return walls
+
+
+def _encloses_floor(sub: Mask, free: Mask, min_cells: float) -> bool:
+    """Whether a blob (``sub``, cropped with ``free`` to its bounding box) encloses the store floor: a wall.
+
+    It does if its holes hold at least ``min_cells`` free cells, or, for a blob whose box is at least ten times
+    that, if it is a wall with doors (:func:`_encloses_with_door`).
+    """
+    holes = ~border_connected(~sub) & ~sub
+    if holes.any() and free[holes].sum() >= min_cells:
+        return True
+    return sub.size >= 10 * min_cells and _encloses_with_door(sub, free, 10 * min_cells)
 
 
 def _encloses_with_door(sub: Mask, free: Mask, min_free_cells: float) -> bool:
@@ -111,6 +119,29 @@ def split_necks(
     return parts
 
 
+def _drop_wall_insides(
+    seeded: npt.NDArray[np.int32], wall: Mask, grid: OccupancyGrid, p: ShelfParams
+) -> npt.NDArray[np.int32]:
+    """Unseed the SLAM insides of the outer wall that are the wall's own inside, not shelving against it.
+
+    A wall thicker than a few cells shows in a laser map as two faces with unknown cells between, and that
+    inside is seeded like a shelf's. A seed that encloses the store floor as a wall does
+    (:func:`_encloses_floor`) is the wall: its cells go back to the wall, whose thickened stretches are then
+    cut out as wall shelving like those of a drawn wall. A shelf never encloses the floor.
+    """
+    ids = np.unique(seeded[wall & (seeded > 0)])
+    min_cells = p.wall_enclose_min_m2 / grid.resolution**2
+    out = seeded
+    for k in ids.tolist():
+        ys, xs = np.nonzero(seeded == k)
+        y0, x0 = int(ys.min()), int(xs.min())
+        sub = np.zeros((int(ys.max()) - y0 + 1, int(xs.max()) - x0 + 1), dtype=bool)
+        sub[ys - y0, xs - x0] = True
+        if _encloses_floor(sub, grid.free[y0 : y0 + sub.shape[0], x0 : x0 + sub.shape[1]], min_cells):
+            out = np.where(seeded == k, 0, out)
+    return out
+
+
 def segment(
     filled: Mask, occupied: Mask, exterior: Mask, grid: OccupancyGrid, p: ShelfParams
 ) -> tuple[list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]], Mask, float]:
@@ -158,6 +189,7 @@ def segment(
     use_seeds = is_wall | (seed_cells >= 0.5 * stats[:, cv2.CC_STAT_AREA])
     use_seeds[0] = False
     seeded = np.where(use_seeds[labels], seeded, 0)
+    seeded = _drop_wall_insides(seeded, is_wall[labels], grid, p)
     wall_all = is_wall[labels] & (seeded == 0)
     t = p.wall_thickness_m or wall_thickness(wall_all, res, p.wall_max_thickness_m)
     thick = open_thick(wall_all, max(p.wall_shelf_ratio * t, t + p.wall_shelf_extra_m) / res + 1.0)

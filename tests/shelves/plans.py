@@ -45,3 +45,18 @@ def drawn_plan() -> OccupancyGrid:
     paint(data, 2.0, 0.2, 7.0, 0.8)
     paint(data, 13.8, 4.0, 14.8, 8.0)
     return grid_of(data)
+
+
+def outlined(data: np.ndarray, margin_m: float = 1.0) -> np.ndarray:
+    """The grid as the SLAM-style plan family draws it: every solid an occupied outline around unknown cells,
+    inside a ``margin_m`` unknown border (the laser saw both faces of a thick wall, nothing beyond)."""
+    import cv2
+
+    from retailmap.maps import UNKNOWN
+
+    m = round(margin_m / RES)
+    padded = np.pad(data, m, constant_values=UNKNOWN)
+    solid = (padded == OCCUPIED).astype(np.uint8)
+    inner = cv2.erode(solid, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    padded[inner > 0] = UNKNOWN
+    return padded

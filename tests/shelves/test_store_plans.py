@@ -134,3 +134,30 @@ def test_slam_style_open_plan_needs_small_outlines_off():
     assert all(s.found_fraction >= 0.9 for s in scores)
     assert scores[0].fixtures_routed > scores[1].fixtures_routed
     assert scores[1].wasted_fraction < 0.05
+
+
+@pytest.mark.parametrize("door", [False, True])
+def test_slam_thick_wall_outline_is_wall_not_shelving(door):
+    """SLAM style, walls 0.35 m thick seen on both faces (unknown between): the wall's inside is not a shelf.
+    Only the 1 m wall run in front of the top wall (one outline with the wall) and the gondola are filmed,
+    and the wall thickness is measured on the outline; with a door in the bottom wall too."""
+    from .plans import RES, grid_of, outlined, paint, room
+
+    data = room(14.0, 9.0, 0.35)
+    if door:
+        paint(data, 6.0, 0.0, 8.5, 0.35, 0)
+    paint(data, 2.0, 7.65, 11.0, 8.65)  # wall run: a 1 m thickening of the top wall
+    paint(data, 3.0, 3.0, 10.0, 4.2)  # free-standing gondola
+    grid = grid_of(outlined(data))
+    # outlined() adds a 1 m border: map x, y = plan x + 1, y + 1
+    ex = extract_shelves(grid)
+    assert abs(ex.wall_thickness_m - 0.35) <= 1.5 * RES
+    run = Polygon([(3.0, 8.65), (12.0, 8.65), (12.0, 9.65), (3.0, 9.65)])  # in front of the wall
+    gondola = Polygon([(4.0, 4.0), (11.0, 4.0), (11.0, 5.2), (4.0, 5.2)])
+    kinds = {s.kind: s for s in ex.shelves}
+    assert set(kinds) == {"wall_shelf", "shelf"} and len(ex.shelves) == 2, [s.reason for s in ex.shelves]
+    assert iou(run, Polygon(kinds["wall_shelf"].polygon)) >= 0.6  # its polygon holds the wall behind it too
+    assert iou(gondola, Polygon(kinds["shelf"].polygon)) >= 0.8
+    sides = shelf_sides(ex.shelves, grid).sides
+    on = unary_union([run, gondola]).buffer(0.1)
+    assert sides and all(on.contains(Point(*d.face_start)) and on.contains(Point(*d.face_end)) for d in sides)
