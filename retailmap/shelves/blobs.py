@@ -14,7 +14,7 @@ import numpy.typing as npt
 
 from ..maps import OccupancyGrid
 from .interiors import interior_labels
-from .joints import split_joints
+from .joints import split_joints, split_twins
 from .masks import Mask, border_connected, cells, open_thick
 from .params import ShelfParams
 from .walls import wall_thickness
@@ -170,12 +170,14 @@ def segment(
     Notes
     -----
     Components that touch the image border or the exterior, or enclose free floor, are the outer wall. In a
-    wall component every shelf-sized SLAM inside (see :func:`interior_labels`) is a shelf, and what a disk
-    ``max(wall_shelf_ratio * t, t + wall_shelf_extra_m)`` across fits into is perimeter shelving (a wall
+    wall component every shelf-sized SLAM inside (see :func:`interior_labels`) is a shelf, unless it encloses
+    the store floor (the inside of a thick wall seen on both faces, :func:`_drop_wall_insides`), and what a
+    disk ``max(wall_shelf_ratio * t, t + wall_shelf_extra_m)`` across fits into is perimeter shelving (a wall
     stretch markedly thicker than the wall), cut into units where gondolas join it or each other
-    (:func:`~retailmap.shelves.joints.split_joints`). A free-standing component is split by its insides
-    only if they make up at least half of it (racks standing end to end); otherwise it is one blob, split
-    at necks thinner than ``neck_width_m``.
+    (:func:`~retailmap.shelves.joints.split_joints`). A SLAM inside is cut only where it is too deep for one
+    shelf, or into twin gondolas back to back (:func:`~retailmap.shelves.joints.split_twins`). A free-standing
+    component is split by its insides only if they make up at least half of it (racks standing end to end);
+    otherwise it is one blob, split at necks thinner than ``neck_width_m``.
     """
     res = grid.resolution
     seeded, n_seeded = interior_labels(filled, occupied, grid.frame, p)
@@ -202,8 +204,10 @@ def segment(
     for xs, ys in _labelled_blobs(seeded, n_seeded):
         if len(xs):
             against = bool(near_wall[ys, xs].sum() >= min_contact)
-            # SLAM insides are ragged: cut only what would be too deep for one shelf (joined racks, a T)
-            parts = split_joints(xs, ys, p, res) if _depth_m(xs, ys, res) > p.max_depth_m else [(xs, ys)]
+            # SLAM insides are ragged: cut what would be too deep for one shelf (joined racks, a T), and twins
+            parts = (
+                split_joints(xs, ys, p, res) if _depth_m(xs, ys, res) > p.max_depth_m else split_twins(xs, ys, p, res)
+            )
             out += [(a, b, against) for a, b in parts]
     loose = filled & ~is_wall[labels] & ~use_seeds[labels]
     for xs, ys in _blobs(loose):

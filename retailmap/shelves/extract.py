@@ -9,7 +9,8 @@ Both map families of docs/design.md section 3 go through one pipeline:
 4. the outer wall is opened with a disk thicker than a wall: what survives is perimeter shelving
    (``against_wall=True``), the rest is wall; other components are split at thin necks (touching racks);
    the wall is thicker than the store's wall thickness (estimated from the map) by a clear margin;
-5. joined gondolas (T, L, comb, twins, a gondola joined to wall shelving) are cut into rectangular units;
+5. joined gondolas (T, L, comb, twins, a gondola joined to wall shelving) are cut into rectangular units (a SLAM
+   outline, ragged, only into twins back to back or where too deep for one shelf);
 6. each blob becomes its minimum-area rectangle, or its simplified contour when the rectangle fits badly;
 7. size filter (chair legs and pillars are too small, unmapped rooms too deep); the rest is classified as
    ``shelf``, ``wall_shelf`` or ``fixture`` by shape and size (:mod:`.classify`); free edges are probed

@@ -139,3 +139,42 @@ def split_joints(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
         dist[k] = np.hypot(dx, dy)
     owner = dist.argmin(axis=0)
     return [(xs[owner == k], ys[owner == k]) for k in range(len(rects)) if (owner == k).any()]
+
+
+def _rect(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.float64], float, float]:
+    """Unit long axis, long side and short side (cells) of the minimum-area rectangle of some cells."""
+    pts = np.stack([xs, ys], axis=1).astype(np.float32)
+    box = cv2.boxPoints(cv2.minAreaRect(pts)).astype(np.float64)
+    e1, e2 = box[1] - box[0], box[2] - box[1]
+    n1, n2 = float(np.hypot(*e1)) + 1.0, float(np.hypot(*e2)) + 1.0
+    e = e1 if n1 >= n2 else e2
+    return e / max(float(np.hypot(*e)), 1e-12), max(n1, n2), min(n1, n2)
+
+
+def split_twins(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> list[Cells]:
+    """Cut a SLAM outline into twin gondolas back to back, or leave it whole.
+
+    A twin gondola (two single-sided units back to back, of different lengths) shows in a laser map as one
+    closed contour with a step in one long side. SLAM insides are ragged by a cell or two, so of the cuts of
+    :func:`split_joints` only this one is taken: exactly two units, both along the blob's long axis (within 10
+    degrees), side by side, each between a third and two thirds of the blob's depth and at least
+    ``joint_min_width_m`` deep, the blob at least ``shelf_min_length_m`` long.
+
+    Returns
+    -------
+    list
+        The two units' cells, or ``[(xs, ys)]``.
+    """
+    whole = [(xs, ys)]
+    axis, length, depth = _rect(xs, ys)
+    if length * res < p.shelf_min_length_m:
+        return whole
+    parts = split_joints(xs, ys, p, res)
+    if len(parts) != 2:
+        return whole
+    cos_tol = math.cos(math.radians(10.0))
+    for px, py in parts:
+        a, _, d = _rect(px, py)
+        if abs(float(a @ axis)) < cos_tol or not depth / 3 <= d <= 2 * depth / 3 or d * res < p.joint_min_width_m:
+            return whole
+    return parts

@@ -161,3 +161,30 @@ def test_slam_thick_wall_outline_is_wall_not_shelving(door):
     sides = shelf_sides(ex.shelves, grid).sides
     on = unary_union([run, gondola]).buffer(0.1)
     assert sides and all(on.contains(Point(*d.face_start)) and on.contains(Point(*d.face_end)) for d in sides)
+
+
+def test_slam_twin_gondola_split_along_its_step_a_gondola_with_a_box_stays_whole():
+    """SLAM style: twin gondolas back to back (8 m and 5.5 m units, 0.6 m each) show as one contour with a
+    step; it is cut into its two units. A gondola with a 0.35 m box against part of its side (not a twin: a
+    quarter of its depth) and a plain one stay whole."""
+    from .plans import grid_of, outlined, paint, room
+
+    data = room(16.0, 10.0, 0.2)
+    paint(data, 2.0, 6.0, 10.0, 6.6)  # twin front
+    paint(data, 2.0, 6.6, 7.5, 7.2)  # twin back, shorter
+    paint(data, 2.0, 3.0, 12.0, 4.2)  # gondola with a 0.35 m deep box along 3 m of its bottom side
+    paint(data, 5.0, 2.65, 8.0, 3.0)
+    paint(data, 11.0, 6.0, 14.5, 7.2)  # plain gondola
+    grid = grid_of(outlined(data))
+    ex = extract_shelves(grid)
+    polys = [Polygon(s.polygon) for s in ex.shelves]
+    want = {
+        "twin front": [(3.0, 7.0), (11.0, 7.0), (11.0, 7.6), (3.0, 7.6)],
+        "twin back": [(3.0, 7.6), (8.5, 7.6), (8.5, 8.2), (3.0, 8.2)],
+        "with box": [(3.0, 3.9), (13.0, 3.9), (13.0, 5.2), (3.0, 5.2)],
+        "plain": [(12.0, 7.0), (15.5, 7.0), (15.5, 8.2), (12.0, 8.2)],
+    }
+    for name, corners in want.items():
+        best = max(iou(Polygon(corners), p) for p in polys)
+        assert best >= 0.75, f"{name}: best IoU {best:.2f}"
+    assert len(ex.shelves) == 4, [s.reason for s in ex.shelves]
