@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from shapely.geometry import LineString, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from ..shelves.records import Shelf, ShelfSide
 from .plans import StorePlan
@@ -24,7 +25,8 @@ class PlanScore:
     filmed_m, wasted_m
         Filmed face length in total, and on faces that are not shelving.
     wasted
-        Names of the truth objects (or ``"nothing"``) that wasted filming was spent on.
+        What wasted filming was spent on: names of truth fixtures, ``"wall"`` (a bare wall's face),
+        ``"duplicate"`` (a face another side already films) or ``"nothing"`` (free floor).
     fixtures, fixtures_routed
         Number of true fixtures, and how many of them get filmed.
     """
@@ -64,9 +66,10 @@ def score_plan(
     -----
     A true unit is found when a shelf polygon overlaps it with IoU >= ``iou_min``. A side's filmed face counts
     as shelving when the face, pushed half a cell (at least 5 cm) into its shelf, lies mostly (> 50 % of its
-    length within ``max(0.1, 1.5 cells)`` m) on a true shelving unit; otherwise its length is wasted, charged
-    to the truth object it lies on (or nothing). Drawn edges fall between cell centres, so a rasterized edge
-    may sit a cell off the drawing.
+    length within ``max(0.1, 1.5 cells)`` m) on a true shelving unit and most of it is not filmed by an earlier
+    side already (else it is a ``"duplicate"``); otherwise its length is wasted, charged to the truth fixtures
+    it lies on, else to the walls (``"wall"``), else to ``"nothing"``. Drawn edges fall between cell centres,
+    so a rasterized edge may sit a cell off the drawing.
     """
     polys = [Polygon(s.polygon).buffer(0) for s in shelves]
     missed, found = [], 0
@@ -82,6 +85,7 @@ def score_plan(
     filmed = wasted = 0.0
     on: list[str] = []
     routed_fixtures: set[str] = set()
+    credited: BaseGeometry | None = None  # bands round the faces counted as shelving so far
     for d in sides:
         face = LineString([d.face_start, d.face_end])
         length = face.length
@@ -93,10 +97,19 @@ def score_plan(
             n = max(1e-9, (v[0] ** 2 + v[1] ** 2) ** 0.5)
             face = LineString([(p[0] + push * v[0] / n, p[1] + push * v[1] / n) for p in face.coords])
         if max((face.intersection(p).length for p in shelving), default=0.0) > 0.5 * length:
+            if credited is None or face.intersection(credited).length <= 0.5 * length:
+                band = face.buffer(tol, cap_style="flat")
+                credited = band if credited is None else credited.union(band)
+                continue
+            wasted += length
+            on.append("duplicate")
             continue
         wasted += length
         hit = [o.name for o in plan.objects if o.kind == "fixture" and o.polygon.buffer(tol).intersects(face)]
-        on.extend(hit or ["nothing"])
+        if not hit and any(w.buffer(tol).intersection(face).length > 0.5 * length for w in plan.walls):
+            on.append("wall")
+        else:
+            on.extend(hit or ["nothing"])
         routed_fixtures.update(hit)
     n_fix = sum(o.kind == "fixture" for o in plan.objects)
     return PlanScore(
