@@ -9,7 +9,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ..shelves.records import Shelf, ShelfSide
-from .plans import StorePlan
+from .plan_drawing import StorePlan
 
 
 @dataclass(frozen=True, slots=True)

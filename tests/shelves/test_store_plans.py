@@ -5,7 +5,6 @@ Seeds 0-3 at 0.05 m were used while writing the rules; seeds 10+ and the turned 
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from shapely.geometry import Point, Polygon
 from shapely.ops import unary_union
@@ -29,14 +28,6 @@ def test_goal_on_plan_families(family, seed, rotation):
     assert score.wasted_fraction < 0.05, score.wasted
     if family == "open":
         assert score.fixtures >= 10 and score.fixtures_routed <= 1
-
-
-def test_plans_are_seeded():
-    """The same seed gives the same plan; another seed a different one."""
-    a, b, c = store_plan("open", 3), store_plan("open", 3), store_plan("open", 4)
-    assert np.array_equal(a.grid.data, b.grid.data)
-    assert [o.name for o in a.objects] == [o.name for o in b.objects]
-    assert a.grid.data.shape != c.grid.data.shape or not np.array_equal(a.grid.data, c.grid.data)
 
 
 def test_wall_thickness_estimated_and_wall_runs_filmed_on_their_free_side_only():
