@@ -90,7 +90,10 @@ class ShelfParams:
         in a row);
     small_outlines_are_shelves
         ... except SLAM outlines (a blob seen only from outside, its inside unknown), kept as shelves even when
-        short, stubby or ragged: a laser cannot tell a 1 m bookshelf from a pallet;
+        short, stubby or ragged: a laser cannot tell a 1 m bookshelf from a pallet. The default for SLAM maps:
+        off, the real bookstore's free-standing bookshelves (1-1.55 m outlines) all become fixtures; on, a store
+        with small free-standing fixtures (tables, pallets, columns) films them (``benchmarks/RESULTS.md``):
+        set it ``false`` there, or review the layer;
     run_gap_m, run_lateral_tol_m, run_depth_tol_m
         ... units are in one run if they point the same way (10 degrees), their facing ends are at most
         ``run_gap_m`` apart, their axes at most ``run_lateral_tol_m`` apart and their depths differ by at most
