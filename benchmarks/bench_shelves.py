@@ -5,9 +5,10 @@ sections ``## Shelf extraction on real maps`` and ``## Shelves on store plans wi
 ``benchmarks/RESULTS.md``, and ``benchmarks/images/shelves_*.png`` / ``route_plan_*.png``.
 
 The plan families (:mod:`retailmap.sim.plans`): ``walled`` (walls, wall shelving drawn as a thickened wall,
-joined gondolas) and ``open`` (no walls, narrow aisles, fixtures that are not shelving). Seeds 0-3 at 0.05 m were
-looked at while the rules were written ("tuned"); seeds 10-19, and the same families turned by 4 degrees, at
-0.1 m or drawn as a SLAM map shows them (only the faces toward free floor occupied), were not ("held out").
+joined gondolas) and ``open`` (no walls, narrow aisles, fixtures that are not shelving). Seeds 0-3 at 0.05 m,
+drawn and SLAM-style, were looked at while the rules were written ("tuned"); seeds 10-19, and the same families
+turned by 4 degrees, at 0.1 m or drawn as a SLAM map shows them (every solid an occupied outline around
+unknown), were not ("held out").
 Goal: >= 90 % of shelving units found at IoU >= 0.5, < 5 % of filmed length on non-shelving, worst case per
 group.
 """
@@ -29,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from _results import machine, write_section  # noqa: E402
 
-from retailmap.maps import load_map  # noqa: E402
+from retailmap.maps import OccupancyGrid, load_map  # noqa: E402
 from retailmap.render import render_shelves, save_image  # noqa: E402
 from retailmap.render.route import render_route  # noqa: E402
 from retailmap.routing.plan import plan_route  # noqa: E402
@@ -46,6 +47,8 @@ REPEATS = 5
 PLAN_GROUPS = [
     ("tuned", "walled", range(0, 4), 0.05, 0.0, False, ShelfParams()),
     ("tuned", "open", range(0, 4), 0.05, 0.0, False, ShelfParams()),
+    ("tuned, SLAM-style (faces only)", "walled", range(0, 4), 0.05, 0.0, True, ShelfParams()),
+    ("tuned, SLAM-style (faces only)", "open", range(0, 4), 0.05, 0.0, True, ShelfParams()),
     ("held out", "walled", range(10, 20), 0.05, 0.0, False, ShelfParams()),
     ("held out", "open", range(10, 20), 0.05, 0.0, False, ShelfParams()),
     ("held out, turned 4 deg", "walled", range(10, 15), 0.05, 4.0, False, ShelfParams()),
@@ -77,13 +80,48 @@ def _yaml_for(tmp: Path, folder: str, image: str) -> Path:
     return y
 
 
-def _bookshelves() -> dict[str, tuple[float, float]]:
+def _furniture(prefixes: tuple[str, ...]) -> dict[str, tuple[float, float]]:
+    """The aws_bookstore models whose names start with ``prefixes``: name -> (x, y) of the model origin."""
     out = {}
     for line in (DATA / "aws_bookstore/gazebo_furniture_poses.txt").read_text().splitlines():
         f = line.split()
-        if f and f[0].startswith(("BookshelfA", "BookshelfC")):
+        if f and f[0].startswith(prefixes):
             out[f[0]] = (float(f[2]), float(f[3]))
     return out
+
+
+def _bookshelves() -> dict[str, tuple[float, float]]:
+    return _furniture(("BookshelfA", "BookshelfC"))
+
+
+def _bookstore_truth(grid: OccupancyGrid, params: ShelfParams) -> tuple[int, int, int, int, float, float, list[str]]:
+    """Score the bookstore's shelf layer against the furniture poses (origins only, no footprints).
+
+    A bookshelf is found when a routed shelf polygon lies within 0.3 m of its origin; a routed shelf with no
+    bookshelf origin within 0.3 m films nothing that is shelving: its filmed length is wasted, charged to the
+    desk whose origin it holds (or to no listed model). Returns found free-standing (A, C) / 8, found wall
+    (B) / 8, filmed m, wasted m, what the waste is on.
+    """
+    ex = extract_shelves(grid, params)
+    sides = shelf_sides(ex.shelves, grid, params).sides
+    polys = {s.id: Polygon(s.polygon) for s in ex.shelves}
+    books = _furniture(("Bookshelf",))
+    desks = _furniture(("Desk", "InfoDesk"))
+
+    def near(sid: int, pts: dict[str, tuple[float, float]]) -> list[str]:
+        return [n for n, (x, y) in pts.items() if polys[sid].distance(Point(x, y)) <= 0.3]
+
+    found = {n for sid in polys for n in near(sid, books)}
+    free_found = sum(n in found for n in books if n.startswith(("BookshelfA", "BookshelfC")))
+    wall_found = sum(n in found for n in books if n.startswith("BookshelfB"))
+    filmed = sum(d.face_length for d in sides)
+    wasted, on = 0.0, set()
+    for sid in polys:
+        if not near(sid, books):
+            wasted += sum(d.face_length for d in sides if d.shelf_id == sid)
+            on |= {n.split("_0")[0] for n in near(sid, desks)} or {"no listed model"}
+    n_free = sum(n.startswith(("BookshelfA", "BookshelfC")) for n in books)
+    return free_found, n_free, wall_found, len(books) - n_free, filmed, wasted, sorted(on)
 
 
 def main() -> None:
@@ -95,7 +133,8 @@ def main() -> None:
         ("aws_small_warehouse_005_rotated_png", DATA / "aws_small_warehouse_005/map.yaml"),
         ("aws_small_warehouse_005_rotated_pgm", _yaml_for(tmp, "aws_small_warehouse_005", "map_rotated.pgm")),
     ]
-    rows, book_rows = [], []
+    rows, book_rows, truth_rows = [], [], []
+    truth_found: dict[str, tuple[int, int, int, int, float]] = {}
     for name, path in maps:
         grid = load_map(path)
         times = []
@@ -125,6 +164,16 @@ def main() -> None:
         out = save_image(img, ROOT / "benchmarks/images" / f"shelves_{name}.png")
         print(f"{out.relative_to(ROOT)}: {out.stat().st_size // 1024} KB", file=sys.stderr)
         if name == "aws_bookstore":
+            for label, params in (
+                ("default", ShelfParams()),
+                ("small_outlines_are_shelves = false", ShelfParams(small_outlines_are_shelves=False)),
+            ):
+                ff, nf, wf, nw, filmed, wasted, on = _bookstore_truth(grid, params)
+                truth_rows.append(
+                    f"| {label} | {ff} / {nf} | {wf} / {nw} | {100 * (ff + wf) / (nf + nw):.0f} % | {filmed:.1f} "
+                    f"| {wasted:.1f} ({100 * wasted / max(filmed, 1e-9):.0f} %) | {', '.join(on) or '-'} |"
+                )
+                truth_found[label] = (ff, nf, wf, nw, wasted / max(filmed, 1e-9))
             polys = [(s.id, Polygon(s.polygon)) for s in ex.shelves]
             for bname, (x, y) in sorted(_bookshelves().items()):
                 d, sid = min((p.distance(Point(x, y)), i) for i, p in polys)
@@ -149,6 +198,16 @@ def main() -> None:
         "|---|---|---|---|---|",
         *book_rows,
         "",
+        "aws_bookstore against every furniture pose (16 bookshelves: A and C free-standing, B against the walls; "
+        "5 + 2 desks and an info desk; origins only, so: found = a routed shelf within 0.3 m of the origin, "
+        "wasted = filming of routed shelves with no bookshelf origin within 0.3 m):",
+        "",
+        "| `[shelves]` | free-standing found | against the wall found | found | filmed m | wasted m | wasted on |",
+        "|---|---|---|---|---|---|---|",
+        *truth_rows,
+        "",
+        *_bookstore_findings(truth_found),
+        "",
         "Images: `benchmarks/images/shelves_<map>.png` (blue: shelf, orange: against wall, grey: fixture, not "
         "filmed; green arrows: sides).",
         "",
@@ -160,9 +219,63 @@ def main() -> None:
     plans()
 
 
+def _bookstore_findings(truth: dict[str, tuple[int, int, int, int, float]]) -> list[str]:
+    """Findings from the bookstore truth table (computed, not written by hand)."""
+    ff, nf, wf, nw, waste = truth["default"]
+    ff_off, _, _, _, waste_off = truth["small_outlines_are_shelves = false"]
+    out = [
+        f"Findings: by default {ff} of the {nf} free-standing bookshelves are found; with "
+        f"`small_outlines_are_shelves = false` {ff_off} (they are 1-1.55 m SLAM outlines, as short as a pallet)"
+        + (", so the default for SLAM maps stays `true`." if ff > ff_off else ".")
+        + (
+            f" {nw - wf} of the {nw} bookshelves against the walls are not found: the map shows them only as the wall "
+            "line (their origins lie behind it), so nothing in the grid tells them from wall."
+            if wf < nw
+            else ""
+        ),
+        f"{100 * waste:.0f} % of the filming ({100 * waste_off:.0f} % with the flag off) goes to routed shelves "
+        "without a bookshelf (the table's 'wasted on'): desks the laser sees as outlines the size of a gondola, "
+        "which a grid cannot tell from shelving; a reviewer sets their `kind` to `fixture` in the shelf layer "
+        "(`retailmap shelves`, then `plan --shelves`).",
+    ]
+    return out
+
+
+def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]) -> list[str]:
+    """Findings from the worst-case table (computed, not written by hand)."""
+    held = [r for r in summary if r[0].startswith("held out") and "small_outlines" not in r[0]]
+    failed = [r for r in held if not r[2]]
+    out = [
+        f"Findings: {len(held) - len(failed)} of {len(held)} held-out groups (default `ShelfParams`) meet the goal"
+        + (
+            "."
+            if not failed
+            else "; not met: "
+            + "; ".join(
+                f"{g} {f} (worst plan {100 * fm:.0f} % found, {100 * wm:.1f} % wasted, on {', '.join(on) or '-'})"
+                for g, f, _, fm, wm, on in failed
+            )
+            + "."
+        )
+    ]
+    slam_open = [r for r in held if r[1] == "open" and "SLAM" in r[0]]
+    flag_off = [r for r in summary if "small_outlines_are_shelves = false" in r[0]]
+    if slam_open and flag_off:
+        out.append(
+            f"SLAM-style open plans waste up to {100 * slam_open[0][4]:.1f} % by default, on fixtures the laser sees "
+            f"only from outside (small outlines kept as shelves), and {100 * flag_off[0][4]:.1f} % with "
+            "`small_outlines_are_shelves = false`; the default stays `true` because the real SLAM bookstore's "
+            "free-standing bookshelves are outlines as small as those fixtures (section 'Shelf extraction on real "
+            "maps'): a SLAM map of a store with small free-standing fixtures sets it to `false` or has its layer "
+            "reviewed."
+        )
+    return out
+
+
 def plans() -> None:
     """Score every plan of every group; worst case per group; overlay and route images of two held-out plans."""
     rows, worst = [], []
+    summary: list[tuple[str, str, bool, float, float, list[str]]] = []
     for group, family, seeds, res, rot, outline, params in PLAN_GROUPS:
         found_min, waste_max, fix_routed, n_fix, times = 1.0, 0.0, 0, 0, []
         misses: list[str] = []
@@ -192,6 +305,7 @@ def plans() -> None:
             misses += [f"{plan.grid.name}: {m}" for m in sc.missed]
             wasted_on |= set(sc.wasted)
         ok = found_min >= 0.9 and waste_max < 0.05
+        summary.append((group, family, ok, found_min, waste_max, sorted(wasted_on)))
         worst.append(
             f"| {group} | {family} | {len(seeds)} | {units} | {100 * found / units:.1f} % | {100 * found_min:.0f} % "
             f"| {100 * wasted / max(filmed, 1e-9):.2f} % | {100 * waste_max:.1f} % | {fix_routed} / {n_fix} "
@@ -217,6 +331,13 @@ def plans() -> None:
             ROOT / "benchmarks/images" / f"route_plan_{plan.grid.name}.png",
         )
         images += [f"`{out.relative_to(ROOT)}`", f"`{route_png.relative_to(ROOT)}`"]
+    plan = store_plan("walled", 10, outline=True)
+    ex = extract_shelves(plan.grid)
+    out = save_image(
+        render_shelves(plan.grid, ex.shelves, shelf_sides(ex.shelves, plan.grid).sides, fixtures=ex.fixtures),
+        ROOT / "benchmarks/images" / f"shelves_plan_{plan.grid.name}.png",
+    )
+    images.append(f"`{out.relative_to(ROOT)}`")
     lines = [
         machine()
         + f" Load average {os.getloadavg()[0]:.1f} at the end (timings are pessimistic on a loaded machine)."
@@ -229,6 +350,8 @@ def plans() -> None:
         "| fixtures routed | ms (worst) | goal met |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
         *worst,
+        "",
+        *_plan_findings(summary),
         "",
         "Every plan:",
         "",
