@@ -199,7 +199,7 @@ def segment(
     near_wall = cv2.dilate((wall | exterior).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     min_contact = cells(p.min_edge_m, grid.frame)
     out: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], bool]] = [
-        (a, b, True) for xs, ys in _blobs(thick) for a, b in split_joints(xs, ys, p, res)
+        (a, b, True) for xs, ys in _blobs(thick) for a, b in split_joints(xs, ys, p, res, trim=True)
     ]
     for xs, ys in _labelled_blobs(seeded, n_seeded):
         if len(xs):

@@ -75,7 +75,9 @@ def _longest_rect(mask: npt.NDArray[np.bool_], min_width: int) -> Rect | None:
     return max((t for t in found if t[0] >= top - min_width), key=lambda t: (t[0] * t[1], t[0]))[2]
 
 
-def split_joints(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float) -> list[Cells]:
+def split_joints(
+    xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfParams, res: float, trim: bool = False
+) -> list[Cells]:
     """Cut a blob of cells (columns ``xs``, rows ``ys``) into its rectangular units.
 
     Parameters
@@ -88,6 +90,10 @@ def split_joints(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
         fraction of the blob, else it is not made of rectangles and stays whole).
     res
         Cell size in metres.
+    trim
+        A blob that is one rectangle and slivers too small to be units loses the slivers (wall shelving or a
+        gondola joined to the wall, cut from the wall by an opening, takes bits of the wall beside a joint with
+        it; they would widen its rectangle).
 
     Returns
     -------
@@ -128,6 +134,11 @@ def split_joints(xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], p: ShelfP
         rects.append(r)
         covered += int(left[r[0] : r[2], r[1] : r[3]].sum())
         left[r[0] : r[2], r[1] : r[3]] = False
+    if trim and len(rects) == 1 and covered >= p.joint_min_cover * mask.sum() and covered < n:
+        r0, c0, r1, c1 = rects[0]
+        lx, ly = local[:, 0], local[:, 1]
+        inside = (lx >= c0) & (lx < c1) & (ly >= r0) & (ly < r1)
+        return [(xs[inside], ys[inside])]
     if len(rects) < 2 or covered < p.joint_min_cover * mask.sum():
         return [(xs, ys)]
     # nearest rectangle of each cell (distance from a point to an axis-aligned box)

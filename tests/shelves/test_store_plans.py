@@ -179,3 +179,24 @@ def test_slam_twin_gondola_split_along_its_step_a_gondola_with_a_box_stays_whole
         best = max(iou(Polygon(corners), p) for p in polys)
         assert best >= 0.75, f"{name}: best IoU {best:.2f}"
     assert len(ex.shelves) == 4, [s.reason for s in ex.shelves]
+
+
+@pytest.mark.parametrize("slam", [False, True])
+def test_gondola_joined_to_the_wall_keeps_its_depth(slam):
+    """0.1 m cells: a 24.5 x 1.2 m gondola whose end joins a 0.3 m wall (bare above and below the joint) is cut
+    from the wall at its own depth: the bits of wall beside the joint that the opening takes with it are
+    trimmed (they made it 1.5 m deep), so its long faces are filmed where they are, drawn or SLAM-style."""
+    from shapely.geometry import box
+
+    from retailmap.maps import UNKNOWN
+    from retailmap.sim.plan_drawing import rasterize_plan
+
+    res = 0.1
+    walls = [box(1.0, 1.0, 27.0, 1.3), box(1.0, 9.7, 27.0, 10.0), box(1.0, 1.0, 1.3, 10.0), box(26.7, 1.0, 27.0, 10.0)]
+    gondola = box(1.3, 4.4, 25.8, 5.6)
+    grid = rasterize_plan((28.0, 11.0), [*walls, gondola], UNKNOWN, box(1.0, 1.0, 27.0, 10.0), res, "j", outline=slam)
+    ex = extract_shelves(grid)
+    (g,) = [s for s in ex.shelves if "joined to the wall" in s.reason]
+    _, y0, x1, y1 = Polygon(g.polygon).bounds
+    assert abs(y0 - 4.4) <= res + 1e-9 and abs(y1 - 5.6) <= res + 1e-9, (y0, y1)
+    assert abs(x1 - 25.8) <= res + 1e-9
