@@ -57,6 +57,10 @@ PLAN_GROUPS = [
     ("held out, 0.1 m cells", "open", range(10, 15), 0.1, 0.0, False, ShelfParams()),
     ("held out, SLAM-style (faces only)", "walled", range(10, 15), 0.05, 0.0, True, ShelfParams()),
     ("held out, SLAM-style (faces only)", "open", range(10, 15), 0.05, 0.0, True, ShelfParams()),
+    ("held out, SLAM-style, turned 4 deg", "walled", range(10, 15), 0.05, 4.0, True, ShelfParams()),
+    ("held out, SLAM-style, turned 4 deg", "open", range(10, 15), 0.05, 4.0, True, ShelfParams()),
+    ("held out, SLAM-style, 0.1 m cells", "walled", range(10, 15), 0.1, 0.0, True, ShelfParams()),
+    ("held out, SLAM-style, 0.1 m cells", "open", range(10, 15), 0.1, 0.0, True, ShelfParams()),
     (
         "held out, SLAM-style, small_outlines_are_shelves = false",
         "open",
@@ -262,7 +266,8 @@ def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]
     flag_off = [r for r in summary if "small_outlines_are_shelves = false" in r[0]]
     if slam_open and flag_off:
         out.append(
-            f"SLAM-style open plans waste up to {100 * slam_open[0][4]:.1f} % by default, on fixtures the laser sees "
+            f"SLAM-style open plans waste up to {100 * max(r[4] for r in slam_open):.1f} % by default (worst plan of "
+            f"{len(slam_open)} groups), on fixtures the laser sees "
             f"only from outside (small outlines kept as shelves), and {100 * flag_off[0][4]:.1f} % with "
             "`small_outlines_are_shelves = false`; the default stays `true` because the real SLAM bookstore's "
             "free-standing bookshelves are outlines as small as those fixtures (section 'Shelf extraction on real "
