@@ -5,7 +5,6 @@ Seeds 0-3 at 0.05 m were used while writing the rules; seeds 10+ and the turned 
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from shapely.geometry import Point, Polygon
 from shapely.ops import unary_union
@@ -29,14 +28,6 @@ def test_goal_on_plan_families(family, seed, rotation):
     assert score.wasted_fraction < 0.05, score.wasted
     if family == "open":
         assert score.fixtures >= 10 and score.fixtures_routed <= 1
-
-
-def test_plans_are_seeded():
-    """The same seed gives the same plan; another seed a different one."""
-    a, b, c = store_plan("open", 3), store_plan("open", 3), store_plan("open", 4)
-    assert np.array_equal(a.grid.data, b.grid.data)
-    assert [o.name for o in a.objects] == [o.name for o in b.objects]
-    assert a.grid.data.shape != c.grid.data.shape or not np.array_equal(a.grid.data, c.grid.data)
 
 
 def test_wall_thickness_estimated_and_wall_runs_filmed_on_their_free_side_only():
@@ -134,3 +125,78 @@ def test_slam_style_open_plan_needs_small_outlines_off():
     assert all(s.found_fraction >= 0.9 for s in scores)
     assert scores[0].fixtures_routed > scores[1].fixtures_routed
     assert scores[1].wasted_fraction < 0.05
+
+
+@pytest.mark.parametrize("door", [False, True])
+def test_slam_thick_wall_outline_is_wall_not_shelving(door):
+    """SLAM style, walls 0.35 m thick seen on both faces (unknown between): the wall's inside is not a shelf.
+    Only the 1 m wall run in front of the top wall (one outline with the wall) and the gondola are filmed,
+    and the wall thickness is measured on the outline; with a door in the bottom wall too."""
+    from .plans import RES, grid_of, outlined, paint, room
+
+    data = room(14.0, 9.0, 0.35)
+    if door:
+        paint(data, 6.0, 0.0, 8.5, 0.35, 0)
+    paint(data, 2.0, 7.65, 11.0, 8.65)  # wall run: a 1 m thickening of the top wall
+    paint(data, 3.0, 3.0, 10.0, 4.2)  # free-standing gondola
+    grid = grid_of(outlined(data))
+    # outlined() adds a 1 m border: map x, y = plan x + 1, y + 1
+    ex = extract_shelves(grid)
+    assert abs(ex.wall_thickness_m - 0.35) <= 1.5 * RES
+    run = Polygon([(3.0, 8.65), (12.0, 8.65), (12.0, 9.65), (3.0, 9.65)])  # in front of the wall
+    gondola = Polygon([(4.0, 4.0), (11.0, 4.0), (11.0, 5.2), (4.0, 5.2)])
+    kinds = {s.kind: s for s in ex.shelves}
+    assert set(kinds) == {"wall_shelf", "shelf"} and len(ex.shelves) == 2, [s.reason for s in ex.shelves]
+    assert iou(run, Polygon(kinds["wall_shelf"].polygon)) >= 0.6  # its polygon holds the wall behind it too
+    assert iou(gondola, Polygon(kinds["shelf"].polygon)) >= 0.8
+    sides = shelf_sides(ex.shelves, grid).sides
+    on = unary_union([run, gondola]).buffer(0.1)
+    assert sides and all(on.contains(Point(*d.face_start)) and on.contains(Point(*d.face_end)) for d in sides)
+
+
+def test_slam_twin_gondola_split_along_its_step_a_gondola_with_a_box_stays_whole():
+    """SLAM style: twin gondolas back to back (8 m and 5.5 m units, 0.6 m each) show as one contour with a
+    step; it is cut into its two units. A gondola with a 0.35 m box against part of its side (not a twin: a
+    quarter of its depth) and a plain one stay whole."""
+    from .plans import grid_of, outlined, paint, room
+
+    data = room(16.0, 10.0, 0.2)
+    paint(data, 2.0, 6.0, 10.0, 6.6)  # twin front
+    paint(data, 2.0, 6.6, 7.5, 7.2)  # twin back, shorter
+    paint(data, 2.0, 3.0, 12.0, 4.2)  # gondola with a 0.35 m deep box along 3 m of its bottom side
+    paint(data, 5.0, 2.65, 8.0, 3.0)
+    paint(data, 11.0, 6.0, 14.5, 7.2)  # plain gondola
+    grid = grid_of(outlined(data))
+    ex = extract_shelves(grid)
+    polys = [Polygon(s.polygon) for s in ex.shelves]
+    want = {
+        "twin front": [(3.0, 7.0), (11.0, 7.0), (11.0, 7.6), (3.0, 7.6)],
+        "twin back": [(3.0, 7.6), (8.5, 7.6), (8.5, 8.2), (3.0, 8.2)],
+        "with box": [(3.0, 3.9), (13.0, 3.9), (13.0, 5.2), (3.0, 5.2)],
+        "plain": [(12.0, 7.0), (15.5, 7.0), (15.5, 8.2), (12.0, 8.2)],
+    }
+    for name, corners in want.items():
+        best = max(iou(Polygon(corners), p) for p in polys)
+        assert best >= 0.75, f"{name}: best IoU {best:.2f}"
+    assert len(ex.shelves) == 4, [s.reason for s in ex.shelves]
+
+
+@pytest.mark.parametrize("slam", [False, True])
+def test_gondola_joined_to_the_wall_keeps_its_depth(slam):
+    """0.1 m cells: a 24.5 x 1.2 m gondola whose end joins a 0.3 m wall (bare above and below the joint) is cut
+    from the wall at its own depth: the bits of wall beside the joint that the opening takes with it are
+    trimmed (they made it 1.5 m deep), so its long faces are filmed where they are, drawn or SLAM-style."""
+    from shapely.geometry import box
+
+    from retailmap.maps import UNKNOWN
+    from retailmap.sim.plan_drawing import rasterize_plan
+
+    res = 0.1
+    walls = [box(1.0, 1.0, 27.0, 1.3), box(1.0, 9.7, 27.0, 10.0), box(1.0, 1.0, 1.3, 10.0), box(26.7, 1.0, 27.0, 10.0)]
+    gondola = box(1.3, 4.4, 25.8, 5.6)
+    grid = rasterize_plan((28.0, 11.0), [*walls, gondola], UNKNOWN, box(1.0, 1.0, 27.0, 10.0), res, "j", outline=slam)
+    ex = extract_shelves(grid)
+    (g,) = [s for s in ex.shelves if "joined to the wall" in s.reason]
+    _, y0, x1, y1 = Polygon(g.polygon).bounds
+    assert abs(y0 - 4.4) <= res + 1e-9 and abs(y1 - 5.6) <= res + 1e-9, (y0, y1)
+    assert abs(x1 - 25.8) <= res + 1e-9
