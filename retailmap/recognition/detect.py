@@ -59,7 +59,8 @@ def recognize_frame(
     -----
     Each level f of ``params.pyramid`` recognizes the image resized by f (dense SIFT, matching, voting); with
     ``pyramid_first_pass`` a later, smaller level runs only when the first level found nothing or found a
-    product at least as high as the smallest one that level sees (a first-pass scale estimate); the
+    product at least as high as the smallest one that level sees, and a larger level (f > the first) only when
+    the first level found a shelf of small products (:func:`_small_shelf`; a first-pass scale estimate); the
     detections of all levels, mapped back to image pixels, are merged strongest first (a detection centred
     within ``overlap`` x the box of a stronger one is dropped). Verification then runs once on the full image,
     and :func:`~.confidence.assess` sets each detection's confidence, marks unknown products, clips the boxes
@@ -71,9 +72,18 @@ def recognize_frame(
     first_maps: HeatMaps | None = None
     n_desc = n_match = 0
     votes = np.zeros(library.n_classes, np.float64)
+    first: list[Detection] | None = None
     for f in params.pyramid:
         if found and params.pyramid_first_pass and f < params.pyramid[0] and not _reaches(found, library, f):
             log.debug("pyramid level %.2f skipped: the first pass found only products below its range", f)
+            continue
+        if (
+            first is not None
+            and params.pyramid_first_pass
+            and f > params.pyramid[0]
+            and not _small_shelf(first, params)
+        ):
+            log.debug("pyramid level %.2f skipped: the first pass found no shelf of small products", f)
             continue
         t0 = time.perf_counter()
         img = image if f == 1.0 else _resized(image, f)
@@ -94,6 +104,7 @@ def recognize_frame(
         if f != 1.0:
             level = [dataclasses.replace(d, x=d.x / f, y=d.y / f, w=d.w / f, h=d.h / f) for d in level]
         found.extend(level)
+        first = list(found) if first is None else first
         first_maps = first_maps or maps
         sift, search, voting = sift + t1 - t0, search + t2 - t1, voting + time.perf_counter() - t2
         n_desc, n_match = n_desc + len(desc), n_match + len(matches.weight)
@@ -126,6 +137,16 @@ def _reaches(found: list[Detection], library: TemplateLibrary, f: float) -> bool
     """
     smallest = float(library.boxes_px[:, :, 1].min(axis=1).min()) if library.boxes_px.size else 0.0
     return any(d.h >= smallest / f for d in found)
+
+
+def _small_shelf(first: list[Detection], params: RecognitionParams) -> bool:
+    """Whether the first pass found a shelf of small products: an enlarged pyramid level is worth its cost.
+
+    At least ``small_shelf_detections`` detections reach the full ``threshold`` and their median height is under
+    ``small_shelf_px``: a shelf's products share a scale band, so the photo is a wide shot of small products.
+    """
+    h = [d.h for d in first if d.score >= params.threshold]
+    return len(h) >= max(1, params.small_shelf_detections) and float(np.median(h)) < params.small_shelf_px
 
 
 def settings(library: TemplateLibrary, params: RecognitionParams | None) -> RecognitionParams:
@@ -179,9 +200,9 @@ def rank_classes(
     The strongest detection's top-k come first in probability order; only detections that reach ``threshold``
     count (a small view admitted by ``threshold_small_px`` is not a product filling the photo). Without one,
     when the ``image`` is given and ``params`` (default: the library's) verify (``verify_top`` > 0), the photo
-    is taken to show one product that fills it: the top-k products by vote weight over the whole image come
-    first, re-weighted by their homography inliers on the whole image. The remaining products follow by their
-    heat-map maximum (products without votes last, in catalog order).
+    is taken to show one product that fills it: of the top-k products by vote weight over the whole image,
+    re-weighted by their homography inliers on the whole image, the winner comes first. The remaining products
+    follow by their heat-map maximum (products without votes last, in catalog order).
 
     Notes
     -----
@@ -194,7 +215,11 @@ def rank_classes(
     quarter (100 photos) 22 photos had no detection: 13 were right by the heat maximum, 10 by the vote sums
     alone, 17 verified; with ``threshold_small_px`` 2 of them had only a small ghost detection (a 56 px view on
     a part of the product), hence only detections at the full threshold count (benchmarks/RESULTS.md,
-    "Product recognition").
+    "Product recognition"). Only the verified winner is taken from the vote sums: their runners-up are the
+    classes that gather votes on any photo (a vanilla yoghurt's plain white and blue), where the heat maxima
+    rank the product's near variants. On 169 Grocery Store photos of the 12 classes whose top-5 changed, the
+    verified top-5 kept the product in the top 5 for 152, the winner followed by the heat maxima for 164
+    (top-1 138 both; 159 before the whole-image verification).
     """
     p = settings(library, params)
     strong = [d for d in result.detections if d.score >= p.threshold]  # a small view's lowered share: not one
@@ -208,7 +233,7 @@ def rank_classes(
             h, w = image.shape[:2]
             whole = Detection(0.0, 0.0, float(w), float(h), probs[0][0], 0.0, probs)
             checked = verify_checked(image, [whole], library, dataclasses.replace(p, verify_margin=0.0))
-            ranked = [pid for pid, _ in checked[0].detection.probs]
+            ranked = [checked[0].detection.probs[0][0]]  # the verified winner; the rest by heat (see Notes)
     seen = set(ranked)
     if len(result.maps.classes):
         peak = result.maps.class_heat().reshape(len(result.maps.classes), -1).max(axis=1)
