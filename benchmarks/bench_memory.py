@@ -129,9 +129,13 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     return res
 
 
+HINTS = ("possible_moves", "not_seen_facings", "first_seen")  # listed apart, not changes
+
+
 def _changes_reported(summary: dict[str, int]) -> int:
-    """Items a change report counts as changes (possible moves and facings not seen are hints, listed apart)."""
-    return sum(v for k, v in summary.items() if k not in ("possible_moves", "not_seen_facings"))
+    """Items a change report counts as changes (possible moves, facings not seen and what no earlier run
+    confirmed, first seen, are listed apart)."""
+    return sum(v for k, v in summary.items() if k not in HINTS)
 
 
 def _mm(v: float | None) -> str:
@@ -163,12 +167,13 @@ def main() -> None:
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
-        "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
+        "| seed | dept changes true / reported | dept precision % | dept recall % "
+        "| true dept changes on never-seen stretches | dept recall on seen stretches % | gaps true / reported "
         "| gap precision % | gap recall % | true gaps listed not seen: hidden / print seen | facings listed to check "
         "| moves true / confirmed + possible | confirmed moves P / R % "
         "| with possible moves P / R % | revisit sides segmented "
         "| position noise / gap tolerance mm | unchanged store: items reported | unchanged store: facings to check |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
@@ -176,7 +181,9 @@ def main() -> None:
         same_txt = "-"
         if same is not None:
             n = _changes_reported(same)
-            same_txt = str(n) + ("" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
+            same_txt = str(n) + (
+                "" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v and k not in HINTS)})"
+            )
             if same.get("possible_moves"):
                 same_txt += f" + {same['possible_moves']} possible move(s)"
         same_check = "-" if same is None else str(same.get("not_seen_facings", 0))
@@ -184,6 +191,7 @@ def main() -> None:
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
+            f"| {m['department_changes_true_never_seen']} | {_fmt(m['department_change_recall_seen_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
             f"| {m['true_gaps_listed_hidden']} / {m['true_gaps_listed_stocked']} | {m['not_seen_facings_reported']} "
             f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
@@ -203,7 +211,9 @@ def main() -> None:
     untuned = held + fresh
 
     def worst_pair(prefix: str, only: list[dict[str, Any]]) -> float:
-        return min(worst(f"{prefix}_precision_pct", only), worst(f"{prefix}_recall_pct", only))
+        # department recall over the true changes an earlier run could see (the others: their own column)
+        recall = "department_change_recall_seen_pct" if prefix == "department_change" else f"{prefix}_recall_pct"
+        return min(worst(f"{prefix}_precision_pct", only), worst(recall, only))
 
     def seeds(only: list[dict[str, Any]]) -> str:
         return ", ".join(str(r["seed"]) for r in only) or "none"
@@ -251,8 +261,14 @@ def main() -> None:
             f"- Held back and fresh together ({len(untuned)} seeds), worst: department changes {goal(ud, 95)}, "
             f"gaps {goal(ug, 90)}.",
         ]
+    never = [(r["seed"], r["metrics"]["department_changes_true_never_seen"]) for r in rows]
     findings += [
         f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
+        "- Department recall in these worst figures is over the true changes an earlier run could see: "
+        f"{sum(n for _s, n in never)} true change(s) lie on stretches no earlier run confirmed a department on "
+        f"(seeds {', '.join(str(s) for s, n in never if n) or 'none'}; column 'true dept changes on never-seen "
+        "stretches'; the report lists them as first seen, never as changes). Counting them as missed, worst "
+        f"department recall {worst('department_change_recall_pct', rows):.1f} % (column 'dept recall %').",
         f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
         f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
         "of the facing's pixels on print edges); candidates they do not show empty are "

@@ -5,7 +5,7 @@ metres)::
 
     {"version": 1, "store": NAME, "run": {"seq", "run_id"}, "compared_with_runs": [seq, ...],
      "summary": {"department_changes", "products_moved", "gaps", "new_products", "possible_moves",
-                 "not_seen_facings"},
+                 "not_seen_facings", "first_seen"},
      "departments": [{"kind", "side_id", "department_id", "department_name", "start_m", "end_m", "gained_m",
                       "lost_m", "change_m", "start_position", "end_position"}],
      "products_moved": [{"product_id", "name", "side_id", "level", "start_m", "end_m", "position", "probability",
@@ -18,6 +18,8 @@ metres)::
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
+     "first_seen": [{"kind": "department" | "product", "side_id", "level" | null, "start_m", "end_m", "id",
+                     "name", "start_position", "end_position"}],
      "not_seen": [{"side_id", "level", "start_m", "end_m", "facings", "start_position", "end_position"}
                   + for a single facing {"position", "expected_product_id", "name", "basis", "reason",
                   "evidence"}],
@@ -34,6 +36,9 @@ included): nothing there was compared. ``not_seen`` lists rows of confirmed faci
 run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps; and single
 candidate gaps the run's frames did not show empty (``reason`` ``stocked``: packaging seen there, ``hidden``:
 no clear view, ``no_frames``: the upload is gone; :mod:`retailmap.memory.gap_evidence`): check them.
+``first_seen`` lists what no earlier run confirmed and the latest run saw: department stretches beyond the
+confirmed ones, products new to the store outside the stretch the confirmed slots cover on their level. They
+are not changes (not filmed before: nothing to compare with) and are drawn quietly on the map.
 ``gaps`` are the facings the frames showed empty, ``basis`` ``confirmed`` (a slot earlier runs confirmed) or
 ``planogram`` (planned there, never confirmed).
 ``gap_tolerance`` is the latest run's measured position noise and the tolerance gaps were judged with
@@ -49,7 +54,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
-from typing import Any, TypedDict
+from typing import Any, NotRequired, TypedDict
 
 from .change_report import ChangeReport
 from .confidence import Slot
@@ -77,6 +82,7 @@ class ChangesDocument(TypedDict):
     gaps: list[dict[str, Any]]
     new_products: list[dict[str, Any]]
     not_filmed: list[dict[str, Any]]
+    first_seen: NotRequired[list[dict[str, Any]]]
     not_seen: list[dict[str, Any]]
     gap_tolerance: dict[str, Any]
     warnings: list[str]
@@ -163,6 +169,14 @@ def changes_document(
          "start_m": _r(n.obj.start_m), "end_m": _r(n.obj.end_m), "position": _xy(n.obj.position)}
         for n in report.new_products
     ]  # fmt: skip
+    first = [
+        {"kind": f.kind, "side_id": f.side_id, "level": f.level, "start_m": _r(f.start_m), "end_m": _r(f.end_m),
+         "id": f.label,
+         "name": (department_names if f.kind == "department" else product_names).get(f.label, f.label),
+         "start_position": None if f.side_id not in sides else _xy(sides[f.side_id].point(f.start_m)),
+         "end_position": None if f.side_id not in sides else _xy(sides[f.side_id].point(f.end_m))}
+        for f in report.first_seen
+    ]  # fmt: skip
     return {
         "version": VERSION,
         "store": report.store,
@@ -175,6 +189,7 @@ def changes_document(
             "new_products": len(new),
             "possible_moves": len(possible),
             "not_seen_facings": len(report.not_seen),
+            "first_seen": len(first),
         },
         "departments": deps,
         "products_moved": moves,
@@ -182,6 +197,7 @@ def changes_document(
         "gaps": gaps,
         "new_products": new,
         "not_filmed": holes,
+        "first_seen": first,
         "not_seen": unseen,
         "gap_tolerance": {
             "position_noise_m": None if tol is None or tol.noise_m is None else _r(tol.noise_m),
@@ -223,6 +239,10 @@ def write_changes_csv(doc: ChangesDocument, path: Path) -> Path:
         for n in doc["new_products"]:
             w.writerow(["product", n["reason"], n["side_id"], n["level"], n["start_m"], n["end_m"], *n["position"],
                         n["product_id"], f"p = {n['probability']:.2f}"])  # fmt: skip
+        for f in doc.get("first_seen", []):
+            x, y = f["start_position"] or ("", "")
+            w.writerow(["first_seen", f["kind"], f["side_id"], "" if f["level"] is None else f["level"], f["start_m"],
+                        f["end_m"], x, y, f["id"], "no earlier run confirmed it: not a change"])  # fmt: skip
     return path
 
 

@@ -12,7 +12,9 @@ sentences and every mark can be looked up:
   in the panel's "check" list; a new or unknown product: a hollow teal circle; not filmed: a dark band; filmed
   but not seen (a row of facings hidden, e.g. by the box, or a facing not shown empty): a light dark band and
   a number, one for all such items of a side within half a metre of each other (:func:`not_seen_groups`:
-  the facings are listed under the number), so a short side with several to check is not a heap of labels.
+  the facings are listed under the number), so a short side with several to check is not a heap of labels;
+  first seen (no earlier run confirmed it, not a change): a thin pale band in front of the face, no number,
+  one panel line with the count.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ POSSIBLE_BGR: Colour = (130, 130, 130)
 NEW_BGR: Colour = (140, 120, 0)
 SIDE_BGR: Colour = (170, 170, 170)
 NOT_FILMED_BGR: Colour = (60, 60, 60)
+FIRST_SEEN_BGR: Colour = (200, 200, 200)
 MAX_PANEL_LINES = 40
 
 
@@ -192,6 +195,11 @@ def render_change_map(
         if side is not None:
             quad, _ = _band(side, nf["start_m"], nf["end_m"], 0.2)
             canvas.polygon(quad, NOT_FILMED_BGR, fill_alpha=0.6, thickness=1)
+    first = doc.get("first_seen", [])
+    for f in first:  # quiet: not a change, no number
+        side = by_id.get(f["side_id"])
+        if side is not None and f["kind"] == "department":
+            canvas.polygon(_band(side, f["start_m"], f["end_m"], 0.12)[0], FIRST_SEEN_BGR, fill_alpha=0.5, thickness=1)
     hidden = doc.get("not_seen", [])
     unseen = [(g, by_id[g["side_id"]]) for g in not_seen_groups(hidden) if g["side_id"] in by_id]
     for g, side in unseen:  # drawn under the other marks (a gap's cross on the same stretch stays whole)
@@ -263,6 +271,8 @@ def render_change_map(
         item(np.array(p["position"]), NEW_BGR, f"{what}, {_place_text(p)}", away)
     if doc["not_filmed"]:
         panel.append((f"Not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR, True))
+    if first:
+        panel.append((f"First seen, not compared (no earlier run confirmed them): {len(first)}", None, False))
     if hidden:
         panel.append((f"Not seen (box in front?) or not shown empty, check: {len(hidden)}", None, True))
     for grp, side in unseen:

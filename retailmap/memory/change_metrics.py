@@ -6,7 +6,10 @@ re-measured from the truth face's start.
 
 - A reported **department change** is right when a true change of the same department on the same face
   overlaps it; precision = right reports / reports, recall = true changes overlapped by a right report / true
-  changes.
+  changes. A true change at least half of whose stretch lies on stretches the report lists as first seen (no
+  earlier run confirmed a department there) cannot be noticed: ``department_changes_true_never_seen`` counts
+  them; ``department_change_recall_pct`` still counts them as missed, ``department_change_recall_seen_pct`` is
+  the recall over the others.
 - A reported **gap** is right when a facing emptied in truth lies on the same level within half its width plus
   ``gap_match_m`` of it (likewise for **products moved**, matched on product and place: ``product_move_*`` the
   confirmed moves, ``any_move_*`` confirmed and possible ones together).
@@ -100,6 +103,20 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
         if hits:
             right += 1
             hit_true.update(hits)
+    first: dict[int, list[tuple[float, float]]] = {}  # truth face id -> first-seen stretches on it
+    for f in doc.get("first_seen", []):
+        m = placed.get(f["side_id"])
+        if f["kind"] != "department" or m is None:
+            continue
+        face, s0, s1 = m
+        scale = (s1 - s0) / max(by_id[f["side_id"]].length_m, 1e-12)
+        a, b = sorted((s0 + scale * f["start_m"], s0 + scale * f["end_m"]))
+        first.setdefault(face["id"], []).append((a, b))
+    never = {
+        i for i, t in enumerate(true_deps)
+        if sum(max(0.0, _overlap(a, b, t["start_m"], t["end_m"])) for a, b in first.get(t["side_id"], []))
+        >= 0.5 * (t["end_m"] - t["start_m"])
+    }  # fmt: skip
     gaps_true = ch["emptied"]
     g_right = sum(any(_close(g["position"], t, g["level"]) for t in gaps_true) for g in doc["gaps"])
     g_found = sum(any(_close(g["position"], t, g["level"]) for g in doc["gaps"]) for t in gaps_true)
@@ -125,6 +142,8 @@ def change_metrics(doc: ChangesDocument, sides: Sequence[SideRecord], truth: Tru
         "department_changes_true": len(true_deps),
         "department_change_precision_pct": _pct(right, len(doc["departments"])),
         "department_change_recall_pct": _pct(len(hit_true), len(true_deps)),
+        "department_changes_true_never_seen": len(never),
+        "department_change_recall_seen_pct": _pct(len(hit_true - never), len(true_deps) - len(never)),
         "gaps_reported": len(doc["gaps"]),
         "gaps_true": len(gaps_true),
         "gap_precision_pct": _pct(g_right, len(doc["gaps"])),

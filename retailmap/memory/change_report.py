@@ -7,7 +7,10 @@ and gathers the :class:`ChangeReport` with its warnings:
 
 - facings not recognized and not shown empty by the frames (listed to check, never gaps);
 - sides with confirmed departments the latest run did not segment, and stretches of them it did not film
-  (:func:`not_filmed_stretches`): nothing there is compared.
+  (:func:`not_filmed_stretches`): nothing there is compared;
+- sides no earlier run segmented although its coverage says it filmed them (:func:`blind_sides`: the box in
+  front, nothing recognized): the store holds nothing confirmed there, so what the latest run sees there is
+  first seen, not a change, and a change there cannot be noticed.
 
 The gap verdicts are kept in the database with the run (:mod:`retailmap.memory.facing_views`):
 :func:`judge_new_run`, called by ``history add``, makes the new run's report once so its candidates are looked
@@ -19,6 +22,7 @@ another prior state ask about other facings, which are looked at and stored in t
 
 from __future__ import annotations
 
+import json
 import logging
 import sqlite3
 from dataclasses import dataclass
@@ -26,7 +30,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..mapping.projection import ProjectionParams
-from .changes import ChangeParams, NewProduct, compare, confirmed_spans
+from .changes import ChangeParams, FirstSeen, NewProduct, compare, confirmed_spans
 from .confidence import ConfidenceParams
 from .diff import DepartmentChange, subtract
 from .facing_views import StoredViews
@@ -60,6 +64,41 @@ class ChangeReport:
     unseen: tuple[UnseenRow, ...] = ()
     not_seen: tuple[NotSeen, ...] = ()
     facings_looked_at: int = 0  # gap candidates looked at in the frames (the others' verdicts were stored)
+    first_seen: tuple[FirstSeen, ...] = ()
+
+
+def _filmed_fractions(run_dir: Path) -> dict[int, float]:
+    """Per side, the fraction ``process`` measured as filmed (``report.json`` ``coverage``); {} if unknown."""
+    try:
+        doc = json.loads((run_dir / "report.json").read_text(encoding="utf-8"))
+        per_side = doc["coverage"]["per_side"]
+        return {int(c["side_id"]): float(c["filmed_fraction"]) for c in per_side}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def blind_sides(conn: sqlite3.Connection, runs: list[int], sides: tuple[SideRecord, ...]) -> list[str]:
+    """Warnings for sides the runs ``runs`` filmed (by coverage) but none of them segmented.
+
+    "Filmed" is the camera's footprint; it does not say the shelf was seen: the movable box in front of a short
+    side leaves it filmed 100 % with nothing recognized, so no department is confirmed there.
+    """
+    segmented = {
+        int(r[0])
+        for rid in runs
+        for r in conn.execute("SELECT DISTINCT side_id FROM run_departments WHERE run_id = ?", (rid,))
+    }
+    filmed: dict[int, float] = {}
+    for rid in runs:
+        row = conn.execute("SELECT run_dir FROM runs WHERE id = ?", (rid,)).fetchone()
+        for side, f in _filmed_fractions(Path(row[0])).items():
+            filmed[side] = max(filmed.get(side, 0.0), f)
+    return [
+        f"side {s.side_id}: filmed {100 * filmed[s.side_id]:.0f} % by the earlier runs but nothing segmented "
+        "there (view blocked?): nothing confirmed, a change there cannot be seen (first seen)"
+        for s in sides
+        if s.side_id not in segmented and filmed.get(s.side_id, 0.0) > 0
+    ]  # fmt: skip
 
 
 def not_filmed_stretches(
@@ -113,12 +152,12 @@ def store_changes(
     levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
     stored = StoredViews(conn, runs[-1], p.views) if p.views.verify else None
     plan, look, notes = run_evidence(run_dir, sides, levels, p.views, stored)
-    depts, moves, gaps, new, tol, unseen, not_seen = compare(prior, sides, spans, objects, p, cp, plan, look)
+    depts, moves, gaps, new, tol, unseen, not_seen, first = compare(prior, sides, spans, objects, p, cp, plan, look)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
     had = confirmed_spans(prior)
     unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = [*notes, *(u.warning() for u in unseen)]
+    warnings = [*notes, *(u.warning() for u in unseen), *blind_sides(conn, runs[:-1], sides)]
     if not_seen:
         why = {r: sum(1 for n in not_seen if n.reason == r) for r in ("stocked", "hidden", "no_frames")}
         warnings.append(
@@ -138,7 +177,7 @@ def store_changes(
     return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
                         tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
                         tol, tuple(unseen), tuple(not_seen),
-                        0 if stored is None else stored.looked_at)  # fmt: skip
+                        0 if stored is None else stored.looked_at, tuple(first))  # fmt: skip
 
 
 def judge_new_run(

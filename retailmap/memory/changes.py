@@ -9,8 +9,13 @@
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`), judged by the run's frames (:mod:`retailmap.memory.gap_evidence`);
 - **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
-  the stretch their confirmed slots cover on that side: a place no run saw before is not compared, like a
-  stretch not filmed), or recognized too unsurely to name.
+  the stretch their confirmed slots cover on that side and level), or recognized too unsurely to name;
+- **first seen** (:class:`FirstSeen`): what no earlier run confirmed is not a change (seed 000's Algorithm 2:
+  not filmed, unchanged). Departments are compared only on the stretches both the confirmed state and the
+  latest run hold; the latest run's department spans beyond the confirmed stretches (a stretch the base run
+  never segmented: not filmed, or its view blocked by the box so nothing was recognized there) and its
+  objects of products new to the store outside the stretch the confirmed slots cover on their side and level
+  are listed as first seen, never as department changes or new products.
 
 :func:`retailmap.memory.change_report.store_changes` reads a recorded store from the database, calls it and
 adds what was not compared (stretches not filmed) to the :class:`~retailmap.memory.change_report.ChangeReport`.
@@ -26,7 +31,7 @@ from dataclasses import dataclass, field
 from ..config import check
 from ..planogram import PlanogramRow
 from .confidence import ConfidenceParams, Slot, StoreState
-from .diff import DepartmentChange, department_changes
+from .diff import DepartmentChange, department_changes, restrict, subtract
 from .gap_evidence import NotSeen, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .matching import match_objects, physical_objects, side_offsets
@@ -90,6 +95,56 @@ Look = Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list
 
 
 @dataclass(frozen=True, slots=True)
+class FirstSeen:
+    """A stretch no earlier run confirmed, seen by the latest run: not a change (module notes).
+
+    ``kind`` is ``department`` (``label`` a department id; ``level`` None) or ``product`` (``label`` a
+    product id new to the store, on ``level``).
+    """
+
+    kind: str
+    side_id: int
+    level: int | None
+    start_m: float
+    end_m: float
+    label: str
+
+
+def _clip(
+    items: Sequence[tuple[str, float, float]], cover: Sequence[tuple[float, float]]
+) -> list[tuple[str, float, float]]:
+    """Labelled stretches ``(label, a, b)`` clipped to the union of ``cover``."""
+    return [(d, x, y) for d, a, b in items for x, y in restrict(cover, (a, b))]
+
+
+def comparable_spans(
+    before: Mapping[int, Sequence[tuple[str, float, float]]],
+    after: Mapping[int, Sequence[tuple[str, float, float]]],
+    min_m: float,
+) -> tuple[dict[int, list[tuple[str, float, float]]], dict[int, list[tuple[str, float, float]]], list[FirstSeen]]:
+    """Both labellings restricted to the stretches both hold, and the latest run's stretches no run confirmed.
+
+    A side segmented by only one of them is returned as it is (``department_changes`` compares only sides in
+    both); first-seen pieces shorter than ``min_m`` are dropped (segmentation jitter at a span's end).
+    """
+    b_out = {k: list(v) for k, v in before.items()}
+    a_out = {k: list(v) for k, v in after.items()}
+    first: list[FirstSeen] = []
+    for side in sorted(set(before) & set(after)):
+        old = [(a, b) for _d, a, b in before[side]]
+        new = [(a, b) for _d, a, b in after[side]]
+        b_out[side] = _clip(before[side], new)
+        a_out[side] = _clip(after[side], old)
+        for d, a, b in after[side]:
+            pieces = subtract([(a, b)], old)
+            first += [FirstSeen("department", side, None, x, y, d) for x, y in pieces if y - x >= min_m]
+    for side in sorted(set(after) - set(before)):
+        first += [FirstSeen("department", side, None, a, b, d) for d, a, b in after[side] if b - a >= min_m]
+        del a_out[side]
+    return b_out, a_out, first
+
+
+@dataclass(frozen=True, slots=True)
 class NewProduct:
     """An object of a product new to the store (``reason`` ``new_to_store``) or too unsure (``unsure``)."""
 
@@ -120,7 +175,7 @@ def compare(
     look: Look | None = None,
 ) -> tuple[
     list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow],
-    list[NotSeen],
+    list[NotSeen], list[FirstSeen],
 ]:  # fmt: skip
     """Compare one run with a confirmed state (the rules of the module notes).
 
@@ -138,20 +193,22 @@ def compare(
     -------
     tuple
         Department changes, products moved, gaps, new products, the gap tolerance used, the rows of
-        confirmed facings not seen (not judged) and the candidates the frames did not show empty.
+        confirmed facings not seen (not judged), the candidates the frames did not show empty and what was
+        first seen (no earlier run confirmed it).
     """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
     after: dict[int, list[tuple[str, float, float]]] = {}
     for sp in spans:
         after.setdefault(sp.side_id, []).append((sp.department_id, sp.start_m, sp.end_m))
+    before, after, first = comparable_spans(before, after, params.min_department_change_m)
     depts = department_changes(before, after, params.min_department_change_m)
     matched = match_objects(prior.slots.values(), objects, confidence)
     shift = side_offsets(prior.slots.values(), objects)
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
-    gaps, tol, unseen = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    gaps, tol, unseen, ends = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
     cands = [(g.slot, "confirmed") for g in gaps]
     planned = planogram_candidates(plan, prior, spans, objects, shift, depts, tol.tolerance_m)
     cands += [(f, "planogram") for f in planned]
@@ -159,8 +216,10 @@ def compare(
     if look is None:
         gaps = [Gap(s, b) for s, b in cands]
     else:
-        # with the frames to look at, a long row not seen is judged facing by facing (the box makes it hidden)
+        # with the frames to look at, a long row not seen is judged facing by facing (the box makes it hidden),
+        # and so are facings at a row's end past the run's last detection
         cands += [(x, "confirmed") for u in unseen for x in u.slots]
+        cands += [(x, "confirmed") for x in ends]
         unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
@@ -175,22 +234,21 @@ def compare(
         min_move_m=params.min_move_m,
     )
     used = {o.object_id for o in matched.values()}
-    known: dict[int, tuple[float, float]] = {}  # per side, the stretch the confirmed slots cover (run frame)
+    # per side and level, the stretch the confirmed slots cover (run frame)
+    known: dict[tuple[int, int], tuple[float, float]] = {}
     for x in prior.slots.values():
-        a, b = known.get(x.side_id, (math.inf, -math.inf))
+        a, b = known.get((x.side_id, x.level), (math.inf, -math.inf))
         d = shift.get(x.side_id, 0.0)
-        known[x.side_id] = (min(a, x.start_m + d), max(b, x.end_m + d))
+        known[(x.side_id, x.level)] = (min(a, x.start_m + d), max(b, x.end_m + d))
     new: list[NewProduct] = []
     for o in objects:
         centre = (o.start_m + o.end_m) / 2
-        lo, hi = known.get(o.side_id, (math.inf, -math.inf))
+        lo, hi = known.get((o.side_id, o.level), (math.inf, -math.inf))
         if o.probability < params.unsure_probability:
             new.append(NewProduct(o, "unsure"))
-        elif (
-            o.product_id not in by_product
-            and o.object_id not in used
-            and lo <= centre <= hi
-            and not _in_changed(o.side_id, centre, depts)
-        ):
-            new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, tol, unseen, not_seen
+        elif o.product_id not in by_product and o.object_id not in used and not _in_changed(o.side_id, centre, depts):
+            if lo <= centre <= hi:
+                new.append(NewProduct(o, "new_to_store"))
+            else:
+                first.append(FirstSeen("product", o.side_id, o.level, o.start_m, o.end_m, o.product_id))
+    return depts, moves, gaps, new, tol, unseen, not_seen, first

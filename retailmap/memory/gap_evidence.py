@@ -70,6 +70,11 @@ def plan_slot(row: PlanogramRow, k: int, side: SideRecord, start_m: float, end_m
     return Slot(-1, side.side_id, row.level, a, b, side.point((a + b) / 2), row.product_id, 0, 0.0, -1)
 
 
+def _span_department(side: int, centre: float, spans: Sequence[SpanRecord]) -> str:
+    """The department of the run's span holding ``centre`` on ``side`` ("" if none)."""
+    return next((s.department_id for s in spans if s.side_id == side and s.start_m <= centre <= s.end_m), "")
+
+
 def planogram_candidates(
     plan: Sequence[tuple[PlanogramRow, SideRecord, float, float]],
     prior: StoreState,
@@ -82,7 +87,9 @@ def planogram_candidates(
     """Planned facings no earlier run confirmed where the latest run sees nothing (module notes).
 
     ``plan`` holds each planogram row with the run side it lies on and its interval there. A planned facing
-    is a candidate when its centre lies in a department span the run segmented, outside changed department
+    is a candidate when its centre lies in a department span the run segmented, of the row's department (when
+    the planogram names one: where the run sees another department, say on a stretch no earlier run confirmed
+    so a swap there could not be noticed, the plan no longer holds), outside changed department
     stretches, no confirmed slot on its level overlaps half of it, no object of its product is within half its
     width plus ``tol_m`` of its centre, and objects leave at least ``width - 2 tol_m`` (and half) of it free.
     """
@@ -101,6 +108,8 @@ def planogram_candidates(
             width, centre = b - a, (a + b) / 2
             if not _in_spans(f.side_id, centre, spans) or _in_changed(f.side_id, centre, depts):
                 continue
+            if row.department_id and _span_department(f.side_id, centre, spans) not in ("", row.department_id):
+                continue  # the run sees another department there: the plan no longer holds, not out of stock
             if any(min(b, y) - max(a, x) > width / 2 for x, y in confirmed.get(key, [])):
                 continue  # a confirmed slot holds it: judged as one
             objs = near.get(key, [])

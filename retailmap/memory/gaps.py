@@ -14,7 +14,9 @@ A confirmed product slot is a **candidate gap** (a gap once the run's frames sho
 3. is outside a changed department stretch, and the slot is one of at most ``max_missing_facings`` empty
    confirmed facings in a row with, at each end, a product seen within ``neighbour_m`` on its level or the
    end of the level's confirmed row: unseen facings that run into unseen, unjudged ones (the movable box
-   hides the lowest level near a side's end, the film of a level starts late) are not gaps.
+   hides the lowest level near a side's end, the film of a level starts late) are not gaps on detections
+   alone. Facings failing only the edge margin or this neighbour rule are **end-of-row** candidates, which
+   the run's frames judge like any other (a gap where the shelf back shows, ``not_seen`` otherwise).
 
 Notes
 -----
@@ -175,7 +177,7 @@ def find_gaps(
     shift: Mapping[int, float],
     depts: Sequence[DepartmentChange],
     params: GapParams,
-) -> tuple[list[Gap], GapTolerance, list[UnseenRow]]:
+) -> tuple[list[Gap], GapTolerance, list[UnseenRow], list[Slot]]:
     """The gaps of the latest run (``objects``, ``spans``) against ``prior`` (rules in the module notes).
 
     Parameters
@@ -187,8 +189,14 @@ def find_gaps(
 
     Returns
     -------
-    list of Gap, GapTolerance, list of UnseenRow
-        The gaps, the tolerance used and the long unseen rows of facings (not judged).
+    list of Gap, GapTolerance, list of UnseenRow, list of Slot
+        The gaps, the tolerance used, the long unseen rows of facings (not judged) and the **end-of-row**
+        candidates: unseen, free facings in a segmented span that lie within ``edge_margin_m`` of (or past)
+        the ends of the stretch the run's objects cover on the side, or that have no product seen next to
+        them on their level. On detections alone they are not gaps (the stretch the run's objects cover
+        shrinks when a side's last facing is emptied, so detections cannot tell an emptied end facing from
+        the end of the film); :func:`retailmap.memory.changes.compare` has the run's frames judge them like
+        any other candidate (a gap only where the shelf back shows).
     """
     tol = gap_tolerance(prior, matched, shift, params)
     tol_m = tol.tolerance_m
@@ -202,6 +210,7 @@ def find_gaps(
         rows.setdefault((s.side_id, s.level), []).append(s)
     gaps: list[Gap] = []
     unseen: list[UnseenRow] = []
+    ends: list[Slot] = []
     for (side, level), slots in sorted(rows.items()):
         if side not in extent:
             continue
@@ -215,20 +224,20 @@ def find_gaps(
         for s in slots:
             a, b = s.start_m + d, s.end_m + d
             centre = (a + b) / 2
-            judged = (
-                lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m
-                and _in_spans(side, centre, spans)
-                and not _in_changed(side, centre, depts)
-            )
+            placed = _in_spans(side, centre, spans) and not _in_changed(side, centre, depts)
+            inside = lo + params.edge_margin_m <= centre <= hi - params.edge_margin_m
             seen_there = (s.slot in matched and matched[s.slot].product_id == s.product_id) or any(
                 o.product_id == s.product_id and abs((o.start_m + o.end_m) / 2 - centre) <= (b - a) / 2 + tol_m
                 for o in spare
             )
             free = (b - a) - _covered(a, b, near)
-            if judged and not seen_there and free >= max((b - a) - 2 * tol_m, (b - a) / 2):
+            empty_here = placed and not seen_there and free >= max((b - a) - 2 * tol_m, (b - a) / 2)
+            if empty_here and inside:
                 groups[-1].append(s)
             else:
                 groups.append([])
+                if empty_here:
+                    ends.append(s)  # past the run's first or last detection on the side: the frames decide
         for group in groups:
             if not group:
                 continue
@@ -241,4 +250,6 @@ def find_gaps(
             right = group[-1].slot == last or any(o.start_m <= b + params.neighbour_m and o.end_m > b for o in near)
             if left and right:
                 gaps.extend(Gap(s) for s in group)
-    return gaps, tol, unseen
+            else:
+                ends.extend(group)  # nothing seen past it on its level: the frames decide
+    return gaps, tol, unseen, ends

@@ -86,7 +86,9 @@ def _compare(base: Path, latest: Path) -> tuple[list[Any], Any]:
     """Fold ``base`` into an empty state and compare ``latest`` with it (the library path of ``changes``)."""
     r0, r1 = read_run(base), read_run(latest)
     state, _ = fold_run(StoreState(), 1, r0.sides, r0.spans, r0.objects)
-    _d, _m, gaps, _n, tol, _w, _u = compare(state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams())
+    _d, _m, gaps, _n, tol, _w, _u, _f = compare(
+        state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams()
+    )
     return gaps, tol
 
 
@@ -168,8 +170,8 @@ def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: 
 
 
 def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any], tmp_path: Path) -> None:
-    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side); where
-    that run's film of the side started later (its first facings) nothing is compared, so it is not reported."""
+    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side, on its
+    level); where that run's film of the side started later (its first facings) nothing is compared: first seen."""
     truth = store0["truth"]
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
     side = truth["products"][0]["side_id"]
@@ -187,16 +189,19 @@ def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any
         and not (q["side_id"] == side and q["start_m"] < first["end_m"])
         and not (q["side_id"] == side and q["level"] == 0 and q["start_m"] == mid["start_m"])
     ]  # fmt: skip
-    cover: dict[int, tuple[float, float]] = {}
+    cover: dict[tuple[int, int], tuple[float, float]] = {}  # per side and level, what the base run confirmed
     for q in base["products"]:
-        a, b = cover.get(q["side_id"], (math.inf, -math.inf))
-        cover[q["side_id"]] = (min(a, q["start_m"]), max(b, q["end_m"]))
+        a, b = cover.get((q["side_id"], q["level"]), (math.inf, -math.inf))
+        cover[(q["side_id"], q["level"])] = (min(a, q["start_m"]), max(b, q["end_m"]))
     held = {q["product_id"] for q in base["products"]}
-    expected = {
-        (q["side_id"], q["level"], round(q["start_m"], 4)) for q in latest["products"]
-        if q["product_id"] not in held
-        and cover[q["side_id"]][0] <= (q["start_m"] + q["end_m"]) / 2 <= cover[q["side_id"]][1]
-    }  # fmt: skip
+    unheld = [q for q in latest["products"] if q["product_id"] not in held]
+
+    def inside(q: dict[str, Any]) -> bool:
+        lo, hi = cover.get((q["side_id"], q["level"]), (math.inf, -math.inf))
+        return bool(lo <= (q["start_m"] + q["end_m"]) / 2 <= hi)
+
+    expected = {(q["side_id"], q["level"], round(q["start_m"], 4)) for q in unheld if inside(q)}
+    first_seen = {(q["side_id"], q["level"], round(q["start_m"], 4)) for q in unheld if not inside(q)}
     assert (side, 0, round(mid["start_m"], 4)) in expected and (side, 0, round(first["start_m"], 4)) not in expected
     db, out = tmp_path / "s.db", tmp_path / "changes"
     for k, doc_in in enumerate([base, latest]):
@@ -206,3 +211,7 @@ def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any
     doc = json.loads((out / "changes.json").read_text())
     assert {n["reason"] for n in doc["new_products"]} <= {"new_to_store"}
     assert {(n["side_id"], n["level"], round(n["start_m"], 4)) for n in doc["new_products"]} == expected
+    # the product at the place the base run never saw is listed as first seen, not as new
+    assert (side, 0, round(first["start_m"], 4)) in first_seen
+    got = {(f["side_id"], f["level"], round(f["start_m"], 4)) for f in doc["first_seen"] if f["kind"] == "product"}
+    assert got == first_seen

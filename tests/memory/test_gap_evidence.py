@@ -45,3 +45,13 @@ def test_plan_slot_splits_a_row_into_its_facings() -> None:
     got = [plan_slot(row, k, SIDE, 1.0, 1.6) for k in range(3)]
     want = [(1.0, 1.2, 1), (1.2, 1.4, 1), (1.4, 1.6, 1)]
     assert [(round(s.start_m, 6), round(s.end_m, 6), s.level) for s in got] == want
+
+
+def test_planned_facing_where_the_run_sees_another_department_is_not_a_candidate() -> None:
+    """A planned facing of department ``d`` is a candidate where the run segmented ``d``, not where it sees ``e``
+    (a swap on a stretch no earlier run confirmed: the plan no longer holds there, nothing is out of stock)."""
+    row = PlanogramRow(0, 0.0, 0.3, 0, "p1", 3, "d")
+    plan = [(row, SIDE, 0.0, 0.3)]
+    ours = planogram_candidates(plan, StoreState(), [SpanRecord(0, 0.0, 3.0, "d")], [], {0: 0.0}, [], 0.01)
+    assert len(ours) == 3
+    assert planogram_candidates(plan, StoreState(), [SpanRecord(0, 0.0, 3.0, "e")], [], {0: 0.0}, [], 0.01) == []
