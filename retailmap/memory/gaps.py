@@ -57,12 +57,14 @@ class GapParams:
     min_noise_pairs
         Below this many matched objects the noise is not measured and ``min_tolerance_m`` is used.
     edge_margin_m
-        Slots this close to the ends of the stretch the run's objects cover on a side are not judged.
+        Slots this close to (or past) the ends of the stretch the run's objects cover on a side are not gaps
+        on detections alone; they are end-of-row candidates the run's frames judge.
     max_missing_facings
         More empty confirmed facings in a row than this are a stretch the run did not really see (the box in
         front of it): a warning instead of gaps.
     neighbour_m
-        A gap needs a product seen on its level within this distance of each end (or its row's end there).
+        A gap on detections alone needs a product seen on its level within this distance of each end (or its
+        row's end there); without one the facings are end-of-row candidates the run's frames judge.
     """
 
     noise_sigmas: float = 3.0
