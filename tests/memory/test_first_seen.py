@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import replace
+from pathlib import Path
+from typing import Any
 
+from retailmap.cli import main
+from retailmap.documents.truth import dumps_truth
 from retailmap.memory.changes import ChangeParams, compare
 from retailmap.memory.confidence import ConfidenceParams, Slot, StoreState, fold_run
 from retailmap.memory.gap_evidence import NotSeen
 from retailmap.memory.gaps import Gap
 from retailmap.memory.run_docs import ObjectRecord, SideRecord, SpanRecord
+from retailmap.sim.revisit import revisit_store
+from retailmap.sim.truth import truth_document
+
+from .synth import detections_only, write_synthetic_run
 
 SIDE = SideRecord(0, 0, (0.0, 0.0), (2.7, 0.0), 2.7)
 SIDES = (SIDE,)
@@ -99,3 +108,33 @@ def test_facings_at_a_rows_end_are_judged_by_the_frames() -> None:
     look = _look_all("stocked")
     _d, _m, gaps, _n, _t, _u, not_seen, _f = compare(prior, SIDES, spans, latest, params, cp, look=look)  # type: ignore[arg-type]
     assert gaps == [] and sorted(round(n.slot.start_m, 2) for n in not_seen if n.slot.level == 1) == [0.6, 0.7, 0.8]
+
+
+def test_side_the_base_run_never_segmented_is_warned_and_scored_apart(store0: dict[str, Any], tmp_path: Path) -> None:
+    """The base run films a side (coverage 100 %) but segments nothing there: the revisit's changes on it are
+    first seen, not reported; the report warns, and the metrics count them as true changes never seen."""
+    changed, changes = revisit_store(store0["store"], None, 3)
+    truth2: dict[str, Any] = json.loads(dumps_truth(truth_document(changed)))
+    truth2["changes"] = changes
+    (tmp_path / "truth2.json").write_text(json.dumps(truth2))
+    blind = changes["departments"][0]["side_id"]
+    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
+    r1 = write_synthetic_run(store0["truth"], tmp_path / "r1", seed=1, skip_sides=(blind,), **kw)
+    report = json.loads((r1 / "report.json").read_text())
+    report["coverage"] = {"per_side": [{"side_id": s["id"], "filmed_fraction": 1.0} for s in store0["truth"]["sides"]]}
+    (r1 / "report.json").write_text(json.dumps(report))
+    r2 = write_synthetic_run(truth2, tmp_path / "r2", seed=2, **kw)
+    db, out = tmp_path / "s.db", tmp_path / "changes"
+    for r in (r1, r2):
+        assert main(["history", "add", str(r), "--db", str(db), "--store", "s"]) == 0
+    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out), "--truth",
+                 str(tmp_path / "truth2.json"), "--config", str(detections_only(tmp_path))]) == 0  # fmt: skip
+    doc = json.loads((out / "changes.json").read_text())
+    assert all(d["side_id"] != blind for d in doc["departments"])
+    assert {f["side_id"] for f in doc["first_seen"] if f["kind"] == "department"} == {blind}
+    assert any(w.startswith(f"side {blind}: filmed 100 %") for w in doc["warnings"])
+    m = json.loads((out / "metrics.json").read_text())
+    on_blind = sum(1 for d in changes["departments"] if d["side_id"] == blind)
+    assert m["department_changes_true_never_seen"] == on_blind >= 1
+    assert m["department_change_recall_seen_pct"] == 100.0 and m["department_change_precision_pct"] == 100.0
+    assert m["department_change_recall_pct"] < 100.0
