@@ -250,9 +250,12 @@ def main() -> None:
     findings = [
         f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules); fresh, never "
         f"looked at before this scoring: {seeds(fresh)}.",
-        f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
-        f"{goal(hd, 95)}, gaps (>= one facing) {goal(hg, 90)}.",
     ]
+    if held:
+        findings.append(
+            f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
+            f"{goal(hd, 95)}, gaps (>= one facing) {goal(hg, 90)}."
+        )
     if fresh:
         findings += [
             f"- Fresh seeds, worst of precision and recall: department changes {goal(fd, 95)}, gaps {goal(fg, 90)}; "

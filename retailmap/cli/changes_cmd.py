@@ -76,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         f"{s['new_products']} new/unknown products"
         + (f" ({s['possible_moves']} possible moves, unconfirmed: check them)" if s["possible_moves"] else "")
         + (f"; {s['not_seen_facings']} facing(s) not seen clearly: check them" if s["not_seen_facings"] else "")
+        + (f"; {s['first_seen']} first seen (no earlier run confirmed them: not changes)" if s["first_seen"] else "")
     )
     for d in doc["departments"]:
         print(f"  {d['department_name']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-{d['end_m']:.2f} m "
