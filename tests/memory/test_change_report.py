@@ -27,7 +27,7 @@ def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path)
     doc = json.loads((out / "changes.json").read_text())
     assert doc["summary"] == {
         "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0,
-        "not_seen_facings": 0,
+        "not_seen_facings": 0, "first_seen": 0,
     }  # fmt: skip
     assert any("side 0 level 0" in w for w in doc["warnings"])
     assert [(u["side_id"], u["level"]) for u in doc["not_seen"]] == [(0, 0)]
