@@ -45,6 +45,17 @@ def _free_components(blocked: npt.NDArray[np.bool_], radius_cells: float) -> int
     return int(n) - 1
 
 
+def _dock_cell(grid: OccupancyGrid, radius_cells: float) -> tuple[int, int] | None:
+    """``(row, col)`` of the cell nearest the map-frame origin where a robot of ``radius_cells`` can stand."""
+    dist = cv2.distanceTransform((~grid.occupied).astype(np.uint8), cv2.DIST_L2, 5)
+    rows, cols = np.nonzero(dist > radius_cells)
+    if rows.size == 0:
+        return None
+    xy = grid.frame.cell_to_world(rows, cols)
+    k = int(np.argmin(np.hypot(xy[:, 0], xy[:, 1])))
+    return int(rows[k]), int(cols[k])
+
+
 def place_obstacle(grid: OccupancyGrid, p: StoreParams, rng: np.random.Generator) -> Obstacle:
     """Put the movable box at a random free place that keeps every reachable place reachable.
 
@@ -53,7 +64,10 @@ def place_obstacle(grid: OccupancyGrid, p: StoreParams, rng: np.random.Generator
     Candidate centres keep ``size / sqrt(2) + obstacle_clearance_m`` from every occupied cell (the box clear of
     shelves and walls at any yaw). A candidate is accepted when the free space inflated by ``robot_radius_m``
     has as many connected components with the box as without it: the box splits no region, so a robot can
-    still drive around it.
+    still drive around it. The robot's dock (the place a robot can stand nearest the map origin, where
+    :func:`~retailmap.routing.plan.plan_route` starts by default) is kept clear: no centre within
+    ``size / sqrt(2) + 2 robot_radius_m + obstacle_clearance_m`` of it, so the robot can leave it (a box parked
+    beside the dock once kept a revisit's robot from driving at all).
 
     Raises
     ------
@@ -68,9 +82,13 @@ def place_obstacle(grid: OccupancyGrid, p: StoreParams, rng: np.random.Generator
     if rows.size == 0:
         raise ConfigError("no free place is wide enough for the obstacle")
     radius = p.robot_radius_m / res
+    dock = _dock_cell(grid, radius)
+    keep = (need + 2.0 * p.robot_radius_m) / res
     base = _free_components(occ, radius)
     for _ in range(OBSTACLE_TRIES):
         k = int(rng.integers(rows.size))
+        if dock is not None and math.hypot(rows[k] - dock[0], cols[k] - dock[1]) < keep:
+            continue  # rejected in the loop, not filtered before it: every other seed keeps its box
         jitter = rng.uniform(-0.5, 0.5, size=2)
         xy = grid.frame.cell_to_world(rows[k] + jitter[0], cols[k] + jitter[1])
         yaw = float(rng.uniform(-math.pi / 4, math.pi / 4))
@@ -78,7 +96,9 @@ def place_obstacle(grid: OccupancyGrid, p: StoreParams, rng: np.random.Generator
                       round(yaw, 4))  # fmt: skip
         if _free_components(occ | polygon_mask(grid.frame, ob.footprint), radius) == base:
             return ob
-    raise ConfigError(f"could not place the obstacle without cutting the store in {OBSTACLE_TRIES} tries")
+    raise ConfigError(
+        f"could not place the obstacle clear of the dock without cutting the store in {OBSTACLE_TRIES} tries"
+    )
 
 
 def generate_store(params: StoreParams, rng: np.random.Generator | int | None = None) -> Store:

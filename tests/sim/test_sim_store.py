@@ -241,3 +241,26 @@ def test_large_preset_dimensions(large):
     assert len({q.product_id for q in large.placements}) > 950
     assert len({d.colour for d in cat.departments}) == 120
     _check_aisles(large)
+
+
+def test_obstacle_keeps_the_dock_clear():
+    """In a small empty room (where the dock is a large share of the free floor) 200 placements never put the box
+    within reach of the dock, the route planner's default start: a robot can always leave it (a box beside the
+    dock once kept a revisit's robot from driving at all)."""
+    from retailmap.geometry import GridFrame, Pose2D
+    from retailmap.maps import OccupancyGrid
+    from retailmap.sim.store import place_obstacle
+
+    res, n = 0.05, 80  # a 4 m x 4 m room, walls 0.1 m
+    data = np.zeros((n, n), np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = 100
+    grid = OccupancyGrid(data, GridFrame(res, Pose2D(0.0, 0.0, 0.0), n, n))
+    p = preset("model")
+    free = cv2.distanceTransform((~grid.occupied).astype(np.uint8), cv2.DIST_L2, 5) * res > p.robot_radius_m
+    rows, cols = np.nonzero(free)
+    xy = grid.frame.cell_to_world(rows, cols)
+    dock = xy[np.argmin(np.hypot(xy[:, 0], xy[:, 1]))]
+    keep = p.obstacle_size_m / np.sqrt(2) + p.obstacle_clearance_m + 2 * p.robot_radius_m
+    for seed in range(200):
+        ob = place_obstacle(grid, p, np.random.default_rng(seed))
+        assert np.hypot(*(np.asarray(ob.center) - dock)) >= keep - 2 * res, (seed, ob.center, dock)
