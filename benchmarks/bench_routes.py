@@ -3,10 +3,10 @@
 Prints a markdown table and writes section "Store routes (paper Table I)" of benchmarks/RESULTS.md, plus route
 images under benchmarks/images/. Usage: ``python benchmarks/bench_routes.py [--repeats N]``.
 
-``--large`` instead plans the simulator's ``large`` preset and two bigger grids of its units (about 300 and 500
-shelf sides, :func:`instances.store_params`) with ``--time-limit 60`` and writes the section
-"Store routes at real-store scale": sides, route, bound, gap, whether proven, and the whole plan's wall time
-(extraction included) against the limit.
+``--large`` instead plans the simulator's ``large`` preset and bigger grids of its units (about 230, 260, 300 and
+500 shelf sides, :func:`instances.store_params`; the smaller grids locate the largest store proven in time) with
+``--time-limit 60`` and writes the section "Store routes at real-store scale": sides, route, bound, gap, whether
+proven, and the whole plan's wall time (extraction included) against the limit.
 """
 
 from __future__ import annotations
@@ -39,13 +39,15 @@ def large_main(write: bool, only: str | None = None) -> None:
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     stores = {
         "large preset": preset("large"),
+        "large units, 6 x 9 grid": instances.store_params(6, 9),
+        "large units, 7 x 9 grid": instances.store_params(7, 9),
         "large units, 8 x 9 grid": instances.store_params(8, 9),
         "large units, 10 x 12 grid": instances.store_params(10, 12),
     }
     if only is not None:
         stores = {k: v for k, v in stores.items() if only in k}
         write = False
-    rows, proven, inside, notes = [], 0, 0, []
+    rows, proven, inside, notes, largest = [], 0, 0, [], "none"
     for name, params in stores.items():
         grid = rasterize(params, layout_units(params), name=name)
         t, cpu0, own0 = time.perf_counter(), cpu_s(), own_cpu_s()
@@ -54,6 +56,8 @@ def large_main(write: bool, only: str | None = None) -> None:
         bound = r.lower_bound_m
         gap = "" if bound is None else f"{100.0 * (r.cost_m - bound) / r.cost_m:.3f}"
         proven += r.optimal
+        if r.optimal:
+            largest = f"{len(r.segments)} sides ({name})"  # the stores come in growing size
         inside += wall <= LARGE_LIMIT_S + OVERSHOOT_S
         notes += [f"- {name}: {w}." for w in r.warnings]
         rows.append(
@@ -74,7 +78,7 @@ def large_main(write: bool, only: str | None = None) -> None:
             "busy from start to end, so about the wall time of an idle 2-core machine.",
             "",
             f"- Proven optimal: {proven}/{len(rows)}; plan finished within {LARGE_LIMIT_S:.0f} s + "
-            f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}.",
+            f"{OVERSHOOT_S:.0f} s: {inside}/{len(rows)}; largest proven: {largest}.",
             "- What the plans degraded to fit the limit (each plan's own warnings):" + ("" if notes else " none."),
             *notes,
             "",

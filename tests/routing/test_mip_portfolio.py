@@ -135,3 +135,19 @@ def test_ctrl_c_during_a_mip_round_is_raised_not_swallowed(shared_data: Path, mo
         solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=60.0, portfolio_min_n=0), rng=0)
     assert sent and time.monotonic() - start < 30.0
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_each_copy_gets_its_heuristic_and_branching_settings() -> None:
+    """A copy's heuristic effort and strong-branching reliability reach its HiGHS instance (defaults: both cut)."""
+    costs = np.array([[0, 1, 5], [5, 0, 1], [1, 5, 0]], dtype=np.int64)
+    keep = ~np.eye(3, dtype=bool)
+
+    def option(config: MipConfig, name: str) -> Any:
+        return mip_rounds_module._build_mip(costs, keep, [], config).highs.getOptionValue(name)[1]
+
+    assert option(MipConfig(), "mip_heuristic_effort") == 0.0
+    assert option(MipConfig(), "mip_pscost_minreliable") == 0
+    tuned = MipConfig(presolve=True, heuristic_effort=0.3, pscost_min_reliable=5)
+    assert option(tuned, "mip_heuristic_effort") == 0.3
+    assert option(tuned, "mip_pscost_minreliable") == 5
+    assert option(tuned, "presolve") == "on"

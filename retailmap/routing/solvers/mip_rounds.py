@@ -35,6 +35,11 @@ log = logging.getLogger(__name__)
 _INT_TOL = 1e-6
 _BOUND_TOL = 1e-6  # objective slack before rounding a bound up to the next integer
 _MAX_UNION_SUBTOURS = 6
+# HiGHS's primal heuristics and strong branching, both cut down (HiGHS defaults: 0.05 and 8; measured in
+# docs/design.md section 4: a round's covers come from its LP dives, and its sub-MIPs and strong branching
+# took most of its time).
+_HEURISTIC_EFFORT = 0.0
+_PSCOST_MIN_RELIABLE = 0
 
 
 @dataclass
@@ -65,14 +70,20 @@ class Best:
 
 @dataclass(frozen=True, slots=True)
 class MipConfig:
-    """How one copy of the MIP rounds runs: HiGHS presolve on or off, and HiGHS's random seed.
+    """How one copy of the MIP rounds runs: HiGHS presolve, random seed, heuristic effort, strong branching.
 
     Measured one run each (docs/design.md section 4): presolve on proves p43 in 3.4 CPU s instead of 8.0,
     but P80-10-1.0 in 9.3 instead of 5.1, so the two copies of the portfolio differ in it.
+    ``heuristic_effort`` (HiGHS ``mip_heuristic_effort``) and ``pscost_min_reliable``
+    (``mip_pscost_minreliable``: strong-branch a variable until its pseudo-costs rest on this many
+    branchings) are cut to 0: on the 300-side grid the rounds reach the same values with about 40 % less
+    CPU, on the shared instances the time is unchanged.
     """
 
     presolve: bool = False
     random_seed: int = 0
+    heuristic_effort: float = _HEURISTIC_EFFORT
+    pscost_min_reliable: int = _PSCOST_MIN_RELIABLE
 
 
 def offer_cover(
@@ -165,6 +176,8 @@ def _build_mip(
     h.setOptionValue("presolve", "on" if config.presolve else "off")
     h.setOptionValue("random_seed", config.random_seed)
     h.setOptionValue("mip_abs_gap", 1.0 - 1e-3)
+    h.setOptionValue("mip_heuristic_effort", config.heuristic_effort)
+    h.setOptionValue("mip_pscost_minreliable", config.pscost_min_reliable)
     return mip
 
 
