@@ -11,19 +11,22 @@ precision and recall >= 90 %, worst seed; no change reported between two runs of
 the table and writes section "Store memory: changes between runs" of benchmarks/RESULTS.md.
 
 Seeds 21 and 22 were looked at while the gap and move rules were made (``--tuned-on``); the others are held
-back and reported separately. Every seed also gets the unchanged-store check. Products moved have no goal; they
-are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the report
-missed is diagnosed from the runs (:func:`missed_gaps`).
+back and reported separately, and ``--fresh`` seeds (never looked at before this scoring) apart again, with the
+worst of held back and fresh together. Every seed also gets the unchanged-store check. Products moved have no
+goal; they are scored as confirmed moves and with the possible (unconfirmed) ones added. Every emptied facing the
+report missed (:func:`missed_gaps`), gap reported where none was emptied (:func:`false_gaps`), department change
+reported wrong or missed (:func:`department_misses`) and item reported on an unchanged store
+(:func:`unchanged_items`) is diagnosed from the runs (`memory_diagnosis.py`).
 
 Usage: ``python benchmarks/bench_memory.py [--seeds 21 ... 29] [--unchanged-seeds ...] [--tuned-on 21 22]
-[--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when run again).
+[--fresh ...] [--jobs 2] [--work DIR]`` (``--work`` keeps the simulated and processed runs, and reuses them when
+run again).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -34,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from _results import machine, write_section
+from memory_diagnosis import department_misses, false_gaps, missed_gaps, unchanged_items
 
 from retailmap.memory.shelf_view import ViewParams
 
@@ -101,93 +105,6 @@ def _changes(work: Path, name: str, runs: list[Path], truth: Path | None, log: P
             "not_filmed": len(doc["not_filmed"]), "sides": f"{filmed}/{len(run_doc['sides'])}"}  # fmt: skip
 
 
-def _objects_near(run: Path, pos: list[float], level: int, radius: float) -> list[dict[str, Any]]:
-    objs = json.loads((run / "virtual_map.json").read_text())["objects"]
-    return [
-        o for o in objs
-        if int(o["level"]) == level and math.hypot(o["position"][0] - pos[0], o["position"][1] - pos[1]) <= radius
-    ]  # fmt: skip
-
-
-def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[str]:
-    """Why each emptied facing the report missed was missed, read from the runs (a diagnosis, not a score).
-
-    ``base run did not see it``: no object of its product near it in the base run, so it was never confirmed there;
-    ``latest run saw nothing within 0.3 m``: that stretch of its level was hidden in the latest run (the box in
-    front, or not filmed), which the report names in a warning; otherwise ``missed by the gap rules``.
-    """
-    emptied = json.loads(truth.read_text())["changes"]["emptied"]
-    doc = json.loads((changes / "changes.json").read_text())
-    gaps = doc["gaps"]
-    listed = [u for u in doc["not_seen"] if "reason" in u]
-    out = []
-    for e in emptied:
-        half = (float(e["end_m"]) - float(e["start_m"])) / 2
-        found = any(
-            int(g["level"]) == int(e["level"])
-            and math.hypot(g["position"][0] - e["position"][0], g["position"][1] - e["position"][1]) <= half + 0.1
-            for g in gaps
-        )
-        if found:
-            continue
-        check = [
-            u for u in listed
-            if int(u["level"]) == int(e["level"])
-            and math.hypot(u["position"][0] - e["position"][0], u["position"][1] - e["position"][1]) <= half + 0.1
-        ]  # fmt: skip
-        if check:
-            ev = check[0]["evidence"] or {}
-            what = {"hidden": "hidden from the camera (clear views", "stocked": "print seen there (edge share",
-                    "no_frames": "no frames to look at ("}[check[0]["reason"]]  # fmt: skip
-            val = ev.get("clear_views", 0) if check[0]["reason"] == "hidden" else ev.get("edge_fraction")
-            out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): "
-                       f"listed not seen, {what} {val}, in view {ev.get('frames_in_view', 0)})")  # fmt: skip
-            continue
-        seen = [
-            o for o in _objects_near(base, e["position"], int(e["level"]), half + 0.1) if o["label"] == e["product_id"]
-        ]
-        if not seen:
-            why = "base run did not see it"
-        elif not _objects_near(latest, e["position"], int(e["level"]), 0.3):
-            why = "latest run saw nothing within 0.3 m"
-        else:
-            why = "missed by the gap rules"
-        out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
-    return out
-
-
-def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:
-    """What the shelf really held at each reported gap that is not an emptied facing (a diagnosis, not a score)."""
-    t = json.loads(truth.read_text())
-    emptied, moved = t["changes"]["emptied"], t["changes"]["products_moved"]
-    out = []
-    for g in json.loads((changes / "changes.json").read_text())["gaps"]:
-
-        def here(q: dict[str, Any], g: dict[str, Any] = g) -> bool:
-            half = (float(q["end_m"]) - float(q["start_m"])) / 2
-            d = math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
-            return int(q["level"]) == int(g["level"]) and d <= half + 0.1
-
-        if any(here(e) for e in emptied):
-            continue
-
-        def dist(q: dict[str, Any], g: dict[str, Any] = g) -> float:
-            return math.hypot(g["position"][0] - q["position"][0], g["position"][1] - q["position"][1])
-
-        there = [q for q in t["products"] if here(q)]
-        what = min(there, key=dist)["product_id"] if there else None
-        if what is not None and any(here(m) and m["product_id"] == what for m in moved):
-            why = f"{what} moved in here, not detected by the latest run"
-        elif what == g["expected_product_id"]:
-            why = "still on the shelf, not detected by the latest run"
-        else:
-            why = f"truth has {what or 'nothing'} here"
-        out.append(
-            f"{g['expected_product_id']} (run side {g['side_id']} level {g['level']} {g['start_m']:.2f} m): {why}"
-        )
-    return out
-
-
 def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     """Simulate, process and compare one seed's runs."""
     w = work / f"seed{seed}"
@@ -203,16 +120,22 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     res: dict[str, Any] = {"seed": seed, **_changes(w, "changed", [base, changed], truth, log)}
     res["missed_gaps"] = missed_gaps(truth, w / "changed_changes", base, changed)
     res["false_gaps"] = false_gaps(truth, w / "changed_changes", changed)
+    res["department_misses"] = department_misses(truth, w / "changed_changes", base, changed)
     if unchanged:
         same = _store(w / "same", seed + 2000, cfg_same, log, revisit_of=w / "base")
         res["unchanged"] = _changes(w, "same", [base, same], None, log)["summary"]
+        res["unchanged_items"] = unchanged_items(w / "same_changes", base)
     res["seconds"] = round(time.perf_counter() - t)
     return res
 
 
+HINTS = ("possible_moves", "not_seen_facings", "first_seen")  # listed apart, not changes
+
+
 def _changes_reported(summary: dict[str, int]) -> int:
-    """Items a change report counts as changes (possible moves and facings not seen are hints, listed apart)."""
-    return sum(v for k, v in summary.items() if k not in ("possible_moves", "not_seen_facings"))
+    """Items a change report counts as changes (possible moves, facings not seen and what no earlier run
+    confirmed, first seen, are listed apart)."""
+    return sum(v for k, v in summary.items() if k not in HINTS)
 
 
 def _mm(v: float | None) -> str:
@@ -232,6 +155,7 @@ def main() -> None:
     ap.add_argument("--work", type=Path, help="keep (and reuse) runs here")
     ap.add_argument("--no-write", action="store_true", help="do not update RESULTS.md")
     ap.add_argument("--tuned-on", type=int, nargs="*", default=[21, 22], help="seeds looked at while tuning")
+    ap.add_argument("--fresh", type=int, nargs="*", default=[], help="seeds never looked at before this scoring")
     ap.add_argument("--reuse-changes", action="store_true", help="reuse change reports already in --work")
     ap.add_argument("--note", default="", help="a sentence on where the runs in --work came from (in the section)")
     args = ap.parse_args()
@@ -243,12 +167,13 @@ def main() -> None:
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
     lines = [
-        "| seed | dept changes true / reported | dept precision % | dept recall % | gaps true / reported "
+        "| seed | dept changes true / reported | dept precision % | dept recall % "
+        "| true dept changes on never-seen stretches | dept recall on seen stretches % | gaps true / reported "
         "| gap precision % | gap recall % | true gaps listed not seen: hidden / print seen | facings listed to check "
         "| moves true / confirmed + possible | confirmed moves P / R % "
         "| with possible moves P / R % | revisit sides segmented "
         "| position noise / gap tolerance mm | unchanged store: items reported | unchanged store: facings to check |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["metrics"]
@@ -256,14 +181,17 @@ def main() -> None:
         same_txt = "-"
         if same is not None:
             n = _changes_reported(same)
-            same_txt = str(n) + ("" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v)})")
+            same_txt = str(n) + (
+                "" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v and k not in HINTS)})"
+            )
             if same.get("possible_moves"):
                 same_txt += f" + {same['possible_moves']} possible move(s)"
         same_check = "-" if same is None else str(same.get("not_seen_facings", 0))
-        mark = " (tuning)" if r["seed"] in args.tuned_on else ""
+        mark = " (tuning)" if r["seed"] in args.tuned_on else " (fresh)" if r["seed"] in args.fresh else ""
         lines.append(
             f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
             f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
+            f"| {m['department_changes_true_never_seen']} | {_fmt(m['department_change_recall_seen_pct'])} "
             f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
             f"| {m['true_gaps_listed_hidden']} / {m['true_gaps_listed_stocked']} | {m['not_seen_facings_reported']} "
             f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
@@ -277,17 +205,23 @@ def main() -> None:
         vals = [r["metrics"][key] for r in only if r["metrics"][key] is not None]
         return min(vals) if vals else float("nan")
 
-    held = [r for r in rows if r["seed"] not in args.tuned_on]
+    held = [r for r in rows if r["seed"] not in args.tuned_on and r["seed"] not in args.fresh]
     tuned = [r for r in rows if r["seed"] in args.tuned_on]
+    fresh = [r for r in rows if r["seed"] in args.fresh]
+    untuned = held + fresh
 
     def worst_pair(prefix: str, only: list[dict[str, Any]]) -> float:
-        return min(worst(f"{prefix}_precision_pct", only), worst(f"{prefix}_recall_pct", only))
+        # department recall over the true changes an earlier run could see (the others: their own column)
+        recall = "department_change_recall_seen_pct" if prefix == "department_change" else f"{prefix}_recall_pct"
+        return min(worst(f"{prefix}_precision_pct", only), worst(recall, only))
 
     def seeds(only: list[dict[str, Any]]) -> str:
         return ", ".join(str(r["seed"]) for r in only) or "none"
 
     wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
     hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
+    fd, fg = worst_pair("department_change", fresh), worst_pair("gap", fresh)
+    ud, ug = worst_pair("department_change", untuned), worst_pair("gap", untuned)
     wm_p, wm_r = worst("product_move_precision_pct", rows), worst("product_move_recall_pct", rows)
     wa_p, wa_r = worst("any_move_precision_pct", rows), worst("any_move_recall_pct", rows)
     hm_p, hm_r = worst("product_move_precision_pct", held), worst("product_move_recall_pct", held)
@@ -298,6 +232,7 @@ def main() -> None:
     same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
     same_check_n = [int(r["unchanged"].get("not_seen_facings", 0)) for r in rows if "unchanged" in r]
     held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
+    fresh_same = [_changes_reported(r["unchanged"]) for r in fresh if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
     if args.reuse_changes:
@@ -308,12 +243,35 @@ def main() -> None:
     else:
         timing = f"- Wall time per seed {span} ({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in "
         timing += "--work are reused, not timed)."
+
+    def goal(v: float, target: float) -> str:
+        return f"{v:.1f} % (goal {target:g} %: {'met' if v >= target else 'NOT met'})"
+
     findings = [
-        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules).",
-        f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
-        f"{hd:.1f} % (goal 95 %: {'met' if hd >= 95 else 'NOT met'}), gaps (>= one facing) {hg:.1f} % "
-        f"(goal 90 %: {'met' if hg >= 90 else 'NOT met'}).",
+        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules); fresh, never "
+        f"looked at before this scoring: {seeds(fresh)}.",
+    ]
+    if held:
+        findings.append(
+            f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
+            f"{goal(hd, 95)}, gaps (>= one facing) {goal(hg, 90)}."
+        )
+    if fresh:
+        findings += [
+            f"- Fresh seeds, worst of precision and recall: department changes {goal(fd, 95)}, gaps {goal(fg, 90)}; "
+            f"unchanged stores {sum(fresh_same)} items reported, worst seed {max(fresh_same, default=0)} "
+            f"(goal 0: {'met' if fresh_same and sum(fresh_same) == 0 else 'NOT met'}).",
+            f"- Held back and fresh together ({len(untuned)} seeds), worst: department changes {goal(ud, 95)}, "
+            f"gaps {goal(ug, 90)}.",
+        ]
+    never = [(r["seed"], r["metrics"]["department_changes_true_never_seen"]) for r in rows]
+    findings += [
         f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
+        "- Department recall in these worst figures is over the true changes an earlier run could see: "
+        f"{sum(n for _s, n in never)} true change(s) lie on stretches no earlier run confirmed a department on "
+        f"(seeds {', '.join(str(s) for s, n in never if n) or 'none'}; column 'true dept changes on never-seen "
+        "stretches'; the report lists them as first seen, never as changes). Counting them as missed, worst "
+        f"department recall {worst('department_change_recall_pct', rows):.1f} % (column 'dept recall %').",
         f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
         f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
         "of the facing's pixels on print edges); candidates they do not show empty are "
@@ -336,6 +294,14 @@ def main() -> None:
         f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
         timing,
     ]
+    dept = [(r["seed"], m) for r in rows for m in r["department_misses"]]
+    if dept:
+        findings.append("- Department changes reported wrong or missed, and why (from the runs: `department_misses`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in dept)
+    same_why = [(r["seed"], m) for r in rows for m in r.get("unchanged_items", [])]
+    if same_why:
+        findings.append("- Items reported on the unchanged stores, and why (`unchanged_items`):")
+        findings.extend(f"  - seed {seed}: {m}" for seed, m in same_why)
     missed = [(r["seed"], m) for r in rows for m in r["missed_gaps"]]
     if missed:
         findings.append("- Emptied facings not reported, and why (from the runs: `missed_gaps`):")

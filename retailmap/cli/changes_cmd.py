@@ -13,7 +13,8 @@ from ..errors import InputError
 from ..memory.change_files import changes_document, write_changes_csv, write_changes_json
 from ..memory.change_map import render_change_map
 from ..memory.change_metrics import change_metrics
-from ..memory.changes import ChangeParams, store_changes
+from ..memory.change_report import store_changes
+from ..memory.changes import ChangeParams
 from ..memory.confidence import ConfidenceParams
 from ..memory.db import connect
 from ..memory.history import store_id, store_map
@@ -75,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         f"{s['new_products']} new/unknown products"
         + (f" ({s['possible_moves']} possible moves, unconfirmed: check them)" if s["possible_moves"] else "")
         + (f"; {s['not_seen_facings']} facing(s) not seen clearly: check them" if s["not_seen_facings"] else "")
+        + (f"; {s['first_seen']} first seen (no earlier run confirmed them: not changes)" if s["first_seen"] else "")
     )
     for d in doc["departments"]:
         print(f"  {d['department_name']} {d['kind']} on side {d['side_id']} {d['start_m']:.2f}-{d['end_m']:.2f} m "

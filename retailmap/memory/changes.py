@@ -1,46 +1,43 @@
-"""What changed in a store: its latest run against the confirmed state of the runs before it.
+"""The rules of a change report: one run compared with a confirmed state.
 
-:func:`store_changes` rebuilds the confirmed state from every run but the latest (the same fold as
-``history add``), then compares:
+:func:`compare` takes the confirmed state of the earlier runs and the latest run's spans and objects:
 
 - **departments**: the confirmed stretches against the latest run's department spans, per side it segmented
   (:func:`retailmap.memory.diff.department_changes`: moved, grown, shrunk, added, removed);
 - **products moved**: confirmed and possible moves (:mod:`retailmap.memory.moves`);
 - **gaps** (out of stock): confirmed slots in the stretch of a side the latest run filmed where it sees
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
-  (:mod:`retailmap.memory.gaps`);
+  (:mod:`retailmap.memory.gaps`), judged by the run's frames (:mod:`retailmap.memory.gap_evidence`);
 - **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
-  the stretch their confirmed slots cover on that side: a place no run saw before is not compared, like a
-  stretch not filmed), or recognized too unsurely to name;
-- **not filmed**: stretches of confirmed departments the latest run did not segment (a side it did not film,
-  or a stretch ``process`` cut out as unfilmed); nothing there is compared, and each is named in a warning.
+  the stretch their confirmed slots cover on that side and level), or recognized too unsurely to name;
+- **first seen** (:class:`FirstSeen`): what no earlier run confirmed is not a change (seed 000's Algorithm 2:
+  not filmed, unchanged). Departments are compared only on the stretches both the confirmed state and the
+  latest run hold; the latest run's department spans beyond the confirmed stretches (a stretch the base run
+  never segmented: not filmed, or its view blocked by the box so nothing was recognized there) and its
+  objects of products new to the store outside the stretch the confirmed slots cover on their side and level
+  are listed as first seen, never as department changes or new products.
 
-The report is a :class:`ChangeReport`; :mod:`retailmap.memory.change_files` writes it.
+:func:`retailmap.memory.change_report.store_changes` reads a recorded store from the database, calls it and
+adds what was not compared (stretches not filmed) to the :class:`~retailmap.memory.change_report.ChangeReport`.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import sqlite3
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from ..config import check
-from ..errors import InputError
-from ..mapping.projection import ProjectionParams
 from ..planogram import PlanogramRow
 from .confidence import ConfidenceParams, Slot, StoreState
-from .diff import DepartmentChange, department_changes, subtract
-from .gap_evidence import NotSeen, planogram_candidates, run_evidence
+from .diff import DepartmentChange, department_changes, restrict, subtract
+from .gap_evidence import NotSeen, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
-from .history import store_id
 from .matching import match_objects, physical_objects, side_offsets
 from .moves import ProductMove, find_moves
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import ViewParams
-from .state import replay_state, run_ids, run_records, store_sides
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,32 +95,61 @@ Look = Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list
 
 
 @dataclass(frozen=True, slots=True)
+class FirstSeen:
+    """A stretch no earlier run confirmed, seen by the latest run: not a change (module notes).
+
+    ``kind`` is ``department`` (``label`` a department id; ``level`` None) or ``product`` (``label`` a
+    product id new to the store, on ``level``).
+    """
+
+    kind: str
+    side_id: int
+    level: int | None
+    start_m: float
+    end_m: float
+    label: str
+
+
+def _clip(
+    items: Sequence[tuple[str, float, float]], cover: Sequence[tuple[float, float]]
+) -> list[tuple[str, float, float]]:
+    """Labelled stretches ``(label, a, b)`` clipped to the union of ``cover``."""
+    return [(d, x, y) for d, a, b in items for x, y in restrict(cover, (a, b))]
+
+
+def comparable_spans(
+    before: Mapping[int, Sequence[tuple[str, float, float]]],
+    after: Mapping[int, Sequence[tuple[str, float, float]]],
+    min_m: float,
+) -> tuple[dict[int, list[tuple[str, float, float]]], dict[int, list[tuple[str, float, float]]], list[FirstSeen]]:
+    """Both labellings restricted to the stretches both hold, and the latest run's stretches no run confirmed.
+
+    A side segmented by only one of them is returned as it is (``department_changes`` compares only sides in
+    both); first-seen pieces shorter than ``min_m`` are dropped (segmentation jitter at a span's end).
+    """
+    b_out = {k: list(v) for k, v in before.items()}
+    a_out = {k: list(v) for k, v in after.items()}
+    first: list[FirstSeen] = []
+    for side in sorted(set(before) & set(after)):
+        old = [(a, b) for _d, a, b in before[side]]
+        new = [(a, b) for _d, a, b in after[side]]
+        b_out[side] = _clip(before[side], new)
+        a_out[side] = _clip(after[side], old)
+        for d, a, b in after[side]:
+            pieces = subtract([(a, b)], old)
+            first += [FirstSeen("department", side, None, x, y, d) for x, y in pieces if y - x >= min_m]
+    for side in sorted(set(after) - set(before)):
+        first += [FirstSeen("department", side, None, a, b, d) for d, a, b in after[side] if b - a >= min_m]
+        del a_out[side]
+    return b_out, a_out, first
+
+
+@dataclass(frozen=True, slots=True)
 class NewProduct:
     """An object of a product new to the store (``reason`` ``new_to_store``) or too unsure (``unsure``)."""
 
     obj: ObjectRecord
     reason: str
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class ChangeReport:
-    """The changes of store ``store``'s latest run (``run_seq``) against runs ``base_seqs``."""
-
-    store: str
-    run_id: int
-    run_seq: int
-    base_seqs: tuple[int, ...]
-    sides: tuple[SideRecord, ...]
-    departments: tuple[DepartmentChange, ...]
-    moves: tuple[ProductMove, ...]  # confirmed and possible (``ProductMove.confirmed``)
-    gaps: tuple[Gap, ...]
-    new_products: tuple[NewProduct, ...]
-    unfilmed_sides: tuple[int, ...]
-    warnings: tuple[str, ...]
-    not_filmed: tuple[tuple[int, float, float], ...] = ()
-    gap_tolerance: GapTolerance | None = None
-    unseen: tuple[UnseenRow, ...] = ()
-    not_seen: tuple[NotSeen, ...] = ()
 
 
 def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float]]]:
@@ -138,19 +164,6 @@ def confirmed_spans(state: StoreState) -> dict[int, list[tuple[str, float, float
     return out
 
 
-def not_filmed_stretches(
-    confirmed: dict[int, list[tuple[str, float, float]]], spans: tuple[SpanRecord, ...], min_m: float
-) -> list[tuple[int, float, float]]:
-    """``(side, start_m, end_m)`` of confirmed departments the latest run's spans leave out (``>= min_m``)."""
-    out = []
-    for side, items in sorted(confirmed.items()):
-        cover = [(sp.start_m, sp.end_m) for sp in spans if sp.side_id == side]
-        for a, b in subtract([(a, b) for _d, a, b in items], cover):
-            if b - a >= min_m:
-                out.append((side, a, b))
-    return out
-
-
 def compare(
     prior: StoreState,
     sides: tuple[SideRecord, ...],
@@ -162,7 +175,7 @@ def compare(
     look: Look | None = None,
 ) -> tuple[
     list[DepartmentChange], list[ProductMove], list[Gap], list[NewProduct], GapTolerance, list[UnseenRow],
-    list[NotSeen],
+    list[NotSeen], list[FirstSeen],
 ]:  # fmt: skip
     """Compare one run with a confirmed state (the rules of the module notes).
 
@@ -180,20 +193,22 @@ def compare(
     -------
     tuple
         Department changes, products moved, gaps, new products, the gap tolerance used, the rows of
-        confirmed facings not seen (not judged) and the candidates the frames did not show empty.
+        confirmed facings not seen (not judged), the candidates the frames did not show empty and what was
+        first seen (no earlier run confirmed it).
     """
     objects = physical_objects(objects)
     before = confirmed_spans(prior)
     after: dict[int, list[tuple[str, float, float]]] = {}
     for sp in spans:
         after.setdefault(sp.side_id, []).append((sp.department_id, sp.start_m, sp.end_m))
+    before, after, first = comparable_spans(before, after, params.min_department_change_m)
     depts = department_changes(before, after, params.min_department_change_m)
     matched = match_objects(prior.slots.values(), objects, confidence)
     shift = side_offsets(prior.slots.values(), objects)
     by_product: dict[str, list[Slot]] = {}
     for s in prior.slots.values():
         by_product.setdefault(s.product_id, []).append(s)
-    gaps, tol, unseen = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
+    gaps, tol, unseen, ends = find_gaps(prior, spans, objects, matched, shift, depts, params.gaps)
     cands = [(g.slot, "confirmed") for g in gaps]
     planned = planogram_candidates(plan, prior, spans, objects, shift, depts, tol.tolerance_m)
     cands += [(f, "planogram") for f in planned]
@@ -201,8 +216,10 @@ def compare(
     if look is None:
         gaps = [Gap(s, b) for s, b in cands]
     else:
-        # with the frames to look at, a long row not seen is judged facing by facing (the box makes it hidden)
+        # with the frames to look at, a long row not seen is judged facing by facing (the box makes it hidden),
+        # and so are facings at a row's end past the run's last detection
         cands += [(x, "confirmed") for u in unseen for x in u.slots]
+        cands += [(x, "confirmed") for x in ends]
         unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
@@ -217,86 +234,21 @@ def compare(
         min_move_m=params.min_move_m,
     )
     used = {o.object_id for o in matched.values()}
-    known: dict[int, tuple[float, float]] = {}  # per side, the stretch the confirmed slots cover (run frame)
+    # per side and level, the stretch the confirmed slots cover (run frame)
+    known: dict[tuple[int, int], tuple[float, float]] = {}
     for x in prior.slots.values():
-        a, b = known.get(x.side_id, (math.inf, -math.inf))
+        a, b = known.get((x.side_id, x.level), (math.inf, -math.inf))
         d = shift.get(x.side_id, 0.0)
-        known[x.side_id] = (min(a, x.start_m + d), max(b, x.end_m + d))
+        known[(x.side_id, x.level)] = (min(a, x.start_m + d), max(b, x.end_m + d))
     new: list[NewProduct] = []
     for o in objects:
         centre = (o.start_m + o.end_m) / 2
-        lo, hi = known.get(o.side_id, (math.inf, -math.inf))
+        lo, hi = known.get((o.side_id, o.level), (math.inf, -math.inf))
         if o.probability < params.unsure_probability:
             new.append(NewProduct(o, "unsure"))
-        elif (
-            o.product_id not in by_product
-            and o.object_id not in used
-            and lo <= centre <= hi
-            and not _in_changed(o.side_id, centre, depts)
-        ):
-            new.append(NewProduct(o, "new_to_store"))
-    return depts, moves, gaps, new, tol, unseen, not_seen
-
-
-def store_changes(
-    conn: sqlite3.Connection,
-    store: str,
-    params: ChangeParams | None = None,
-    confidence: ConfidenceParams | None = None,
-) -> ChangeReport:
-    """The changes of a store's latest run against the confirmed state of its earlier runs.
-
-    Raises
-    ------
-    InputError
-        If the store is unknown or has fewer than two runs.
-    """
-    p = params or ChangeParams()
-    cp = confidence or ConfidenceParams()
-    sid = store_id(conn, store)
-    if sid is None:
-        raise InputError(f"store {store!r} is not in the database")
-    runs = run_ids(conn, sid)
-    if len(runs) < 2:
-        raise InputError(f"store {store!r} has {len(runs)} run(s); a change report needs at least two")
-    prior = replay_state(conn, sid, runs[:-1], cp)
-    spans, objects = run_records(conn, runs[-1])
-    probs: dict[int, list[tuple[str, float]]] = {}
-    for r in conn.execute(
-        "SELECT object_id, product_id, probability FROM run_object_probs WHERE run_id = ?", (runs[-1],)
-    ):
-        probs.setdefault(int(r[0]), []).append((r[1], float(r[2])))
-    objects = tuple(
-        ObjectRecord(o.object_id, o.side_id, o.level, o.start_m, o.end_m, o.position, o.product_id, o.probability,
-                     o.observations, tuple(probs.get(o.object_id, ())))
-        for o in objects
-    )  # fmt: skip
-    sides = store_sides(conn, sid)
-    run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
-    levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
-    plan, look, notes = run_evidence(run_dir, sides, levels, p.views)
-    depts, moves, gaps, new, tol, unseen, not_seen = compare(prior, sides, spans, objects, p, cp, plan, look)
-    seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
-    segmented = {s.side_id for s in spans}
-    had = confirmed_spans(prior)
-    unfilmed = tuple(sorted(set(had) - segmented))
-    warnings = [*notes, *(u.warning() for u in unseen)]
-    if not_seen:
-        why = {r: sum(1 for n in not_seen if n.reason == r) for r in ("stocked", "hidden", "no_frames")}
-        warnings.append(
-            f"{len(not_seen)} facing(s) not recognized but not shown empty by the frames, not reported as gaps "
-            f"(check them): {why['stocked']} with packaging seen there, {why['hidden']} hidden or not seen whole"
-            + (f", {why['no_frames']} not verifiable" if why["no_frames"] else "")
-        )
-    if unfilmed:
-        warnings.append(
-            f"{len(unfilmed)} side(s) with confirmed departments were not segmented in the latest run "
-            f"(not filmed, not compared): {', '.join(map(str, unfilmed))}"
-        )
-    holes = not_filmed_stretches(had, spans, p.min_department_change_m)
-    for side, a, b in holes:
-        if side not in unfilmed:
-            warnings.append(f"side {side}: {a:.2f}-{b:.2f} m not filmed in the latest run (not compared)")
-    return ChangeReport(store, runs[-1], seqs[runs[-1]], tuple(seqs[r] for r in runs[:-1]), sides, tuple(depts),
-                        tuple(moves), tuple(gaps), tuple(new), unfilmed, tuple(warnings), tuple(holes),
-                        tol, tuple(unseen), tuple(not_seen))  # fmt: skip
+        elif o.product_id not in by_product and o.object_id not in used and not _in_changed(o.side_id, centre, depts):
+            if lo <= centre <= hi:
+                new.append(NewProduct(o, "new_to_store"))
+            else:
+                first.append(FirstSeen("product", o.side_id, o.level, o.start_m, o.end_m, o.product_id))
+    return depts, moves, gaps, new, tol, unseen, not_seen, first

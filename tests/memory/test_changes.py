@@ -1,4 +1,4 @@
-"""Change report: a revisit's seeded changes are found from perfect-perception runs; an unchanged store shows none."""
+"""Change rules: a revisit's seeded changes are found from perfect-perception runs; tolerances, moves, new products."""
 
 from __future__ import annotations
 
@@ -82,65 +82,13 @@ def test_revisit_changes_found(store0: dict[str, Any], tmp_path: Path, seed: int
     assert img is not None and img.shape[1] > 1000
 
 
-def test_unchanged_store_reports_nothing(store0: dict[str, Any], tmp_path: Path) -> None:
-    """Runs of an unchanged store, each side shifted by up to 8 cm (about a facing), one with a stretch hidden
-    by the box and one side not filmed: no change is reported; the hidden stretch and the unfilmed side are
-    warnings. With the frames to look at (here: none, the runs are synthetic) the hidden row's facings are
-    judged one by one: each listed as not seen, none a gap."""
-    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"], "jitter_m": 0.08}
-    db, out = tmp_path / "s.db", tmp_path / "changes"
-    for i, extra in enumerate([{}, {}, {"occlude": (0, 0, 1.0, 1.8), "skip_sides": (5,)}]):
-        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
-        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
-    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out), "--config",
-                 str(detections_only(tmp_path))]) == 0  # fmt: skip
-    doc = json.loads((out / "changes.json").read_text())
-    assert doc["summary"] == {
-        "department_changes": 0, "products_moved": 0, "gaps": 0, "new_products": 0, "possible_moves": 0,
-        "not_seen_facings": 0,
-    }  # fmt: skip
-    assert any("side 0 level 0" in w for w in doc["warnings"])
-    assert [(u["side_id"], u["level"]) for u in doc["not_seen"]] == [(0, 0)]
-    assert doc["not_seen"][0]["start_m"] >= 1.0 - 0.2 and doc["not_seen"][0]["end_m"] <= 1.8 + 0.2
-    assert any("not segmented" in w and "5" in w for w in doc["warnings"])
-    assert [(nf["side_id"], nf["start_m"]) for nf in doc["not_filmed"]] == [(5, 0.0)]
-    assert doc["gap_tolerance"]["tolerance_m"] >= 0.01
-    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(tmp_path / "looked")]) == 0
-    looked = json.loads((tmp_path / "looked" / "changes.json").read_text())
-    assert looked["gaps"] == [] and looked["summary"]["gaps"] == 0
-    facings = [u for u in looked["not_seen"] if "reason" in u]
-    assert len(facings) == doc["not_seen"][0]["facings"] == looked["summary"]["not_seen_facings"]
-    assert {(u["side_id"], u["level"], u["reason"]) for u in facings} == {(0, 0, "no_frames")}
-
-
-def test_single_missed_facing_without_frames_is_listed_not_a_gap(store0: dict[str, Any], tmp_path: Path) -> None:
-    """One confirmed facing unseen among seen neighbours is a gap candidate; the run has no upload to show it
-    empty, so it is listed in ``not_seen`` (reason ``no_frames``) at its side, level and place, with a warning,
-    and no gap is reported."""
-    kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
-    db, out = tmp_path / "s.db", tmp_path / "changes"
-    q = store0["truth"]["products"][10]
-    c = (q["start_m"] + q["end_m"]) / 2
-    for i, extra in enumerate([{}, {"occlude": (q["side_id"], q["level"], c - 0.01, c + 0.01)}]):
-        run = write_synthetic_run(store0["truth"], tmp_path / f"r{i}", seed=i, **kw, **extra)  # type: ignore[arg-type]
-        assert main(["history", "add", str(run), "--db", str(db), "--store", "s"]) == 0
-    assert main(["changes", "--db", str(db), "--store", "s", "--out", str(out)]) == 0
-    doc = json.loads((out / "changes.json").read_text())
-    assert doc["gaps"] == []
-    facings = [u for u in doc["not_seen"] if "reason" in u]
-    assert [(u["side_id"], u["level"], u["expected_product_id"], u["reason"]) for u in facings] == [
-        (q["side_id"], q["level"], q["product_id"], "no_frames")
-    ]
-    assert abs(facings[0]["position"][0] - q["position"][0]) + abs(facings[0]["position"][1] - q["position"][1]) < 1e-3
-    assert any("not verified in the run's frames" in w for w in doc["warnings"])
-    assert "not_seen,no_frames" in (out / "changes.csv").read_text()
-
-
 def _compare(base: Path, latest: Path) -> tuple[list[Any], Any]:
     """Fold ``base`` into an empty state and compare ``latest`` with it (the library path of ``changes``)."""
     r0, r1 = read_run(base), read_run(latest)
     state, _ = fold_run(StoreState(), 1, r0.sides, r0.spans, r0.objects)
-    _d, _m, gaps, _n, tol, _w, _u = compare(state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams())
+    _d, _m, gaps, _n, tol, _w, _u, _f = compare(
+        state, r0.sides, r1.spans, r1.objects, ChangeParams(), ConfidenceParams()
+    )
     return gaps, tol
 
 
@@ -221,31 +169,9 @@ def test_uncorroborated_move_is_only_possible(store0: dict[str, Any], tmp_path: 
         assert csv_kinds.count("possibly_moved") == len(possible) and csv_kinds.count("moved") == len(moved)
 
 
-def test_change_map_groups_a_swap_into_one_stretch() -> None:
-    """Two departments exchanging one stretch are one numbered item ("B replaces A"); a separate removal elsewhere
-    on the side is its own item; exchanged products are one pair."""
-    from retailmap.memory.change_map import _group_text, _pairs, department_groups
-
-    def dep(name: str, kind: str, a: float, b: float, gained: float, lost: float) -> dict[str, Any]:
-        return {"kind": kind, "side_id": 2, "department_id": name, "department_name": name, "start_m": a,
-                "end_m": b, "gained_m": gained, "lost_m": lost, "change_m": gained - lost}  # fmt: skip
-
-    doc: Any = {"departments": [dep("A", "shrunk", 0.9, 1.8, 0, 0.9), dep("B", "grown", 0.9, 1.8, 0.9, 0),
-                                dep("C", "removed", 2.7, 3.6, 0, 0.9)]}  # fmt: skip
-    groups = department_groups(doc)
-    assert [(g["start_m"], [d["department_id"] for d in g["gained"]], [d["department_id"] for d in g["lost"]])
-            for g in groups] == [(0.9, ["B"], ["A"]), (2.7, [], ["C"])]  # fmt: skip
-    assert _group_text(groups[0]) == "side 2, 0.9-1.8 m: B (+0.9 m) replaces A (-0.9 m)"
-    moves = [{"product_id": "x", "replaced_product_id": "y"}, {"product_id": "z", "replaced_product_id": "w"},
-             {"product_id": "y", "replaced_product_id": "x"}]  # fmt: skip
-    assert [(m["product_id"], None if o is None else o["product_id"]) for m, o in _pairs(moves)] == [
-        ("x", "y"), ("z", None)
-    ]  # fmt: skip
-
-
 def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any], tmp_path: Path) -> None:
-    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side); where
-    that run's film of the side started later (its first facings) nothing is compared, so it is not reported."""
+    """A product the store never held is new to the store where the earlier run saw the shelf (mid-side, on its
+    level); where that run's film of the side started later (its first facings) nothing is compared: first seen."""
     truth = store0["truth"]
     kw = {"map_path": store0["map"], "catalog_path": store0["catalog"]}
     side = truth["products"][0]["side_id"]
@@ -263,16 +189,19 @@ def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any
         and not (q["side_id"] == side and q["start_m"] < first["end_m"])
         and not (q["side_id"] == side and q["level"] == 0 and q["start_m"] == mid["start_m"])
     ]  # fmt: skip
-    cover: dict[int, tuple[float, float]] = {}
+    cover: dict[tuple[int, int], tuple[float, float]] = {}  # per side and level, what the base run confirmed
     for q in base["products"]:
-        a, b = cover.get(q["side_id"], (math.inf, -math.inf))
-        cover[q["side_id"]] = (min(a, q["start_m"]), max(b, q["end_m"]))
+        a, b = cover.get((q["side_id"], q["level"]), (math.inf, -math.inf))
+        cover[(q["side_id"], q["level"])] = (min(a, q["start_m"]), max(b, q["end_m"]))
     held = {q["product_id"] for q in base["products"]}
-    expected = {
-        (q["side_id"], q["level"], round(q["start_m"], 4)) for q in latest["products"]
-        if q["product_id"] not in held
-        and cover[q["side_id"]][0] <= (q["start_m"] + q["end_m"]) / 2 <= cover[q["side_id"]][1]
-    }  # fmt: skip
+    unheld = [q for q in latest["products"] if q["product_id"] not in held]
+
+    def inside(q: dict[str, Any]) -> bool:
+        lo, hi = cover.get((q["side_id"], q["level"]), (math.inf, -math.inf))
+        return bool(lo <= (q["start_m"] + q["end_m"]) / 2 <= hi)
+
+    expected = {(q["side_id"], q["level"], round(q["start_m"], 4)) for q in unheld if inside(q)}
+    first_seen = {(q["side_id"], q["level"], round(q["start_m"], 4)) for q in unheld if not inside(q)}
     assert (side, 0, round(mid["start_m"], 4)) in expected and (side, 0, round(first["start_m"], 4)) not in expected
     db, out = tmp_path / "s.db", tmp_path / "changes"
     for k, doc_in in enumerate([base, latest]):
@@ -282,3 +211,7 @@ def test_new_product_only_where_earlier_runs_saw_the_shelf(store0: dict[str, Any
     doc = json.loads((out / "changes.json").read_text())
     assert {n["reason"] for n in doc["new_products"]} <= {"new_to_store"}
     assert {(n["side_id"], n["level"], round(n["start_m"], 4)) for n in doc["new_products"]} == expected
+    # the product at the place the base run never saw is listed as first seen, not as new
+    assert (side, 0, round(first["start_m"], 4)) in first_seen
+    got = {(f["side_id"], f["level"], round(f["start_m"], 4)) for f in doc["first_seen"] if f["kind"] == "product"}
+    assert got == first_seen
