@@ -10,7 +10,9 @@ A confirmed product slot is a **candidate gap** (a gap once the run's frames sho
    :func:`~retailmap.memory.matching.match_objects`, and no unmatched one within half its width plus
    ``tol`` of its centre: the same facing seen farther off than the match allows), and its
    place is empty: objects of any product on that side and level leave at least ``width - 2 tol`` of the
-   slot's interval free (shifted by the run's shift along the side);
+   slot's interval free (shifted by the run's shift along the side; measured on the parts of it no other
+   confirmed slot of the level overlaps: neighbouring slots' estimates overlap by centimetres, and a
+   neighbour seen there is no evidence that the facing is stocked);
 3. is outside a changed department stretch, and the slot is one of at most ``max_missing_facings`` empty
    confirmed facings in a row with, at each end, a product seen within ``neighbour_m`` on its level or the
    end of the level's confirmed row: unseen facings that run into unseen, unjudged ones (the movable box
@@ -163,6 +165,37 @@ def _covered(a: float, b: float, objects: Iterable[ObjectRecord]) -> float:
     return total
 
 
+def own_parts(slot: Slot, row: Sequence[Slot], shift_m: float = 0.0) -> list[tuple[float, float]]:
+    """The parts of ``slot``'s interval (run frame: ``shift_m`` added) no other confirmed slot of ``row`` overlaps.
+
+    Confirmed slots are estimates: neighbours on a level overlap by a few centimetres (seeds 45, 46: 2.3 and
+    2.9 cm, more than twice the gap tolerance). A neighbour seen where the slots overlap is evidence for the
+    neighbour, not against the facing being empty, so the free-space test measures the facing's own parts.
+    """
+    a, b = slot.start_m + shift_m, slot.end_m + shift_m
+    others = [
+        (o.start_m + shift_m, o.end_m + shift_m) for o in row if o.slot != slot.slot and o.end_m + shift_m > a
+        and o.start_m + shift_m < b
+    ]  # fmt: skip
+    parts = [(a, b)]
+    for lo, hi in sorted(others):
+        parts = [q for x, y in parts for q in ((x, min(y, lo)), (max(x, hi), y)) if q[1] - q[0] > 1e-9]
+    return parts
+
+
+def _free(a: float, b: float, parts: Sequence[tuple[float, float]], near: Sequence[ObjectRecord], tol: float) -> bool:
+    """Whether the facing ``[a, b]`` is empty of objects (rule 2 of the module notes).
+
+    Its own ``parts`` (:func:`own_parts`) must leave at least their length less ``2 tol`` free, and at least
+    half the facing's width (a facing mostly overlapped by its neighbours' estimates is judged whole).
+    """
+    own = sum(y - x for x, y in parts)
+    if own < (b - a) / 2:
+        parts, own = [(a, b)], b - a
+    free = own - sum(_covered(x, y, near) for x, y in parts)
+    return free >= max(own - 2 * tol, (b - a) / 2)
+
+
 def _in_spans(side: int, centre: float, spans: Sequence[SpanRecord]) -> bool:
     return any(s.side_id == side and s.start_m <= centre <= s.end_m for s in spans)
 
@@ -232,8 +265,7 @@ def find_gaps(
                 o.product_id == s.product_id and abs((o.start_m + o.end_m) / 2 - centre) <= (b - a) / 2 + tol_m
                 for o in spare
             )
-            free = (b - a) - _covered(a, b, near)
-            empty_here = placed and not seen_there and free >= max((b - a) - 2 * tol_m, (b - a) / 2)
+            empty_here = placed and not seen_there and _free(a, b, own_parts(s, slots, d), near, tol_m)
             if empty_here and inside:
                 groups[-1].append(s)
             else:
