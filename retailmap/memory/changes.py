@@ -58,6 +58,10 @@ class ChangeParams:
         this along the same side and level (metres).
     unsure_probability
         Objects recognized below this probability are reported as unknown products.
+    min_exchange_margin
+        An exchange (a confirmed move) needs one of its two reads to rate its product at least this much
+        above the product it replaced (0.1: lookalike families tie within a few hundredths; true exchanges
+        of seeds 21-46 had one read 0.13-0.93 ahead): :mod:`retailmap.memory.moves`.
     gaps
         When an unseen confirmed facing is a gap candidate (sub-table ``[changes.gaps]``):
         :class:`retailmap.memory.gaps.GapParams`.
@@ -73,6 +77,7 @@ class ChangeParams:
     min_move_probability: float = 0.5
     min_move_m: float = 0.3
     unsure_probability: float = 0.2
+    min_exchange_margin: float = 0.1
     gaps: GapParams = field(default_factory=GapParams)
     views: ViewParams = field(default_factory=ViewParams)
     shelf_levels_m: tuple[tuple[float, float], ...] = ()
@@ -82,6 +87,7 @@ class ChangeParams:
         check(0 <= self.min_move_probability <= 1, "min_move_probability must be in [0, 1]")
         check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
+        check(0 <= self.min_exchange_margin <= 1, "min_exchange_margin must be in [0, 1]")
         check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
         check(isinstance(self.views, ViewParams), "views must be a ViewParams ([changes.views] table)")
         check(all(len(lv) == 2 and lv[0] < lv[1] for lv in self.shelf_levels_m), "shelf levels need z_min < z_max")
@@ -232,6 +238,7 @@ def compare(
         unsure_probability=params.unsure_probability,
         min_move_probability=params.min_move_probability,
         min_move_m=params.min_move_m,
+        min_margin=params.min_exchange_margin,
     )
     used = {o.object_id for o in matched.values()}
     # per side and level, the stretch the confirmed slots cover (run frame)

@@ -5,7 +5,11 @@ is seen there now (an ``exchange``: two reads that agree). A product seen at ano
 **possible** move (evidence ``emptied`` when the place it left is a gap, else ``none``), listed apart and not
 counted as a change: the recognizer often reads one moved facing as a product of its new neighbours' family,
 and such a read looks exactly like a move; a gap does not confirm it, since a facing missed by the latest run
-is also a (false) gap. :func:`retailmap.memory.changes.compare` calls :func:`find_moves`.
+is also a (false) gap. Two reads agree only if they tell the products apart: when both objects rate the
+other product about as likely as their own (margins under ``min_margin``: seed 46's unchanged store read two
+facings of a three-pack lookalike family at 0.35 / 0.33 / 0.32, each naming the other's product), no move is
+reported; every true exchange of seeds 21-46 had one read at least 0.13 ahead.
+:func:`retailmap.memory.changes.compare` calls :func:`find_moves`.
 """
 
 from __future__ import annotations
@@ -50,6 +54,12 @@ def _nearest(slots: list[Slot], o: ObjectRecord) -> Slot | None:
     return min(slots, key=dist) if slots else None
 
 
+def _margin(o: ObjectRecord, other: str) -> float:
+    """How much more likely the run found ``o``'s product than ``other`` (from its likely labels)."""
+    probs = dict(o.probs)
+    return probs.get(o.product_id, o.probability) - probs.get(other, 0.0)
+
+
 def _moved_far(origin: Slot, to: ObjectRecord, shift: Mapping[int, float], min_m: float) -> bool:
     """Whether ``to`` is another place than ``origin``: another side or level, or over ``min_m`` along it."""
     if (origin.side_id, origin.level) != (to.side_id, to.level):
@@ -68,6 +78,7 @@ def find_moves(
     unsure_probability: float,
     min_move_probability: float,
     min_move_m: float,
+    min_margin: float = 0.1,
 ) -> list[ProductMove]:
     """The moves of the run's objects matched to confirmed slots (confirmed and possible).
 
@@ -85,6 +96,9 @@ def find_moves(
         Slot ids the run reports as gaps.
     unsure_probability, min_move_probability, min_move_m
         As in :class:`retailmap.memory.changes.ChangeParams`.
+    min_margin
+        ``ChangeParams.min_exchange_margin``: an exchange needs one of its two reads to prefer its product
+        over the one it replaced by at least this probability.
 
     Returns
     -------
@@ -117,6 +131,8 @@ def find_moves(
         if evidence == "exchange":
             if o.probability < unsure_probability:
                 continue
+            if max(_margin(o, s.product_id), *(_margin(matched[x.slot], o.product_id) for x in exchange)) < min_margin:
+                continue  # both reads tie the two products (a lookalike family read twice): nothing agrees
         elif o.probability < min_move_probability or s.product_id in likely:
             continue
         origin = _nearest(exchange or emptied or left, o)

@@ -58,3 +58,19 @@ def test_product_still_at_home_and_changed_stretch_are_not_moves() -> None:
     near = StoreState(slots={0: _slot(0, 0, 0.0, "A"), 1: _slot(1, 0, 0.25, "B")})
     close = {1: _obj(11, 0, 0.25, "A"), 0: _obj(10, 0, 0.0, "B", 0.3)}
     assert find_moves(near, close, {}, [], set(), **{**KW, "min_move_m": 0.3}) == []
+
+
+def _tied(n: int, side: int, a: float, product: str, other: str, p: float, q: float) -> ObjectRecord:
+    return ObjectRecord(n, side, 0, a, a + 0.2, (a + 0.1, float(side)), product, p, 4, ((product, p), (other, q)))
+
+
+def test_exchange_of_two_tied_reads_is_no_move() -> None:
+    """Seed 46's unchanged store: each place read as the other lookalike at 0.35 / 0.33 and 0.333 / 0.332 (both
+    margins under 0.1): nothing is reported. One read clearly ahead (seed 31: 0.41 vs 0.20) confirms both."""
+    tied = {0: _tied(10, 0, 0.0, "C", "A", 0.347, 0.334), 2: _tied(12, 1, 0.0, "A", "C", 0.333, 0.332)}
+    assert find_moves(_state(), tied, {}, [], set(), **KW) == []
+    one_sure = {0: _tied(10, 0, 0.0, "C", "A", 0.268, 0.256), 2: _tied(12, 1, 0.0, "A", "C", 0.408, 0.204)}
+    moves = find_moves(_state(), one_sure, {}, [], set(), **KW)
+    assert {(m.product_id, m.evidence) for m in moves} == {("C", "exchange"), ("A", "exchange")}
+    # the margin is a parameter: with none required the tied reads are an exchange again
+    assert len(find_moves(_state(), tied, {}, [], set(), **KW, min_margin=0.0)) == 2
