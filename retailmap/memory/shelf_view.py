@@ -88,6 +88,11 @@ class ViewParams:
         still counts; its visible part is measured).
     image_margin_px
         The visible part is taken this far inside the image's border.
+    max_incidence_deg
+        The camera must see the facing at most this far off the face's normal (the ray to the facing's
+        centre against the side's line). Within ``max_view_m`` a camera around a unit's corner sees a side's
+        end facings almost edge-on, where the packs' plain side faces and the neighbours' depth fill the
+        rectangle (seed 42: a stocked end facing read bare, 1.5 % edges).
     """
 
     verify: bool = True
@@ -101,6 +106,7 @@ class ViewParams:
     max_edge_fraction: float = 0.05
     min_visible_frac: float = 0.6
     image_margin_px: int = 4
+    max_incidence_deg: float = 50.0
 
     def __post_init__(self) -> None:
         check(self.min_clear_views >= 1, "min_clear_views must be >= 1")
@@ -113,6 +119,7 @@ class ViewParams:
         check(0 <= self.max_edge_fraction <= 1, "max_edge_fraction must be in [0, 1]")
         check(0 < self.min_visible_frac <= 1, "min_visible_frac must be in (0, 1]")
         check(self.image_margin_px >= 0, "image_margin_px must be >= 0")
+        check(0 < self.max_incidence_deg <= 90, "max_incidence_deg must be in (0, 90]")
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,6 +170,15 @@ def _corners(f: Facing, params: ViewParams) -> npt.NDArray[np.float64]:
     return np.array([[*pa, z0], [*pb, z0], [*pb, z1], [*pa, z1]], dtype=np.float64)
 
 
+def _incidence_deg(ray: npt.NDArray[np.float64], line: npt.NDArray[np.float64]) -> float:
+    """Angle (degrees) between the camera's ray to a facing and the normal of the side's line (either way)."""
+    n = float(np.hypot(*ray) * np.hypot(*line))
+    if n == 0:
+        return 0.0
+    along = abs(float(np.dot(ray, line))) / n  # cosine to the line = sine to the normal
+    return math.degrees(math.asin(min(1.0, along)))
+
+
 def _clear(upload: Upload, stamp: float, pose: Pose2D, target: npt.NDArray[np.float64], tol: float) -> bool:
     """Whether the laser's beam toward ``target`` (``(2,)`` map metres, on the face) ends there, within ``tol``.
 
@@ -188,6 +204,7 @@ def look_at_facings(
     cam = upload.camera
     corners = {f.key: _corners(f, p) for f in facings}
     centres = {f.key: np.array(f.side.point((f.start_m + f.end_m) / 2)) for f in facings}
+    lines = {f.key: np.subtract(f.side.end, f.side.start, dtype=np.float64) for f in facings}
     fractions: dict[int, list[float]] = {f.key: [] for f in facings}
     in_view = dict.fromkeys(corners, 0)
     for frame in upload.frames():
@@ -199,7 +216,8 @@ def look_at_facings(
         h, w = frame.image.shape[:2]
         m = p.image_margin_px
         for key, pts in corners.items():
-            if float(np.hypot(*(centres[key] - centre[:2]))) > p.max_view_m:
+            ray = centres[key] - centre[:2]
+            if float(np.hypot(*ray)) > p.max_view_m or _incidence_deg(ray, lines[key]) > p.max_incidence_deg:
                 continue
             px, _ok = project_points(cam, pose, pts)
             if not bool(np.all(np.isfinite(px))) or np.abs(px).max() > 4 * (w + h):

@@ -17,7 +17,7 @@ from retailmap.geometry import Pose2D
 from retailmap.memory.confidence import Slot
 from retailmap.memory.gap_evidence import judge_candidates
 from retailmap.memory.run_docs import SideRecord
-from retailmap.memory.shelf_view import Facing, ViewParams, edge_fraction, look_at_facings
+from retailmap.memory.shelf_view import Facing, ViewParams, _incidence_deg, edge_fraction, look_at_facings
 from retailmap.upload.records import Frame, PoseTrack, ScanSet, Upload
 
 FACE_Y = 1.0  # the shelf face runs along y = 1 m, x from 3 to 0 (the robot drives -x with the shelf on its right)
@@ -136,3 +136,22 @@ def test_plain_panel_has_no_edges_print_has(level: float, noise: float, seed: in
     assert edge_fraction(gray, mask, p) <= p.max_edge_fraction / 5
     pack = cv2.cvtColor(cv2.resize(_pack(rng), (80, 80)), cv2.COLOR_BGR2GRAY)
     assert edge_fraction(pack, mask, p) > 2 * p.max_edge_fraction
+
+
+def test_views_far_off_the_face_normal_are_not_used(drive: Upload) -> None:
+    """Only frames seeing the facing within ``max_incidence_deg`` of the face's normal count (seed 42: a camera
+    around a unit's corner saw a stocked end facing edge-on and read it bare); frontal views still judge it."""
+    a, b = EMPTY
+    fac = [Facing(0, SIDE, a + 0.01, b - 0.01, *Z)]
+    counts = {}
+    for deg in (90.0, 50.0, 20.0, 10.0):
+        got = look_at_facings(drive, drive.poses, fac, ViewParams(max_incidence_deg=deg))[0]
+        counts[deg] = got.in_view
+        assert got.verdict == "empty"
+    # this drive films the face within 30 degrees of its normal (the camera's field of view): the default
+    # keeps every view; narrower limits drop the obliquer ones
+    assert counts[90.0] == counts[50.0] > counts[20.0] > counts[10.0] >= 2
+    # the angle against the side's line, either way along it
+    assert _incidence_deg(np.array([0.0, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(0.0)
+    assert _incidence_deg(np.array([0.61, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(45.0)
+    assert _incidence_deg(np.array([-0.61, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(45.0)
