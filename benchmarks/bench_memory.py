@@ -129,6 +129,16 @@ def one_seed(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
     return res
 
 
+def _one_seed_or_failure(seed: int, work: Path, unchanged: bool) -> dict[str, Any]:
+    """:func:`one_seed`, or ``{"seed", "failed"}`` with the failing command's last output line: one seed whose
+    simulation or processing fails is reported, not allowed to lose every other seed's result."""
+    try:
+        return one_seed(seed, work, unchanged)
+    except subprocess.CalledProcessError as exc:
+        lines = (work / f"seed{seed}" / "log.txt").read_text(errors="replace").strip().splitlines()
+        return {"seed": seed, "failed": f"`{' '.join(exc.cmd[3:5])}` exited {exc.returncode}: {lines[-1][:300]}"}
+
+
 HINTS = ("possible_moves", "not_seen_facings", "first_seen")  # listed apart, not changes
 
 
@@ -165,7 +175,9 @@ def main() -> None:
         args.unchanged_seeds = args.seeds
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_memory_"))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda s: one_seed(s, work, s in args.unchanged_seeds), args.seeds))
+        results = list(pool.map(lambda s: _one_seed_or_failure(s, work, s in args.unchanged_seeds), args.seeds))
+    rows = [r for r in results if "failed" not in r]
+    failed = [r for r in results if "failed" in r]
     lines = [
         "| seed | dept changes true / reported | dept precision % | dept recall % "
         "| true dept changes on never-seen stretches | dept recall on seen stretches % | gaps true / reported "
@@ -247,7 +259,8 @@ def main() -> None:
     def goal(v: float, target: float) -> str:
         return f"{v:.1f} % (goal {target:g} %: {'met' if v >= target else 'NOT met'})"
 
-    findings = [
+    findings = [f"- Seed {r['seed']} left out of every figure, its runs failed: {r['failed']}" for r in failed]
+    findings += [
         f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules); fresh, never "
         f"looked at before this scoring: {seeds(fresh)}.",
     ]
