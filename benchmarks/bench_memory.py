@@ -294,8 +294,9 @@ def main() -> None:
         f"{total('not_seen_facings_reported')} on the revisits, {sum(same_check_n)} on the unchanged stores.",
         f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
         f"from (the replaced product seen there: an exchange); the rest are listed as possible "
-        f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} % "
-        f"(held back: {hm_p:.1f} % / {hm_r:.1f} %); all seeds {total('products_moved_true')} true moves, "
+        f"moves, not counted as changes. Confirmed moves, worst seed: precision {wm_p:.1f} %, recall {wm_r:.1f} %"
+        + (f" (held back: {hm_p:.1f} % / {hm_r:.1f} %); " if held else "; ")
+        + f"all seeds {total('products_moved_true')} true moves, "
         f"{total('products_moved_reported')} confirmed ({total('products_moved_right')} right), "
         f"{total('possible_moves_reported')} possible ({total('possible_moves_right')} right). "
         f"Counting possible moves too, worst precision {wa_p:.1f} %, recall {wa_r:.1f} %: a possible move is a hint "
