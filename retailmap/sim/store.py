@@ -45,10 +45,12 @@ def _free_components(blocked: npt.NDArray[np.bool_], radius_cells: float) -> int
     return int(n) - 1
 
 
-def _dock_cell(grid: OccupancyGrid, radius_cells: float) -> tuple[int, int] | None:
-    """``(row, col)`` of the cell nearest the map-frame origin where a robot of ``radius_cells`` can stand."""
-    dist = cv2.distanceTransform((~grid.occupied).astype(np.uint8), cv2.DIST_L2, 5)
-    rows, cols = np.nonzero(dist > radius_cells)
+def _dock_cell(grid: OccupancyGrid, clearance_m: npt.NDArray[np.float32], radius_m: float) -> tuple[int, int] | None:
+    """``(row, col)`` of the cell nearest the map-frame origin where a robot of ``radius_m`` can stand.
+
+    ``clearance_m`` is each cell's distance (metres) to the nearest occupied cell.
+    """
+    rows, cols = np.nonzero(clearance_m > radius_m)
     if rows.size == 0:
         return None
     xy = grid.frame.cell_to_world(rows, cols)
@@ -82,7 +84,7 @@ def place_obstacle(grid: OccupancyGrid, p: StoreParams, rng: np.random.Generator
     if rows.size == 0:
         raise ConfigError("no free place is wide enough for the obstacle")
     radius = p.robot_radius_m / res
-    dock = _dock_cell(grid, radius)
+    dock = _dock_cell(grid, dist, p.robot_radius_m)
     keep = (need + 2.0 * p.robot_radius_m) / res
     base = _free_components(occ, radius)
     for _ in range(OBSTACLE_TRIES):
