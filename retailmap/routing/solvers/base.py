@@ -21,6 +21,8 @@ from ..transforms import StspEdges, atsp_to_stsp, big_m, check_costs, stsp_edges
 
 __all__ = ["Clock", "SolveResult", "Solver", "SolverKind", "SolverParams", "StspProblem", "make_problem"]
 
+_SECOND_COPIES = ("cpsat", "highs")
+
 Clock = Callable[[], float]
 """A monotonic clock in seconds (``time.monotonic``; tests inject a fake one)."""
 
@@ -53,7 +55,10 @@ class SolverParams:
         Most LP cut rounds before the exact solver switches to the MIP phase.
     portfolio_min_n
         From this many ATSP vertices on, on a machine with two or more cores, the exact solver's MIP phase runs
-        a second copy (HiGHS presolve on) in a worker process and stops at the first proof; ``0`` = never.
+        a second copy in a worker process and stops at the first proof; ``0`` = never.
+    portfolio_second
+        That second copy: ``"cpsat"`` (OR-Tools CP-SAT on a circuit model, when the optional ``cpsat`` extra is
+        installed, else the HiGHS copy) or ``"highs"`` (the HiGHS MIP rounds with presolve on).
     """
 
     time_limit_s: float = 60.0
@@ -62,6 +67,7 @@ class SolverParams:
     seed_exact_with_lkh: bool = True
     max_cut_rounds: int = 200
     portfolio_min_n: int = 40
+    portfolio_second: str = "cpsat"
 
     def __post_init__(self) -> None:
         check(self.time_limit_s > 0, f"time_limit_s {self.time_limit_s} must be > 0")
@@ -69,6 +75,10 @@ class SolverParams:
         check(self.lkh_max_trials is None or self.lkh_max_trials >= 1, "lkh_max_trials must be >= 1 or None")
         check(self.max_cut_rounds >= 0, f"max_cut_rounds {self.max_cut_rounds} must be >= 0")
         check(self.portfolio_min_n >= 0, f"portfolio_min_n {self.portfolio_min_n} must be >= 0")
+        check(
+            self.portfolio_second in _SECOND_COPIES,
+            f"portfolio_second {self.portfolio_second!r} must be one of {', '.join(_SECOND_COPIES)}",
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)

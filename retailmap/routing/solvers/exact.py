@@ -119,8 +119,9 @@ def solve(
     3. Upper bound: the incumbent given, else LKH (``params.seed_exact_with_lkh``), on at most a quarter of
        the time left.
     4. Reduced-cost fixing and the MIP on the arcs left (:func:`~.mip_rounds.mip_rounds`); from
-       ``params.portfolio_min_n`` vertices on, with two cores, a second copy with HiGHS presolve on runs in
-       a worker process and the first proof ends both (:mod:`.mip_portfolio`).
+       ``params.portfolio_min_n`` vertices on, with two cores, a second copy (CP-SAT's circuit search, or HiGHS
+       with presolve on: ``params.portfolio_second``) runs in a worker process and the first proof ends both
+       (:mod:`.mip_portfolio`).
 
     Out of time the result holds the best tour found and the best proven bound (the LP value plus the
     most negative reduced cost of each vertex, or HiGHS's MIP dual bound, rounded up), never clamped to
@@ -146,8 +147,11 @@ def solve(
         best.offer(stsp_to_atsp_tour(seeded.tour, n))
     if lp_value is not None and not best.proven and clock() < deadline:
         parallel = 0 < params.portfolio_min_n <= n and available_cores() >= 2
-        rounds = portfolio_rounds if parallel else mip_rounds
-        rounds(problem.atsp, lp_value, model.reduced_costs(), [c.mask for c in model.cuts], best, deadline, clock)
+        args = (problem.atsp, lp_value, model.reduced_costs(), [c.mask for c in model.cuts], best, deadline, clock)
+        if parallel:
+            portfolio_rounds(*args, second=params.portfolio_second)
+        else:
+            mip_rounds(*args)
     tour = first if best.tour is None else best.tour
     cost = tour_cost(problem.atsp, tour)
     log.info("exact: cost %d, bound %d, %d cuts, %.2f s", cost, best.bound, len(model.cuts), clock() - start)

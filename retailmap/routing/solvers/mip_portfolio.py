@@ -1,9 +1,11 @@
-"""Two copies of the exact solver's MIP rounds side by side on two cores; the first proof ends both.
+"""Two copies of the exact solver's integer phase side by side on two cores; the first proof ends both.
 
 HiGHS's branch-and-bound runs on one thread (with ``threads = 2`` its second thread got 0.5 of 15 CPU s on the
-``large`` preset, measured), so the second core is used by a second, differently configured copy of the
-rounds (:class:`~.mip_rounds.MipConfig`: presolve on) in a worker process. Their running times differ by
-instance (presolve helps p43, hurts P80-10-1.0), so the pair finishes with the faster one. The worker dies
+``large`` preset, measured), so the second core runs a second copy in a worker process: by default
+(``[routing] portfolio_second = "cpsat"``) OR-Tools' CP-SAT on a circuit model (:mod:`.circuit_cpsat`), which
+cuts subtours inside one search and proves the store grids of 150-260 sides 2-4 times faster than a HiGHS copy,
+else (``"highs"``, or OR-Tools not installed) the HiGHS rounds with presolve on (:class:`~.mip_rounds.MipConfig`).
+The copies' running times differ by instance, so the pair finishes with the faster one. The worker dies
 with its parent (:func:`retailmap.workers.worker_pool`) and is killed as soon as the parent is done.
 """
 
@@ -20,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...workers import terminate_pool, worker_pool
+from . import circuit_cpsat
 from .base import Clock
 from .mip_rounds import Best, MipConfig, mip_rounds
 
@@ -28,6 +31,7 @@ __all__ = ["available_cores", "portfolio_rounds"]
 log = logging.getLogger(__name__)
 
 _GRACE_S = 0.5  # how long the parent waits past the deadline for the worker's last bound
+_RETURN_S = 0.2  # the worker stops this long before the deadline, so its bound arrives within the grace
 
 
 def available_cores() -> int:
@@ -44,14 +48,32 @@ def _job(
     rc: NDArray[np.float64],
     cut_masks: list[NDArray[np.bool_]],
     tour: NDArray[np.int64],
-    seconds: float,
+    until: float,
     config: MipConfig,
 ) -> tuple[int, NDArray[np.int64] | None]:
-    """The worker's copy of the rounds: its bound and best tour (returned early only when it proved)."""
+    """The worker's copy of the rounds: its bound and best tour (returned early only when it proved).
+
+    ``until`` is the parent's deadline on ``time.monotonic`` (one clock for every process of the machine), so
+    the worker's start-up counts against it.
+    """
     best = Best(costs)
     best.offer(tour)
-    mip_rounds(costs, lp_value, rc, cut_masks, best, time.monotonic() + seconds, config=config)
+    mip_rounds(costs, lp_value, rc, cut_masks, best, until - _RETURN_S, config=config)
     return best.bound, best.tour
+
+
+def _cpsat_job(
+    costs: NDArray[np.int64],
+    lp_value: float,
+    rc: NDArray[np.float64],
+    cut_masks: list[NDArray[np.bool_]],
+    tour: NDArray[np.int64],
+    until: float,
+    config: MipConfig,
+) -> tuple[int, NDArray[np.int64] | None]:
+    """The worker's copy as one CP-SAT search (the LP's cuts are not needed: its circuit constraint cuts)."""
+    del cut_masks, config
+    return circuit_cpsat.circuit_search(costs, lp_value, rc, tour, until - _RETURN_S - time.monotonic())
 
 
 def _merge(best: Best, future: Future[tuple[int, NDArray[np.int64] | None]], timeout: float) -> None:
@@ -83,8 +105,12 @@ def portfolio_rounds(
     best: Best,
     deadline: float,
     clock: Clock = time.monotonic,
+    second: str = "cpsat",
 ) -> None:
-    """Run :func:`~.mip_rounds.mip_rounds` here (presolve off) and in a worker (presolve on); stop at the first proof.
+    """Run :func:`~.mip_rounds.mip_rounds` here (presolve off) and a second copy in a worker; stop at the first proof.
+
+    ``second`` is ``"cpsat"`` (:func:`.circuit_cpsat.circuit_search`; the HiGHS copy when OR-Tools is missing)
+    or ``"highs"`` (the rounds with presolve on).
 
     Falls back to this process alone when no worker can be started (e.g. inside a daemonic process).
     The answer is as valid as either copy's: both bounds are bounds of the same ATSP, both tours are tours,
@@ -94,7 +120,7 @@ def portfolio_rounds(
         mip_rounds(costs, lp_value, rc, cut_masks, best, deadline, clock)
         return
     with worker_pool(1) as pool:
-        future = _submit(pool, costs, lp_value, rc, cut_masks, best.tour, deadline - clock())
+        future = _submit(pool, costs, lp_value, rc, cut_masks, best.tour, time.monotonic() + deadline - clock(), second)
         if future is None:
             mip_rounds(costs, lp_value, rc, cut_masks, best, deadline, clock)
             return
@@ -111,10 +137,18 @@ def _submit(
     rc: NDArray[np.float64],
     cut_masks: list[NDArray[np.bool_]],
     tour: NDArray[np.int64],
-    seconds: float,
+    until: float,
+    second: str,
 ) -> Future[tuple[int, NDArray[np.int64] | None]] | None:
+    job = _job
+    if second == "cpsat":
+        if circuit_cpsat.available():
+            job = _cpsat_job
+        else:
+            log.info("exact: OR-Tools not installed; the second copy is the HiGHS rounds with presolve on")
+    log.debug("exact: second copy %s", "CP-SAT" if job is _cpsat_job else "HiGHS presolve on")
     try:
-        return pool.submit(_job, costs, lp_value, rc, cut_masks, tour, seconds, MipConfig(presolve=True))
+        return pool.submit(job, costs, lp_value, rc, cut_masks, tour, until, MipConfig(presolve=True))
     except (OSError, RuntimeError) as exc:  # pragma: no cover - no process could be started
         log.warning("exact: no worker for the second MIP copy (%s); one copy only", exc)
         return None
