@@ -117,23 +117,30 @@ def test_portfolio_min_n_is_validated() -> None:
 def test_ctrl_c_during_a_mip_round_is_raised_not_swallowed(shared_data: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """SIGINT arriving while HiGHS runs a callback ends the solve with KeyboardInterrupt (HiGHS would swallow it).
 
-    The signal is sent from inside the first integer-solution callback, the moment that lost it before.
+    The signal is sent from inside the first integer-solution callback, the moment that lost it before. The
+    time limit is far beyond what p43 needs (3-7 CPU s), and promptness is timed from the signal: on a loaded
+    machine a 60 s limit could run out in the LP phase, before any MIP round, and the solve then returned
+    normally ("DID NOT RAISE") without the signal ever being sent.
     """
     costs = read_atsp(shared_data / "tsplib" / "p43.atsp").costs
     original = mip_rounds_module._Harvest.on_solution
-    sent: list[bool] = []
+    sent: list[float] = []
 
     def on_solution(self: Any, event: Any) -> None:
         if not sent:
-            sent.append(True)
+            sent.append(time.monotonic())
             os.kill(os.getpid(), signal.SIGINT)
         original(self, event)
 
     monkeypatch.setattr(mip_rounds_module._Harvest, "on_solution", on_solution)
-    start = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=60.0, portfolio_min_n=0), rng=0)
-    assert sent and time.monotonic() - start < 30.0
+    raised = False
+    try:
+        solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=3600.0, portfolio_min_n=0), rng=0)
+    except KeyboardInterrupt:
+        raised = True
+    assert sent, "no MIP round found an integer solution, so no signal was sent"
+    assert raised, "the SIGINT sent inside the MIP round was swallowed"
+    assert time.monotonic() - sent[0] < 30.0  # raised when the round stopped, not after the solve ran on
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
