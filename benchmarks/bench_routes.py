@@ -24,6 +24,7 @@ from retailmap.render import save_image
 from retailmap.render.route import render_route
 from retailmap.routing.plan import plan_route
 from retailmap.routing.solvers.base import SolverParams
+from retailmap.routing.solvers.mip_portfolio import describe_second_copy
 from retailmap.sim import preset
 from retailmap.sim.layout import layout_units, rasterize
 
@@ -71,7 +72,8 @@ def large_main(write: bool, only: str | None = None) -> None:
             machine() + f" Load average at the start: {load}.",
             "",
             f"Solver `auto`, `--time-limit {LARGE_LIMIT_S:.0f}` for the whole plan (extraction and distances "
-            "included). The bigger grids are the `large` preset's units in more rows and columns "
+            f"included); the exact solver's second copy on the second core: {describe_second_copy()}. "
+            "The bigger grids are the `large` preset's units in more rows and columns "
             "(`benchmarks/instances.py`). CPU s = this process and its children (LKH; the exact solver's second MIP "
             "copy, which runs beside this process on the second core): what the plan costs, where wall time on a "
             "loaded machine is longer and leaves the solver less of the limit; own CPU s = this process alone, "

@@ -31,6 +31,7 @@ from _results import cpu_s, machine, own_cpu_s, write_section
 
 from retailmap.routing import SolverParams, read_atsp, read_drpp, solve_atsp, tour_to_arc_order
 from retailmap.routing.drpp_walk import campos_to_atsp, expand_walk
+from retailmap.routing.solvers.mip_portfolio import describe_second_copy
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -172,7 +173,9 @@ def report(rows: list[Row], repeats: int, load: str) -> str:
     lines = [
         machine() + f" Load average at the start: {load}. Exact seconds = median of {repeats} runs (DRPP: + "
         "shortest paths); exact CPU s = CPU seconds per run of this process and its children (LKH; from 40 vertices "
-        "on, the second MIP copy in a worker process); own CPU s = this process alone, which works from start to "
+        "on, the second MIP copy in a worker process: "
+        + describe_second_copy()
+        + "); own CPU s = this process alone, which works from start to "
         "proof, so about the exact seconds of an idle 2-core machine (plus LKH's part). Both do not depend on the "
         "machine's load.",
         "Every instance goes ATSP -> 3-node STSP -> solver -> decode -> verify; DRPP costs are total closed-route "
@@ -254,7 +257,8 @@ def scale_report(rows: list[ScaleRow], load: str) -> str:
     worst = max(rows, key=lambda r: r.wall / r.limit)
     return "\n".join(
         [
-            machine() + f" Load average at the start: {load}. Solver `auto` (exact on the whole budget).",
+            machine() + f" Load average at the start: {load}. Solver `auto` (exact on the whole budget); "
+            f"second MIP copy: {describe_second_copy()}.",
             "Wall s = the whole solve: transform and LKH included; DRPP also reading the file and shortest paths. "
             "CPU s = this process and its children (LKH, the second MIP copy) over the same span; own CPU s = this "
             "process alone.",

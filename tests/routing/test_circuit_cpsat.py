@@ -17,7 +17,7 @@ from retailmap.routing import SolverParams, read_atsp, solve_atsp
 from retailmap.routing.solvers import circuit_cpsat, exact, greedy, lkh
 from retailmap.routing.solvers.arc_model import ArcModel
 from retailmap.routing.solvers.base import make_problem
-from retailmap.routing.solvers.mip_portfolio import available_cores
+from retailmap.routing.solvers.mip_portfolio import available_cores, describe_second_copy
 from retailmap.routing.solvers.mip_rounds import Best
 from retailmap.routing.transforms import stsp_to_atsp_tour, tour_cost
 
@@ -121,3 +121,11 @@ def test_portfolio_second_is_validated() -> None:
     """An unknown second copy is refused with the choices named."""
     with pytest.raises(ConfigError, match="portfolio_second 'gurobi' must be one of cpsat, highs"):
         SolverParams(portfolio_second="gurobi")
+
+
+def test_reports_name_the_second_copy(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Benchmarks state which copy ran: CP-SAT with OR-Tools' version, else HiGHS with the reason."""
+    assert describe_second_copy().startswith("CP-SAT circuit search (OR-Tools ")
+    assert describe_second_copy("highs") == "HiGHS MIP rounds with presolve on"
+    monkeypatch.setattr(circuit_cpsat, "available", lambda: False)
+    assert describe_second_copy() == "HiGHS MIP rounds with presolve on (OR-Tools not installed)"

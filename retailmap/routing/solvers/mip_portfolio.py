@@ -26,7 +26,7 @@ from . import circuit_cpsat
 from .base import Clock
 from .mip_rounds import Best, MipConfig, mip_rounds
 
-__all__ = ["available_cores", "portfolio_rounds"]
+__all__ = ["available_cores", "describe_second_copy", "portfolio_rounds"]
 
 log = logging.getLogger(__name__)
 
@@ -40,6 +40,16 @@ def available_cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         return os.cpu_count() or 1
+
+
+def describe_second_copy(second: str = "cpsat") -> str:
+    """What the worker runs for ``[routing] portfolio_second`` on this installation (for reports)."""
+    if second == "cpsat" and circuit_cpsat.available():
+        from importlib.metadata import version
+
+        return f"CP-SAT circuit search (OR-Tools {version('ortools')})"
+    missing = " (OR-Tools not installed)" if second == "cpsat" else ""
+    return f"HiGHS MIP rounds with presolve on{missing}"
 
 
 def _job(
