@@ -28,8 +28,8 @@ P43_OPTIMUM = 5620
 FTV70_OPTIMUM = 1950
 
 
-def after_lp(costs: np.ndarray, *, with_lkh: bool) -> tuple[float, np.ndarray, np.ndarray]:
-    """The exact solver's state before its integer phase: LP value, reduced costs, incumbent tour."""
+def after_lp(costs: np.ndarray, *, with_lkh: bool) -> tuple[float, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The exact solver's state before its integer phase: LP value, reduced costs, incumbent tour, LP cuts."""
     best = Best(costs)
     first = greedy.nearest_neighbour_tour(costs)
     best.offer(first)
@@ -40,7 +40,7 @@ def after_lp(costs: np.ndarray, *, with_lkh: bool) -> tuple[float, np.ndarray, n
         seeded = lkh.solve(make_problem(costs), SolverParams(time_limit_s=30.0), rng=np.random.default_rng(0))
         best.offer(stsp_to_atsp_tour(seeded.tour, costs.shape[0]))
     assert best.tour is not None
-    return lp_value, model.reduced_costs(), best.tour
+    return lp_value, model.reduced_costs(), best.tour, [c.mask for c in model.cuts]
 
 
 def is_tour(tour: np.ndarray, n: int) -> bool:
@@ -54,9 +54,9 @@ def test_circuit_search_proves_the_published_optimum(
 ) -> None:
     """From LKH's tour or a poor one (then it must find the optimum itself), the bound meets the optimum."""
     costs = read_atsp(shared_data / "tsplib" / f"{name}.atsp").costs
-    lp_value, rc, tour = after_lp(costs, with_lkh=with_lkh)
-    assert lp_value < optimum  # the LP alone does not prove it
-    bound, found = circuit_cpsat.circuit_search(costs, lp_value, rc, tour, 60.0)
+    lp_value, rc, tour, masks = after_lp(costs, with_lkh=with_lkh)
+    assert lp_value < optimum and masks  # the LP alone does not prove it
+    bound, found = circuit_cpsat.circuit_search(costs, lp_value, rc, tour, 60.0, cut_masks=masks)
     assert is_tour(found, costs.shape[0])
     assert bound == tour_cost(costs, found) == optimum
 
@@ -72,8 +72,8 @@ def test_circuit_search_equals_brute_force(n: int, seed: int, top: int) -> None:
     """On small random matrices (ties included) the proven bound is the brute-force optimum."""
     costs = np.random.default_rng(seed).integers(0, top, size=(n, n)).astype(np.int64)
     np.fill_diagonal(costs, 0)
-    lp_value, rc, tour = after_lp(costs, with_lkh=False)
-    bound, found = circuit_cpsat.circuit_search(costs, lp_value, rc, tour, 30.0)
+    lp_value, rc, tour, masks = after_lp(costs, with_lkh=False)
+    bound, found = circuit_cpsat.circuit_search(costs, lp_value, rc, tour, 30.0, cut_masks=masks)
     assert is_tour(found, n)
     assert bound == tour_cost(costs, found) == brute_force(costs)
 
@@ -81,7 +81,7 @@ def test_circuit_search_equals_brute_force(n: int, seed: int, top: int) -> None:
 def test_circuit_search_stopped_early_returns_a_valid_bound(shared_data: Path) -> None:
     """ftv70 stopped after 0.01 s: a tour no worse than the incumbent and a bound between the LP and the optimum."""
     costs = read_atsp(shared_data / "tsplib" / "ftv70.atsp").costs
-    lp_value, rc, tour = after_lp(costs, with_lkh=False)
+    lp_value, rc, tour, _ = after_lp(costs, with_lkh=False)
     start = time.monotonic()
     bound, found = circuit_cpsat.circuit_search(costs, lp_value, rc, tour, 0.01)
     assert time.monotonic() - start < 5.0

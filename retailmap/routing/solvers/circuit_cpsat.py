@@ -46,12 +46,16 @@ class CpSatConfig:
     CP-SAT's default, gives the LP no circuit cuts). One worker runs CP-SAT's default LP-based search; with
     two workers it replaces the second by large-neighbourhood search, and the bound stalls (8 x 9 grid: 295134
     after 60 CPU s against 296512 with one); ``optimize_with_lb_tree_search`` proved the ``large`` preset in
-    none of 60 CPU s.
+    none of 60 CPU s. ``lp_cuts`` gives the model the Held-Karp LP's subtour cuts as rows from the start: the
+    6 x 9 grid proved in 26-33 CPU s with them against 39-43 without (seeds 0-2), the ``large`` preset alike
+    (13.6 / 14.3); the 7 x 9 grid in none of 70-80 s with them, against 54-59 s without on two seeds of three,
+    where the portfolio's HiGHS copy proves it in 41 (docs/design.md section 4).
     """
 
     workers: int = 1
     linearization_level: int = 2
     random_seed: int = 0
+    lp_cuts: bool = True
 
 
 def circuit_search(
@@ -61,6 +65,7 @@ def circuit_search(
     tour: NDArray[np.int64],
     seconds: float,
     config: CpSatConfig = CpSatConfig(),
+    cut_masks: list[NDArray[np.bool_]] | None = None,
 ) -> tuple[int, NDArray[np.int64]]:
     """Search the ATSP's arcs left after reduced-cost fixing for a cheaper tour; return a bound and the best tour.
 
@@ -76,6 +81,8 @@ def circuit_search(
         Wall-time limit of the search.
     config
         CP-SAT's settings.
+    cut_masks
+        The LP's subtour cuts (node sets ``S``: ``x(delta+(S)) >= 1``), added as rows when ``config.lp_cuts``.
 
     Returns
     -------
@@ -110,6 +117,9 @@ def circuit_search(
     objective = cp_model.LinearExpr.weighted_sum(x, weights.tolist())
     model.minimize(objective)
     model.add(objective >= math.ceil(lp_value - _FIX_TOL))  # the LP's bound, known
+    for mask in cut_masks if config.lp_cuts and cut_masks is not None else []:
+        leaving = np.flatnonzero(mask[tails] & ~mask[heads])
+        model.add(cp_model.LinearExpr.sum([x[k] for k in leaving.tolist()]) >= 1)
     for var, hint in zip(x, on_tour[tails, heads].tolist(), strict=True):
         model.add_hint(var, hint)
 

@@ -81,9 +81,10 @@ def _cpsat_job(
     until: float,
     config: MipConfig,
 ) -> tuple[int, NDArray[np.int64] | None]:
-    """The worker's copy as one CP-SAT search (the LP's cuts are not needed: its circuit constraint cuts)."""
-    del cut_masks, config
-    return circuit_cpsat.circuit_search(costs, lp_value, rc, tour, until - _RETURN_S - time.monotonic())
+    """The worker's copy as one CP-SAT search, the LP's cuts given as rows."""
+    del config
+    seconds = until - _RETURN_S - time.monotonic()
+    return circuit_cpsat.circuit_search(costs, lp_value, rc, tour, seconds, cut_masks=cut_masks)
 
 
 def _merge(best: Best, future: Future[tuple[int, NDArray[np.int64] | None]], timeout: float) -> None:
