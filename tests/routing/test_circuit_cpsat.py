@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from retailmap.config import params_from_table
 from retailmap.errors import ConfigError
 from retailmap.routing import SolverParams, read_atsp, solve_atsp
 from retailmap.routing.solvers import circuit_cpsat, exact, greedy, lkh
@@ -129,3 +130,11 @@ def test_reports_name_the_second_copy(monkeypatch: pytest.MonkeyPatch) -> None:
     assert describe_second_copy("highs") == "HiGHS MIP rounds with presolve on"
     monkeypatch.setattr(circuit_cpsat, "available", lambda: False)
     assert describe_second_copy() == "HiGHS MIP rounds with presolve on (OR-Tools not installed)"
+
+
+def test_portfolio_second_is_read_from_the_routing_table() -> None:
+    """``[routing] portfolio_second`` sets the second copy like every other solver key; a number is refused."""
+    assert params_from_table(SolverParams, {"portfolio_second": "highs"}).portfolio_second == "highs"
+    assert SolverParams().portfolio_second == "cpsat"
+    with pytest.raises(ConfigError, match="portfolio_second"):
+        params_from_table(SolverParams, {"portfolio_second": 2})
