@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
+from shapely.geometry import Polygon
 
 from ..errors import NoShelvesError
 from ..geometry import FloatArray
@@ -209,6 +210,19 @@ def _candidate(shape: BlobShape, from_wall: bool, dashed: bool, outlined: bool) 
     e = e1 if np.hypot(*e1) >= np.hypot(*e2) else e2
     axis = e / max(float(np.hypot(*e)), 1e-12)
     cx, cy = rect[0]
+    solidity = 1.0
+    if shape.kind == "contour":
+        poly = Polygon(shape.polygon).buffer(0)
+        hull = poly.convex_hull.area
+        solidity = float(poly.area / hull) if hull > 0 else 1.0
     return Candidate(
-        np.array([cx, cy]), axis, shape.length_m, shape.depth_m, shape.fill, from_wall, dashed, bool(outlined)
+        np.array([cx, cy]),
+        axis,
+        shape.length_m,
+        shape.depth_m,
+        shape.fill,
+        from_wall,
+        dashed,
+        bool(outlined),
+        solidity,
     )

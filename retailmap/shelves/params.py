@@ -81,19 +81,32 @@ class ShelfParams:
     rail_max_depth_m
         Classification: a blob at most this deep is a ``fixture`` (a rail, a barrier), unless it is a rack of
         joined dashes.
+    round_max_fill, round_min_solidity, round_max_aspect
+        ... a blob filling less than ``round_max_fill`` of its minimum-area rectangle (a disc fills 79 %, a
+        rectangle of cells >= 88 %) but at least ``round_min_solidity`` of its convex hull (not ragged), at
+        most ``round_max_aspect`` long for its width, is a round ``fixture`` (a round table, a column, a
+        curved desk);
     fixture_min_fill
         ... a blob filling less than this of its minimum-area rectangle is a ``fixture`` (a counter, a desk
         with a return, a curved deli counter);
     shelf_min_length_m, shelf_min_aspect
-        ... a unit shorter than this, or with length / depth below this, is a ``fixture`` (a desk, a bin, a
-        pallet, a display table, a column), unless it stands in a run of units end to end that is (bookshelves
-        in a row);
+        ... a unit shorter than this, or with length / depth below this, is a ``fixture`` in a drawn plan (a
+        desk, a bin, a pallet, a display table, a column), unless it stands in a run of units end to end that
+        is (bookshelves in a row);
+    unit_max_depth_m, unit_min_aspect
+        ... a short free-standing SLAM outline (the laser saw only its outside) is shelving when it is at most
+        ``unit_max_depth_m`` deep and at least ``unit_min_aspect`` times as long as deep: a one-sided unit, a
+        bookcase (0.3-0.6 m deep; the outline adds up to a cell a side: the real bookstore's bookcases measure
+        0.60-0.70 m), not a table, a desk or a pallet (0.7-1.2 m) nor a column (square);
+    row_gap_m, row_max_ratio
+        ... a deeper or squarish short outline is shelving only in a row with a unit that is shelving by its
+        own shape and of its size (at most ``row_max_ratio`` times longer, or shorter): axes parallel or
+        perpendicular, centres within ``run_lateral_tol_m`` of one line, at most ``row_gap_m`` apart (the
+        bookstore's square bookcases, each beside a narrow one 0.7-1.2 m away); a pallet, a table, a column
+        alone or beside a long gondola is a ``fixture``;
     small_outlines_are_shelves
-        ... except SLAM outlines (a blob seen only from outside, its inside unknown), kept as shelves even when
-        short, stubby or ragged: a laser cannot tell a 1 m bookshelf from a pallet. The default for SLAM maps:
-        off, the real bookstore's free-standing bookshelves (1-1.55 m outlines) all become fixtures; on, a store
-        with small free-standing fixtures (tables, pallets, columns) films them (``benchmarks/RESULTS.md``):
-        set it ``false`` there, or review the layer;
+        ... or keep every short SLAM outline a shelf (the rule before the cues above; a store whose small
+        shelving units stand alone sets it ``true``, or reviews the layer);
     run_gap_m, run_lateral_tol_m, run_depth_tol_m
         ... units are in one run if they point the same way (10 degrees), their facing ends are at most
         ``run_gap_m`` apart, their axes at most ``run_lateral_tol_m`` apart and their depths differ by at most
@@ -144,7 +157,14 @@ class ShelfParams:
     fixture_min_fill: float = 0.6
     shelf_min_length_m: float = 2.0
     shelf_min_aspect: float = 2.0
-    small_outlines_are_shelves: bool = True
+    unit_max_depth_m: float = 0.75
+    unit_min_aspect: float = 1.5
+    row_gap_m: float = 1.5
+    row_max_ratio: float = 2.0
+    round_max_fill: float = 0.85
+    round_min_solidity: float = 0.9
+    round_max_aspect: float = 1.5
+    small_outlines_are_shelves: bool = False
     run_gap_m: float = 0.8
     run_lateral_tol_m: float = 0.4
     run_depth_tol_m: float = 0.3
@@ -183,6 +203,7 @@ class ShelfParams:
             "run_depth_tol_m",
             "checkout_max_length_m",
             "checkout_max_gap_m",
+            "row_gap_m",
         )
         for name in non_negative:
             value = getattr(self, name)
@@ -201,6 +222,7 @@ class ShelfParams:
             "offset_m",
             "min_edge_m",
             "min_side_m",
+            "unit_max_depth_m",
         )
         for name in positive:
             value = getattr(self, name)
@@ -219,6 +241,12 @@ class ShelfParams:
         check(0 < self.joint_max_fill <= 1, f"joint_max_fill must be in (0, 1], got {self.joint_max_fill}")
         check(0 < self.joint_min_cover <= 1, f"joint_min_cover must be in (0, 1], got {self.joint_min_cover}")
         check(self.joint_max_units >= 1, f"joint_max_units must be >= 1, got {self.joint_max_units}")
+        for name in ("unit_min_aspect", "row_max_ratio", "round_max_aspect"):
+            value = getattr(self, name)
+            check(1 <= value <= 100, f"{name} must be in [1, 100], got {value}")
+        for name in ("round_max_fill", "round_min_solidity"):
+            value = getattr(self, name)
+            check(0 <= value <= 1, f"{name} must be in [0, 1], got {value}")
         check(self.checkout_min_count >= 2, f"checkout_min_count must be >= 2, got {self.checkout_min_count}")
         check(0 <= self.fixture_min_fill <= 1, f"fixture_min_fill must be in [0, 1], got {self.fixture_min_fill}")
         check(0 < self.rect_min_fill <= 1, f"rect_min_fill must be in (0, 1], got {self.rect_min_fill}")

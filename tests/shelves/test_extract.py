@@ -105,10 +105,14 @@ def _poses(path):
 
 
 def test_bookstore_bookshelves_found(shared_data):
-    """aws_bookstore: 14-16 shelves; each free-standing bookshelf (A, C) lies in or within 0.3 m of a shelf."""
+    """aws_bookstore: 14-16 blobs in the layer; each free-standing bookshelf (A, C) lies in or within 0.3 m of a
+    routed shelf (the square C bookcases by their row with an A one), the round information desk is a fixture."""
     folder = shared_data / "maps/aws_bookstore"
     ex = extract_shelves(load_map(folder / "map.yaml"))
-    assert 14 <= len(ex.shelves) <= 16
+    assert 14 <= len(ex.layer) <= 16 and len(ex.shelves) >= 12
+    info = _poses(folder / "gazebo_furniture_poses.txt")["InfoDesk_01_001"]
+    (desk,) = [f for f in ex.fixtures if Polygon(f.polygon).contains(Point(*info))]
+    assert desk.reason.startswith("round"), desk.reason
     polys = [Polygon(s.polygon) for s in ex.shelves]
     poses = _poses(folder / "gazebo_furniture_poses.txt")
     books = {k: v for k, v in poses.items() if k.startswith(("BookshelfA", "BookshelfC"))}
@@ -119,7 +123,8 @@ def test_bookstore_bookshelves_found(shared_data):
 
 
 def test_nav2_racks_are_separate(shared_data):
-    """nav2_warehouse: the big racks, the three racks standing end to end and the box are each their own shelf."""
+    """nav2_warehouse: the big racks, the three racks standing end to end and the box are each their own blob;
+    the box (1.2 x 0.9 m, standing alone: the world's pallet box at (-4, 12)) is a fixture, the racks shelves."""
     g = load_map(shared_data / "maps/nav2_warehouse/warehouse.yaml")
     ex = extract_shelves(g)
     assert 15 <= len(ex.shelves) <= 30
@@ -135,7 +140,7 @@ def test_nav2_racks_are_separate(shared_data):
         (616, 155),
         (437, 371),
     ]
-    polys = [Polygon(s.polygon) for s in ex.shelves]
+    polys = [Polygon(s.polygon) for s in ex.layer]
     hits = []
     for rc in centres:
         p = Point(*g.frame.cell_to_world([rc[0]], [rc[1]])[0])
@@ -143,6 +148,8 @@ def test_nav2_racks_are_separate(shared_data):
         assert len(inside) == 1, f"rack at cell {rc} in shelves {inside}"
         hits.append(inside[0])
     assert len(set(hits)) == len(centres)
+    kinds = [ex.layer[i].kind for i in hits]
+    assert kinds[:-1] == ["shelf"] * (len(centres) - 1) and kinds[-1] == "fixture", kinds
 
 
 def _warehouse_yaml(tmp_path, shared_data, image):
@@ -158,12 +165,13 @@ def _warehouse_yaml(tmp_path, shared_data, image):
 
 @pytest.mark.parametrize("image", ["map.pgm", "map_rotated.pgm"])
 def test_small_warehouse_dashed_racks(tmp_path, shared_data, image):
-    """aws_small_warehouse_005: the two dashed rack rows become long thin shelves, in the tilted map too."""
+    """aws_small_warehouse_005: the two dashed rack rows become long thin shelves, in the tilted map too; the
+    boxes, bins and clutter piles (1.2-2.2 m outlines 0.8-2 m deep) stay in the layer."""
     ex = extract_shelves(load_map(_warehouse_yaml(tmp_path, shared_data, image)))
     racks = [s for s in ex.shelves if _length(s) >= 5.0 and _depth(s) <= 0.4 and not s.against_wall]
     assert len(racks) >= 2
     assert ex.dash_joins >= 8
-    assert 8 <= len(ex.shelves) <= 20
+    assert 8 <= len(ex.layer) <= 20 and len(ex.shelves) >= 4
 
 
 def test_small_warehouse_shipped_yaml_reads_the_png(shared_data):
@@ -172,7 +180,12 @@ def test_small_warehouse_shipped_yaml_reads_the_png(shared_data):
     assert (g.frame.width, g.frame.height) == (286, 423)
     ex = extract_shelves(g)
     racks = [s for s in ex.shelves if _length(s) >= 5.0 and _depth(s) <= 0.4]
-    assert len(racks) >= 1 and 8 <= len(ex.shelves) <= 20
+    assert len(racks) >= 1 and 8 <= len(ex.layer) <= 20
+    # a trash can, a clutter pile (round) and a pallet of boxes, at their poses in the world file
+    # (aws-robomaker-small-warehouse-world, worlds/no_roof_small_warehouse.world): fixtures, not filmed
+    for x, y in ((-1.592, 7.715), (-1.491, 5.222), (-1.574, 2.302)):
+        (blob,) = [b for b in ex.layer if Polygon(b.polygon).distance(Point(x, y)) <= 0.3]
+        assert blob.kind == "fixture", blob.reason
 
 
 def _rect_sides(s):

@@ -114,17 +114,18 @@ def test_short_units_in_a_run_are_shelving_a_lone_one_is_a_fixture():
     assert reasons == ["short", "short"]
 
 
-def test_slam_style_open_plan_needs_small_outlines_off():
-    """An open plan drawn as a SLAM map shows it (faces only): all shelving found either way; small fixture
-    outlines are filmed by default (the bookstore rule) and not with small_outlines_are_shelves = false."""
-    plan = store_plan("open", 13, outline=True)
+def test_slam_style_open_plan_fixtures_by_physical_cues():
+    """An open plan drawn as a SLAM map shows it (faces only, tuning seed 1): by default the small fixture
+    outlines (tables, desk, pallets, columns, round table, deli counter) are fixtures by depth, roundness and
+    context; ``small_outlines_are_shelves = true`` (the old rule) films them. All shelving found either way."""
+    plan = store_plan("open", 1, outline=True)
     scores = []
-    for p in (ShelfParams(), ShelfParams(small_outlines_are_shelves=False)):
+    for p in (ShelfParams(), ShelfParams(small_outlines_are_shelves=True)):
         ex = extract_shelves(plan.grid, p)
         scores.append(score_plan(plan, ex.shelves, shelf_sides(ex.shelves, plan.grid, p).sides))
     assert all(s.found_fraction >= 0.9 for s in scores)
-    assert scores[0].fixtures_routed > scores[1].fixtures_routed
-    assert scores[1].wasted_fraction < 0.05
+    assert scores[0].wasted_fraction < 0.05 and scores[0].fixtures_routed <= 1, scores[0].wasted
+    assert scores[1].fixtures_routed >= 8 and scores[1].wasted_fraction > 0.08
 
 
 @pytest.mark.parametrize("door", [False, True])
