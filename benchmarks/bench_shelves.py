@@ -6,9 +6,10 @@ sections ``## Shelf extraction on real maps`` and ``## Shelves on store plans wi
 
 The plan families (:mod:`retailmap.sim.plans`): ``walled`` (walls, wall shelving drawn as a thickened wall,
 joined gondolas) and ``open`` (no walls, narrow aisles, fixtures that are not shelving). Seeds 0-3 at 0.05 m,
-drawn and SLAM-style, were looked at while the rules were written ("tuned"); seeds 10-19, and the same families
-turned by 4 degrees, at 0.1 m or drawn as a SLAM map shows them (every solid an occupied outline around
-unknown), were not ("held out").
+drawn and SLAM-style, were looked at while the rules were written ("tuned"), and seeds 0-9 of the SLAM-style
+open family at 0.05 m, 0.1 m and turned 4 degrees while the SLAM outline rules were (the cue table is measured
+on them); seeds 10-19, and the same families turned by 4 degrees, at 0.1 m or drawn as a SLAM map shows them
+(every solid an occupied outline around unknown), were not ("held out").
 Goal: >= 90 % of shelving units found at IoU >= 0.5, < 5 % of filmed length on non-shelving, worst case per
 group.
 """
@@ -35,7 +36,8 @@ from retailmap.render import render_shelves, save_image  # noqa: E402
 from retailmap.render.route import render_route  # noqa: E402
 from retailmap.routing.plan import plan_route  # noqa: E402
 from retailmap.routing.solvers.base import SolverParams  # noqa: E402
-from retailmap.shelves import ShelfParams, extract_shelves, shelf_sides  # noqa: E402
+from retailmap.shelves import ShelfExtraction, ShelfParams, extract_shelves, shelf_sides  # noqa: E402
+from retailmap.shelves.classify import Candidate  # noqa: E402
 from retailmap.sim.plan_score import score_plan  # noqa: E402
 from retailmap.sim.plans import store_plan  # noqa: E402
 
@@ -43,12 +45,39 @@ DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", ROOT.parent / "shared" / "da
 SECTION = "Shelf extraction on real maps"
 PLAN_SECTION = "Shelves on store plans with known answers"
 REPEATS = 5
+#: The rule before the SLAM outline cues: every short free-standing SLAM outline a shelf, no round rule.
+OLD_RULE = ShelfParams(small_outlines_are_shelves=True, round_max_fill=0.0)
+#: Objects of the real maps' simulation worlds near blobs the outline rules judge (name, x, y in the map frame),
+#: from the worlds' files: nav2_minimal_turtlebot_simulation nav2_minimal_tb4_sim/worlds/warehouse.sdf and
+#: aws-robomaker-small-warehouse-world worlds/no_roof_small_warehouse.world (the shipped yaml's frame).
+WORLD_OBJECTS = {
+    "nav2_warehouse": [
+        ("pallet_box_0", -4.0, 12.0),
+        ("shelf_0", -10.0, 21.5),
+        ("shelf_1", -7.0, 23.6),
+        ("shelf_2", -4.0, 21.5),
+        ("Jersey barrier_0", -10.4, 14.75),
+        ("Jersey barrier_1", -10.4, 10.5),
+        ("Jersey barrier_2", -10.4, 6.5),
+        ("Jersey barrier_3", -12.85, 4.85),
+    ],
+    "aws_small_warehouse_005_rotated_png": [
+        ("TrashCanC_01_002", -1.592, 7.715),
+        ("ClutteringA_01_018", -1.491, 5.222),
+        ("ClutteringC_01_031", -1.574, 2.302),
+        ("Bucket_01_021", -1.832, -6.375),
+        ("ClutteringD_01_005", -1.635, -7.812),
+        ("ClutteringC_01_027", 3.325, 3.822),
+    ],
+}
 #: (group, family, seeds, resolution m, rotation deg, SLAM-style outlines, ShelfParams)
 PLAN_GROUPS = [
     ("tuned", "walled", range(0, 4), 0.05, 0.0, False, ShelfParams()),
     ("tuned", "open", range(0, 4), 0.05, 0.0, False, ShelfParams()),
     ("tuned, SLAM-style (faces only)", "walled", range(0, 4), 0.05, 0.0, True, ShelfParams()),
-    ("tuned, SLAM-style (faces only)", "open", range(0, 4), 0.05, 0.0, True, ShelfParams()),
+    ("tuned, SLAM-style (faces only)", "open", range(0, 10), 0.05, 0.0, True, ShelfParams()),
+    ("tuned, SLAM-style, turned 4 deg", "open", range(0, 10), 0.05, 4.0, True, ShelfParams()),
+    ("tuned, SLAM-style, 0.1 m cells", "open", range(0, 10), 0.1, 0.0, True, ShelfParams()),
     ("held out", "walled", range(10, 20), 0.05, 0.0, False, ShelfParams()),
     ("held out", "open", range(10, 20), 0.05, 0.0, False, ShelfParams()),
     ("held out, turned 4 deg", "walled", range(10, 15), 0.05, 4.0, False, ShelfParams()),
@@ -62,13 +91,13 @@ PLAN_GROUPS = [
     ("held out, SLAM-style, 0.1 m cells", "walled", range(10, 15), 0.1, 0.0, True, ShelfParams()),
     ("held out, SLAM-style, 0.1 m cells", "open", range(10, 15), 0.1, 0.0, True, ShelfParams()),
     (
-        "held out, SLAM-style, small_outlines_are_shelves = false",
+        "held out, SLAM-style, small_outlines_are_shelves = true (old rule)",
         "open",
         range(10, 15),
         0.05,
         0.0,
         True,
-        ShelfParams(small_outlines_are_shelves=False),
+        OLD_RULE,
     ),
 ]
 
@@ -137,7 +166,7 @@ def main() -> None:
         ("aws_small_warehouse_005_rotated_png", DATA / "aws_small_warehouse_005/map.yaml"),
         ("aws_small_warehouse_005_rotated_pgm", _yaml_for(tmp, "aws_small_warehouse_005", "map_rotated.pgm")),
     ]
-    rows, book_rows, truth_rows = [], [], []
+    rows, book_rows, truth_rows, change_rows = [], [], [], []
     truth_found: dict[str, tuple[int, int, int, int, float]] = {}
     for name, path in maps:
         grid = load_map(path)
@@ -167,11 +196,9 @@ def main() -> None:
         )
         out = save_image(img, ROOT / "benchmarks/images" / f"shelves_{name}.png")
         print(f"{out.relative_to(ROOT)}: {out.stat().st_size // 1024} KB", file=sys.stderr)
+        change_rows += _changes(name, ex, extract_shelves(grid, OLD_RULE))
         if name == "aws_bookstore":
-            for label, params in (
-                ("default", ShelfParams()),
-                ("small_outlines_are_shelves = false", ShelfParams(small_outlines_are_shelves=False)),
-            ):
+            for label, params in (("default", ShelfParams()), ("old rule", OLD_RULE)):
                 ff, nf, wf, nw, filmed, wasted, on = _bookstore_truth(grid, params)
                 truth_rows.append(
                     f"| {label} | {ff} / {nf} | {wf} / {nw} | {100 * (ff + wf) / (nf + nw):.0f} % | {filmed:.1f} "
@@ -212,6 +239,17 @@ def main() -> None:
         "",
         *_bookstore_findings(truth_found),
         "",
+        "Every blob whose kind differs from the old rule (`small_outlines_are_shelves = true`, no round rule), "
+        "polygon by polygon (the polygons themselves are the same); 'is' names the object at that place: the "
+        "bookstore's furniture poses (within 0.5 m), the other maps' simulation worlds (`WORLD_OBJECTS` in "
+        "the script, within 0.6 m):",
+        "",
+        "| map | centre (x, y) | old rule | now | reason | is |",
+        "|---|---|---|---|---|---|",
+        *(change_rows or ["| (none) | | | | | |"]),
+        "",
+        _change_findings(change_rows),
+        "",
         "Images: `benchmarks/images/shelves_<map>.png` (blue: shelf, orange: against wall, grey: fixture, not "
         "filmed; green arrows: sides).",
         "",
@@ -223,21 +261,58 @@ def main() -> None:
     plans()
 
 
+def _known(name: str, poly: Polygon) -> str:
+    """The named object of the map's world at ``poly`` (furniture poses, ``WORLD_OBJECTS``), or ``-``."""
+    if name == "aws_bookstore":
+        objects, tol = [(n, x, y) for n, (x, y) in _furniture(("Bookshelf", "Desk", "InfoDesk")).items()], 0.5
+    else:
+        objects, tol = WORLD_OBJECTS.get(name, []), 0.6
+    near = sorted((poly.distance(Point(x, y)), n) for n, x, y in objects)
+    return near[0][1] if near and near[0][0] <= tol else "-"
+
+
+def _changes(name: str, ex: ShelfExtraction, old: ShelfExtraction) -> list[str]:
+    """Table rows: blobs of ``ex``'s layer whose kind differs from the same polygon's in ``old``."""
+    rows = []
+    before = [(Polygon(b.polygon), b.kind) for b in old.layer]
+    for b in ex.layer:
+        poly = Polygon(b.polygon)
+        kind = max(before, key=lambda q: q[0].intersection(poly).area)[1]
+        if kind != b.kind:
+            c = poly.centroid
+            rows.append(f"| {name} | ({c.x:.2f}, {c.y:.2f}) | {kind} | {b.kind} | {b.reason} | {_known(name, poly)} |")
+    return rows
+
+
+def _change_findings(rows: list[str]) -> str:
+    """One computed line on the table of changed blobs."""
+    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
+    to_fixture = sum(c[2] != "fixture" and c[3] == "fixture" for c in cells)
+    named = [c[5] for c in cells if c[5] != "-"]
+    shelving = [n for n in named if n.startswith(("Bookshelf", "shelf_"))]
+    return (
+        f"Findings: {len(rows)} blobs of the real maps change kind, {to_fixture} of them from shelving to fixture; "
+        f"{len(named)} lie at a named object of their world, {len(shelving)} of those shelving"
+        + (f" ({', '.join(shelving)})." if shelving else ": every named change is a fix.")
+        + " The two unrotated / rotated `pgm` maps of the small warehouse are in other frames than its world."
+    )
+
+
 def _bookstore_findings(truth: dict[str, tuple[int, int, int, int, float]]) -> list[str]:
     """Findings from the bookstore truth table (computed, not written by hand)."""
     ff, nf, wf, nw, waste = truth["default"]
-    ff_off, _, _, _, waste_off = truth["small_outlines_are_shelves = false"]
+    ff_old, _, _, _, waste_old = truth["old rule"]
     out = [
-        f"Findings: by default {ff} of the {nf} free-standing bookshelves are found; with "
-        f"`small_outlines_are_shelves = false` {ff_off} (they are 1-1.55 m SLAM outlines, as short as a pallet)"
-        + (", so the default for SLAM maps stays `true`." if ff > ff_off else ".")
+        f"Findings: by default {ff} of the {nf} free-standing bookshelves are found ({ff_old} with the old rule): "
+        "the narrow ones as one-sided units (<= `unit_max_depth_m` deep), the square ones, as large as a pallet, "
+        "by their row with a narrow one (`row_gap_m`, `row_max_ratio`)."
         + (
             f" {nw - wf} of the {nw} bookshelves against the walls are not found: the map shows them only as the wall "
             "line (their origins lie behind it), so nothing in the grid tells them from wall."
             if wf < nw
             else ""
         ),
-        f"{100 * waste:.0f} % of the filming ({100 * waste_off:.0f} % with the flag off) goes to routed shelves "
+        f"{100 * waste:.0f} % of the filming ({100 * waste_old:.0f} % with the old rule) goes to routed shelves "
         "without a bookshelf (the table's 'wasted on'): desks the laser sees as outlines the size of a gondola, "
         "which a grid cannot tell from shelving; a reviewer sets their `kind` to `fixture` in the shelf layer "
         "(`retailmap shelves`, then `plan --shelves`).",
@@ -247,7 +322,7 @@ def _bookstore_findings(truth: dict[str, tuple[int, int, int, int, float]]) -> l
 
 def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]) -> list[str]:
     """Findings from the worst-case table (computed, not written by hand)."""
-    held = [r for r in summary if r[0].startswith("held out") and "small_outlines" not in r[0]]
+    held = [r for r in summary if r[0].startswith("held out") and "old rule" not in r[0]]
     failed = [r for r in held if not r[2]]
     out = [
         f"Findings: {len(held) - len(failed)} of {len(held)} held-out groups (default `ShelfParams`) meet the goal"
@@ -263,18 +338,61 @@ def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]
         )
     ]
     slam_open = [r for r in held if r[1] == "open" and "SLAM" in r[0]]
-    flag_off = [r for r in summary if "small_outlines_are_shelves = false" in r[0]]
-    if slam_open and flag_off:
+    old = [r for r in summary if "old rule" in r[0]]
+    if slam_open and old:
+        on = sorted({n for r in slam_open for n in r[5]})
         out.append(
-            f"SLAM-style open plans waste up to {100 * max(r[4] for r in slam_open):.1f} % by default (worst plan of "
-            f"{len(slam_open)} groups), on fixtures the laser sees "
-            f"only from outside (small outlines kept as shelves), and {100 * flag_off[0][4]:.1f} % with "
-            "`small_outlines_are_shelves = false`; the default stays `true` because the real SLAM bookstore's "
-            "free-standing bookshelves are outlines as small as those fixtures (section 'Shelf extraction on real "
-            "maps'): a SLAM map of a store with small free-standing fixtures sets it to `false` or has its layer "
-            "reviewed."
+            f"SLAM-style open plans held out: worst plan {100 * min(r[3] for r in slam_open):.0f} % found, "
+            f"{100 * max(r[4] for r in slam_open):.1f} % wasted (of {len(slam_open)} groups"
+            + (f", on {', '.join(on)}" if on else "")
+            + f"); with the old rule (every short SLAM outline a shelf) {100 * old[0][4]:.1f} % wasted. Short "
+            "free-standing outlines are judged by depth, roundness and their row (cue table below)."
         )
     return out
+
+
+def _cue_rows() -> list[str]:
+    """The cues of short outlines per kind of object: tuning SLAM open plans 0-9 and the bookstore's furniture."""
+    seen: dict[str, list[tuple[Candidate, str, str]]] = {}
+    for seed in range(10):
+        plan = store_plan("open", seed, outline=True)
+        ex = extract_shelves(plan.grid)
+        for blob, c in zip(ex.layer, ex.candidates, strict=True):
+            hit = [o for o in plan.objects if o.polygon.buffer(0.2).contains(Point(*c.centre))]
+            what = hit[0].name.rstrip("0123456789. ").strip() if hit else "(none)"
+            seen.setdefault(f"plans: {what}", []).append((c, blob.kind, blob.reason))
+    grid = load_map(DATA / "aws_bookstore/map.yaml")
+    ex = extract_shelves(grid)
+    furniture = _furniture(("Bookshelf", "Desk", "InfoDesk"))
+    for blob, c in zip(ex.layer, ex.candidates, strict=True):
+        poly = Polygon(blob.polygon)
+        near = sorted((poly.distance(Point(x, y)), n.split("_0")[0]) for n, (x, y) in furniture.items())
+        what = near[0][1] if near and near[0][0] <= 0.3 else "(no listed model)"
+        seen.setdefault(f"aws_bookstore: {what}", []).append((c, blob.kind, blob.reason))
+    rows = []
+    for what, items in sorted(seen.items()):
+        if all(c.length_m >= 6.0 for c, _, _ in items):
+            continue  # gondolas: long, never judged by these cues
+
+        def span(values: list[float], fmt: str = ".2f") -> str:
+            lo, hi = min(values), max(values)
+            return f"{lo:{fmt}}" if f"{lo:{fmt}}" == f"{hi:{fmt}}" else f"{lo:{fmt}}-{hi:{fmt}}"
+
+        cs = [c for c, _, _ in items]
+        verdicts: dict[str, int] = {}
+        for _, kind, reason in items:
+            rule = reason.split(":")[0] if kind == "fixture" else kind
+            if kind != "fixture" and "in a row" in reason:
+                rule += " (row)"
+            elif kind != "fixture" and "one-sided" in reason:
+                rule += " (one-sided unit)"
+            verdicts[rule] = verdicts.get(rule, 0) + 1
+        rows.append(
+            f"| {what} | {len(items)} | {span([c.length_m for c in cs])} | {span([c.depth_m for c in cs])} "
+            f"| {span([c.length_m / c.depth_m for c in cs], '.1f')} | {span([c.fill for c in cs])} "
+            f"| {span([c.solidity for c in cs])} | {', '.join(f'{k} {n}' for k, n in sorted(verdicts.items()))} |"
+        )
+    return rows
 
 
 def plans() -> None:
@@ -357,6 +475,16 @@ def plans() -> None:
         *worst,
         "",
         *_plan_findings(summary),
+        "",
+        "The cues a laser sees of the short outlines (shorter than 6 m), measured on the tuning SLAM-style open "
+        "plans 0-9 at 0.05 m (by the truth object under the blob's centre) and the real bookstore (by the "
+        "furniture pose within 0.3 m); verdict: the rule that decided (`ShelfParams` defaults). A narrow "
+        "bookcase is shallow, tables, desks and pallets deeper; round tables fill ~79 % of their rectangle; the "
+        "square bookcases are as large as pallets and only their row tells them apart:",
+        "",
+        "| object | blobs | length m | depth m | aspect | fill | solidity | verdict |",
+        "|---|---|---|---|---|---|---|---|",
+        *_cue_rows(),
         "",
         "Every plan:",
         "",

@@ -86,6 +86,9 @@ class ShelfExtraction:
         Number of gaps bridged between collinear dashes.
     wall_thickness_m
         The wall thickness used for wall shelving (given or estimated).
+    candidates
+        What classification saw of each blob of :attr:`layer`, in the same order (size, fill, solidity, SLAM
+        outline or not): the cues its ``reason`` was decided on.
     """
 
     shelves: tuple[Shelf, ...]
@@ -95,6 +98,7 @@ class ShelfExtraction:
     dash_joins: int = 0
     fixtures: tuple[Shelf, ...] = ()
     wall_thickness_m: float = 0.0
+    candidates: tuple[Candidate, ...] = ()
 
     @property
     def layer(self) -> tuple[Shelf, ...]:
@@ -190,7 +194,8 @@ def extract_shelves(grid: OccupancyGrid, params: ShelfParams | None = None) -> S
         raise NoShelvesError(
             f"{grid.name}: no shelves found ({len(fixtures)} fixtures, {len(dropped)} obstacle blobs too small)"
         )
-    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins, fixtures, t_wall)
+    seen = tuple(kept[i][1] for i in routed + fixed)
+    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins, fixtures, t_wall, seen)
 
 
 def _both_long_sides_free(polygon: np.ndarray, edges: tuple[bool, ...]) -> bool:
