@@ -76,8 +76,10 @@ class ShelfParams:
         Douglas-Peucker tolerance of simplified contours.
     free_probe_m
         A point of an edge is free if most cells between half this and this far outside it are free ...
-    free_min_fraction
-        ... along at least this fraction of the edge.
+    free_min_fraction, free_min_stretch_m
+        ... along at least this fraction of the edge, or along one stretch at least ``free_min_stretch_m`` long
+        (the front unit of twin gondolas of different lengths shows its face beyond the back unit's end; the
+        side's driving line is then clipped to that stretch).
     rail_max_depth_m
         Classification: a blob at most this deep is a ``fixture`` (a rail, a barrier), unless it is a rack of
         joined dashes.
@@ -174,6 +176,7 @@ class ShelfParams:
     route_fixtures: bool = False
     free_probe_m: float = 0.3
     free_min_fraction: float = 0.5
+    free_min_stretch_m: float = 1.0
     offset_m: float = 0.61
     camera_side: CameraSide = CameraSide.RIGHT
     robot_radius_m: float = 0.25
@@ -223,6 +226,7 @@ class ShelfParams:
             "min_edge_m",
             "min_side_m",
             "unit_max_depth_m",
+            "free_min_stretch_m",
         )
         for name in positive:
             value = getattr(self, name)

@@ -96,6 +96,14 @@ def fit_polygon(
     return BlobShape(canonical(coords), "contour", fill, length_m, depth_m)
 
 
+def _longest_stretch(ok: npt.NDArray[np.bool_]) -> int:
+    """Number of steps spanned by the longest run of True in a 1-D bool array (0 for a run of one or none)."""
+    padded = np.concatenate([[False], ok, [False]]).astype(np.int8)
+    d = np.diff(padded)
+    starts, stops = np.nonzero(d == 1)[0], np.nonzero(d == -1)[0]
+    return int(max((b - a - 1 for a, b in zip(starts, stops, strict=True)), default=0))
+
+
 def free_edges(polygon: FloatArray, free: Mask, frame: GridFrame, params: ShelfParams) -> tuple[bool, ...]:
     """Whether each edge ``polygon[i] -> polygon[i + 1]`` of a CCW polygon faces free space.
 
@@ -113,8 +121,9 @@ def free_edges(polygon: FloatArray, free: Mask, frame: GridFrame, params: ShelfP
     Points along the middle 80 % of the edge are probed outward along the edge's outer normal
     ``n = (dy, -dx) / L`` at depths from ``free_probe_m / 2`` to ``free_probe_m`` (a cell apart); a point is free
     if most of its probes are on free cells (off the map is not free), and the edge is free if at least
-    ``free_min_fraction`` of its points are. Probing beyond the first half keeps a ragged SLAM outline from
-    hiding a free face, and stays short of the far side of an aisle.
+    ``free_min_fraction`` of its points are, or a run of free points spans at least ``free_min_stretch_m``
+    (part of a face exposed: the longer unit of twin gondolas). Probing beyond the first half keeps a ragged
+    SLAM outline from hiding a free face, and stays short of the far side of an aisle.
     """
     res = frame.resolution
     depths = np.arange(0.5 * params.free_probe_m, params.free_probe_m + 1e-9, res)
@@ -137,5 +146,8 @@ def free_edges(polygon: FloatArray, free: Mask, frame: GridFrame, params: ShelfP
         ok = np.zeros(len(idx), dtype=bool)
         ok[inside] = free[idx[inside, 0], idx[inside, 1]]
         point_free = ok.reshape(m, len(depths)).mean(axis=1) > 0.5
-        out.append(bool(point_free.mean() >= params.free_min_fraction))
+        out.append(
+            bool(point_free.mean() >= params.free_min_fraction)
+            or _longest_stretch(point_free) * 0.8 * length / max(1, m - 1) >= params.free_min_stretch_m
+        )
     return tuple(out)

@@ -201,3 +201,27 @@ def test_gondola_joined_to_the_wall_keeps_its_depth(slam):
     _, y0, x1, y1 = Polygon(g.polygon).bounds
     assert abs(y0 - 4.4) <= res + 1e-9 and abs(y1 - 5.6) <= res + 1e-9, (y0, y1)
     assert abs(x1 - 25.8) <= res + 1e-9
+
+
+@pytest.mark.parametrize("slam", [False, True])
+def test_twin_front_face_beyond_the_back_unit_is_filmed(slam):
+    """Twin gondolas of different lengths (8 m and 5.5 m units, 0.6 m each): the longer unit's back face is
+    exposed beyond the shorter one's end (2.5 m) and gets its own side there, clipped to that stretch; the
+    faces the two units share get none."""
+    from .plans import grid_of, outlined, paint, room
+
+    data = room(16.0, 10.0, 0.2)
+    paint(data, 2.0, 6.0, 10.0, 6.6)  # twin front
+    paint(data, 2.0, 6.6, 7.5, 7.2)  # twin back, shorter
+    grid = grid_of(outlined(data) if slam else data)
+    off = 1.0 if slam else 0.0  # outlined() adds a 1 m border
+    ex = extract_shelves(grid)
+    sides = shelf_sides(ex.shelves, grid).sides
+
+    def on_joint(y: float) -> bool:
+        return abs(y - (6.6 + off)) <= 0.15
+
+    on_step = [d for d in sides if on_joint(d.face_start[1]) and on_joint(d.face_end[1])]
+    assert len(on_step) == 1, [(d.face_start, d.face_end) for d in sides]
+    x0, x1 = sorted((on_step[0].face_start[0] - off, on_step[0].face_end[0] - off))
+    assert 7.4 <= x0 <= 8.2 and 9.8 <= x1 <= 10.1, (x0, x1)  # the exposed 7.5-10 m, less the robot's clearance
