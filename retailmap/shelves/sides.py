@@ -65,15 +65,12 @@ class SideResult:
     drivable: Mask
 
 
-def _longest_run(ok: np.ndarray) -> tuple[int, int]:
-    """``(start, stop)`` of the longest run of True in a 1-D bool array (``(0, 0)`` if none)."""
+def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
+    """``(start, stop)`` of every run of True in a 1-D bool array, longest first."""
     padded = np.concatenate([[False], ok, [False]]).astype(np.int8)
     d = np.diff(padded)
     starts, stops = np.nonzero(d == 1)[0], np.nonzero(d == -1)[0]
-    if len(starts) == 0:
-        return 0, 0
-    k = int(np.argmax(stops - starts))
-    return int(starts[k]), int(stops[k])
+    return sorted(zip(starts.tolist(), stops.tolist(), strict=True), key=lambda r: r[0] - r[1])
 
 
 def shelf_sides(shelves: Sequence[Shelf], grid: OccupancyGrid, params: ShelfParams | None = None) -> SideResult:
@@ -98,8 +95,9 @@ def shelf_sides(shelves: Sequence[Shelf], grid: OccupancyGrid, params: ShelfPara
     For a CCW edge ``p -> q`` of length ``L`` the outer normal is ``n = (dy, -dx) / L`` and the driving line runs
     from ``p + o n`` to ``q + o n``, shelf on the robot's left. A right-facing camera needs the shelf on the right,
     so the line is reversed (``q + o n -> p + o n``) and the edges are taken in reverse order: clockwise around
-    the shelf. The line is sampled every half cell; the longest run of samples on drivable cells is kept, and the
-    filmed face is its projection back onto the edge.
+    the shelf. The line is sampled every half cell; the longest run of samples on drivable cells is kept, and so
+    is every other run at least ``free_min_stretch_m`` long (a side each); the filmed face is a run's projection
+    back onto the edge.
     """
     p = params or ShelfParams()
     drivable = inflated_free_mask(grid, p.robot_radius_m, shelves)
@@ -133,30 +131,44 @@ def shelf_sides(shelves: Sequence[Shelf], grid: OccupancyGrid, params: ShelfPara
             inside = (idx[:, 0] >= 0) & (idx[:, 0] < frame.height) & (idx[:, 1] >= 0) & (idx[:, 1] < frame.width)
             ok = np.zeros(m, dtype=bool)
             ok[inside] = drivable[idx[inside, 0], idx[inside, 1]]
-            i0, i1 = _longest_run(ok)
-            kept = float(t[i1 - 1] - t[i0]) if i1 > i0 else 0.0
-            if kept < p.min_side_m:
+            runs = _runs(ok)
+            # the longest drivable stretch, and any other at least free_min_stretch_m long (a face interrupted
+            # by a unit joined to it, e.g. the bar of a T either side of its stem), in driving order
+            keep = [
+                r
+                for k, r in enumerate(runs)
+                if float(t[r[1] - 1] - t[r[0]]) >= (p.min_side_m if k == 0 else p.free_min_stretch_m)
+            ]
+            if not keep:
+                kept = float(t[runs[0][1] - 1] - t[runs[0][0]]) if runs else 0.0
                 issues.append(
                     SideIssue(shelf.id, e, "dropped", f"drivable stretch {kept:.2f} m < min_side_m {p.min_side_m} m")
                 )
                 continue
-            t0, t1 = float(t[i0]), float(t[i1 - 1])
-            if i0 > 0 or i1 < m:
-                issues.append(
-                    SideIssue(shelf.id, e, "clipped", f"{kept:.2f} of {length:.2f} m drivable at {p.offset_m} m", kept)
+            for i0, i1 in sorted(keep):
+                t0, t1 = float(t[i0]), float(t[i1 - 1])
+                if i0 > 0 or i1 < m:
+                    issues.append(
+                        SideIssue(
+                            shelf.id,
+                            e,
+                            "clipped",
+                            f"{t1 - t0:.2f} of {length:.2f} m drivable at {p.offset_m} m",
+                            t1 - t0,
+                        )
+                    )
+                face_start, face_end = a + t0 * u, a + t1 * u
+                sides.append(
+                    ShelfSide(
+                        len(sides),
+                        shelf.id,
+                        e,
+                        face_start + p.offset_m * normal,
+                        face_end + p.offset_m * normal,
+                        face_start,
+                        face_end,
+                        p.offset_m,
+                    )
                 )
-            face_start, face_end = a + t0 * u, a + t1 * u
-            sides.append(
-                ShelfSide(
-                    len(sides),
-                    shelf.id,
-                    e,
-                    face_start + p.offset_m * normal,
-                    face_end + p.offset_m * normal,
-                    face_start,
-                    face_end,
-                    p.offset_m,
-                )
-            )
     log.info("%d sides on %d shelves, %d issues", len(sides), len(shelves), len(issues))
     return SideResult(tuple(sides), tuple(issues), drivable)

@@ -96,3 +96,24 @@ def test_inflated_free_mask_distance():
     assert not m[row, 55] and m[row, 54]  # 0.25 m -> blocked, 0.30 m -> free
     assert m.sum() < grid.free.sum()
     assert inflated_free_mask(grid, 0.0).sum() == grid.free.sum()
+
+
+def test_face_interrupted_by_an_obstacle_gets_a_side_each_side_of_it():
+    """A 6 m shelf whose south face is blocked in the middle by a 0.4 m column 0.3 m off it (the driving line
+    runs into it): one side west and one east of the column on the same edge, both clipped; a 0.5 m stretch
+    left at the end (shorter than ``free_min_stretch_m``) gets none."""
+    data = room(12.0, 8.0, 0.1)
+    paint(data, 3.0, 4.0, 9.0, 5.0)  # the shelf
+    paint(data, 5.8, 3.3, 6.2, 3.7)  # a column in its south aisle
+    paint(data, 3.2, 3.3, 3.5, 3.7)  # a post near its west end
+    grid = grid_of(data)
+    shelf = Shelf(0, canonical([(3.0, 4.0), (9.0, 4.0), (9.0, 5.0), (3.0, 5.0)]), False, (True,) * 4)
+    res = shelf_sides([shelf], grid)
+    south = sorted((d for d in res.sides if d.edge == 0), key=lambda d: d.face_end[0])
+    assert len(south) == 2, [(d.face_start, d.face_end) for d in south]
+    west, east = south
+    assert 5.5 <= west.face_start[0] <= 5.7 and west.face_end[0] <= 4.3  # driven west: starts at the column
+    assert east.face_start[0] >= 8.9 and 6.3 <= east.face_end[0] <= 6.5
+    assert sum(i.action == "clipped" and i.edge == 0 for i in res.issues) == 2
+    one = shelf_sides([shelf], grid, ShelfParams(free_min_stretch_m=10.0))
+    assert len([d for d in one.sides if d.edge == 0]) == 1  # only the longest stretch
