@@ -49,3 +49,24 @@ def test_waste_charged_to_fixture_wall_duplicate_or_nothing():
     assert sc.wasted == ("duplicate", "nothing", "table", "wall")
     clean = score_plan(plan, shelves[:1], sides[:1])
     assert clean.wasted_m == 0.0 and clean.wasted == () and clean.fixtures_routed == 0
+
+
+def test_faces_filmable_and_filmed():
+    """The gondola's four faces (6 m) can all be filmed (the table 1 m off its east face leaves room for the
+    driving line, the wall 1.7 m below); one side along its south face films 2 m of them. A face against
+    another object is not counted."""
+    plan = _plan()
+    shelves = [_shelf(0, 2, 2, 4, 3)]
+    sc = score_plan(plan, shelves, [_side(0, 0, (2.0, 2.0), (4.0, 2.0))])
+    assert abs(sc.faces_m - 6.0) <= 0.1 and 2.0 <= sc.faces_filmed_m <= 2.4
+    assert abs(sc.faces_filmed_fraction - sc.faces_filmed_m / sc.faces_m) < 1e-12
+    assert score_plan(plan, shelves, []).faces_filmed_m == 0.0
+    touching = StorePlan(
+        plan.grid,
+        (*plan.objects, PlanObject("box", "fixture", box(4.0, 2.0, 4.3, 3.0))),
+        plan.walls,
+        "walled",
+        0,
+    )
+    # the east face is against the box (and the north and south faces' last stretch, within the tolerance)
+    assert 4.5 <= score_plan(touching, shelves, []).faces_m <= 5.0
