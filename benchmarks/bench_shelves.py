@@ -351,6 +351,18 @@ def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]
     return out
 
 
+def _faces_finding(worst: list[tuple[str, str, float, str]]) -> str:
+    """One computed line: the worst plan's share of filmable shelving faces filmed, held out and tuned."""
+    held = [w for w in worst if w[0].startswith("held out") and "old rule" not in w[0]]
+    low = min(held, key=lambda w: w[2]) if held else None
+    return (
+        f"Faces: on every held-out plan at least {100 * low[2]:.1f} % of the filmable shelving faces are filmed "
+        f"(worst {low[3]}, group {low[0]} {low[1]})."
+        if low
+        else ""
+    )
+
+
 def _cue_rows() -> list[str]:
     """The cues of short outlines per kind of object: tuning SLAM open plans 0-9 and the bookstore's furniture."""
     seen: dict[str, list[tuple[Candidate, str, str]]] = {}
@@ -399,8 +411,10 @@ def plans() -> None:
     """Score every plan of every group; worst case per group; overlay and route images of two held-out plans."""
     rows, worst = [], []
     summary: list[tuple[str, str, bool, float, float, list[str]]] = []
+    faces_worst: list[tuple[str, str, float, str]] = []
     for group, family, seeds, res, rot, outline, params in PLAN_GROUPS:
         found_min, waste_max, fix_routed, n_fix, times = 1.0, 0.0, 0, 0, []
+        faces_min, faces_min_plan, faces, faces_filmed = 1.0, "", 0.0, 0.0
         misses: list[str] = []
         wasted_on: set[str] = set()
         units = found = 0
@@ -415,8 +429,12 @@ def plans() -> None:
             rows.append(
                 f"| {group} | {plan.grid.name} @ {res} m | {sc.units} | {sc.found} ({100 * sc.found_fraction:.0f} %) "
                 f"| {sc.filmed_m:.0f} | {sc.wasted_m:.1f} ({100 * sc.wasted_fraction:.1f} %) "
-                f"| {sc.fixtures_routed} / {sc.fixtures} | {len(ex.fixtures)} | {times[-1] * 1000:.0f} |"
+                f"| {100 * sc.faces_filmed_fraction:.1f} % | {sc.fixtures_routed} / {sc.fixtures} | {len(ex.fixtures)} "
+                f"| {times[-1] * 1000:.0f} |"
             )
+            faces, faces_filmed = faces + sc.faces_m, faces_filmed + sc.faces_filmed_m
+            if sc.faces_filmed_fraction < faces_min:
+                faces_min, faces_min_plan = sc.faces_filmed_fraction, plan.grid.name
             found_min, waste_max = min(found_min, sc.found_fraction), max(waste_max, sc.wasted_fraction)
             units, found, filmed, wasted = (
                 units + sc.units,
@@ -429,15 +447,17 @@ def plans() -> None:
             wasted_on |= set(sc.wasted)
         ok = found_min >= 0.9 and waste_max < 0.05
         summary.append((group, family, ok, found_min, waste_max, sorted(wasted_on)))
+        faces_worst.append((group, family, faces_min, faces_min_plan))
         worst.append(
             f"| {group} | {family} | {len(seeds)} | {units} | {100 * found / units:.1f} % | {100 * found_min:.0f} % "
-            f"| {100 * wasted / max(filmed, 1e-9):.2f} % | {100 * waste_max:.1f} % | {fix_routed} / {n_fix} "
+            f"| {100 * wasted / max(filmed, 1e-9):.2f} % | {100 * waste_max:.1f} % "
+            f"| {100 * faces_filmed / max(faces, 1e-9):.1f} % | {100 * faces_min:.1f} % | {fix_routed} / {n_fix} "
             f"| {max(times) * 1000:.0f} | {'yes' if ok else 'NO'} |"
         )
         if misses or wasted_on:
             worst.append(
                 f"| | missed: {'; '.join(misses[:6]) or 'none'}{' ...' if len(misses) > 6 else ''}; "
-                f"wasted on: {', '.join(sorted(wasted_on)) or 'nothing'} | | | | | | | | | |"
+                f"wasted on: {', '.join(sorted(wasted_on)) or 'nothing'} | | | | | | | | | | | |"
             )
     images = []
     for family, seed in (("walled", 10), ("open", 10)):
@@ -467,14 +487,17 @@ def plans() -> None:
         + " Default `ShelfParams`; ms = extraction + sides of one plan (the worst column: the slowest).",
         "",
         "Worst case per group (found: true shelving units with a routed shelf at IoU >= 0.5; wasted: filmed face "
-        "length on anything that is not shelving; fixtures routed: true fixtures that get a filmed side):",
+        "length on anything that is not shelving; faces filmed: of the true shelving faces a robot can film (not "
+        "against another object or a wall, room for the driving line), the part some side films; fixtures "
+        "routed: true fixtures that get a filmed side; goal: found and wasted):",
         "",
         "| group | family | plans | units | found (all) | found (worst plan) | wasted (all) | wasted (worst plan) "
-        "| fixtures routed | ms (worst) | goal met |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| faces filmed (all) | faces filmed (worst plan) | fixtures routed | ms (worst) | goal met |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         *worst,
         "",
         *_plan_findings(summary),
+        _faces_finding(faces_worst),
         "",
         "The cues a laser sees of the short outlines (shorter than 6 m), measured on the tuning SLAM-style open "
         "plans 0-9 at 0.05 m (by the truth object under the blob's centre) and the real bookstore (by the "
@@ -488,8 +511,9 @@ def plans() -> None:
         "",
         "Every plan:",
         "",
-        "| group | plan | units | found | filmed m | wasted m | fixtures routed / true | fixtures found | ms |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| group | plan | units | found | filmed m | wasted m | faces filmed | fixtures routed / true "
+        "| fixtures found | ms |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
         "Images (a held-out plan of each family, shelves and route): " + ", ".join(images) + ".",
