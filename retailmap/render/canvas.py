@@ -98,19 +98,32 @@ class Canvas:
             )
         cv2.putText(self.image, text, org, FONT, s, colour, th, cv2.LINE_AA)
 
-    def labels(self, items: Sequence[tuple[FloatArray, str, Colour]], *, scale: float = 1.0) -> None:
+    def labels(
+        self,
+        items: Sequence[tuple[FloatArray, str, Colour]],
+        *,
+        scale: float = 1.0,
+        prefer: Sequence[tuple[float, float] | None] | None = None,
+        taken: Sequence[tuple[int, int, int, int]] = (),
+    ) -> list[tuple[int, int, int, int]]:
         """Texts at map points that never overprint each other: moved nearby on a leader line when taken.
 
-        Call before :meth:`legend` and :meth:`title` (labels stay inside the map area). See
-        :func:`retailmap.render.labels.place_labels`.
+        ``prefer`` gives, per item, the image direction to move it first (``None``: any); ``taken`` pixel boxes
+        ``(x0, y0, x1, y1)`` no label may cover (short arrows). Call before :meth:`legend` and :meth:`title`
+        (labels stay inside the map area). See :func:`retailmap.render.labels.place_labels`. Returns the boxes.
         """
         from .labels import Label, place_labels
 
         pts = [self.px(at)[0] for at, _, _ in items]
-        place_labels(
+        dirs = list(prefer) if prefer is not None else [None] * len(items)
+        return place_labels(
             self.image,
-            [Label((float(p[0]), float(p[1])), text, colour) for p, (_, text, colour) in zip(pts, items, strict=True)],
+            [
+                Label((float(p[0]), float(p[1])), text, colour, d)
+                for p, (_, text, colour), d in zip(pts, items, dirs, strict=True)
+            ],
             font_scale=self.text_scale * scale,
+            taken=taken,
         )
 
     def title(self, text: str) -> None:
