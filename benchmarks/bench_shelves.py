@@ -363,6 +363,22 @@ def _faces_finding(worst: list[tuple[str, str, float, str]]) -> str:
     )
 
 
+def _separation(seen: dict[str, list[tuple[Candidate, str, str]]], a: str, b: str) -> str:
+    """How far apart the size ranges of two kinds of object are (negative: they overlap), one phrase."""
+    if a not in seen or b not in seen:
+        return ""
+
+    def gap(key: str) -> float:
+        va = [float(getattr(c, key)) for c, _, _ in seen[a]]
+        vb = [float(getattr(c, key)) for c, _, _ in seen[b]]
+        return max(min(vb) - max(va), min(va) - max(vb))
+
+    def said(g: float) -> str:
+        return f"{g:.2f} m apart" if g > 0 else f"overlapping by {-g:.2f} m"
+
+    return f"{a} against {b}: lengths {said(gap('length_m'))}, depths {said(gap('depth_m'))}"
+
+
 def _cue_rows() -> list[str]:
     """The cues of short outlines per kind of object: tuning SLAM open plans 0-9 and the bookstore's furniture."""
     seen: dict[str, list[tuple[Candidate, str, str]]] = {}
@@ -404,6 +420,14 @@ def _cue_rows() -> list[str]:
             f"| {span([c.length_m / c.depth_m for c in cs], '.1f')} | {span([c.fill for c in cs])} "
             f"| {span([c.solidity for c in cs])} | {', '.join(f'{k} {n}' for k, n in sorted(verdicts.items()))} |"
         )
+    pairs = [
+        _separation(seen, "aws_bookstore: BookshelfC", "plans: pallet"),
+        _separation(seen, "aws_bookstore: BookshelfA", "plans: desk"),
+    ]
+    rows += [
+        "",
+        "Shape alone (the closest pairs): " + "; ".join(p for p in pairs if p) + " (a cell is 0.05 m).",
+    ]
     return rows
 
 
