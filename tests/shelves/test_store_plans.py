@@ -114,17 +114,18 @@ def test_short_units_in_a_run_are_shelving_a_lone_one_is_a_fixture():
     assert reasons == ["short", "short"]
 
 
-def test_slam_style_open_plan_needs_small_outlines_off():
-    """An open plan drawn as a SLAM map shows it (faces only): all shelving found either way; small fixture
-    outlines are filmed by default (the bookstore rule) and not with small_outlines_are_shelves = false."""
-    plan = store_plan("open", 13, outline=True)
+def test_slam_style_open_plan_fixtures_by_physical_cues():
+    """An open plan drawn as a SLAM map shows it (faces only, tuning seed 1): by default the small fixture
+    outlines (tables, desk, pallets, columns, round table, deli counter) are fixtures by depth, roundness and
+    context; ``small_outlines_are_shelves = true`` (the old rule) films them. All shelving found either way."""
+    plan = store_plan("open", 1, outline=True)
     scores = []
-    for p in (ShelfParams(), ShelfParams(small_outlines_are_shelves=False)):
+    for p in (ShelfParams(), ShelfParams(small_outlines_are_shelves=True)):
         ex = extract_shelves(plan.grid, p)
         scores.append(score_plan(plan, ex.shelves, shelf_sides(ex.shelves, plan.grid, p).sides))
     assert all(s.found_fraction >= 0.9 for s in scores)
-    assert scores[0].fixtures_routed > scores[1].fixtures_routed
-    assert scores[1].wasted_fraction < 0.05
+    assert scores[0].wasted_fraction < 0.05 and scores[0].fixtures_routed <= 1, scores[0].wasted
+    assert scores[1].fixtures_routed >= 8 and scores[1].wasted_fraction > 0.08
 
 
 @pytest.mark.parametrize("door", [False, True])
@@ -200,3 +201,27 @@ def test_gondola_joined_to_the_wall_keeps_its_depth(slam):
     _, y0, x1, y1 = Polygon(g.polygon).bounds
     assert abs(y0 - 4.4) <= res + 1e-9 and abs(y1 - 5.6) <= res + 1e-9, (y0, y1)
     assert abs(x1 - 25.8) <= res + 1e-9
+
+
+@pytest.mark.parametrize("slam", [False, True])
+def test_twin_front_face_beyond_the_back_unit_is_filmed(slam):
+    """Twin gondolas of different lengths (8 m and 5.5 m units, 0.6 m each): the longer unit's back face is
+    exposed beyond the shorter one's end (2.5 m) and gets its own side there, clipped to that stretch; the
+    faces the two units share get none."""
+    from .plans import grid_of, outlined, paint, room
+
+    data = room(16.0, 10.0, 0.2)
+    paint(data, 2.0, 6.0, 10.0, 6.6)  # twin front
+    paint(data, 2.0, 6.6, 7.5, 7.2)  # twin back, shorter
+    grid = grid_of(outlined(data) if slam else data)
+    off = 1.0 if slam else 0.0  # outlined() adds a 1 m border
+    ex = extract_shelves(grid)
+    sides = shelf_sides(ex.shelves, grid).sides
+
+    def on_joint(y: float) -> bool:
+        return abs(y - (6.6 + off)) <= 0.15
+
+    on_step = [d for d in sides if on_joint(d.face_start[1]) and on_joint(d.face_end[1])]
+    assert len(on_step) == 1, [(d.face_start, d.face_end) for d in sides]
+    x0, x1 = sorted((on_step[0].face_start[0] - off, on_step[0].face_end[0] - off))
+    assert 7.4 <= x0 <= 8.2 and 9.8 <= x1 <= 10.1, (x0, x1)  # the exposed 7.5-10 m, less the robot's clearance
