@@ -34,10 +34,11 @@ from .changes import ChangeParams, FirstSeen, NewProduct, compare, confirmed_spa
 from .confidence import ConfidenceParams
 from .diff import DepartmentChange, subtract
 from .facing_views import StoredViews
-from .gap_evidence import NotSeen, run_evidence
+from .gap_evidence import NOT_SEEN_REASONS, NotSeen, run_evidence
 from .gaps import Gap, GapTolerance, UnseenRow
 from .history import store_id
 from .moves import ProductMove
+from .phantoms import earlier_runs
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .state import replay_state, run_ids, run_records, store_sides
 
@@ -151,7 +152,8 @@ def store_changes(
     run_dir = Path(conn.execute("SELECT run_dir FROM runs WHERE id = ?", (runs[-1],)).fetchone()[0])
     levels = p.shelf_levels_m or ProjectionParams().shelf_levels_m
     stored = StoredViews(conn, runs[-1], p.views) if p.views.verify else None
-    plan, look, notes = run_evidence(run_dir, sides, levels, p.views, stored)
+    earlier = earlier_runs(conn, p.views) if p.views.verify and p.gaps.check_before else None
+    plan, look, notes = run_evidence(run_dir, sides, levels, p.views, stored, earlier)
     depts, moves, gaps, new, tol, unseen, not_seen, first = compare(prior, sides, spans, objects, p, cp, plan, look)
     seqs = {int(r[0]): int(r[1]) for r in conn.execute("SELECT id, seq FROM runs WHERE store_id = ?", (sid,))}
     segmented = {s.side_id for s in spans}
@@ -159,11 +161,12 @@ def store_changes(
     unfilmed = tuple(sorted(set(had) - segmented))
     warnings = [*notes, *(u.warning() for u in unseen), *blind_sides(conn, runs[:-1], sides)]
     if not_seen:
-        why = {r: sum(1 for n in not_seen if n.reason == r) for r in ("stocked", "hidden", "no_frames")}
+        why = {r: sum(1 for n in not_seen if n.reason == r) for r in NOT_SEEN_REASONS}
         warnings.append(
-            f"{len(not_seen)} facing(s) not recognized but not shown empty by the frames, not reported as gaps "
+            f"{len(not_seen)} facing(s) not recognized and not shown emptied by the frames, not reported as gaps "
             f"(check them): {why['stocked']} with packaging seen there, {why['hidden']} hidden or not seen whole"
             + (f", {why['no_frames']} not verifiable" if why["no_frames"] else "")
+            + (f", {why['bare_before']} bare in the run that confirmed them too" if why["bare_before"] else "")
         )
     if unfilmed:
         warnings.append(

@@ -36,6 +36,7 @@ from .gap_evidence import NotSeen, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .matching import match_objects, physical_objects, side_offsets
 from .moves import ProductMove, find_moves
+from .phantoms import detected_candidates
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import ViewParams
 
@@ -226,6 +227,8 @@ def compare(
         # and so are facings at a row's end past the run's last detection
         cands += [(x, "confirmed") for u in unseen for x in u.slots]
         cands += [(x, "confirmed") for x in ends]
+        if params.gaps.look_at_detected:  # a detection may be a phantom over bare shelf
+            cands += [(x, "detected") for x in detected_candidates(prior, matched, shift, spans, depts)]
         unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}

@@ -27,6 +27,7 @@ import logging
 import sqlite3
 from collections.abc import Callable, Sequence
 from dataclasses import asdict
+from typing import Protocol
 
 from ..upload.records import PoseTrack, Upload
 from .db import write_transaction
@@ -39,6 +40,28 @@ FacingKey = tuple[int, int, int, int, int]
 
 #: Opens the run's frames once: ``(upload, poses)``, or None when they cannot be looked at.
 FrameOpener = Callable[[], tuple[Upload, PoseTrack] | None]
+
+
+class ViewSource(Protocol):
+    """Where a run's facing views come from (:class:`StoredViews`, :class:`FreshViews`)."""
+
+    def views(self, facings: Sequence[Facing], frames: FrameOpener) -> tuple[dict[int, FacingView], bool]:
+        """The view of every facing (by ``Facing.key``) and whether every facing has one."""
+        ...
+
+
+class FreshViews:
+    """Views looked at in the frames every time (the :class:`StoredViews` interface, nothing kept)."""
+
+    def __init__(self, params: ViewParams) -> None:
+        self.params = params
+
+    def views(self, facings: Sequence[Facing], frames: FrameOpener) -> tuple[dict[int, FacingView], bool]:
+        """The facings looked at in ``frames()`` (opened only when there are facings)."""
+        opened = frames() if facings else None
+        if opened is None:
+            return {}, not facings
+        return look_at_facings(opened[0], opened[1], facings, self.params), True
 
 
 def _um(v: float) -> int:

@@ -14,7 +14,11 @@ meant to hold them, so an empty one is out of stock. Every candidate is then loo
   confirmed candidate is ``not_seen`` (reason ``no_frames``) and the report warns.
 
 Confirmed facings in rows too long to judge on detections alone
-(:class:`~retailmap.memory.gaps.UnseenRow`: the box in front of a level) are candidates too, each looked at.
+(:class:`~retailmap.memory.gaps.UnseenRow`: the box in front of a level) are candidates too, each looked at,
+and so are confirmed facings the run matched to their own product (basis ``detected``: a detection may be a
+phantom over bare shelf). A gap must have been stocked: each is checked against the frames of the run that
+confirmed its facing, and one bare there too is listed (``bare_before``), not a gap
+(:mod:`retailmap.memory.phantoms`).
 
 The facing looked at is the candidate's interval shortened by the run's gap tolerance at both ends, from the
 level's floor up to the product's height (catalog; packs stand on the shelf), so the rectangle holds only the
@@ -24,7 +28,6 @@ product's own place.
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,15 +41,16 @@ from ..planogram import PlanogramRow, read_planogram
 from ..upload.records import PoseTrack, Upload
 from .confidence import Slot, StoreState
 from .diff import DepartmentChange
-from .facing_views import StoredViews
+from .facing_views import FreshViews, StoredViews, ViewSource
 from .gaps import Gap, _covered, _in_changed, _in_spans
+from .phantoms import EarlierRuns, check_before, facing_for
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
-from .shelf_view import Facing, FacingView, ViewParams, look_at_facings, open_run_views
+from .shelf_view import Facing, FacingView, ViewParams, open_run_views
 
 log = logging.getLogger(__name__)
 
-#: Why a candidate is not a gap (:class:`NotSeen`).
-NOT_SEEN_REASONS = ("stocked", "hidden", "no_frames")
+#: Why a candidate is not a gap (:class:`NotSeen`; ``bare_before``: :mod:`retailmap.memory.phantoms`).
+NOT_SEEN_REASONS = ("stocked", "hidden", "no_frames", "bare_before")
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,23 +154,8 @@ def judge_candidates(
         not looked at again, the others are looked at in ``frames`` and stored.
     """
     return judge_facings(
-        candidates, sides, shift, tol_m, levels, heights, lambda: frames, params, stored or _NoStore(params)
+        candidates, sides, shift, tol_m, levels, heights, lambda: frames, params, stored or FreshViews(params)
     )
-
-
-class _NoStore:
-    """Views looked at in the frames every time (the :class:`StoredViews` interface, nothing kept)."""
-
-    def __init__(self, params: ViewParams) -> None:
-        self.params = params
-
-    def views(
-        self, facings: Sequence[Facing], frames: Callable[[], tuple[Upload, PoseTrack] | None]
-    ) -> tuple[dict[int, FacingView], bool]:
-        opened = frames() if facings else None
-        if opened is None:
-            return {}, not facings
-        return look_at_facings(opened[0], opened[1], facings, self.params), True
 
 
 def judge_facings(
@@ -178,19 +167,24 @@ def judge_facings(
     heights: Mapping[str, float],
     frames: Callable[[], tuple[Upload, PoseTrack] | None],
     params: ViewParams,
-    stored: StoredViews | _NoStore,
+    stored: ViewSource,
+    earlier: EarlierRuns | None = None,
+    notes: list[str] | None = None,
 ) -> tuple[list[Gap], list[NotSeen]]:
-    """:func:`judge_candidates` with the frames opened by ``frames()`` only when a facing is not in ``stored``."""
+    """:func:`judge_candidates` with the frames opened by ``frames()`` only when a facing is not in ``stored``.
+
+    Basis ``detected`` (a confirmed slot the run matched to its own product: :mod:`retailmap.memory.phantoms`)
+    is a gap only where the frames show it empty, and never listed otherwise. With ``earlier`` (the frames of
+    the store's earlier runs by run id), the gaps are checked against the run that confirmed each facing
+    (:func:`retailmap.memory.phantoms.check_before`; lines for ``notes``).
+    """
     by_id = {s.side_id: s for s in sides}
     facings: list[Facing] = []
     for i, (s, basis) in enumerate(candidates):
-        side = by_id.get(s.side_id)
-        if side is None or not 0 <= s.level < len(levels):
-            continue
-        d = shift.get(s.side_id, 0.0) if basis == "confirmed" else 0.0
-        z0, z1 = levels[s.level]
-        top = min(z1, z0 + heights.get(s.product_id, math.inf))
-        facings.append(Facing(i, side, s.start_m + d + tol_m, s.end_m + d - tol_m, z0, top))
+        d = shift.get(s.side_id, 0.0) if basis != "planogram" else 0.0
+        f = facing_for(i, s, by_id.get(s.side_id), d, tol_m, levels, heights)
+        if f is not None:
+            facings.append(f)
     views, complete = stored.views(facings, frames)
     gaps: list[Gap] = []
     unseen: list[NotSeen] = []
@@ -198,12 +192,15 @@ def judge_facings(
         v = views.get(i)
         if v is not None and v.verdict == "empty":
             gaps.append(Gap(s, basis, v))
-        elif basis == "planogram":
-            continue  # never confirmed by a run and not shown empty: nothing is known to have changed there
+        elif basis in ("planogram", "detected"):
+            continue  # not shown empty: nothing is known to have changed there (or the run saw it)
         elif v is None:
             unseen.append(NotSeen(s, basis, "hidden" if complete else "no_frames", None))
         else:
             unseen.append(NotSeen(s, basis, "stocked" if v.verdict == "stocked" else "hidden", v))
+    if earlier is not None:
+        gaps, phantoms = check_before(gaps, sides, tol_m, levels, heights, earlier, [] if notes is None else notes)
+        unseen += [NotSeen(ph.gap.slot, ph.gap.basis, "bare_before", ph.gap.view) for ph in phantoms]
     return gaps, unseen
 
 
@@ -254,6 +251,7 @@ def run_evidence(
     levels: Sequence[tuple[float, float]],
     views: ViewParams,
     stored: StoredViews | None = None,
+    earlier: EarlierRuns | None = None,
 ) -> tuple[
     list[tuple[PlanogramRow, SideRecord, float, float]],
     Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[NotSeen]]] | None,
@@ -264,7 +262,8 @@ def run_evidence(
     The judge is None with ``views.verify`` false (gaps on detections alone). It takes the facings' views from
     ``stored`` where it has them and opens the run's upload only for the others (then stored); without the
     upload those are listed as ``no_frames`` and a note (appended to the returned list when the judge runs)
-    says so.
+    says so. With ``earlier`` the gaps are checked against the runs that confirmed their facings
+    (:mod:`retailmap.memory.phantoms`).
     """
     inputs = run_inputs(run_dir)
     plan, heights, notes = plan_and_heights(inputs.get("catalog"), sides)
@@ -284,6 +283,7 @@ def run_evidence(
     def look(
         cands: list[tuple[Slot, str]], shift: Mapping[int, float], tol_m: float
     ) -> tuple[list[Gap], list[NotSeen]]:
-        return judge_facings(cands, sides, shift, tol_m, levels, heights, frames, views, stored or _NoStore(views))
+        return judge_facings(cands, sides, shift, tol_m, levels, heights, frames, views, stored or FreshViews(views),
+                             earlier, notes)  # fmt: skip
 
     return plan, look, notes

@@ -67,6 +67,10 @@ class GapParams:
     neighbour_m
         A gap on detections alone needs a product seen on its level within this distance of each end (or its
         row's end there); without one the facings are end-of-row candidates the run's frames judge.
+    look_at_detected
+        With frames, also look at the confirmed facings the run detected (:mod:`retailmap.memory.phantoms`).
+    check_before
+        With frames, a gap needs its facing not bare in the run that confirmed it (the same module).
     """
 
     noise_sigmas: float = 3.0
@@ -75,6 +79,8 @@ class GapParams:
     edge_margin_m: float = 0.05
     max_missing_facings: int = 2
     neighbour_m: float = 0.3
+    look_at_detected: bool = True
+    check_before: bool = True
 
     def __post_init__(self) -> None:
         check(self.noise_sigmas > 0, "noise_sigmas must be > 0")
@@ -89,8 +95,9 @@ class GapParams:
 class Gap:
     """An empty facing: ``slot`` (its product expected there) not seen by the latest run.
 
-    ``basis`` is ``confirmed`` (a slot of the confirmed state) or ``planogram`` (a planned facing no run
-    confirmed; its interval is in the latest run's frame); ``view`` what the run's frames showed there
+    ``basis`` is ``confirmed`` (a slot of the confirmed state), ``detected`` (one the run detected, its
+    frames showing the shelf back: :mod:`retailmap.memory.phantoms`) or ``planogram`` (a planned facing no
+    run confirmed; its interval is in the latest run's frame); ``view`` what the run's frames showed there
     (:mod:`retailmap.memory.gap_evidence`; None for a candidate not looked at).
     """
 

@@ -74,13 +74,15 @@ def test_side_never_segmented_is_first_seen_and_confirmed_stretch_not_filmed_is_
 
 
 def _look_all(verdict: str) -> object:
-    """A judge that finds every candidate ``verdict`` (``empty`` or ``stocked``), recording what it was asked."""
-    asked: list[Slot] = []
+    """A judge that finds every candidate ``verdict`` (``empty`` or ``stocked``), recording what it was asked;
+    facings the run detected (basis ``detected``) it finds stocked, as the frames of a real pack are."""
+    asked: list[tuple[Slot, str]] = []
 
     def look(
         cands: list[tuple[Slot, str]], _shift: Mapping[int, float], _tol: float
     ) -> tuple[list[Gap], list[NotSeen]]:
-        asked.extend(s for s, _b in cands)
+        asked.extend(cands)
+        cands = [(s, b) for s, b in cands if b != "detected"]  # seen and stocked: neither gap nor listed
         if verdict == "empty":
             return [Gap(s, b) for s, b in cands], []
         return [], [NotSeen(s, b, "stocked", None) for s, b in cands]
@@ -105,6 +107,9 @@ def test_facings_at_a_rows_end_are_judged_by_the_frames() -> None:
     _d, _m, gaps, _n, _t, unseen, not_seen, _f = compare(prior, SIDES, spans, latest, params, cp, look=look)  # type: ignore[arg-type]
     ends = sorted(round(g.slot.start_m, 2) for g in gaps if g.slot.level == 1)
     assert ends == [0.6, 0.7, 0.8] and not_seen == [] and unseen == []
+    # every facing the run detected is looked at too (a detection may be a phantom over bare shelf)
+    detected = sorted((s.level, round(s.start_m, 2)) for s, b in look.asked if b == "detected")  # type: ignore[attr-defined]
+    assert detected == sorted((o.level, round(o.start_m, 2)) for o in latest)
     look = _look_all("stocked")
     _d, _m, gaps, _n, _t, _u, not_seen, _f = compare(prior, SIDES, spans, latest, params, cp, look=look)  # type: ignore[arg-type]
     assert gaps == [] and sorted(round(n.slot.start_m, 2) for n in not_seen if n.slot.level == 1) == [0.6, 0.7, 0.8]

@@ -39,24 +39,27 @@ def _pack(rng: np.random.Generator) -> np.ndarray:
     return np.clip(img + rng.normal(0, 3, img.shape), 0, 255).astype(np.uint8)
 
 
-def _render(cam: CameraModel, pose: Pose2D, rng: np.random.Generator) -> np.ndarray:
-    """The shelf back (dark grey, sensor noise) with the pack pasted on its place."""
+def _render(
+    cam: CameraModel, pose: Pose2D, rng: np.random.Generator, packs: tuple[tuple[float, float], ...]
+) -> np.ndarray:
+    """The shelf back (dark grey, sensor noise) with a pack pasted on each place of ``packs``."""
     img = np.clip(rng.normal(55, 3, (cam.height, cam.width, 3)), 0, 255).astype(np.uint8)
-    a, b = STOCKED
-    pa, pb = SIDE.point(a), SIDE.point(b)
-    quad = np.array([[*pa, Z[1]], [*pb, Z[1]], [*pb, Z[0]], [*pa, Z[0]]])  # top-left, top-right, ...
-    px, _ = project_points(cam, pose, quad)
-    if np.all(np.isfinite(px)):
-        src = np.float32([[0, 0], [199, 0], [199, 199], [0, 199]])
-        h = cv2.getPerspectiveTransform(src, px.astype(np.float32))
-        pack = cv2.warpPerspective(_pack(rng), h, (cam.width, cam.height))
-        mask = cv2.warpPerspective(np.full((200, 200), 255, np.uint8), h, (cam.width, cam.height)) > 0
-        img[mask] = pack[mask]
+    for a, b in packs:
+        pa, pb = SIDE.point(a), SIDE.point(b)
+        quad = np.array([[*pa, Z[1]], [*pb, Z[1]], [*pb, Z[0]], [*pa, Z[0]]])  # top-left, top-right, ...
+        px, _ = project_points(cam, pose, quad)
+        if np.all(np.isfinite(px)):
+            src = np.float32([[0, 0], [199, 0], [199, 199], [0, 199]])
+            h = cv2.getPerspectiveTransform(src, px.astype(np.float32))
+            pack = cv2.warpPerspective(_pack(rng), h, (cam.width, cam.height))
+            mask = cv2.warpPerspective(np.full((200, 200), 255, np.uint8), h, (cam.width, cam.height)) > 0
+            img[mask] = pack[mask]
     return img
 
 
-def _upload(n: int = 40) -> Upload:
-    """A drive along the face, one frame every 0.075 m, and half-degree laser scans (a box in front of HIDDEN)."""
+def _upload(n: int = 40, packs: tuple[tuple[float, float], ...] = (STOCKED,)) -> Upload:
+    """A drive along the face, one frame every 0.075 m, and half-degree laser scans (a box in front of HIDDEN);
+    a pack stands on each place of ``packs``."""
     cam = CameraModel()
     stamps = np.arange(n, dtype=np.float64) * 0.25
     xs = 3.2 - 0.075 * np.arange(n)
@@ -79,7 +82,7 @@ def _upload(n: int = 40) -> Upload:
                 ranges[i, j] = t
     scans = ScanSet(stamps, angles, ranges, 0.05, 20.0)
     rng = np.random.default_rng(7)
-    images = [_render(cam, Pose2D(*p), rng) for p in poses]
+    images = [_render(cam, Pose2D(*p), rng, packs) for p in poses]
 
     def frames() -> Iterator[Frame]:
         return (Frame(i, float(stamps[i]), images[i]) for i in range(n))
