@@ -81,11 +81,16 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
         ]  # fmt: skip
         if check:
             ev = check[0]["evidence"] or {}
+            where = f"truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m"
+            head = f"{e['product_id']} ({where}): listed not seen"
+            if check[0]["reason"] == "hidden" and not ev.get("frames_in_view"):
+                out.append(f"{head}, {_never_in_view(truth, latest, e['position'])}")
+                continue
             what = {"hidden": "hidden from the camera (clear views", "stocked": "print seen there (edge share",
-                    "no_frames": "no frames to look at ("}[check[0]["reason"]]  # fmt: skip
+                    "no_frames": "no frames to look at (",
+                    "bare_before": "bare in the confirming run too (edge share"}[check[0]["reason"]]  # fmt: skip
             val = ev.get("clear_views", 0) if check[0]["reason"] == "hidden" else ev.get("edge_fraction")
-            out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): "
-                       f"listed not seen, {what} {val}, in view {ev.get('frames_in_view', 0)})")  # fmt: skip
+            out.append(f"{head}, {what} {val}, in view {ev.get('frames_in_view', 0)})")
             continue
         seen = [
             o for o in _objects_near(base, e["position"], int(e["level"]), half + 0.1) if o["label"] == e["product_id"]
@@ -103,6 +108,27 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
             why = _outside_extent(here, latest) or "missed by the gap rules"
         out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
     return out
+
+
+def _never_in_view(truth: Path, latest: Path, pos: list[float]) -> str:
+    """Why a facing was in view of no frame within the view limits: the camera's closest approach to it over
+    the latest run's frames (processed poses) and, if the box stands within 1 m of it, how far."""
+    import numpy as np
+
+    from retailmap.memory.gap_evidence import run_inputs
+    from retailmap.memory.shelf_view import ViewParams, read_processed_poses
+    from retailmap.upload.any_upload import read_upload
+
+    upload = read_upload(run_inputs(latest)["upload"])
+    poses = read_processed_poses(latest / "poses.csv")
+    at = [p for t in upload.frame_stamps if (p := poses.interpolate(float(t))) is not None]
+    near = min(float(np.hypot(*(np.asarray(pos) - upload.camera.optical_in_map(p)[1][:2]))) for p in at)
+    why = f"never in view within {ViewParams().max_view_m:g} m (the camera came no closer than {near:.2f} m"
+    box = json.loads(truth.read_text()).get("obstacle")
+    if box and math.hypot(box["center"][0] - pos[0], box["center"][1] - pos[1]) <= 1.0:
+        d = math.hypot(box["center"][0] - pos[0], box["center"][1] - pos[1])
+        why += f": the robot drove round the box, its centre {d:.2f} m from the facing"
+    return why + ")"
 
 
 def false_gaps(truth: Path, changes: Path, latest: Path) -> list[str]:

@@ -11,8 +11,9 @@ sentences and every mark can be looked up:
   double-headed line and one number); a possible move (not confirmed): a thin grey dashed arrow and a number
   in the panel's "check" list; a new or unknown product: a hollow teal circle; not filmed: a dark band; filmed
   but not seen (a row of facings hidden, e.g. by the box, or a facing not shown empty): a light dark band and
-  a number, one for all such items of a side within half a metre of each other (:func:`not_seen_groups`:
-  the facings are listed under the number), so a short side with several to check is not a heap of labels;
+  a number, one for all such items of a side within half a metre of each other
+  (:func:`~retailmap.memory.change_groups.not_seen_groups`: the facings are listed under the number), so a
+  short side with several to check is not a heap of labels;
   first seen (no earlier run confirmed it, not a change): a thin pale band in front of the face, no number,
   one panel line with the count.
 """
@@ -20,7 +21,6 @@ sentences and every mark can be looked up:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import cv2
 import numpy as np
@@ -29,6 +29,7 @@ from ..maps import OccupancyGrid
 from ..render.canvas import FONT, Canvas, Colour, Image, choose_scale
 from ..render.labels import Label, place_labels
 from .change_files import ChangesDocument
+from .change_groups import department_groups, exchange_pairs, group_text, not_seen_groups, not_seen_text, place_text
 from .run_docs import SideRecord
 
 GAP_BGR: Colour = (0, 0, 220)
@@ -51,99 +52,6 @@ def _band(side: SideRecord, start_m: float, end_m: float, depth_m: float) -> tup
     n = _aisle(side)
     a, b = np.array(side.point(start_m)), np.array(side.point(end_m))
     return np.array([a + n * 0.05, b + n * 0.05, b + n * depth_m, a + n * depth_m]), n
-
-
-def department_groups(doc: ChangesDocument) -> list[dict[str, Any]]:
-    """Department changes that overlap on one side, as one item each: ``side_id, start_m, end_m, gained, lost``.
-
-    ``gained`` / ``lost`` are the changes of the group that gained / lost shelf there (a swap of two departments
-    is one group with one of each).
-    """
-    out: list[dict[str, Any]] = []
-    by_side: dict[int, list[dict[str, Any]]] = {}
-    for d in doc["departments"]:
-        by_side.setdefault(d["side_id"], []).append(d)
-    for side, items in sorted(by_side.items()):
-        items.sort(key=lambda d: (d["start_m"], d["end_m"]))
-        groups: list[list[dict[str, Any]]] = []
-        for d in items:
-            if groups and d["start_m"] < max(g["end_m"] for g in groups[-1]) - 0.05:
-                groups[-1].append(d)
-            else:
-                groups.append([d])
-        for g in groups:
-            out.append(
-                {
-                    "side_id": side,
-                    "start_m": min(d["start_m"] for d in g),
-                    "end_m": max(d["end_m"] for d in g),
-                    "gained": [d for d in g if d["gained_m"] > 0],
-                    "lost": [d for d in g if d["lost_m"] > 0 and d["gained_m"] <= 0],
-                }
-            )
-    return out
-
-
-def not_seen_groups(items: Sequence[dict[str, Any]], join_m: float = 0.5) -> list[dict[str, Any]]:
-    """``not_seen`` items of one side lying within ``join_m`` of each other, as one mark each.
-
-    Returns ``side_id, start_m, end_m, items`` per group (items by level, then start): a short side with
-    several facings to check gets one band and one number on the map, the facings listed under it.
-    """
-    out: list[dict[str, Any]] = []
-    for u in sorted(items, key=lambda u: (u["side_id"], u["start_m"], u["end_m"])):
-        g = out[-1] if out else None
-        if g is not None and g["side_id"] == u["side_id"] and u["start_m"] <= g["end_m"] + join_m:
-            g["end_m"] = max(g["end_m"], u["end_m"])
-            g["items"].append(u)
-        else:
-            out.append({"side_id": u["side_id"], "start_m": u["start_m"], "end_m": u["end_m"], "items": [u]})
-    for g in out:
-        g["items"].sort(key=lambda u: (u["level"], u["start_m"]))
-    return out
-
-
-def _not_seen_text(u: dict[str, Any]) -> str:
-    return f"level {u['level']}, {u['start_m']:.2f}-{u['end_m']:.2f} m: " + (
-        f"{u['name']} ({u['reason']})" if "reason" in u else f"{u['facings']} facings"
-    )
-
-
-def _group_text(g: dict[str, Any]) -> str:
-    where = f"side {g['side_id']}, {g['start_m']:.1f}-{g['end_m']:.1f} m"
-    gained = ", ".join(f"{d['department_name']} ({d['change_m']:+.1f} m)" for d in g["gained"])
-    lost = ", ".join(f"{d['department_name']} ({d['change_m']:+.1f} m)" for d in g["lost"])
-    if gained and lost:
-        return f"{where}: {gained} replaces {lost}"
-    d = (g["gained"] or g["lost"])[0]
-    return f"{where}: {d['department_name']} {d['kind']} ({d['change_m']:+.1f} m)"
-
-
-def _place_text(p: dict[str, Any]) -> str:
-    return f"side {p['side_id']} level {p['level']} at {p['start_m']:.2f} m"
-
-
-def _pairs(moves: Sequence[dict[str, Any]]) -> list[tuple[dict[str, Any], dict[str, Any] | None]]:
-    """Moves with their exchange partner (the product it replaced, moved to where it was), each pair once."""
-    out: list[tuple[dict[str, Any], dict[str, Any] | None]] = []
-    done: set[int] = set()
-    for i, m in enumerate(moves):
-        if i in done:
-            continue
-        j = next(
-            (
-                j
-                for j, n in enumerate(moves)
-                if j > i and j not in done
-                and n["product_id"] == m["replaced_product_id"] and n["replaced_product_id"] == m["product_id"]
-            ),
-            None,
-        )  # fmt: skip
-        done.add(i)
-        if j is not None:
-            done.add(j)
-        out.append((m, None if j is None else moves[j]))
-    return out
 
 
 def _dashed(canvas: Canvas, a: np.ndarray, b: np.ndarray, colour: Colour, dash_m: float = 0.1) -> None:
@@ -218,7 +126,7 @@ def render_change_map(
         if fill is not None:
             canvas.polygon(quad, fill, fill_alpha=0.9, thickness=0)
         canvas.polygon(quad, edge, thickness=4)
-        item((quad[2] + quad[3]) / 2, fill or edge, _group_text(g), n, beside_m=0.12)
+        item((quad[2] + quad[3]) / 2, fill or edge, group_text(g), n, beside_m=0.12)
     if doc["gaps"]:
         panel.append((f"Out of stock: {len(doc['gaps'])} facing(s)", None, True))
     for gap in doc["gaps"]:
@@ -228,8 +136,8 @@ def render_change_map(
         canvas.polyline(np.array([c + np.array([-r, r]), c + np.array([r, -r])]), GAP_BGR, thickness=3)
         away = _aisle(by_id[gap["side_id"]]) if gap["side_id"] in by_id else np.zeros(2)
         name = gap.get("name", gap["expected_product_id"])
-        item(c, GAP_BGR, f"{name} out of stock, {_place_text(gap)}", away)
-    moves = _pairs(doc["products_moved"])
+        item(c, GAP_BGR, f"{name} out of stock, {place_text(gap)}", away)
+    moves = exchange_pairs(doc["products_moved"])
     if moves:
         panel.append((f"Products moved: {len(doc['products_moved'])} (confirmed)", None, True))
     for m, other in moves:
@@ -243,11 +151,9 @@ def render_change_map(
             canvas.polygon(_square(end, 0.06), MOVE_BGR, fill_alpha=1.0, thickness=1)
         away = _aisle(by_id[m["side_id"]]) if m["side_id"] in by_id else np.zeros(2)
         if other is not None:
-            text = f"{m['name']} and {other['name']} exchanged ({_place_text(m)} / {_place_text(other)})"
+            text = f"{m['name']} and {other['name']} exchanged ({place_text(m)} / {place_text(other)})"
         else:
-            text = f"{m['name']} now {_place_text(m)}" + (
-                "" if m["from"] is None else f", was {_place_text(m['from'])}"
-            )
+            text = f"{m['name']} now {place_text(m)}" + ("" if m["from"] is None else f", was {place_text(m['from'])}")
         item(to, MOVE_BGR, text, away)
     if doc["possible_moves"]:
         panel.append((f"Possible moves, not confirmed (check): {len(doc['possible_moves'])}", None, True))
@@ -256,9 +162,9 @@ def render_change_map(
         if m["from"] is not None:
             _dashed(canvas, np.array(m["from"]["position"]), to, POSSIBLE_BGR)
         away = _aisle(by_id[m["side_id"]]) if m["side_id"] in by_id else np.zeros(2)
-        was = "" if m["from"] is None else f", had been {_place_text(m['from'])}"
+        was = "" if m["from"] is None else f", had been {place_text(m['from'])}"
         why = " (its old place is empty)" if m["evidence"] == "emptied" else ""
-        text = f"{m['name']}? read instead of {m['replaced_product_id']}, {_place_text(m)}{was}{why}"
+        text = f"{m['name']}? read instead of {m['replaced_product_id']}, {place_text(m)}{was}{why}"
         item(to, POSSIBLE_BGR, text, away)
     if doc["new_products"]:
         panel.append((f"New / unknown products: {len(doc['new_products'])}", None, True))
@@ -268,7 +174,7 @@ def render_change_map(
         cv2.circle(canvas.image, (int(c[0]), int(c[1])), radius, NEW_BGR, 3, cv2.LINE_AA)
         away = _aisle(by_id[p["side_id"]]) if p["side_id"] in by_id else np.zeros(2)
         what = "unknown product" if p["reason"] == "unsure" else f"{p['name']} (new to the store)"
-        item(np.array(p["position"]), NEW_BGR, f"{what}, {_place_text(p)}", away)
+        item(np.array(p["position"]), NEW_BGR, f"{what}, {place_text(p)}", away)
     if doc["not_filmed"]:
         panel.append((f"Not filmed, not compared: {len(doc['not_filmed'])} stretch(es)", NOT_FILMED_BGR, True))
     if first:
@@ -277,7 +183,7 @@ def render_change_map(
         panel.append((f"Not seen (box in front?) or not shown empty, check: {len(hidden)}", None, True))
     for grp, side in unseen:
         quad, n = _band(side, grp["start_m"], grp["end_m"], 0.2)
-        texts = [_not_seen_text(u) for u in grp["items"]]
+        texts = [not_seen_text(u) for u in grp["items"]]
         if len(texts) == 1:
             item((quad[2] + quad[3]) / 2, NOT_FILMED_BGR, f"side {grp['side_id']} {texts[0]}", n, beside_m=0.12)
             continue
