@@ -38,6 +38,7 @@ from typing import Any
 
 from _results import machine, write_section
 from memory_diagnosis import department_misses, false_gaps, missed_gaps, unchanged_items
+from memory_table import changes_reported, goal_lines, mm, table, worst
 
 from retailmap.memory.shelf_view import ViewParams
 
@@ -139,23 +140,6 @@ def _one_seed_or_failure(seed: int, work: Path, unchanged: bool) -> dict[str, An
         return {"seed": seed, "failed": f"`{' '.join(exc.cmd[3:5])}` exited {exc.returncode}: {lines[-1][:300]}"}
 
 
-HINTS = ("possible_moves", "not_seen_facings", "first_seen")  # listed apart, not changes
-
-
-def _changes_reported(summary: dict[str, int]) -> int:
-    """Items a change report counts as changes (possible moves, facings not seen and what no earlier run
-    confirmed, first seen, are listed apart)."""
-    return sum(v for k, v in summary.items() if k not in HINTS)
-
-
-def _mm(v: float | None) -> str:
-    return "-" if v is None else f"{1000 * v:.1f}"
-
-
-def _fmt(v: float | None) -> str:
-    return "-" if v is None else f"{v:.1f}"
-
-
 def main() -> None:
     """Run every seed, print the table, update RESULTS.md."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -178,62 +162,8 @@ def main() -> None:
         results = list(pool.map(lambda s: _one_seed_or_failure(s, work, s in args.unchanged_seeds), args.seeds))
     rows = [r for r in results if "failed" not in r]
     failed = [r for r in results if "failed" in r]
-    lines = [
-        "| seed | dept changes true / reported | dept precision % | dept recall % "
-        "| true dept changes on never-seen stretches | dept recall on seen stretches % | gaps true / reported "
-        "| gap precision % | gap recall % | true gaps listed not seen: hidden / print seen | facings listed to check "
-        "| moves true / confirmed + possible | confirmed moves P / R % "
-        "| with possible moves P / R % | revisit sides segmented "
-        "| position noise / gap tolerance mm | unchanged store: items reported | unchanged store: facings to check |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        m = r["metrics"]
-        same = r.get("unchanged")
-        same_txt = "-"
-        if same is not None:
-            n = _changes_reported(same)
-            same_txt = str(n) + (
-                "" if not n else f" ({', '.join(f'{k} {v}' for k, v in same.items() if v and k not in HINTS)})"
-            )
-            if same.get("possible_moves"):
-                same_txt += f" + {same['possible_moves']} possible move(s)"
-        same_check = "-" if same is None else str(same.get("not_seen_facings", 0))
-        mark = " (tuning)" if r["seed"] in args.tuned_on else " (fresh)" if r["seed"] in args.fresh else ""
-        lines.append(
-            f"| {r['seed']}{mark} | {m['department_changes_true']} / {m['department_changes_reported']} "
-            f"| {_fmt(m['department_change_precision_pct'])} | {_fmt(m['department_change_recall_pct'])} "
-            f"| {m['department_changes_true_never_seen']} | {_fmt(m['department_change_recall_seen_pct'])} "
-            f"| {m['gaps_true']} / {m['gaps_reported']} | {_fmt(m['gap_precision_pct'])} | {_fmt(m['gap_recall_pct'])} "
-            f"| {m['true_gaps_listed_hidden']} / {m['true_gaps_listed_stocked']} | {m['not_seen_facings_reported']} "
-            f"| {m['products_moved_true']} / {m['products_moved_reported']} + {m['possible_moves_reported']} "
-            f"| {_fmt(m['product_move_precision_pct'])} / {_fmt(m['product_move_recall_pct'])} "
-            f"| {_fmt(m['any_move_precision_pct'])} / {_fmt(m['any_move_recall_pct'])} | {r['sides']} "
-            f"| {_mm(r['tolerance']['position_noise_m'])} / {_mm(r['tolerance']['tolerance_m'])} | {same_txt} "
-            f"| {same_check} |"
-        )
-
-    def worst(key: str, only: list[dict[str, Any]]) -> float:
-        vals = [r["metrics"][key] for r in only if r["metrics"][key] is not None]
-        return min(vals) if vals else float("nan")
-
+    lines = table(rows, args.tuned_on, args.fresh)
     held = [r for r in rows if r["seed"] not in args.tuned_on and r["seed"] not in args.fresh]
-    tuned = [r for r in rows if r["seed"] in args.tuned_on]
-    fresh = [r for r in rows if r["seed"] in args.fresh]
-    untuned = held + fresh
-
-    def worst_pair(prefix: str, only: list[dict[str, Any]]) -> float:
-        # department recall over the true changes an earlier run could see (the others: their own column)
-        recall = "department_change_recall_seen_pct" if prefix == "department_change" else f"{prefix}_recall_pct"
-        return min(worst(f"{prefix}_precision_pct", only), worst(recall, only))
-
-    def seeds(only: list[dict[str, Any]]) -> str:
-        return ", ".join(str(r["seed"]) for r in only) or "none"
-
-    wd, wg = worst_pair("department_change", rows), worst_pair("gap", rows)
-    hd, hg = worst_pair("department_change", held), worst_pair("gap", held)
-    fd, fg = worst_pair("department_change", fresh), worst_pair("gap", fresh)
-    ud, ug = worst_pair("department_change", untuned), worst_pair("gap", untuned)
     wm_p, wm_r = worst("product_move_precision_pct", rows), worst("product_move_recall_pct", rows)
     wa_p, wa_r = worst("any_move_precision_pct", rows), worst("any_move_recall_pct", rows)
     hm_p, hm_r = worst("product_move_precision_pct", held), worst("product_move_recall_pct", held)
@@ -241,10 +171,9 @@ def main() -> None:
     def total(key: str) -> int:
         return sum(int(r["metrics"][key]) for r in rows)
 
-    same_items = [_changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
+    same_items = [changes_reported(r["unchanged"]) for r in rows if "unchanged" in r]
     same_check_n = [int(r["unchanged"].get("not_seen_facings", 0)) for r in rows if "unchanged" in r]
-    held_same = [_changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
-    fresh_same = [_changes_reported(r["unchanged"]) for r in fresh if "unchanged" in r]
+    held_same = [changes_reported(r["unchanged"]) for r in held if "unchanged" in r]
     tols = [r["tolerance"]["tolerance_m"] for r in rows if r["tolerance"]["tolerance_m"] is not None]
     span = f"{min(r['seconds'] for r in rows)}-{max(r['seconds'] for r in rows)} s"
     if args.reuse_changes:
@@ -256,30 +185,10 @@ def main() -> None:
         timing = f"- Wall time per seed {span} ({args.jobs} seeds at once, {FPS:g} frames/s runs; runs already in "
         timing += "--work are reused, not timed)."
 
-    def goal(v: float, target: float) -> str:
-        return f"{v:.1f} % (goal {target:g} %: {'met' if v >= target else 'NOT met'})"
-
     findings = [f"- Seed {r['seed']} left out of every figure, its runs failed: {r['failed']}" for r in failed]
-    findings += [
-        f"- Tuned on seeds {seeds(tuned)}; held back: {seeds(held)} (not used to set the rules); fresh, never "
-        f"looked at before this scoring: {seeds(fresh)}.",
-    ]
-    if held:
-        findings.append(
-            f"- Held-back seeds, worst of precision and recall: department changes (>= one 0.9 m section) "
-            f"{goal(hd, 95)}, gaps (>= one facing) {goal(hg, 90)}."
-        )
-    if fresh:
-        findings += [
-            f"- Fresh seeds, worst of precision and recall: department changes {goal(fd, 95)}, gaps {goal(fg, 90)}; "
-            f"unchanged stores {sum(fresh_same)} items reported, worst seed {max(fresh_same, default=0)} "
-            f"(goal 0: {'met' if fresh_same and sum(fresh_same) == 0 else 'NOT met'}).",
-            f"- Held back and fresh together ({len(untuned)} seeds), worst: department changes {goal(ud, 95)}, "
-            f"gaps {goal(ug, 90)}.",
-        ]
+    findings += goal_lines(rows, args.tuned_on, args.fresh)
     never = [(r["seed"], r["metrics"]["department_changes_true_never_seen"]) for r in rows]
     findings += [
-        f"- All {len(rows)} seeds, worst: department changes {wd:.1f} %, gaps {wg:.1f} %.",
         "- Department recall in these worst figures is over the true changes an earlier run could see: "
         f"{sum(n for _s, n in never)} true change(s) lie on stretches no earlier run confirmed a department on "
         f"(seeds {', '.join(str(s) for s, n in never if n) or 'none'}; column 'true dept changes on never-seen "
@@ -287,9 +196,13 @@ def main() -> None:
         f"department recall {worst('department_change_recall_pct', rows):.1f} % (column 'dept recall %').",
         f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
         f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
-        "of the facing's pixels on print edges); candidates they do not show empty are "
-        f"listed as not seen (to check), never as gaps. True gaps listed not seen instead: "
-        f"{total('true_gaps_listed_hidden')} hidden from the camera, {total('true_gaps_listed_stocked')} with print "
+        "of the facing's pixels on print edges) and the frames of the run that confirmed the facing not to (bare "
+        "there too: never stocked, a phantom detection; listed as bare before); facings the latest run detected are "
+        "looked at too, a gap where its frames show the shelf back and the confirming run's the pack. Candidates "
+        "the frames do not show emptied are listed as not seen (to check), never as gaps. True gaps listed not seen "
+        "instead: "
+        f"{total('true_gaps_listed_hidden')} hidden from the camera or never in view within {VIEWS.max_view_m:g} m, "
+        f"{total('true_gaps_listed_stocked')} with print "
         f"seen there, of {total('gaps_true')}; they count as missed in the recall above. Facings listed to check: "
         f"{total('not_seen_facings_reported')} on the revisits, {sum(same_check_n)} on the unchanged stores.",
         f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
@@ -305,7 +218,7 @@ def main() -> None:
         f"in total, worst seed {max(same_items, default=0)} (goal 0: "
         f"{'met' if same_items and sum(same_items) == 0 else 'NOT met'}).",
         f"- Gap tolerance from each run's measured position noise (3 x robust sd of matched edge residuals): "
-        f"{_mm(min(tols, default=None))}-{_mm(max(tols, default=None))} mm.",
+        f"{mm(min(tols, default=None))}-{mm(max(tols, default=None))} mm.",
         timing,
     ]
     dept = [(r["seed"], m) for r in rows for m in r["department_misses"]]
