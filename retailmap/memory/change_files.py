@@ -13,8 +13,8 @@ metres)::
                          "from": {"side_id", "level", "start_m", "end_m", "position"} | null}],
      "possible_moves": [... the same, "evidence": "emptied" (the place it left is a gap) | "none"],
      "gaps": [{"side_id", "level", "start_m", "end_m", "position", "expected_product_id", "name", "facings",
-               "basis": "confirmed" | "planogram", "evidence": {"frames_in_view", "clear_views", "edge_fraction",
-               "verdict"} | null}],
+               "basis": "confirmed" | "detected" | "planogram",
+               "evidence": {"frames_in_view", "clear_views", "edge_fraction", "verdict"} | null}],
      "new_products": [{"product_id", "name", "reason", "probability", "side_id", "level", "start_m", "end_m",
                        "position"}],
      "not_filmed": [{"side_id", "start_m", "end_m", "start_position", "end_position"}],
@@ -35,12 +35,15 @@ are as often misread neighbours as real moves: a hint to check, not a change
 included): nothing there was compared. ``not_seen`` lists rows of confirmed facings on one level the latest
 run filmed but saw none of (the movable box in front, a level filmed late): not judged as gaps; and single
 candidate gaps the run's frames did not show empty (``reason`` ``stocked``: packaging seen there, ``hidden``:
-no clear view, ``no_frames``: the upload is gone; :mod:`retailmap.memory.gap_evidence`): check them.
+no clear view, ``no_frames``: the upload is gone; :mod:`retailmap.memory.gap_evidence`) or showed bare but
+bare in the run that confirmed the facing too (``bare_before``: never stocked, that run's detection a phantom;
+:mod:`retailmap.memory.phantoms`): check them.
 ``first_seen`` lists what no earlier run confirmed and the latest run saw: department stretches beyond the
 confirmed ones, products new to the store outside the stretch the confirmed slots cover on their level. They
 are not changes (not filmed before: nothing to compare with) and are drawn quietly on the map.
-``gaps`` are the facings the frames showed empty, ``basis`` ``confirmed`` (a slot earlier runs confirmed) or
-``planogram`` (planned there, never confirmed).
+``gaps`` are the facings the frames showed empty, ``basis`` ``confirmed`` (a slot earlier runs confirmed),
+``detected`` (one the latest run recognized there although its frames show the shelf back and the confirming
+run's the pack) or ``planogram`` (planned there, never confirmed).
 ``gap_tolerance`` is the latest run's measured position noise and the tolerance gaps were judged with
 (:mod:`retailmap.memory.gaps`).
 
