@@ -13,12 +13,14 @@ module looks at every frame of the run that shows the facing:
    trolley, a person, the shelving unit itself seen from behind) stands in front of it at laser height;
 3. **edges**: the share of the rectangle's pixels where the grey-level gradient (Sobel, after a Gaussian blur
    of ``blur_sigma_px``) exceeds ``edge_threshold``: printed packaging has edges (text, logos, pack
-   borders) over much of a facing; a shelf back is a plain painted panel with almost none.
+   borders) over much of a facing; a shelf back is a plain painted panel with almost none;
+4. **colour**: the rectangle's mean chroma (per pixel the largest less the smallest of its blue, green and
+   red levels): a shelf back is neutral, packaging is coloured.
 
-Verdict (:class:`FacingView`): ``empty`` when at least ``min_clear_views`` frames saw it clear and the
-median edge share over them is at most ``max_edge_fraction``; ``stocked`` when they saw it clear with more
-edges than that (something is there that the run did not recognize); ``not_seen`` otherwise (hidden or
-not filmed whole: a listed "check this", never a gap).
+Verdict (:class:`FacingView`): ``empty`` when at least ``min_clear_views`` frames saw it clear, the median
+edge share over them is at most ``max_edge_fraction`` and their median chroma at most ``max_chroma``;
+``stocked`` when they saw it clear with more edges or colour than that (something is there that the run did
+not recognize); ``not_seen`` otherwise (hidden or not filmed whole: a listed "check this", never a gap).
 
 Notes
 -----
@@ -27,7 +29,11 @@ rectangle lands within the run's position noise (millimetres) of the facing; the
 edges out of it. The edge share is a property of the printed surface at about the shelf offset, not of a
 tuned scene: print (text, logos, borders) puts 15-55 % of a pack's pixels on edges, a painted or perforated
 back panel under sensor noise under 5 % once blurred (measured on the simulator's tuning store, seed 21: 223
-packs at least 15 %, 33 of 37 bare stretches under 5 %; the rest were slivers beside uprights).
+packs at least 15 %, 33 of 37 bare stretches under 5 %; the rest were slivers beside uprights). A plain pack
+seen in part can show few edges (seed 54: a green pack whose printed band fell outside the frame, 0.5-1.8 %),
+but not the back's lack of colour: a grey panel's chroma is sensor noise, a few grey levels (at most 10.9 over
+the 146 emptied facings the memory benchmark found on 37 seeds, behind glass too), while packaging art is
+coloured (mean chroma at least 43.6 over 448 simulated packs; that green pack 92-97 in its frames).
 """
 
 from __future__ import annotations
@@ -82,7 +88,10 @@ class ViewParams:
     edge_threshold
         Grey levels per pixel (Sobel magnitude / 8) above which a pixel is an edge.
     max_edge_fraction
-        A facing whose median edge share over its clear views is at most this is empty (the shelf back).
+        A facing whose median edge share over its clear views is at most this is empty (the shelf back)...
+    max_chroma
+        ... when their median mean chroma (grey levels) is at most this too: a neutral back panel, not a plain
+        coloured pack (module notes). A store whose shelf backs are coloured needs it raised.
     min_visible_frac
         At least this share of the rectangle must lie in the image (a wide facing near the image's edge
         still counts; its visible part is measured).
@@ -104,6 +113,7 @@ class ViewParams:
     blur_sigma_px: float = 1.5
     edge_threshold: float = 8.0
     max_edge_fraction: float = 0.05
+    max_chroma: float = 25.0
     min_visible_frac: float = 0.6
     image_margin_px: int = 4
     max_incidence_deg: float = 50.0
@@ -117,6 +127,7 @@ class ViewParams:
         check(self.blur_sigma_px >= 0, "blur_sigma_px must be >= 0")
         check(self.edge_threshold > 0, "edge_threshold must be > 0")
         check(0 <= self.max_edge_fraction <= 1, "max_edge_fraction must be in [0, 1]")
+        check(0 <= self.max_chroma <= 255, "max_chroma must be in [0, 255]")
         check(0 < self.min_visible_frac <= 1, "min_visible_frac must be in (0, 1]")
         check(self.image_margin_px >= 0, "image_margin_px must be >= 0")
         check(0 < self.max_incidence_deg <= 90, "max_incidence_deg must be in (0, 90]")
@@ -158,6 +169,14 @@ def edge_fraction(gray: npt.NDArray[np.uint8], mask: npt.NDArray[np.bool_], para
     mag = np.hypot(gx, gy) / 8.0
     sub = mask[ya : y1 + pad, xa : x1 + pad]
     return float(np.mean(mag[sub] > params.edge_threshold))
+
+
+def mean_chroma(image: npt.NDArray[np.uint8], mask: npt.NDArray[np.bool_]) -> float:
+    """Mean over the ``mask`` pixels of a BGR ``image`` of each pixel's largest less smallest channel level."""
+    ys, xs = np.nonzero(mask)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    crop = image[y0:y1, x0:x1].astype(np.int16)
+    return float(np.mean((crop.max(axis=2) - crop.min(axis=2))[mask[y0:y1, x0:x1]]))
 
 
 def _corners(f: Facing, params: ViewParams) -> npt.NDArray[np.float64]:
@@ -206,6 +225,7 @@ def look_at_facings(
     centres = {f.key: np.array(f.side.point((f.start_m + f.end_m) / 2)) for f in facings}
     lines = {f.key: np.subtract(f.side.end, f.side.start, dtype=np.float64) for f in facings}
     fractions: dict[int, list[float]] = {f.key: [] for f in facings}
+    colours: dict[int, list[float]] = {f.key: [] for f in facings}
     in_view = dict.fromkeys(corners, 0)
     for frame in upload.frames():
         pose = poses.interpolate(frame.stamp)
@@ -237,6 +257,7 @@ def look_at_facings(
             if gray is None:
                 gray = np.asarray(cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY), dtype=np.uint8)
             fractions[key].append(edge_fraction(gray, mask.astype(bool), p))
+            colours[key].append(mean_chroma(frame.image, mask.astype(bool)))
     out = {}
     for key in corners:
         fr = fractions[key]
@@ -244,7 +265,8 @@ def look_at_facings(
             out[key] = FacingView(in_view[key], len(fr), float(np.median(fr)) if fr else None, "not_seen")
             continue
         med = float(np.median(fr))
-        out[key] = FacingView(in_view[key], len(fr), med, "empty" if med <= p.max_edge_fraction else "stocked")
+        bare = med <= p.max_edge_fraction and float(np.median(colours[key])) <= p.max_chroma
+        out[key] = FacingView(in_view[key], len(fr), med, "empty" if bare else "stocked")
     return out
 
 

@@ -17,7 +17,7 @@ from retailmap.geometry import Pose2D
 from retailmap.memory.confidence import Slot
 from retailmap.memory.gap_evidence import judge_candidates
 from retailmap.memory.run_docs import SideRecord
-from retailmap.memory.shelf_view import Facing, ViewParams, _incidence_deg, edge_fraction, look_at_facings
+from retailmap.memory.shelf_view import Facing, ViewParams, _incidence_deg, edge_fraction, look_at_facings, mean_chroma
 from retailmap.upload.records import Frame, PoseTrack, ScanSet, Upload
 
 FACE_Y = 1.0  # the shelf face runs along y = 1 m, x from 3 to 0 (the robot drives -x with the shelf on its right)
@@ -39,27 +39,41 @@ def _pack(rng: np.random.Generator) -> np.ndarray:
     return np.clip(img + rng.normal(0, 3, img.shape), 0, 255).astype(np.uint8)
 
 
+def _plain(rng: np.random.Generator) -> np.ndarray:
+    """A pack without print: one flat green, sensor noise."""
+    return np.clip(np.full((200, 200, 3), (60, 170, 70), np.float64) + rng.normal(0, 3, (200, 200, 3)), 0, 255).astype(
+        np.uint8
+    )
+
+
 def _render(
-    cam: CameraModel, pose: Pose2D, rng: np.random.Generator, packs: tuple[tuple[float, float], ...]
+    cam: CameraModel,
+    pose: Pose2D,
+    rng: np.random.Generator,
+    packs: tuple[tuple[float, float], ...],
+    plain: tuple[tuple[float, float], ...] = (),
 ) -> np.ndarray:
-    """The shelf back (dark grey, sensor noise) with a pack pasted on each place of ``packs``."""
+    """The shelf back (dark grey, sensor noise) with a printed pack pasted on each place of ``packs`` and a
+    plain one on each of ``plain``."""
     img = np.clip(rng.normal(55, 3, (cam.height, cam.width, 3)), 0, 255).astype(np.uint8)
-    for a, b in packs:
+    for (a, b), art in [*((q, _pack) for q in packs), *((q, _plain) for q in plain)]:
         pa, pb = SIDE.point(a), SIDE.point(b)
         quad = np.array([[*pa, Z[1]], [*pb, Z[1]], [*pb, Z[0]], [*pa, Z[0]]])  # top-left, top-right, ...
         px, _ = project_points(cam, pose, quad)
         if np.all(np.isfinite(px)):
             src = np.float32([[0, 0], [199, 0], [199, 199], [0, 199]])
             h = cv2.getPerspectiveTransform(src, px.astype(np.float32))
-            pack = cv2.warpPerspective(_pack(rng), h, (cam.width, cam.height))
+            pack = cv2.warpPerspective(art(rng), h, (cam.width, cam.height))
             mask = cv2.warpPerspective(np.full((200, 200), 255, np.uint8), h, (cam.width, cam.height)) > 0
             img[mask] = pack[mask]
     return img
 
 
-def _upload(n: int = 40, packs: tuple[tuple[float, float], ...] = (STOCKED,)) -> Upload:
+def _upload(
+    n: int = 40, packs: tuple[tuple[float, float], ...] = (STOCKED,), plain: tuple[tuple[float, float], ...] = ()
+) -> Upload:
     """A drive along the face, one frame every 0.075 m, and half-degree laser scans (a box in front of HIDDEN);
-    a pack stands on each place of ``packs``."""
+    a printed pack stands on each place of ``packs``, a plain one on each of ``plain``."""
     cam = CameraModel()
     stamps = np.arange(n, dtype=np.float64) * 0.25
     xs = 3.2 - 0.075 * np.arange(n)
@@ -82,7 +96,7 @@ def _upload(n: int = 40, packs: tuple[tuple[float, float], ...] = (STOCKED,)) ->
                 ranges[i, j] = t
     scans = ScanSet(stamps, angles, ranges, 0.05, 20.0)
     rng = np.random.default_rng(7)
-    images = [_render(cam, Pose2D(*p), rng, packs) for p in poses]
+    images = [_render(cam, Pose2D(*p), rng, packs, plain) for p in poses]
 
     def frames() -> Iterator[Frame]:
         return (Frame(i, float(stamps[i]), images[i]) for i in range(n))
@@ -158,3 +172,30 @@ def test_views_far_off_the_face_normal_are_not_used(drive: Upload) -> None:
     assert _incidence_deg(np.array([0.0, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(0.0)
     assert _incidence_deg(np.array([0.61, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(45.0)
     assert _incidence_deg(np.array([-0.61, 0.61]), np.array([-3.0, 0.0])) == pytest.approx(45.0)
+
+
+def test_a_plain_coloured_pack_is_not_the_shelf_back() -> None:
+    """Seed 54: a pack without print shows the back's few edges but not its lack of colour: ``stocked``; the
+    bare back beside it is still ``empty``."""
+    drive = _upload(packs=(), plain=(EMPTY,))
+    fac = [Facing(k, SIDE, a + 0.01, b - 0.01, *Z) for k, (a, b) in enumerate((EMPTY, STOCKED))]
+    got = look_at_facings(drive, drive.poses, fac)
+    assert got[0].edge_fraction is not None and got[0].edge_fraction <= ViewParams().max_edge_fraction / 5
+    assert got[0].verdict == "stocked" and got[1].verdict == "empty"
+    assert look_at_facings(drive, drive.poses, fac, ViewParams(max_chroma=255))[0].verdict == "empty"
+
+
+@settings(max_examples=25, deadline=None)
+@given(level=st.floats(20, 230), noise=st.floats(0, 4), hue=st.integers(0, 179), seed=st.integers(0, 2**16))
+def test_grey_panels_are_neutral_coloured_ones_not(level: float, noise: float, hue: int, seed: int) -> None:
+    """Any grey panel under sensor noise of up to 4 levels has under half ``max_chroma``; any panel of any hue
+    at the saturation of packaging art (the simulator's plainest pack: mean chroma 44) has more than it."""
+    rng = np.random.default_rng(seed)
+    p = ViewParams()
+    mask = np.zeros((60, 60), bool)
+    mask[5:55, 5:55] = True
+    grey = np.clip(rng.normal(level, noise, (60, 60, 3)), 0, 255).astype(np.uint8)
+    assert mean_chroma(grey, mask) <= p.max_chroma / 2
+    hsv = np.full((60, 60, 3), (hue, 90, 200), np.uint8)  # value 200, saturation 90 / 255: chroma about 70
+    colour = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)
+    assert mean_chroma(colour, mask) > p.max_chroma
