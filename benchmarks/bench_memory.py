@@ -195,14 +195,15 @@ def main() -> None:
         "stretches'; the report lists them as first seen, never as changes). Counting them as missed, worst "
         f"department recall {worst('department_change_recall_pct', rows):.1f} % (column 'dept recall %').",
         f"- A gap needs the latest run's frames to show the shelf back there (a clear laser view in >= "
-        f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m and at most {100 * VIEWS.max_edge_fraction:g} % "
-        "of the facing's pixels on print edges) and the frames of the run that confirmed the facing not to (bare "
+        f"{VIEWS.min_clear_views} frames within {VIEWS.max_view_m:g} m, at most {100 * VIEWS.max_edge_fraction:g} % "
+        f"of the facing's pixels on print edges and a neutral colour, mean chroma <= {VIEWS.max_chroma:g}) and the "
+        "frames of the run that confirmed the facing not to (bare "
         "there too: never stocked, a phantom detection; listed as bare before); facings the latest run detected are "
         "looked at too, a gap where its frames show the shelf back and the confirming run's the pack. Candidates "
         "the frames do not show emptied are listed as not seen (to check), never as gaps. True gaps listed not seen "
         "instead: "
         f"{total('true_gaps_listed_hidden')} hidden from the camera or never in view within {VIEWS.max_view_m:g} m, "
-        f"{total('true_gaps_listed_stocked')} with print "
+        f"{total('true_gaps_listed_stocked')} with print or colour "
         f"seen there, of {total('gaps_true')}; they count as missed in the recall above. Facings listed to check: "
         f"{total('not_seen_facings_reported')} on the revisits, {sum(same_check_n)} on the unchanged stores.",
         f"- Products moved (no goal): a move is confirmed only when the run corroborates it where the product came "
