@@ -86,8 +86,8 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
             if check[0]["reason"] == "hidden" and not ev.get("frames_in_view"):
                 out.append(f"{head}, {_never_in_view(truth, latest, e['position'])}")
                 continue
-            what = {"hidden": "hidden from the camera (clear views", "stocked": "print seen there (edge share",
-                    "no_frames": "no frames to look at (",
+            what = {"hidden": "hidden from the camera (clear views",
+                    "stocked": "print or colour seen there (edge share", "no_frames": "no frames to look at (",
                     "bare_before": "bare in the confirming run too (edge share"}[check[0]["reason"]]  # fmt: skip
             val = ev.get("clear_views", 0) if check[0]["reason"] == "hidden" else ev.get("edge_fraction")
             out.append(f"{head}, {what} {val}, in view {ev.get('frames_in_view', 0)})")
