@@ -227,6 +227,8 @@ def look_at_facings(
     fractions: dict[int, list[float]] = {f.key: [] for f in facings}
     colours: dict[int, list[float]] = {f.key: [] for f in facings}
     in_view = dict.fromkeys(corners, 0)
+    keys = list(corners)
+    xy = np.array([centres[k] for k in keys])  # (N, 2): the frames' distance prefilter, vectorized
     for frame in upload.frames():
         pose = poses.interpolate(frame.stamp)
         if pose is None:
@@ -235,7 +237,9 @@ def look_at_facings(
         gray: npt.NDArray[np.uint8] | None = None
         h, w = frame.image.shape[:2]
         m = p.image_margin_px
-        for key, pts in corners.items():
+        near = np.flatnonzero(np.hypot(xy[:, 0] - centre[0], xy[:, 1] - centre[1]) <= p.max_view_m)
+        for key in (keys[i] for i in near):
+            pts = corners[key]
             ray = centres[key] - centre[:2]
             if float(np.hypot(*ray)) > p.max_view_m or _incidence_deg(ray, lines[key]) > p.max_incidence_deg:
                 continue
@@ -256,8 +260,9 @@ def look_at_facings(
                 continue
             if gray is None:
                 gray = np.asarray(cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY), dtype=np.uint8)
-            fractions[key].append(edge_fraction(gray, mask.astype(bool), p))
-            colours[key].append(mean_chroma(frame.image, mask.astype(bool)))
+            sel = mask.astype(bool)
+            fractions[key].append(edge_fraction(gray, sel, p))
+            colours[key].append(mean_chroma(frame.image, sel))
     out = {}
     for key in corners:
         fr = fractions[key]
