@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
+from shapely.geometry import Polygon
 
 from ..errors import NoShelvesError
 from ..geometry import FloatArray
@@ -85,6 +86,9 @@ class ShelfExtraction:
         Number of gaps bridged between collinear dashes.
     wall_thickness_m
         The wall thickness used for wall shelving (given or estimated).
+    candidates
+        What classification saw of each blob of :attr:`layer`, in the same order (size, fill, solidity, SLAM
+        outline or not): the cues its ``reason`` was decided on.
     """
 
     shelves: tuple[Shelf, ...]
@@ -94,6 +98,7 @@ class ShelfExtraction:
     dash_joins: int = 0
     fixtures: tuple[Shelf, ...] = ()
     wall_thickness_m: float = 0.0
+    candidates: tuple[Candidate, ...] = ()
 
     @property
     def layer(self) -> tuple[Shelf, ...]:
@@ -189,7 +194,8 @@ def extract_shelves(grid: OccupancyGrid, params: ShelfParams | None = None) -> S
         raise NoShelvesError(
             f"{grid.name}: no shelves found ({len(fixtures)} fixtures, {len(dropped)} obstacle blobs too small)"
         )
-    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins, fixtures, t_wall)
+    seen = tuple(kept[i][1] for i in routed + fixed)
+    return ShelfExtraction(shelves, tuple(dropped), filled, wall, joins, fixtures, t_wall, seen)
 
 
 def _both_long_sides_free(polygon: np.ndarray, edges: tuple[bool, ...]) -> bool:
@@ -209,6 +215,19 @@ def _candidate(shape: BlobShape, from_wall: bool, dashed: bool, outlined: bool) 
     e = e1 if np.hypot(*e1) >= np.hypot(*e2) else e2
     axis = e / max(float(np.hypot(*e)), 1e-12)
     cx, cy = rect[0]
+    solidity = 1.0
+    if shape.kind == "contour":
+        poly = Polygon(shape.polygon).buffer(0)
+        hull = poly.convex_hull.area
+        solidity = float(poly.area / hull) if hull > 0 else 1.0
     return Candidate(
-        np.array([cx, cy]), axis, shape.length_m, shape.depth_m, shape.fill, from_wall, dashed, bool(outlined)
+        np.array([cx, cy]),
+        axis,
+        shape.length_m,
+        shape.depth_m,
+        shape.fill,
+        from_wall,
+        dashed,
+        bool(outlined),
+        solidity,
     )
