@@ -11,7 +11,7 @@ run of a comparison breaks a gap rule that trusts detections:
   run that last saw it (:attr:`~retailmap.memory.confidence.Slot.last_seen_run`, the slot's interval in that
   run's own frame): where they show the shelf back too, it is not a gap but a :class:`PhantomBefore`, listed
   to check (reason ``bare_before``);
-- **in the latest run** (seed 56: its recognizer read the emptied Nimex facing's own product over the bare
+- **in the latest run** (seed 56: its recognizer read the emptied p0040 facing's own product over the bare
   shelf back, edge share 0 %): a facing the run "sees" is not a candidate on detections, so a real gap is
   missed. Confirmed facings the latest run matched to their own product are looked at too
   (:func:`detected_candidates`, basis ``detected``): one the latest run's frames show empty *and* the run
@@ -22,9 +22,12 @@ Notes
 -----
 Both checks use the same bare-shelf test (:mod:`retailmap.memory.shelf_view`) on the same rectangle (the
 facing's interval shortened by the latest run's gap tolerance, from its level's floor up to the product's
-height): a facing is stocked where print puts at least ``max_edge_fraction`` of the rectangle's pixels on
-edges. The earlier run's verdicts are stored with that run (:mod:`retailmap.memory.facing_views`), so a later
-report opens its video no more. When the earlier run's frames are gone, confirmed gaps stand as the latest
+height): a facing is stocked where print puts more than ``max_edge_fraction`` of the rectangle's pixels on
+edges, or where it is coloured (a plain pack: overriding detections first met seed 54's green pack seen in
+part, 0.5-1.8 % edges but chroma 92-97; a shelf back is neutral). Looking at every detected facing costs
+about 2.4 CPU s per run of the small store (3.9 against 1.5 s for ``history add``, seed 49). The earlier
+run's verdicts are stored with that run (:mod:`retailmap.memory.facing_views`), so a later report opens its
+video no more. When the earlier run's frames are gone, confirmed gaps stand as the latest
 run's frames show them (with a note) and detected facings are not overridden.
 """
 
