@@ -9,7 +9,9 @@
   nothing, outside changed department stretches, with a tolerance from the run's measured position noise
   (:mod:`retailmap.memory.gaps`), judged by the run's frames (:mod:`retailmap.memory.gap_evidence`);
 - **new products**: objects of a product the store never held, where the earlier runs saw the shelf (within
-  the stretch their confirmed slots cover on that side and level), or recognized too unsurely to name;
+  the stretch their confirmed slots cover on that side and level), or recognized too unsurely to name; with
+  the run's frames, not where the object's own place shows the bare shelf back (a phantom:
+  :mod:`retailmap.memory.phantoms`);
 - **first seen** (:class:`FirstSeen`): what no earlier run confirmed is not a change (seed 000's Algorithm 2:
   not filmed, unchanged). Departments are compared only on the stretches both the confirmed state and the
   latest run hold; the latest run's department spans beyond the confirmed stretches (a stretch the base run
@@ -36,7 +38,7 @@ from .gap_evidence import NotSeen, planogram_candidates
 from .gaps import Gap, GapParams, GapTolerance, UnseenRow, _in_changed, find_gaps
 from .matching import match_objects, physical_objects, side_offsets
 from .moves import ProductMove, find_moves
-from .phantoms import detected_candidates
+from .phantoms import bare_objects, detected_candidates
 from .run_docs import ObjectRecord, SideRecord, SpanRecord
 from .shelf_view import ViewParams
 
@@ -63,6 +65,13 @@ class ChangeParams:
         An exchange (a confirmed move) needs one of its two reads to rate its product at least this much
         above the product it replaced (0.1: lookalike families tie within a few hundredths; true exchanges
         of seeds 21-46 had one read 0.13-0.93 ahead): :mod:`retailmap.memory.moves`.
+    check_new_products
+        With the run's frames, a new product (new to the store or unsure) is not reported where the part of
+        its interval no other object covers shows the plain shelf back: a phantom read over bare shelf
+        (seed 59; :func:`retailmap.memory.phantoms.bare_objects`). A real new product shows its print there.
+    min_own_share
+        That part must be at least this share of the object's width to be looked at (0.5: else the object
+        lies mostly over its neighbours' and is reported as before).
     gaps
         When an unseen confirmed facing is a gap candidate (sub-table ``[changes.gaps]``):
         :class:`retailmap.memory.gaps.GapParams`.
@@ -79,6 +88,8 @@ class ChangeParams:
     min_move_m: float = 0.3
     unsure_probability: float = 0.2
     min_exchange_margin: float = 0.1
+    check_new_products: bool = True
+    min_own_share: float = 0.5
     gaps: GapParams = field(default_factory=GapParams)
     views: ViewParams = field(default_factory=ViewParams)
     shelf_levels_m: tuple[tuple[float, float], ...] = ()
@@ -89,6 +100,7 @@ class ChangeParams:
         check(self.min_move_m >= 0, "min_move_m must be >= 0")
         check(0 <= self.unsure_probability <= 1, "unsure_probability must be in [0, 1]")
         check(0 <= self.min_exchange_margin <= 1, "min_exchange_margin must be in [0, 1]")
+        check(0 < self.min_own_share <= 1, "min_own_share must be in (0, 1]")
         check(isinstance(self.gaps, GapParams), "gaps must be a GapParams ([changes.gaps] table)")
         check(isinstance(self.views, ViewParams), "views must be a ViewParams ([changes.views] table)")
         check(all(len(lv) == 2 and lv[0] < lv[1] for lv in self.shelf_levels_m), "shelf levels need z_min < z_max")
@@ -228,7 +240,10 @@ def compare(
         cands += [(x, "confirmed") for u in unseen for x in u.slots]
         cands += [(x, "confirmed") for x in ends]
         if params.gaps.look_at_detected:  # a detection may be a phantom over bare shelf
-            cands += [(x, "detected") for x in detected_candidates(prior, matched, shift, spans, depts)]
+            cands += [
+                (x, "detected")
+                for x in detected_candidates(prior, matched, shift, spans, depts, params.gaps.look_at_misread)
+            ]
         unseen = []
         gaps, not_seen = look(cands, shift, tol.tolerance_m)
     empty = {g.slot.slot for g in gaps}
@@ -261,4 +276,7 @@ def compare(
                 new.append(NewProduct(o, "new_to_store"))
             else:
                 first.append(FirstSeen("product", o.side_id, o.level, o.start_m, o.end_m, o.product_id))
+    if look is not None and params.check_new_products and new:  # a new product must show on the shelf
+        bare = bare_objects([n.obj for n in new], objects, look, tol.tolerance_m, params.min_own_share)
+        new = [n for n in new if n.obj.object_id not in bare]
     return depts, moves, gaps, new, tol, unseen, not_seen, first

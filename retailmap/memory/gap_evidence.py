@@ -173,15 +173,17 @@ def judge_facings(
 ) -> tuple[list[Gap], list[NotSeen]]:
     """:func:`judge_candidates` with the frames opened by ``frames()`` only when a facing is not in ``stored``.
 
-    Basis ``detected`` (a confirmed slot the run matched to its own product: :mod:`retailmap.memory.phantoms`)
-    is a gap only where the frames show it empty, and never listed otherwise. With ``earlier`` (the frames of
+    Basis ``detected`` (a confirmed slot the run matched to an object: :mod:`retailmap.memory.phantoms`)
+    is a gap only where the frames show it empty, and never listed otherwise; so is basis ``new`` (a new
+    product's own place, in the run's frame: :func:`retailmap.memory.phantoms.bare_objects`), whose "gap"
+    means the object is a phantom. With ``earlier`` (the frames of
     the store's earlier runs by run id), the gaps are checked against the run that confirmed each facing
     (:func:`retailmap.memory.phantoms.check_before`; lines for ``notes``).
     """
     by_id = {s.side_id: s for s in sides}
     facings: list[Facing] = []
     for i, (s, basis) in enumerate(candidates):
-        d = shift.get(s.side_id, 0.0) if basis != "planogram" else 0.0
+        d = shift.get(s.side_id, 0.0) if basis not in ("planogram", "new") else 0.0
         f = facing_for(i, s, by_id.get(s.side_id), d, tol_m, levels, heights)
         if f is not None:
             facings.append(f)
@@ -192,7 +194,7 @@ def judge_facings(
         v = views.get(i)
         if v is not None and v.verdict == "empty":
             gaps.append(Gap(s, basis, v))
-        elif basis in ("planogram", "detected"):
+        elif basis in ("planogram", "detected", "new"):
             continue  # not shown empty: nothing is known to have changed there (or the run saw it)
         elif v is None:
             unseen.append(NotSeen(s, basis, "hidden" if complete else "no_frames", None))

@@ -69,6 +69,10 @@ class GapParams:
         row's end there); without one the facings are end-of-row candidates the run's frames judge.
     look_at_detected
         With frames, also look at the confirmed facings the run detected (:mod:`retailmap.memory.phantoms`).
+    look_at_misread
+        With ``look_at_detected``, also look at the confirmed facings the run matched to an object of another
+        product (a phantom may name a neighbour's lookalike over the bare back: seed 69); false: only those
+        matched to their own product.
     check_before
         With frames, a gap needs its facing not bare in the run that confirmed it (the same module).
     """
@@ -80,6 +84,7 @@ class GapParams:
     max_missing_facings: int = 2
     neighbour_m: float = 0.3
     look_at_detected: bool = True
+    look_at_misread: bool = True
     check_before: bool = True
 
     def __post_init__(self) -> None:

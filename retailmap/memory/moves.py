@@ -93,7 +93,7 @@ def find_moves(
     depts
         The department changes: nothing inside a changed stretch is a move.
     empty
-        Slot ids the run reports as gaps.
+        Slot ids the run reports as gaps (an object matched to one is a phantom over the bare back: no move).
     unsure_probability, min_move_probability, min_move_m
         As in :class:`retailmap.memory.changes.ChangeParams`.
     min_margin
@@ -117,8 +117,8 @@ def find_moves(
     for sid, o in sorted(matched.items()):
         s = prior.slots[sid]
         centre = (o.start_m + o.end_m) / 2
-        if o.product_id == s.product_id or _in_changed(o.side_id, centre, depts):
-            continue
+        if o.product_id == s.product_id or sid in empty or _in_changed(o.side_id, centre, depts):
+            continue  # a gap's frames show the shelf back: the object read there is a phantom, not a move
         # the places the store had this product and where the run does not see it now; a product still seen
         # at all its places has not moved (this object is a misrecognized neighbour)
         left = [x for x in by_product.get(o.product_id, []) if x.slot != sid and not still_there(x)]

@@ -13,14 +13,29 @@ run of a comparison breaks a gap rule that trusts detections:
   to check (reason ``bare_before``);
 - **in the latest run** (seed 56: its recognizer read the emptied p0040 facing's own product over the bare
   shelf back, edge share 0 %): a facing the run "sees" is not a candidate on detections, so a real gap is
-  missed. Confirmed facings the latest run matched to their own product are looked at too
-  (:func:`detected_candidates`, basis ``detected``): one the latest run's frames show empty *and* the run
-  that confirmed it shows stocked (printed packaging there) is a gap. Overriding a detection needs that
-  positive evidence of the change; any other verdict leaves the facing as detected, listed nowhere.
+  missed. The phantom may name **another** product too (seed 69: the emptied p0025 facing read as p0029 at
+  0.86, the emptied p0003 one as p0006 at 0.64, each over the bare back in 2 frames; the first was no move,
+  the second a possible move that replaced p0003). Confirmed facings the latest run matched to any object
+  are therefore looked at (:func:`detected_candidates`, basis ``detected``): one the latest run's frames
+  show empty *and* the run that confirmed it shows stocked (printed packaging there) is a gap, and the
+  object read there is no move (:func:`~retailmap.memory.moves.find_moves` skips gap slots). Overriding a
+  detection needs that positive evidence of the change; any other verdict leaves the facing as detected,
+  listed nowhere. A product really moved or exchanged into a facing puts its print there: ``stocked``, left
+  alone.
+
+A phantom in the latest run can also name a product **the store never held** (seed 59, unchanged store: the
+run read p0028 at probability 1.0 in 2 frames over a 0.19 m bare stretch that the base run saw as bare, the
+packs either side detected as well): reported as a new product, it is a change that never happened. A real
+new product puts its print (or colour) on the shelf, so a new product's place is looked at in the frames too
+(:func:`bare_objects`): the part of its interval no other object of its level covers (a phantom spreads over
+its neighbours' edges: seed 59's object overlapped them by 4.6 and 8.5 cm, and its whole interval read
+``stocked`` at 9 % edges from their print) where the frames show the plain shelf back (``empty``), it is not
+reported. A new product whose own part the frames do not show empty (stocked, hidden, no frames, or mostly
+covered by its neighbours' objects) is reported as before.
 
 Notes
 -----
-Both checks use the same bare-shelf test (:mod:`retailmap.memory.shelf_view`) on the same rectangle (the
+Checks use the same bare-shelf test (:mod:`retailmap.memory.shelf_view`) on the same rectangle (the
 facing's interval shortened by the latest run's gap tolerance, from its level's floor up to the product's
 height): a facing is stocked where print puts more than ``max_edge_fraction`` of the rectangle's pixels on
 edges, or where it is coloured (a plain pack: overriding detections first met seed 54's green pack seen in
@@ -39,6 +54,7 @@ import sqlite3
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..upload.records import PoseTrack, Upload
 from .confidence import Slot, StoreState
@@ -90,17 +106,20 @@ def detected_candidates(
     shift: Mapping[int, float],
     spans: Sequence[SpanRecord],
     depts: Sequence[DepartmentChange],
+    any_product: bool = True,
 ) -> list[Slot]:
-    """Confirmed slots the latest run matched to their own product: looked at in case it is a phantom.
+    """Confirmed slots the latest run matched to an object: looked at in case it is a phantom.
 
-    Only slots in a span the run segmented and outside changed department stretches (module notes).
+    With ``any_product`` false, only slots matched to their own product (the object there may also name
+    another product: a misread phantom, module notes). Only slots in a span the run segmented and outside
+    changed department stretches (module notes).
     """
     out = []
     for sid, o in matched.items():
         s = prior.slots[sid]
         centre = (s.start_m + s.end_m) / 2 + shift.get(s.side_id, 0.0)
         placed = _in_spans(s.side_id, centre, spans) and not _in_changed(s.side_id, centre, depts)
-        if o.product_id == s.product_id and placed:
+        if (any_product or o.product_id == s.product_id) and placed:
             out.append(s)
     return sorted(out, key=lambda s: s.slot)
 
@@ -176,3 +195,53 @@ def earlier_runs(conn: sqlite3.Connection, params: ViewParams) -> EarlierRuns:
         return frames
 
     return get
+
+
+def own_part(obj: ObjectRecord, objects: Sequence[ObjectRecord], min_share: float) -> tuple[float, float] | None:
+    """The longest part of ``obj``'s interval no other object of its side and level covers.
+
+    None when that part is shorter than ``min_share`` of the object's width (the object lies mostly over
+    others: its own place cannot be looked at alone).
+    """
+    parts = [(obj.start_m, obj.end_m)]
+    for o in objects:
+        if o.object_id == obj.object_id or o.side_id != obj.side_id or o.level != obj.level:
+            continue
+        parts = [q for x, y in parts for q in ((x, min(y, o.start_m)), (max(x, o.end_m), y)) if q[1] - q[0] > 1e-9]
+    best = max(parts, key=lambda q: q[1] - q[0], default=None)
+    if best is None or best[1] - best[0] < min_share * (obj.end_m - obj.start_m):
+        return None
+    return best
+
+
+def bare_objects(
+    cands: Sequence[ObjectRecord],
+    objects: Sequence[ObjectRecord],
+    look: Callable[[list[tuple[Slot, str]], Mapping[int, float], float], tuple[list[Gap], list[Any]]],
+    tol_m: float,
+    min_share: float,
+) -> set[int]:
+    """The ids of the objects of ``cands`` whose own place the run's frames show bare (module notes).
+
+    ``look`` judges facings (:func:`retailmap.memory.gap_evidence.judge_facings` bound to the run); the
+    objects are looked at with basis ``new`` (the run's own frame: no shift, no earlier run) and the parts
+    :func:`own_part` gives.
+    """
+    facings: list[tuple[Slot, str]] = []
+    ids: dict[tuple[int, int, float, float], int] = {}
+    for o in cands:
+        part = own_part(o, objects, min_share)
+        if part is None:
+            continue
+        a, b = part
+        slot = Slot(-1, o.side_id, o.level, a, b, o.position, o.product_id, 0, 0.0, -1)
+        facings.append((slot, "new"))
+        ids[(o.side_id, o.level, a, b)] = o.object_id
+    if not facings:
+        return set()
+    gaps, _ = look(facings, {}, tol_m)
+    out = {ids[k] for g in gaps if g.basis == "new" and (k := (g.slot.side_id, g.slot.level, g.slot.start_m,
+                                                                g.slot.end_m)) in ids}  # fmt: skip
+    if out:
+        log.info("%d new product(s) read over bare shelf (phantoms): not reported", len(out))
+    return out

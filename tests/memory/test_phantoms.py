@@ -89,9 +89,9 @@ def test_a_detection_needs_positive_evidence_to_be_overridden(latest: Upload) ->
     assert len(notes) == 1 and f"run {BEFORE}" in notes[0]
 
 
-def test_detected_candidates_are_own_product_matches_in_segmented_unchanged_spans() -> None:
-    """Only slots matched to their own product, in a span the run segmented, outside changed stretches, with
-    the run's shift along the side applied to the slot."""
+def test_detected_candidates_are_matches_in_segmented_unchanged_spans() -> None:
+    """Slots matched to any object (own product only with ``any_product`` false), in a span the run segmented,
+    outside changed stretches, with the run's shift along the side applied to the slot."""
     slots = {k: _slot(k, (0.2 * k, 0.2 * k + 0.15)) for k in range(5)}
     prior = StoreState({}, slots)
 
@@ -102,4 +102,6 @@ def test_detected_candidates_are_own_product_matches_in_segmented_unchanged_span
     spans = [SpanRecord(0, 0.0, 0.7, "a"), SpanRecord(0, 0.7, 0.95, "b")]  # slot 4 (centre 0.975) outside
     changed = [DepartmentChange("moved", 0, "b", 0.7, 0.75, 0.05, 0.0)]  # slot 3's centre (0.775) in it
     got = detected_candidates(prior, matched, {0: 0.1}, spans, changed)
+    assert [s.slot for s in got] == [0, 1, 2]
+    got = detected_candidates(prior, matched, {0: 0.1}, spans, changed, any_product=False)
     assert [s.slot for s in got] == [0, 2]
