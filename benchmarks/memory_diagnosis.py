@@ -58,7 +58,8 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
 
     ``base run did not see it``: no object of its product near it in the base run, so it was never confirmed there;
     ``latest run saw nothing within 0.3 m``: that stretch of its level was hidden in the latest run (the box in
-    front, or not filmed), which the report names in a warning; otherwise ``missed by the gap rules``.
+    front, or not filmed), which the report names in a warning; ``the latest run read pXXXX there``: another
+    product detected over it (looked at in the frames, not shown a gap); otherwise ``missed by the gap rules``.
     """
     emptied = json.loads(truth.read_text())["changes"]["emptied"]
     doc = json.loads((changes / "changes.json").read_text())
@@ -105,9 +106,23 @@ def missed_gaps(truth: Path, changes: Path, base: Path, latest: Path) -> list[st
             here = min(
                 seen, key=lambda o: math.hypot(o["position"][0] - e["position"][0], o["position"][1] - e["position"][1])
             )
-            why = _outside_extent(here, latest) or "missed by the gap rules"
+            why = _outside_extent(here, latest) or _read_as_other(latest, e, half) or "missed by the gap rules"
         out.append(f"{e['product_id']} (truth side {e['side_id']} level {e['level']} {e['start_m']:.2f} m): {why}")
     return out
+
+
+def _read_as_other(latest: Path, e: dict[str, Any], half: float) -> str | None:
+    """Whether the latest run read another product over the emptied facing (a phantom naming a lookalike)."""
+    other = [
+        o for o in _objects_near(latest, e["position"], int(e["level"]), half) if o["label"] != e["product_id"]
+    ]  # fmt: skip
+    if not other:
+        return None
+    o = min(other, key=lambda o: math.hypot(o["position"][0] - e["position"][0], o["position"][1] - e["position"][1]))
+    return (
+        f"the latest run read {o['label']} there (probability {o['confidence']:.2f}, {o['observations']} frames): "
+        "a detection, a gap only where its frames show the shelf back and the confirming run's the pack"
+    )
 
 
 def _never_in_view(truth: Path, latest: Path, pos: list[float]) -> str:
