@@ -30,46 +30,30 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from _results import machine, write_section  # noqa: E402
+from real_map_truth import (  # noqa: E402
+    DATA,
+    bookshelves,
+    bookstore_findings,
+    bookstore_truth,
+    change_findings,
+    kind_changes,
+)
+from shelf_cues import cue_rows  # noqa: E402
 
-from retailmap.maps import OccupancyGrid, load_map  # noqa: E402
+from retailmap.maps import load_map  # noqa: E402
 from retailmap.render import render_shelves, save_image  # noqa: E402
 from retailmap.render.route import render_route  # noqa: E402
 from retailmap.routing.plan import plan_route  # noqa: E402
 from retailmap.routing.solvers.base import SolverParams  # noqa: E402
-from retailmap.shelves import ShelfExtraction, ShelfParams, extract_shelves, shelf_sides  # noqa: E402
-from retailmap.shelves.classify import Candidate  # noqa: E402
+from retailmap.shelves import ShelfParams, extract_shelves, shelf_sides  # noqa: E402
 from retailmap.sim.plan_score import score_plan  # noqa: E402
 from retailmap.sim.plans import store_plan  # noqa: E402
 
-DATA = Path(os.environ.get("RETAILMAP_SHARED_DATA", ROOT.parent / "shared" / "data")) / "maps"
 SECTION = "Shelf extraction on real maps"
 PLAN_SECTION = "Shelves on store plans with known answers"
 REPEATS = 5
 #: The rule before the SLAM outline cues: every short free-standing SLAM outline a shelf, no round rule.
 OLD_RULE = ShelfParams(small_outlines_are_shelves=True, round_max_fill=0.0)
-#: Objects of the real maps' simulation worlds near blobs the outline rules judge (name, x, y in the map frame),
-#: from the worlds' files: nav2_minimal_turtlebot_simulation nav2_minimal_tb4_sim/worlds/warehouse.sdf and
-#: aws-robomaker-small-warehouse-world worlds/no_roof_small_warehouse.world (the shipped yaml's frame).
-WORLD_OBJECTS = {
-    "nav2_warehouse": [
-        ("pallet_box_0", -4.0, 12.0),
-        ("shelf_0", -10.0, 21.5),
-        ("shelf_1", -7.0, 23.6),
-        ("shelf_2", -4.0, 21.5),
-        ("Jersey barrier_0", -10.4, 14.75),
-        ("Jersey barrier_1", -10.4, 10.5),
-        ("Jersey barrier_2", -10.4, 6.5),
-        ("Jersey barrier_3", -12.85, 4.85),
-    ],
-    "aws_small_warehouse_005_rotated_png": [
-        ("TrashCanC_01_002", -1.592, 7.715),
-        ("ClutteringA_01_018", -1.491, 5.222),
-        ("ClutteringC_01_031", -1.574, 2.302),
-        ("Bucket_01_021", -1.832, -6.375),
-        ("ClutteringD_01_005", -1.635, -7.812),
-        ("ClutteringC_01_027", 3.325, 3.822),
-    ],
-}
 #: (group, family, seeds, resolution m, rotation deg, SLAM-style outlines, ShelfParams)
 PLAN_GROUPS = [
     ("tuned", "walled", range(0, 4), 0.05, 0.0, False, ShelfParams()),
@@ -113,50 +97,6 @@ def _yaml_for(tmp: Path, folder: str, image: str) -> Path:
     return y
 
 
-def _furniture(prefixes: tuple[str, ...]) -> dict[str, tuple[float, float]]:
-    """The aws_bookstore models whose names start with ``prefixes``: name -> (x, y) of the model origin."""
-    out = {}
-    for line in (DATA / "aws_bookstore/gazebo_furniture_poses.txt").read_text().splitlines():
-        f = line.split()
-        if f and f[0].startswith(prefixes):
-            out[f[0]] = (float(f[2]), float(f[3]))
-    return out
-
-
-def _bookshelves() -> dict[str, tuple[float, float]]:
-    return _furniture(("BookshelfA", "BookshelfC"))
-
-
-def _bookstore_truth(grid: OccupancyGrid, params: ShelfParams) -> tuple[int, int, int, int, float, float, list[str]]:
-    """Score the bookstore's shelf layer against the furniture poses (origins only, no footprints).
-
-    A bookshelf is found when a routed shelf polygon lies within 0.3 m of its origin; a routed shelf with no
-    bookshelf origin within 0.3 m films nothing that is shelving: its filmed length is wasted, charged to the
-    desk whose origin it holds (or to no listed model). Returns found free-standing (A, C) / 8, found wall
-    (B) / 8, filmed m, wasted m, what the waste is on.
-    """
-    ex = extract_shelves(grid, params)
-    sides = shelf_sides(ex.shelves, grid, params).sides
-    polys = {s.id: Polygon(s.polygon) for s in ex.shelves}
-    books = _furniture(("Bookshelf",))
-    desks = _furniture(("Desk", "InfoDesk"))
-
-    def near(sid: int, pts: dict[str, tuple[float, float]]) -> list[str]:
-        return [n for n, (x, y) in pts.items() if polys[sid].distance(Point(x, y)) <= 0.3]
-
-    found = {n for sid in polys for n in near(sid, books)}
-    free_found = sum(n in found for n in books if n.startswith(("BookshelfA", "BookshelfC")))
-    wall_found = sum(n in found for n in books if n.startswith("BookshelfB"))
-    filmed = sum(d.face_length for d in sides)
-    wasted, on = 0.0, set()
-    for sid in polys:
-        if not near(sid, books):
-            wasted += sum(d.face_length for d in sides if d.shelf_id == sid)
-            on |= {n.split("_0")[0] for n in near(sid, desks)} or {"no listed model"}
-    n_free = sum(n.startswith(("BookshelfA", "BookshelfC")) for n in books)
-    return free_found, n_free, wall_found, len(books) - n_free, filmed, wasted, sorted(on)
-
-
 def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     maps = [
@@ -196,17 +136,17 @@ def main() -> None:
         )
         out = save_image(img, ROOT / "benchmarks/images" / f"shelves_{name}.png")
         print(f"{out.relative_to(ROOT)}: {out.stat().st_size // 1024} KB", file=sys.stderr)
-        change_rows += _changes(name, ex, extract_shelves(grid, OLD_RULE))
+        change_rows += kind_changes(name, ex, extract_shelves(grid, OLD_RULE))
         if name == "aws_bookstore":
             for label, params in (("default", ShelfParams()), ("old rule", OLD_RULE)):
-                ff, nf, wf, nw, filmed, wasted, on = _bookstore_truth(grid, params)
+                ff, nf, wf, nw, filmed, wasted, on = bookstore_truth(grid, params)
                 truth_rows.append(
                     f"| {label} | {ff} / {nf} | {wf} / {nw} | {100 * (ff + wf) / (nf + nw):.0f} % | {filmed:.1f} "
                     f"| {wasted:.1f} ({100 * wasted / max(filmed, 1e-9):.0f} %) | {', '.join(on) or '-'} |"
                 )
                 truth_found[label] = (ff, nf, wf, nw, wasted / max(filmed, 1e-9))
             polys = [(s.id, Polygon(s.polygon)) for s in ex.shelves]
-            for bname, (x, y) in sorted(_bookshelves().items()):
+            for bname, (x, y) in sorted(bookshelves().items()):
                 d, sid = min((p.distance(Point(x, y)), i) for i, p in polys)
                 kind = next(s.kind for s in ex.shelves if s.id == sid)
                 book_rows.append(
@@ -237,18 +177,18 @@ def main() -> None:
         "|---|---|---|---|---|---|---|",
         *truth_rows,
         "",
-        *_bookstore_findings(truth_found),
+        *bookstore_findings(truth_found),
         "",
         "Every blob whose kind differs from the old rule (`small_outlines_are_shelves = true`, no round rule), "
         "polygon by polygon (the polygons themselves are the same); 'is' names the object at that place: the "
         "bookstore's furniture poses (within 0.5 m), the other maps' simulation worlds (`WORLD_OBJECTS` in "
-        "the script, within 0.6 m):",
+        "`real_map_truth.py`, within 0.6 m):",
         "",
         "| map | centre (x, y) | old rule | now | reason | is |",
         "|---|---|---|---|---|---|",
         *(change_rows or ["| (none) | | | | | |"]),
         "",
-        _change_findings(change_rows),
+        change_findings(change_rows),
         "",
         "Images: `benchmarks/images/shelves_<map>.png` (blue: shelf, orange: against wall, grey: fixture, not "
         "filmed; green arrows: sides).",
@@ -259,65 +199,6 @@ def main() -> None:
     write_section(SECTION, text)
     shutil.rmtree(tmp)
     plans()
-
-
-def _known(name: str, poly: Polygon) -> str:
-    """The named object of the map's world at ``poly`` (furniture poses, ``WORLD_OBJECTS``), or ``-``."""
-    if name == "aws_bookstore":
-        objects, tol = [(n, x, y) for n, (x, y) in _furniture(("Bookshelf", "Desk", "InfoDesk")).items()], 0.5
-    else:
-        objects, tol = WORLD_OBJECTS.get(name, []), 0.6
-    near = sorted((poly.distance(Point(x, y)), n) for n, x, y in objects)
-    return near[0][1] if near and near[0][0] <= tol else "-"
-
-
-def _changes(name: str, ex: ShelfExtraction, old: ShelfExtraction) -> list[str]:
-    """Table rows: blobs of ``ex``'s layer whose kind differs from the same polygon's in ``old``."""
-    rows = []
-    before = [(Polygon(b.polygon), b.kind) for b in old.layer]
-    for b in ex.layer:
-        poly = Polygon(b.polygon)
-        kind = max(before, key=lambda q: q[0].intersection(poly).area)[1]
-        if kind != b.kind:
-            c = poly.centroid
-            rows.append(f"| {name} | ({c.x:.2f}, {c.y:.2f}) | {kind} | {b.kind} | {b.reason} | {_known(name, poly)} |")
-    return rows
-
-
-def _change_findings(rows: list[str]) -> str:
-    """One computed line on the table of changed blobs."""
-    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
-    to_fixture = sum(c[2] != "fixture" and c[3] == "fixture" for c in cells)
-    named = [c[5] for c in cells if c[5] != "-"]
-    shelving = [n for n in named if n.startswith(("Bookshelf", "shelf_"))]
-    return (
-        f"Findings: {len(rows)} blobs of the real maps change kind, {to_fixture} of them from shelving to fixture; "
-        f"{len(named)} lie at a named object of their world, {len(shelving)} of those shelving"
-        + (f" ({', '.join(shelving)})." if shelving else ": every named change is a fix.")
-        + " The two unrotated / rotated `pgm` maps of the small warehouse are in other frames than its world."
-    )
-
-
-def _bookstore_findings(truth: dict[str, tuple[int, int, int, int, float]]) -> list[str]:
-    """Findings from the bookstore truth table (computed, not written by hand)."""
-    ff, nf, wf, nw, waste = truth["default"]
-    ff_old, _, _, _, waste_old = truth["old rule"]
-    out = [
-        f"Findings: by default {ff} of the {nf} free-standing bookshelves are found ({ff_old} with the old rule): "
-        "the narrow ones as one-sided units (<= `unit_max_depth_m` deep), the square ones, as large as a pallet, "
-        "by their row with a narrow one (`row_gap_m`, `row_max_ratio`)."
-        + (
-            f" {nw - wf} of the {nw} bookshelves against the walls are not found: the map shows them only as the wall "
-            "line (their origins lie behind it), so nothing in the grid tells them from wall."
-            if wf < nw
-            else ""
-        ),
-        f"{100 * waste:.0f} % of the filming ({100 * waste_old:.0f} % with the old rule) goes to routed shelves "
-        "without a bookshelf (the table's 'wasted on'): desks the laser sees as outlines the size of a gondola, "
-        "which a grid cannot tell from shelving; a reviewer sets their `kind` to `fixture` in the shelf layer "
-        "(`retailmap shelves`, then `plan --shelves`).",
-    ]
-    return out
 
 
 def _plan_findings(summary: list[tuple[str, str, bool, float, float, list[str]]]) -> list[str]:
@@ -361,74 +242,6 @@ def _faces_finding(worst: list[tuple[str, str, float, str]]) -> str:
         if low
         else ""
     )
-
-
-def _separation(seen: dict[str, list[tuple[Candidate, str, str]]], a: str, b: str) -> str:
-    """How far apart the size ranges of two kinds of object are (negative: they overlap), one phrase."""
-    if a not in seen or b not in seen:
-        return ""
-
-    def gap(key: str) -> float:
-        va = [float(getattr(c, key)) for c, _, _ in seen[a]]
-        vb = [float(getattr(c, key)) for c, _, _ in seen[b]]
-        return max(min(vb) - max(va), min(va) - max(vb))
-
-    def said(g: float) -> str:
-        return f"{g:.2f} m apart" if g > 0 else f"overlapping by {-g:.2f} m"
-
-    return f"{a} against {b}: lengths {said(gap('length_m'))}, depths {said(gap('depth_m'))}"
-
-
-def _cue_rows() -> list[str]:
-    """The cues of short outlines per kind of object: tuning SLAM open plans 0-9 and the bookstore's furniture."""
-    seen: dict[str, list[tuple[Candidate, str, str]]] = {}
-    for seed in range(10):
-        plan = store_plan("open", seed, outline=True)
-        ex = extract_shelves(plan.grid)
-        for blob, c in zip(ex.layer, ex.candidates, strict=True):
-            hit = [o for o in plan.objects if o.polygon.buffer(0.2).contains(Point(*c.centre))]
-            what = hit[0].name.rstrip("0123456789. ").strip() if hit else "(none)"
-            seen.setdefault(f"plans: {what}", []).append((c, blob.kind, blob.reason))
-    grid = load_map(DATA / "aws_bookstore/map.yaml")
-    ex = extract_shelves(grid)
-    furniture = _furniture(("Bookshelf", "Desk", "InfoDesk"))
-    for blob, c in zip(ex.layer, ex.candidates, strict=True):
-        poly = Polygon(blob.polygon)
-        near = sorted((poly.distance(Point(x, y)), n.split("_0")[0]) for n, (x, y) in furniture.items())
-        what = near[0][1] if near and near[0][0] <= 0.3 else "(no listed model)"
-        seen.setdefault(f"aws_bookstore: {what}", []).append((c, blob.kind, blob.reason))
-    rows = []
-    for what, items in sorted(seen.items()):
-        if all(c.length_m >= 6.0 for c, _, _ in items):
-            continue  # gondolas: long, never judged by these cues
-
-        def span(values: list[float], fmt: str = ".2f") -> str:
-            lo, hi = min(values), max(values)
-            return f"{lo:{fmt}}" if f"{lo:{fmt}}" == f"{hi:{fmt}}" else f"{lo:{fmt}}-{hi:{fmt}}"
-
-        cs = [c for c, _, _ in items]
-        verdicts: dict[str, int] = {}
-        for _, kind, reason in items:
-            rule = reason.split(":")[0] if kind == "fixture" else kind
-            if kind != "fixture" and "in a row" in reason:
-                rule += " (row)"
-            elif kind != "fixture" and "one-sided" in reason:
-                rule += " (one-sided unit)"
-            verdicts[rule] = verdicts.get(rule, 0) + 1
-        rows.append(
-            f"| {what} | {len(items)} | {span([c.length_m for c in cs])} | {span([c.depth_m for c in cs])} "
-            f"| {span([c.length_m / c.depth_m for c in cs], '.1f')} | {span([c.fill for c in cs])} "
-            f"| {span([c.solidity for c in cs])} | {', '.join(f'{k} {n}' for k, n in sorted(verdicts.items()))} |"
-        )
-    pairs = [
-        _separation(seen, "aws_bookstore: BookshelfC", "plans: pallet"),
-        _separation(seen, "aws_bookstore: BookshelfA", "plans: desk"),
-    ]
-    rows += [
-        "",
-        "Shape alone (the closest pairs): " + "; ".join(p for p in pairs if p) + " (a cell is 0.05 m).",
-    ]
-    return rows
 
 
 def plans() -> None:
@@ -531,7 +344,7 @@ def plans() -> None:
         "",
         "| object | blobs | length m | depth m | aspect | fill | solidity | verdict |",
         "|---|---|---|---|---|---|---|---|",
-        *_cue_rows(),
+        *cue_rows(),
         "",
         "Every plan:",
         "",
