@@ -131,7 +131,8 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
         try:
             proc.join(timeout=2.0)
             if proc.is_alive():
-                proc.kill()
+                proc.kill()  # busy in native code (a CP-SAT search) whose Python handler runs only afterwards
+                proc.join(timeout=2.0)  # reaped, so no dead worker is left listed as a child
         except (OSError, ValueError, AttributeError, AssertionError):
             pass
     # let the pool's manager thread see the dead workers and close its pipes now, then keep the interpreter's

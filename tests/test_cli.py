@@ -74,3 +74,22 @@ def test_process_summary_prints_the_stages(tmp_path, capsys):
     assert "frames recognized: 3 of 8" in out
     line = next(ln for ln in out.splitlines() if ln.startswith("seconds:"))
     assert "20.0 in all" in line and "decode 1.2" in line and "sift 12.0" in line and "2 workers" in line
+
+
+def test_a_named_command_imports_only_its_own_module():
+    """`retailmap NAME ...` registers NAME alone (its module's imports only); the bare command lists them all."""
+    import retailmap.cli as cli
+
+    one = cli.build_parser(["-v", "map-info", "x.yaml"])
+    choices = next(a for a in one._actions if a.dest == "command").choices
+    assert list(choices) == ["map-info"]
+    every = cli.build_parser(["--help"])
+    choices = next(a for a in every._actions if a.dest == "command").choices
+    assert list(choices) == list(cli._COMMANDS)  # every module registers the name the table gives it
+
+
+def test_a_misspelt_command_is_a_one_line_error_listing_the_commands(capsys):
+    """An unknown command still gets argparse's choices (every command registered), on one line, exit 2."""
+    assert main(["plann", "map.yaml"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "invalid choice: 'plann'" in err and "'plan'" in err and "\n" not in err

@@ -17,6 +17,7 @@ os.environ.setdefault("OPENCV_LOG_LEVEL", "SILENT")
 os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")  # AV_LOG_QUIET
 
 import argparse
+import importlib
 import logging
 import signal
 import sys
@@ -27,48 +28,33 @@ from types import FrameType
 
 from .. import __version__
 from ..errors import InputError, RetailmapError
-from . import (
-    atsp_cmd,
-    budget,
-    catalog_cmd,
-    changes_cmd,
-    compliance_cmd,
-    demo_cmd,
-    drpp_cmd,
-    evaluate_cmd,
-    find_cmd,
-    history_cmd,
-    maps_cmd,
-    plan_cmd,
-    process_cmd,
-    recognize_cmd,
-    serve_cmd,
-    shelves_cmd,
-    simulate_cmd,
-    upload_cmd,
-)
+from . import budget
 
-budget.loaded()  # after the subcommands' imports: main() right after this is a program run
+budget.loaded()  # main() right after this is a program run (its clock counts from the process start)
 
-_MODULES = (
-    demo_cmd,
-    simulate_cmd,
-    maps_cmd,
-    shelves_cmd,
-    plan_cmd,
-    catalog_cmd,
-    recognize_cmd,
-    process_cmd,
-    evaluate_cmd,
-    history_cmd,
-    changes_cmd,
-    find_cmd,
-    compliance_cmd,
-    atsp_cmd,
-    drpp_cmd,
-    upload_cmd,
-    serve_cmd,
-)
+#: The subcommands in ``--help`` order: command name -> the module under ``retailmap.cli`` that registers it
+#: (``serve_cmd`` registers the service's three: ``serve``, ``token`` and ``store``).
+_COMMANDS = {
+    "demo": "demo_cmd",
+    "simulate": "simulate_cmd",
+    "map-info": "maps_cmd",
+    "shelves": "shelves_cmd",
+    "plan": "plan_cmd",
+    "catalog": "catalog_cmd",
+    "recognize": "recognize_cmd",
+    "process": "process_cmd",
+    "evaluate": "evaluate_cmd",
+    "history": "history_cmd",
+    "changes": "changes_cmd",
+    "find": "find_cmd",
+    "compliance": "compliance_cmd",
+    "atsp": "atsp_cmd",
+    "drpp": "drpp_cmd",
+    "upload-info": "upload_cmd",
+    "serve": "serve_cmd",
+    "token": "serve_cmd",
+    "store": "serve_cmd",
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -78,8 +64,19 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser with every subcommand registered."""
+def _named_command(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` names: its first word that is not an option (the top level takes no values)."""
+    word = next((a for a in argv if not a.startswith("-")), None)
+    return word if word in _COMMANDS else None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """Build the argument parser.
+
+    With ``argv`` naming a subcommand only that subcommand's module is imported and registered: each pulls in its
+    own stage of the library (SciPy and HiGHS for routing, OpenCV for recognition), and a command should not pay
+    for every other's imports. Otherwise (``--help``, no command, a misspelt one) every subcommand is registered.
+    """
     parser = _Parser(
         prog="retailmap",
         description="Department maps of retail stores from a shelf-scanning robot's runs.",
@@ -87,8 +84,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"retailmap {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in _MODULES:
-        module.register(sub)
+    named = None if argv is None else _named_command(argv)
+    modules = dict.fromkeys(_COMMANDS.values()) if named is None else [_COMMANDS[named]]
+    for module in modules:
+        importlib.import_module(f"{__name__}.{module}").register(sub)
     return parser
 
 
@@ -109,7 +108,7 @@ def _one_line(exc: BaseException) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     budget.begin()
-    parser = build_parser()
+    parser = build_parser(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version or a usage error (already printed)

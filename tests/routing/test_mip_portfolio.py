@@ -105,7 +105,23 @@ def test_the_portfolio_keeps_the_time_limit_and_leaves_no_worker(
     assert time.monotonic() - start < 1.5 + PORTFOLIO_OVERSHOOT_S
     assert "MIP portfolio done" in caplog.text
     assert result.lower_bound is not None and result.lower_bound <= P43_OPTIMUM <= result.cost
-    assert multiprocessing.active_children() == []
+    assert _children_left() == []
+
+
+def _children_left() -> list[int]:
+    """Pids of this process's children that still exist (running or unreaped), by the kernel's process table.
+
+    ``multiprocessing.active_children()`` alone is not the truth here: when another waiter reaps a killed worker
+    first, the worker's ``Process`` object never learns its exit code and stays listed as alive.
+    """
+    left = []
+    for pid in (c.pid for c in multiprocessing.active_children() if c.pid is not None):
+        try:
+            os.kill(pid, 0)  # signal 0: only asks whether the pid exists (a zombie still does)
+        except ProcessLookupError:
+            continue
+        left.append(pid)
+    return left
 
 
 def test_portfolio_min_n_is_validated() -> None:
@@ -133,15 +149,20 @@ def test_ctrl_c_during_a_mip_round_is_raised_not_swallowed(shared_data: Path, mo
         original(self, event)
 
     monkeypatch.setattr(mip_rounds_module._Harvest, "on_solution", on_solution)
+    # a test run started in the background (`pytest &`, `nohup`, some CI runners) inherits SIGINT ignored, and
+    # Python then installs no KeyboardInterrupt handler: give this test the handler an interactive run has
+    outer = signal.signal(signal.SIGINT, signal.default_int_handler)
     raised = False
     try:
         solve_atsp(costs, solver="exact", params=SolverParams(time_limit_s=3600.0, portfolio_min_n=0), rng=0)
     except KeyboardInterrupt:
         raised = True
+    finally:
+        restored = signal.signal(signal.SIGINT, outer)
     assert sent, "no MIP round found an integer solution, so no signal was sent"
     assert raised, "the SIGINT sent inside the MIP round was swallowed"
     assert time.monotonic() - sent[0] < 30.0  # raised when the round stopped, not after the solve ran on
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert restored is signal.default_int_handler  # the solve put back the handler it found
 
 
 def test_each_copy_gets_its_heuristic_and_branching_settings() -> None:
