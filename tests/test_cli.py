@@ -93,3 +93,13 @@ def test_a_misspelt_command_is_a_one_line_error_listing_the_commands(capsys):
     assert main(["plann", "map.yaml"]) == 2
     err = capsys.readouterr().err.strip()
     assert "invalid choice: 'plann'" in err and "'plan'" in err and "\n" not in err
+
+
+def test_an_unproven_route_says_how_far_from_optimal_it_can_be():
+    """The plan's summary gives the proof, or the most the route can be longer than the shortest one."""
+    from retailmap.cli.plan_cmd import _proof_text
+
+    assert _proof_text(True, 100.0, 100.0, "exact") == "proven optimal, solver exact"
+    text = _proof_text(False, 200.0, 199.5, "lkh")
+    assert "not proven" in text and "at most 0.250 % longer" in text and "lower bound 199.50 m" in text
+    assert "no lower bound" in _proof_text(False, 200.0, None, "lkh")

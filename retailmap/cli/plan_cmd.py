@@ -104,13 +104,9 @@ def run(args: argparse.Namespace) -> int:
         save_image(render_route(grid, result.extraction.shelves, route), args.image)
     s = route.start
     print(f"start ({s.x:.2f}, {s.y:.2f}, {s.yaw:.2f}): {route.start_source}")
-    bound = (
-        "proven optimal"
-        if route.optimal
-        else (f"lower bound {route.lower_bound_m:.2f} m" if route.lower_bound_m is not None else "no lower bound")
-    )
+    bound = _proof_text(route.optimal, route.cost_m, route.lower_bound_m, route.solver)
     print(
-        f"{grid.name}: {len(route.segments)} sides, route {route.cost_m:.2f} m ({bound}, solver {route.solver}), "
+        f"{grid.name}: {len(route.segments)} sides, route {route.cost_m:.2f} m ({bound}), "
         f"greedy {route.greedy_cost_m:.2f} m ({route.improvement_over_greedy_pct:.1f} % longer route avoided), "
         f"{route.seconds:.1f} s"
     )
@@ -120,3 +116,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: {w}", file=sys.stderr)
     print(f"wrote {json_path}, {yaml_path}" + (f", {args.image}" if args.image else ""))
     return 0
+
+
+def _proof_text(optimal: bool, cost_m: float, bound_m: float | None, solver: str) -> str:
+    """How good the route is, in the words a store team reads: proven, or at most how much longer than optimal."""
+    if optimal:
+        return f"proven optimal, solver {solver}"
+    if bound_m is None or bound_m <= 0.0:
+        return f"not proven, no lower bound, solver {solver}"
+    gap = 100.0 * (cost_m - bound_m) / cost_m
+    return (
+        f"not proven in the time limit: at most {gap:.3f} % longer than the shortest route, "
+        f"lower bound {bound_m:.2f} m, solver {solver}"
+    )
