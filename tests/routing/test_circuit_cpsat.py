@@ -124,9 +124,32 @@ def test_portfolio_second_is_validated() -> None:
         SolverParams(portfolio_second="gurobi")
 
 
+def test_the_second_copy_is_highs_from_cpsat_below_n_vertices_on() -> None:
+    """CP-SAT below ``cpsat_below_n`` vertices, the HiGHS copy from it on; ``0`` keeps CP-SAT; negatives refused."""
+    params = SolverParams(cpsat_below_n=320)
+    assert params.second_copy(319) == "cpsat" and params.second_copy(320) == "highs"
+    assert SolverParams(cpsat_below_n=0).second_copy(10_000) == "cpsat"
+    assert SolverParams(portfolio_second="highs").second_copy(10) == "highs"
+    with pytest.raises(ConfigError, match="cpsat_below_n -1 must be >= 0"):
+        SolverParams(cpsat_below_n=-1)
+
+
+@pytest.mark.skipif(available_cores() < 2, reason="the portfolio needs two cores")
+def test_a_store_above_cpsat_below_n_runs_the_highs_copy(shared_data: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """p43 (43 vertices) with ``cpsat_below_n`` 40: the worker runs the HiGHS copy, and the proof holds."""
+    costs = read_atsp(shared_data / "tsplib" / "p43.atsp").costs
+    params = SolverParams(time_limit_s=120.0, portfolio_min_n=2, cpsat_below_n=40)
+    with caplog.at_level(logging.DEBUG, logger="retailmap.routing.solvers.mip_portfolio"):
+        result = solve_atsp(costs, solver="exact", params=params, rng=0)
+    assert "second copy HiGHS presolve on" in caplog.text
+    assert result.optimal and result.cost == P43_OPTIMUM
+
+
 def test_reports_name_the_second_copy(monkeypatch: pytest.MonkeyPatch) -> None:
     """Benchmarks state which copy ran: CP-SAT with OR-Tools' version, else HiGHS with the reason."""
     assert describe_second_copy().startswith("CP-SAT circuit search (OR-Tools ")
+    assert describe_second_copy().endswith(" below 320 ATSP vertices, HiGHS MIP rounds with presolve on from 320 on")
+    assert describe_second_copy(below_n=0).endswith(")")
     assert describe_second_copy("highs") == "HiGHS MIP rounds with presolve on"
     monkeypatch.setattr(circuit_cpsat, "available", lambda: False)
     assert describe_second_copy() == "HiGHS MIP rounds with presolve on (OR-Tools not installed)"

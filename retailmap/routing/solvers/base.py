@@ -59,6 +59,10 @@ class SolverParams:
     portfolio_second
         That second copy: ``"cpsat"`` (OR-Tools CP-SAT on a circuit model, when the optional ``cpsat`` extra is
         installed, else the HiGHS copy) or ``"highs"`` (the HiGHS MIP rounds with presolve on).
+    cpsat_below_n
+        CP-SAT is the second copy only below this many ATSP vertices; from it on, the HiGHS copy runs instead,
+        whose bound rises faster on stores of 330-500 sides (docs/design.md section 4); ``0`` = CP-SAT at every
+        size.
     """
 
     time_limit_s: float = 60.0
@@ -68,6 +72,7 @@ class SolverParams:
     max_cut_rounds: int = 200
     portfolio_min_n: int = 40
     portfolio_second: str = "cpsat"
+    cpsat_below_n: int = 320
 
     def __post_init__(self) -> None:
         check(self.time_limit_s > 0, f"time_limit_s {self.time_limit_s} must be > 0")
@@ -75,10 +80,17 @@ class SolverParams:
         check(self.lkh_max_trials is None or self.lkh_max_trials >= 1, "lkh_max_trials must be >= 1 or None")
         check(self.max_cut_rounds >= 0, f"max_cut_rounds {self.max_cut_rounds} must be >= 0")
         check(self.portfolio_min_n >= 0, f"portfolio_min_n {self.portfolio_min_n} must be >= 0")
+        check(self.cpsat_below_n >= 0, f"cpsat_below_n {self.cpsat_below_n} must be >= 0")
         check(
             self.portfolio_second in _SECOND_COPIES,
             f"portfolio_second {self.portfolio_second!r} must be one of {', '.join(_SECOND_COPIES)}",
         )
+
+    def second_copy(self, n: int) -> str:
+        """The portfolio's second copy for an ATSP of ``n`` vertices: ``"cpsat"`` or ``"highs"``."""
+        if self.portfolio_second == "cpsat" and 0 < self.cpsat_below_n <= n:
+            return "highs"
+        return self.portfolio_second
 
 
 @dataclass(frozen=True, slots=True, eq=False)

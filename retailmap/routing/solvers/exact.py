@@ -120,7 +120,8 @@ def solve(
        the time left.
     4. Reduced-cost fixing and the MIP on the arcs left (:func:`~.mip_rounds.mip_rounds`); from
        ``params.portfolio_min_n`` vertices on, with two cores, a second copy (CP-SAT's circuit search, or HiGHS
-       with presolve on: ``params.portfolio_second``) runs in a worker process and the first proof ends both
+       with presolve on: ``params.portfolio_second``, HiGHS from ``params.cpsat_below_n`` vertices on) runs
+       in a worker process and the first proof ends both
        (:mod:`.mip_portfolio`).
 
     Out of time the result holds the best tour found and the best proven bound (the LP value plus the
@@ -149,7 +150,7 @@ def solve(
         parallel = 0 < params.portfolio_min_n <= n and available_cores() >= 2
         args = (problem.atsp, lp_value, model.reduced_costs(), [c.mask for c in model.cuts], best, deadline, clock)
         if parallel:
-            portfolio_rounds(*args, second=params.portfolio_second)
+            portfolio_rounds(*args, second=params.second_copy(n))
         else:
             mip_rounds(*args)
     tour = first if best.tour is None else best.tour

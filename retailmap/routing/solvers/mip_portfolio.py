@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from ...workers import terminate_pool, worker_pool
 from . import circuit_cpsat
-from .base import Clock
+from .base import Clock, SolverParams
 from .mip_rounds import Best, MipConfig, mip_rounds
 
 __all__ = ["available_cores", "describe_second_copy", "portfolio_rounds"]
@@ -42,14 +42,16 @@ def available_cores() -> int:
         return os.cpu_count() or 1
 
 
-def describe_second_copy(second: str = "cpsat") -> str:
-    """What the worker runs for ``[routing] portfolio_second`` on this installation (for reports)."""
+def describe_second_copy(second: str = "cpsat", below_n: int = SolverParams().cpsat_below_n) -> str:
+    """What the worker runs for ``[routing] portfolio_second`` and ``cpsat_below_n`` here (for reports)."""
+    highs = "HiGHS MIP rounds with presolve on"
     if second == "cpsat" and circuit_cpsat.available():
         from importlib.metadata import version
 
-        return f"CP-SAT circuit search (OR-Tools {version('ortools')})"
+        cpsat = f"CP-SAT circuit search (OR-Tools {version('ortools')})"
+        return cpsat if below_n == 0 else f"{cpsat} below {below_n} ATSP vertices, {highs} from {below_n} on"
     missing = " (OR-Tools not installed)" if second == "cpsat" else ""
-    return f"HiGHS MIP rounds with presolve on{missing}"
+    return f"{highs}{missing}"
 
 
 def _job(
