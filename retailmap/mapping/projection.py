@@ -65,7 +65,7 @@ class FrameView:
 def face_normal(side: ShelfSide) -> FloatArray:
     """Unit ``(2,)`` normal of the side's face pointing from the shelf toward the driving line."""
     d = side.face_end - side.face_start
-    n = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
+    n: FloatArray = np.array([-d[1], d[0]], dtype=np.float64) / max(float(np.hypot(*d)), 1e-12)
     mid_drive = 0.5 * (side.start + side.end)
     return n if float((mid_drive - side.face_start) @ n) > 0 else -n
 

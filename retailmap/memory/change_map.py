@@ -44,7 +44,8 @@ MAX_PANEL_LINES = 40
 
 def _aisle(side: SideRecord) -> np.ndarray:
     d = np.subtract(side.end, side.start)
-    return np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
+    normal: np.ndarray = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
+    return normal
 
 
 def _band(side: SideRecord, start_m: float, end_m: float, depth_m: float) -> tuple[np.ndarray, np.ndarray]:

@@ -190,7 +190,7 @@ def colour_features(
     lab = cv2.cvtColor(image[:, :, :3], cv2.COLOR_BGR2Lab).astype(np.float32)
     ab = (lab[:, :, 1:] - 128.0) / 128.0
     q = max(1, round(patch_px / 2))
-    mean = cv2.boxFilter(ab, cv2.CV_32F, (q, q), borderType=cv2.BORDER_REFLECT)
+    mean = np.asarray(cv2.boxFilter(ab, cv2.CV_32F, (q, q), borderType=cv2.BORDER_REFLECT), dtype=np.float32)
     h, w = image.shape[:2]
     out = []
     for dy in (-0.25, 0.25):
@@ -198,7 +198,8 @@ def colour_features(
             c = np.clip(np.rint(positions[:, 0] + dx * patch_px).astype(int), 0, w - 1)
             r = np.clip(np.rint(positions[:, 1] + dy * patch_px).astype(int), 0, h - 1)
             out.append(mean[r, c])
-    return (weight * np.concatenate(out, axis=1)).astype(np.float32)
+    features: NDArray[np.float32] = (weight * np.concatenate(out, axis=1)).astype(np.float32)
+    return features
 
 
 def describe(

@@ -49,11 +49,13 @@ def interior_labels(
     compartments of a rack between its cross beams): their cells stay with the unseeded obstacles.
     """
     min_cells = params.interior_min_m2 / frame.resolution**2
-    _, olab, ostats, _ = cv2.connectedComponentsWithStats(occupied.astype(np.uint8), connectivity=8)
+    _, found, found_stats, _ = cv2.connectedComponentsWithStats(occupied.astype(np.uint8), connectivity=8)
+    olab, ostats = np.asarray(found, dtype=np.int32), np.asarray(found_stats)
     speck = ostats[:, cv2.CC_STAT_AREA] < min_cells
     speck[0] = False
     inside = filled & ~(occupied & ~speck[olab])
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), connectivity=4)
+    n, found, found_stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), connectivity=4)
+    lab, stats = np.asarray(found, dtype=np.int32), np.asarray(found_stats)
     keep = stats[:, cv2.CC_STAT_AREA] >= min_cells
     keep[0] = False
     for j in np.nonzero(keep)[0]:

@@ -65,12 +65,14 @@ def open_thick(mask: Mask, diameter_cells: float) -> Mask:
 
 def border_connected(mask: Mask) -> Mask:
     """Cells of ``mask`` connected (4-neighbourhood) to the image border through ``mask``."""
-    n, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=4)
+    n, found = cv2.connectedComponents(mask.astype(np.uint8), connectivity=4)
+    labels = np.asarray(found, dtype=np.int32)
     edge = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
     hit = np.zeros(n, dtype=bool)
     hit[np.unique(edge)] = True
     hit[0] = False
-    return np.asarray(hit[labels]) & mask
+    connected: Mask = hit[labels] & mask
+    return connected
 
 
 def fill_enclosed(
@@ -97,7 +99,8 @@ def fill_enclosed(
     exterior = border_connected(unknown & ~occupied)
     blocked = (close_gaps(occupied | unknown, gap_cells) | occupied) & ~exterior
     pocket = free & ~blocked
-    _, labels, stats, _ = cv2.connectedComponentsWithStats(pocket.astype(np.uint8), connectivity=4)
+    _, found, found_stats, _ = cv2.connectedComponentsWithStats(pocket.astype(np.uint8), connectivity=4)
+    labels, stats = np.asarray(found, dtype=np.int32), np.asarray(found_stats)
     small = stats[:, cv2.CC_STAT_AREA] < speck_max_cells
     small[0] = False
     edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
