@@ -1,12 +1,6 @@
 """Benchmark findings are computed from the measured table, so a missed target can never read as met."""
 
-import importlib
-import sys
-from pathlib import Path
-
 import pytest
-
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 HEADER = "| case | dept length error % | cm | worst ... |"
 ROW = (
@@ -16,12 +10,8 @@ ROW = (
 
 
 @pytest.fixture(scope="module")
-def bench_pipeline():
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        yield importlib.import_module("bench_pipeline")
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def bench_pipeline(import_benchmark):
+    return import_benchmark("bench_pipeline")
 
 
 def test_a_slow_seed_fails_the_speed_target(bench_pipeline):

@@ -1,23 +1,14 @@
 """The store-memory benchmark's goal lines come from the scored seeds: one fresh seed at 75 % gap recall or one
 item on an unchanged store reads NOT met, and the table has a row per seed under its header."""
 
-import importlib
-import sys
-from pathlib import Path
 from typing import Any
 
 import pytest
 
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
-
 
 @pytest.fixture(scope="module")
-def memory_table() -> Any:
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        yield importlib.import_module("memory_table")
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def memory_table(import_benchmark) -> Any:
+    return import_benchmark("memory_table")
 
 
 def _seed(seed: int, gap_recall: float = 100.0, same_gaps: int = 0) -> dict[str, Any]:

@@ -1,21 +1,11 @@
 """RESULTS.md is generated: every section has the script that writes it, and the index at the top is current."""
 
-import importlib
-import sys
-from pathlib import Path
-
 import pytest
-
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 
 @pytest.fixture(scope="module")
-def results():
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        yield importlib.import_module("_results")
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def results(import_benchmark):
+    return import_benchmark("_results")
 
 
 def test_every_section_is_written_by_one_script(results):

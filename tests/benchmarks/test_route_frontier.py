@@ -1,23 +1,14 @@
 """The route-frontier benchmark's band lines come from the plans: a store left unproven shows up as a count below
 the band's size and as its gap, so a band that only looks proven cannot read as one."""
 
-import importlib
-import sys
-from pathlib import Path
 from typing import Any
 
 import pytest
 
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
-
 
 @pytest.fixture(scope="module")
-def frontier() -> Any:
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        yield importlib.import_module("bench_route_frontier")
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def frontier(import_benchmark) -> Any:
+    return import_benchmark("bench_route_frontier")
 
 
 def test_bands_count_proofs_and_the_worst_gap_left(frontier: Any) -> None:
