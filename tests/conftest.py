@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import importlib
 import os
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import pytest
@@ -81,3 +85,15 @@ def store0(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         "root": root,
         "store": store,
     }
+
+
+@pytest.fixture(scope="module")
+def import_benchmark() -> Iterator[Callable[[str], ModuleType]]:
+    """``import_benchmark("bench_x")`` imports ``benchmarks/bench_x.py``: the scripts are not a package, so
+    ``benchmarks/`` is put on ``sys.path`` while the test module runs."""
+    benchmarks = str(Path(__file__).resolve().parents[1] / "benchmarks")
+    sys.path.insert(0, benchmarks)
+    try:
+        yield importlib.import_module
+    finally:
+        sys.path.remove(benchmarks)
