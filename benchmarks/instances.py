@@ -12,6 +12,9 @@
   pick-up on a line of ``slots`` positions (many equal, small integer costs). The real rbg358/403/443 are not
   in ``../shared/data``; these are stand-ins of the same family, not those instances.
 - ``store_params``: the ``large`` simulator preset with a bigger grid of units (300-500 shelf sides).
+- ``irregular_store``: a drawn plan of rows of gondolas that are not all alike, as stores are: every row its own
+  depth and aisle, every gondola its own number of sections, the cross aisles of one row not in line with the
+  next. No two units repeat exactly, so the route has none of the perfect grid's symmetric twins.
 """
 
 from __future__ import annotations
@@ -19,9 +22,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from shapely.geometry import box
 
+from retailmap.maps import FREE, OccupancyGrid
 from retailmap.sim import preset
 from retailmap.sim.params import StoreParams
+from retailmap.sim.plan_drawing import rasterize_plan, uniform_round
 
 
 def campos_drpp(path: Path, n_vertices: int, n_components: int, seed: int, *, parallel: bool = False) -> Path:
@@ -75,3 +81,29 @@ def store_params(rows: int, cols: int) -> StoreParams:
     return preset(
         "large", unit_rows=rows, unit_cols=cols, floor_width_m=6.6 * cols + 3.0, floor_depth_m=2.9 * rows + 5.0
     )
+
+
+def irregular_store(seed: int, rows: int, per_row: int, resolution: float = 0.05) -> OccupancyGrid:
+    """A walled store of ``rows`` rows of ``per_row`` gondolas of drawn, unequal sizes (about ``4 rows per_row`` sides).
+
+    Notes
+    -----
+    Per store: a section length in 1.0-1.33 m. Per row: a depth in 0.9-1.3 m and the aisle after it in
+    1.6-2.8 m. Per gondola: 3-6 sections and the cross aisle after it in 1.6-3.0 m (2 sections 1.3 m deep are
+    squarish: the default rules call such a blob a fixture). Walls 0.3 m thick, 2.5 m of free floor inside
+    them round the rows. Dimensions are rounded to 5 cm, as a drawn plan's are.
+    """
+    rng = np.random.default_rng(seed)
+    section = uniform_round(rng, 1.0, 1.33, 0.01)
+    boxes, width, y = [], 0.0, 2.5
+    for _ in range(rows):
+        depth, x = uniform_round(rng, 0.9, 1.3), 2.5
+        for _ in range(per_row):
+            length = section * int(rng.integers(3, 7))
+            boxes.append(box(x, y, x + length, y + depth))
+            x += length + uniform_round(rng, 1.6, 3.0)
+        width = max(width, x)
+        y += depth + uniform_round(rng, 1.6, 2.8)
+    w, h, t = width + 2.5 - 1.6, y + 2.5 - 1.6, 0.3  # the last cross aisle and row aisle become the floor's margin
+    walls = [box(0, 0, w, t), box(0, h - t, w, h), box(0, 0, t, h), box(w - t, 0, w, h)]
+    return rasterize_plan((w, h), boxes + walls, FREE, None, resolution, f"irregular-{seed}-{rows}x{per_row}")

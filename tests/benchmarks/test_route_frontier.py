@@ -29,3 +29,25 @@ def test_the_shapes_span_the_sizes_and_hold_the_tuned_grids(frontier: Any) -> No
     cells = [int(r) * int(c) for r, c in (s.split("x") for s in frontier.SHAPES)]
     assert cells[0] == 24 and cells[-1] == 120 and len(frontier.SHAPES) == 27
     assert frontier.TUNED.issubset(frontier.SHAPES)
+
+
+def test_irregular_stores_span_the_sizes(frontier: Any) -> None:
+    """The irregular sweep runs from about 100 to about 500 sides, one seed per store, no seed twice."""
+    sides = [frontier.approx_sides("irregular", s) for s in frontier.IRREGULAR]
+    assert sides == sorted(sides) and sides[0] < 200 and 400 <= sides[-1] < 500
+    assert len({s.split(":")[0] for s in frontier.IRREGULAR}) == len(frontier.IRREGULAR)
+    assert frontier.approx_sides("grid", "4x6") == 108  # the grid store's perimeter units add 12
+
+
+def test_an_irregular_store_is_seeded_and_every_gondola_is_found(import_benchmark) -> None:
+    """Same seed, same map; another seed, another map; every gondola of a 2 x 3 store is one shelf."""
+    from retailmap.shelves.extract import extract_shelves
+
+    instances = import_benchmark("instances")
+    store = instances.irregular_store(5, 2, 3)
+    assert (store.data == instances.irregular_store(5, 2, 3).data).all()
+    assert store.data.shape != instances.irregular_store(6, 2, 3).data.shape or (
+        store.data != instances.irregular_store(6, 2, 3).data
+    ).any()
+    shelves = extract_shelves(store).shelves
+    assert len(shelves) == 6 and {s.kind for s in shelves} == {"shelf"}
