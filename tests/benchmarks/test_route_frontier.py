@@ -46,8 +46,7 @@ def test_an_irregular_store_is_seeded_and_every_gondola_is_found(import_benchmar
     instances = import_benchmark("instances")
     store = instances.irregular_store(5, 2, 3)
     assert (store.data == instances.irregular_store(5, 2, 3).data).all()
-    assert store.data.shape != instances.irregular_store(6, 2, 3).data.shape or (
-        store.data != instances.irregular_store(6, 2, 3).data
-    ).any()
+    other = instances.irregular_store(6, 2, 3)
+    assert other.data.shape != store.data.shape or (other.data != store.data).any()
     shelves = extract_shelves(store).shelves
     assert len(shelves) == 6 and {s.kind for s in shelves} == {"shelf"}
