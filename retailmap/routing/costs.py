@@ -165,7 +165,7 @@ class FreeSpaceGraph:
         b = self.params.sources_per_batch
         for i in range(0, len(src), b):
             # directed=True on the already symmetric matrix: the same distances, without SciPy building the
-            # undirected graph again on every call (1.5x faster on a 240k-node store graph)
+            # undirected graph again on every call (1.42x faster on a 225k-node store graph)
             d = dijkstra(self._graph, directed=True, indices=src[i : i + b])
             out[i : i + b] = np.atleast_2d(d)[:, tgt]
         return out
